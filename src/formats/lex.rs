@@ -1,0 +1,441 @@
+//! Shared line reader and tokenizer for the ASCII formats, with 1-based line:column positions.
+//!
+//! Reads a byte stream line by line (LF or CRLF), never holding more than one line, and refuses
+//! lines longer than [`MAX_LINE_LEN`] so that hostile input cannot make it allocate without bound.
+
+use std::io::BufRead;
+
+use super::{Error, Pos, SyntaxError};
+
+/// The longest line accepted. The longest legitimate line is a 296-entry BAP value line (well
+/// under 8 KiB even with floats); 1 MiB leaves room for any sane writer.
+pub const MAX_LINE_LEN: usize = 1 << 20;
+
+/// A line of input with its 1-based line number.
+pub struct Line<'a> {
+    pub number: u64,
+    pub bytes: &'a [u8],
+}
+
+impl<'a> Line<'a> {
+    /// True for a blank line or a comment line (first non-blank byte `#`).
+    pub fn is_blank_or_comment(&self) -> bool {
+        match self.bytes.iter().find(|b| !is_space(**b)) {
+            None => true,
+            Some(b) => *b == b'#',
+        }
+    }
+
+    /// The whitespace-separated tokens of the line with their 1-based columns.
+    pub fn tokens(&self) -> Tokens<'a> {
+        Tokens {
+            bytes: self.bytes,
+            at: 0,
+            line: self.number,
+        }
+    }
+
+    /// The position of a column on this line.
+    pub fn pos(&self, col: usize) -> Pos {
+        Pos {
+            line: self.number,
+            col: col as u64,
+        }
+    }
+
+    /// The position just past the last byte of the line (where a missing token would stand).
+    pub fn end_pos(&self) -> Pos {
+        self.pos(self.bytes.len() + 1)
+    }
+}
+
+/// Whitespace as the formats use it: space, tab, CR, vertical tab, form feed.
+#[inline]
+pub fn is_space(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\r' | 0x0b | 0x0c)
+}
+
+/// A token and where it starts.
+#[derive(Debug, Clone, Copy)]
+pub struct Token<'a> {
+    pub bytes: &'a [u8],
+    pub pos: Pos,
+}
+
+impl Token<'_> {
+    /// The token as text for messages (lossy, shortened to 40 characters).
+    pub fn display(&self) -> String {
+        let s = String::from_utf8_lossy(self.bytes);
+        if s.chars().count() > 40 {
+            let short: String = s.chars().take(40).collect();
+            format!("{short}…")
+        } else {
+            s.into_owned()
+        }
+    }
+}
+
+/// Iterator over the tokens of one line.
+pub struct Tokens<'a> {
+    bytes: &'a [u8],
+    at: usize,
+    line: u64,
+}
+
+impl<'a> Iterator for Tokens<'a> {
+    type Item = Token<'a>;
+
+    #[inline]
+    fn next(&mut self) -> Option<Token<'a>> {
+        let b = self.bytes;
+        let mut i = self.at;
+        while i < b.len() && is_space(b[i]) {
+            i += 1;
+        }
+        if i >= b.len() {
+            self.at = i;
+            return None;
+        }
+        let start = i;
+        while i < b.len() && !is_space(b[i]) {
+            i += 1;
+        }
+        self.at = i;
+        Some(Token {
+            bytes: &b[start..i],
+            pos: Pos {
+                line: self.line,
+                col: start as u64 + 1,
+            },
+        })
+    }
+}
+
+/// Reads lines from a buffered byte stream, reusing one buffer.
+pub struct LineReader<R> {
+    reader: R,
+    buf: Vec<u8>,
+    number: u64,
+    file: String,
+}
+
+impl<R: BufRead> LineReader<R> {
+    pub fn new(reader: R, file: &str) -> Self {
+        LineReader {
+            reader,
+            buf: Vec::with_capacity(4096),
+            number: 0,
+            file: file.to_string(),
+        }
+    }
+
+    /// The file name used in errors.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
+    /// The next line, without its line terminator, or `None` at end of input.
+    pub fn next_line(&mut self) -> Result<Option<Line<'_>>, Error> {
+        self.buf.clear();
+        self.number += 1;
+        loop {
+            let chunk = match self.reader.fill_buf() {
+                Ok(c) => c,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => {
+                    return Err(Error::Io {
+                        file: self.file.clone(),
+                        source: e,
+                    });
+                }
+            };
+            if chunk.is_empty() {
+                if self.buf.is_empty() {
+                    return Ok(None);
+                }
+                break;
+            }
+            let (take, done) = match memchr::memchr(b'\n', chunk) {
+                Some(i) => (i + 1, true),
+                None => (chunk.len(), false),
+            };
+            if self.buf.len() + take > MAX_LINE_LEN + 1 {
+                let n = self.number;
+                return Err(Error::syntax(
+                    &self.file,
+                    Pos { line: n, col: 1 },
+                    SyntaxError::LineTooLong {
+                        limit: MAX_LINE_LEN,
+                    },
+                ));
+            }
+            self.buf.extend_from_slice(&chunk[..take]);
+            self.reader.consume(take);
+            if done {
+                break;
+            }
+        }
+        if self.buf.last() == Some(&b'\n') {
+            self.buf.pop();
+        }
+        if self.buf.last() == Some(&b'\r') {
+            self.buf.pop();
+        }
+        if let Some(i) = self.buf.iter().position(|&b| is_binary(b)) {
+            let n = self.number;
+            return Err(Error::syntax(
+                &self.file,
+                Pos {
+                    line: n,
+                    col: i as u64 + 1,
+                },
+                SyntaxError::Binary { byte: self.buf[i] },
+            ));
+        }
+        Ok(Some(Line {
+            number: self.number,
+            bytes: &self.buf,
+        }))
+    }
+
+    /// The next line that is neither blank nor a comment.
+    pub fn next_content_line(&mut self) -> Result<Option<Line<'_>>, Error> {
+        loop {
+            // Re-borrow per iteration: a skipped line's borrow ends before the next read.
+            let skip = match self.next_line()? {
+                None => return Ok(None),
+                Some(l) => l.is_blank_or_comment(),
+            };
+            if !skip {
+                return Ok(Some(Line {
+                    number: self.number,
+                    bytes: &self.buf,
+                }));
+            }
+        }
+    }
+}
+
+/// Control bytes that never occur in a text file (NUL and the C0 controls other than
+/// whitespace, and DEL).
+#[inline]
+fn is_binary(b: u8) -> bool {
+    (b < 0x20 && !matches!(b, b'\t' | b'\r' | 0x0b | 0x0c)) || b == 0x7f
+}
+
+/// The result of reading one number token.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Number<T> {
+    /// A finite value.
+    Finite(T),
+    /// `inf`, `-inf`, `nan`, the MSVC spellings (`1.#INF`, `-1.#IND`, `1.#QNAN`), or a decimal
+    /// number too large for the type.
+    NonFinite(T),
+}
+
+/// Parses a decimal number token as `f64`: an integer, a float, or a non-finite spelling.
+/// Returns `None` when the token is not a number.
+#[inline]
+pub fn parse_number(tok: &[u8]) -> Option<Number<f64>> {
+    if let Some(v) = parse_int(tok) {
+        return Some(Number::Finite(v as f64));
+    }
+    parse_float_slow::<f64>(tok)
+}
+
+/// Parses a decimal number token as `f32`, rounding once (so that the shortest decimal form of
+/// any `f32` reads back as exactly that `f32`).
+#[inline]
+pub fn parse_value(tok: &[u8]) -> Option<Number<f32>> {
+    if let Some(v) = parse_int(tok) {
+        let f = v as f32;
+        return Some(if f.is_finite() {
+            Number::Finite(f)
+        } else {
+            Number::NonFinite(f)
+        });
+    }
+    parse_float_slow::<f32>(tok)
+}
+
+/// Parses an optionally signed decimal integer of at most 18 digits.
+#[inline]
+pub fn parse_int(tok: &[u8]) -> Option<i64> {
+    let (neg, digits) = match tok.first()? {
+        b'-' => (true, &tok[1..]),
+        b'+' => (false, &tok[1..]),
+        _ => (false, tok),
+    };
+    if digits.is_empty() || digits.len() > 18 {
+        return None;
+    }
+    let mut v: i64 = 0;
+    for &d in digits {
+        let x = d.wrapping_sub(b'0');
+        if x > 9 {
+            return None;
+        }
+        v = v * 10 + i64::from(x);
+    }
+    Some(if neg { -v } else { v })
+}
+
+/// A float type the slow path can produce.
+pub trait Float: std::str::FromStr + Copy + std::ops::Neg<Output = Self> {
+    const INFINITY: Self;
+    const NAN: Self;
+    fn is_finite(self) -> bool;
+}
+
+impl Float for f32 {
+    const INFINITY: Self = f32::INFINITY;
+    const NAN: Self = f32::NAN;
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+}
+
+impl Float for f64 {
+    const INFINITY: Self = f64::INFINITY;
+    const NAN: Self = f64::NAN;
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+}
+
+#[cold]
+fn parse_float_slow<T: Float>(tok: &[u8]) -> Option<Number<T>> {
+    let s = std::str::from_utf8(tok).ok()?;
+    let lower = s.to_ascii_lowercase();
+    let (neg, body) = match lower.strip_prefix('-') {
+        Some(rest) => (true, rest),
+        None => (false, lower.strip_prefix('+').unwrap_or(&lower)),
+    };
+    let signed = |v: T| if neg { -v } else { v };
+    match body {
+        "inf" | "infinity" => return Some(Number::NonFinite(signed(T::INFINITY))),
+        "nan" => return Some(Number::NonFinite(T::NAN)),
+        _ => {}
+    }
+    // MSVC printf: 1.#INF00, -1.#IND00, 1.#QNAN0, 1.#SNAN0.
+    if let Some(rest) = body.strip_prefix("1.#") {
+        if rest.starts_with("inf") {
+            return Some(Number::NonFinite(signed(T::INFINITY)));
+        }
+        if rest.starts_with("ind") || rest.starts_with("qnan") || rest.starts_with("snan") {
+            return Some(Number::NonFinite(T::NAN));
+        }
+        return None;
+    }
+    // Only plain decimal notation: digits, one dot, optional exponent.
+    let plain = body
+        .bytes()
+        .all(|b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'-' | b'+'))
+        && body
+            .bytes()
+            .next()
+            .is_some_and(|b| b.is_ascii_digit() || b == b'.');
+    if !plain {
+        return None;
+    }
+    let v: T = body.parse().ok()?;
+    let v = signed(v);
+    if v.is_finite() {
+        Some(Number::Finite(v))
+    } else {
+        Some(Number::NonFinite(v))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lines(input: &[u8]) -> Vec<(u64, Vec<u8>)> {
+        let mut r = LineReader::new(input, "t");
+        let mut out = Vec::new();
+        while let Some(l) = r.next_line().unwrap() {
+            out.push((l.number, l.bytes.to_vec()));
+        }
+        out
+    }
+
+    #[test]
+    fn splits_lf_and_crlf_and_keeps_numbers() {
+        let l = lines(b"a b\r\nc\n\nd");
+        assert_eq!(
+            l,
+            vec![
+                (1, b"a b".to_vec()),
+                (2, b"c".to_vec()),
+                (3, b"".to_vec()),
+                (4, b"d".to_vec())
+            ]
+        );
+    }
+
+    #[test]
+    fn tokens_have_columns() {
+        let line = Line {
+            number: 7,
+            bytes: b"  12\t-3  x",
+        };
+        let t: Vec<(u64, u64, Vec<u8>)> = line
+            .tokens()
+            .map(|t| (t.pos.line, t.pos.col, t.bytes.to_vec()))
+            .collect();
+        assert_eq!(
+            t,
+            vec![
+                (7, 3, b"12".to_vec()),
+                (7, 6, b"-3".to_vec()),
+                (7, 10, b"x".to_vec())
+            ]
+        );
+    }
+
+    #[test]
+    fn refuses_overlong_line_without_reading_it_all() {
+        let big = vec![b'1'; MAX_LINE_LEN + 10];
+        let mut r = LineReader::new(&big[..], "big.fap");
+        let e = r.next_line().err().unwrap();
+        assert!(e.to_string().contains("big.fap:1:1"), "{e}");
+    }
+
+    #[test]
+    fn refuses_binary() {
+        let mut r = LineReader::new(&b"1 2\n3 \x00 4\n"[..], "g");
+        assert!(r.next_line().unwrap().is_some());
+        let e = r.next_line().err().unwrap();
+        assert!(e.to_string().starts_with("g:2:3:"), "{e}");
+    }
+
+    #[test]
+    fn numbers() {
+        assert_eq!(parse_number(b"-12"), Some(Number::Finite(-12.0)));
+        assert_eq!(parse_number(b"+7"), Some(Number::Finite(7.0)));
+        assert_eq!(parse_number(b"2.5"), Some(Number::Finite(2.5)));
+        assert_eq!(parse_number(b"-.5e1"), Some(Number::Finite(-5.0)));
+        assert_eq!(
+            parse_number(b"-inf"),
+            Some(Number::NonFinite(f64::NEG_INFINITY))
+        );
+        assert_eq!(
+            parse_number(b"1.#INF00"),
+            Some(Number::NonFinite(f64::INFINITY))
+        );
+        assert!(matches!(parse_number(b"NaN"), Some(Number::NonFinite(v)) if v.is_nan()));
+        assert_eq!(parse_value(b"0.1"), Some(Number::Finite(0.1f32)));
+        assert_eq!(parse_value(b"1e39"), Some(Number::NonFinite(f32::INFINITY)));
+        assert!(matches!(parse_number(b"-1.#IND00"), Some(Number::NonFinite(v)) if v.is_nan()));
+        assert_eq!(
+            parse_number(b"1e999"),
+            Some(Number::NonFinite(f64::INFINITY))
+        );
+        assert_eq!(parse_number(b"abc"), None);
+        assert_eq!(parse_number(b"1-2"), None);
+        assert_eq!(parse_number(b"-"), None);
+        assert_eq!(parse_number(b""), None);
+        assert_eq!(parse_number(b"0x10"), None);
+    }
+}

@@ -1,0 +1,20 @@
+//! fbaview: a viewer and toolkit for MPEG-4 Face and Body Animation (ISO/IEC 14496-2 FBA).
+//!
+//! Data flows one way (see `DESIGN.md`): [`formats`] (text files) produce an
+//! [`anim::Animation`]; everything downstream consumes one. [`standard`] holds the MPEG-4
+//! tables as data. [`load`] picks a reader by file type, and [`report`] computes what `info`
+//! and `dump` print.
+
+pub mod anim;
+pub mod formats;
+pub mod load;
+pub mod report;
+pub mod standard;
+
+/// The bundled demo animation (authored for fbaview; see `assets/README.md`).
+pub mod demo {
+    /// `assets/demo.fap`.
+    pub const FAP: &[u8] = include_bytes!("../assets/demo.fap");
+    /// `assets/demo.bap`.
+    pub const BAP: &[u8] = include_bytes!("../assets/demo.bap");
+}

@@ -1,0 +1,268 @@
+//! The `fbaview` command line: parse arguments, call the library, map errors to exit codes
+//! (0 success, 2 bad input, 1 internal failure).
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use fbaview::anim::{Animation, BapAngleUnit};
+use fbaview::formats::{self, TextFormat};
+use fbaview::load::{self, LoadError, LoadedFile};
+use fbaview::report::{self, FrameRange};
+
+/// A viewer and toolkit for MPEG-4 Face and Body Animation (.fap, .bap, .epf).
+#[derive(Parser, Debug)]
+#[command(name = "fbaview", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Summarise files: format, version, name, fps, frames, parameters ever set, value ranges,
+    /// notes and warnings.
+    Info {
+        /// Files to describe (.fap, .bap, .epf).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad (VREng's
+        /// reading of 3.2 files).
+        #[arg(long, default_value = "1e-5rad")]
+        bap_angle_unit: BapAngleUnit,
+    },
+    /// Print the values in effect per frame (after mask semantics), only parameters ever set.
+    Dump {
+        /// Animation files: one .fap and/or one .bap.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Frames to print, both ends included: A..B, A.., ..B or N.
+        #[arg(long)]
+        frames: Option<FrameRange>,
+        /// Print JSON: {"fps":..,"frames":[{"frame":n,"fap":{..},"bap":{..},..}]}.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Convert between formats (normalising): .fap/.bap in, .fap/.bap/.epf out.
+    Convert {
+        /// Input files: one .fap and/or one .bap (or one .epf to normalise it).
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output file; its extension picks the format.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+}
+
+/// A failure and whether the input is to blame.
+struct Failure {
+    bad_input: bool,
+    error: anyhow::Error,
+}
+
+impl From<LoadError> for Failure {
+    fn from(e: LoadError) -> Self {
+        Failure {
+            bad_input: e.is_bad_input(),
+            error: e.into(),
+        }
+    }
+}
+
+impl From<formats::Error> for Failure {
+    fn from(e: formats::Error) -> Self {
+        Failure {
+            bad_input: e.is_bad_input(),
+            error: e.into(),
+        }
+    }
+}
+
+fn bad_input(msg: String) -> Failure {
+    Failure {
+        bad_input: true,
+        error: anyhow::anyhow!(msg),
+    }
+}
+
+fn internal(e: anyhow::Error) -> Failure {
+    Failure {
+        bad_input: false,
+        error: e,
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            // A closed pipe (`fbaview dump … | head`) is not an error worth reporting.
+            if f.error
+                .downcast_ref::<std::io::Error>()
+                .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+            {
+                return ExitCode::SUCCESS;
+            }
+            eprintln!("fbaview: error: {:#}", f.error);
+            ExitCode::from(if f.bad_input { 2 } else { 1 })
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        None => {
+            // Until the viewer exists: describe the bundled demo animation.
+            let files = load::demo()?;
+            print_info(&files, false, BapAngleUnit::default())
+        }
+        Some(Command::Info {
+            files,
+            json,
+            bap_angle_unit,
+        }) => {
+            let mut loaded = Vec::new();
+            let mut epf_reports = Vec::new();
+            for f in &files {
+                if TextFormat::from_path(f) == Some(TextFormat::Epf) {
+                    epf_reports.push(epf_info(f)?);
+                } else {
+                    loaded.push(load::load_file(f)?);
+                }
+            }
+            for (text, value) in &epf_reports {
+                if json {
+                    println_json(value)?;
+                } else {
+                    print_out(text)?;
+                }
+            }
+            print_info(&loaded, json, bap_angle_unit)
+        }
+        Some(Command::Dump {
+            files,
+            frames,
+            json,
+        }) => {
+            let anim = load_animation(&files)?;
+            let range = frames.unwrap_or(FrameRange {
+                first: 0,
+                last: None,
+            });
+            if json {
+                println_json(&report::dump_json(&anim, range))
+            } else {
+                let stdout = std::io::stdout();
+                let mut out = std::io::BufWriter::new(stdout.lock());
+                report::dump_text(&anim, range, &mut out)
+                    .and_then(|()| out.flush())
+                    .map_err(|e| internal(e.into()))
+            }
+        }
+        Some(Command::Convert { inputs, output }) => convert(&inputs, &output),
+    }
+}
+
+fn load_animation(files: &[PathBuf]) -> Result<Animation, Failure> {
+    let loaded: Vec<LoadedFile> = files
+        .iter()
+        .map(|f| load::load_file(f))
+        .collect::<Result<_, _>>()?;
+    for f in &loaded {
+        for w in &f.warnings {
+            eprintln!("{w}");
+        }
+    }
+    Ok(load::combine(&loaded)?)
+}
+
+fn epf_info(path: &Path) -> Result<(String, serde_json::Value), Failure> {
+    let e = formats::epf::read_epf_file(path)?;
+    let planes = &e.value.planes;
+    let intra = planes.iter().filter(|p| p.is_intra).count();
+    let mut text = format!(
+        "{}\n  format   epf\n  planes   {} ({} I, {} P)\n",
+        path.display(),
+        planes.len(),
+        intra,
+        planes.len() - intra
+    );
+    for w in &e.warnings {
+        text.push_str(&format!("  {w}\n"));
+    }
+    let json = serde_json::json!({
+        "file": path.display().to_string(),
+        "format": "epf",
+        "planes": planes.len(),
+        "i_planes": intra,
+        "warnings": e.warnings.iter().map(ToString::to_string).collect::<Vec<_>>(),
+    });
+    Ok((text, json))
+}
+
+fn print_info(files: &[LoadedFile], json: bool, unit: BapAngleUnit) -> Result<(), Failure> {
+    for f in files {
+        let info = report::file_info(f, unit);
+        if json {
+            let v = serde_json::to_value(&info).map_err(|e| internal(e.into()))?;
+            println_json(&v)?;
+        } else {
+            print_out(&info.to_text())?;
+        }
+    }
+    Ok(())
+}
+
+fn print_out(s: &str) -> Result<(), Failure> {
+    let stdout = std::io::stdout();
+    let mut lock = stdout.lock();
+    lock.write_all(s.as_bytes())
+        .and_then(|()| lock.flush())
+        .map_err(|e| internal(e.into()))
+}
+
+fn println_json(v: &serde_json::Value) -> Result<(), Failure> {
+    let s = serde_json::to_string(v).map_err(|e| internal(e.into()))?;
+    print_out(&format!("{s}\n"))
+}
+
+fn convert(inputs: &[PathBuf], output: &Path) -> Result<(), Failure> {
+    let Some(out_format) = TextFormat::from_path(output) else {
+        return Err(bad_input(format!(
+            "{}: unknown output type (expected .fap, .bap or .epf)",
+            output.display()
+        )));
+    };
+    if out_format == TextFormat::Epf {
+        let [input] = inputs else {
+            return Err(bad_input(
+                "an .epf output takes exactly one .epf input".into(),
+            ));
+        };
+        if TextFormat::from_path(input) != Some(TextFormat::Epf) {
+            return Err(bad_input(format!(
+                "{}: an .epf output needs an .epf input",
+                input.display()
+            )));
+        }
+        let e = formats::epf::read_epf_file(input)?;
+        for w in &e.warnings {
+            eprintln!("{w}");
+        }
+        formats::epf::write_epf_file(&e.value, output)?;
+        return Ok(());
+    }
+    let anim = load_animation(inputs)?;
+    match out_format {
+        TextFormat::Fap => formats::fap::write_fap_file(&anim, output)?,
+        TextFormat::Bap => formats::bap::write_bap_file(&anim, output)?,
+        TextFormat::Epf => unreachable!("handled above"),
+    }
+    Ok(())
+}
