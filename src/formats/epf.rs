@@ -578,3 +578,114 @@ pub fn write_epf(params: &EncoderParams, w: &mut dyn Write) -> std::io::Result<(
 pub fn write_epf_file(params: &EncoderParams, path: &Path) -> Result<(), Error> {
     write_atomically(path, |w| write_epf(params, w))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn read(s: &str) -> Loaded<EncoderParams> {
+        read_epf(s.as_bytes(), "t.epf").unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// The plausible minimal EPF of `fba-bitstream.md` §8.3, with full range lists.
+    fn example() -> String {
+        let list = |v: i32| vec![v.to_string(); LOW_LEVEL_FAPS].join(" ");
+        format!(
+            "# plane 0: intra, FAPs only, 25 fps\nFBM 1\nFFR 0\nISI 1\nFRR 25 0 0\nFQU 1\n\
+             FMT 0 3 3 3 3 3 3 3 3 3\nFIX {}\nFIN {}\nFPX {}\nFPN {}\nFBM 1\nFFR 1\nISI 0\n",
+            list(1080),
+            list(-1080),
+            list(360),
+            list(-360)
+        )
+    }
+
+    #[test]
+    fn reads_the_minimal_example() {
+        let e = read(&example());
+        assert!(e.warnings.is_empty(), "{:?}", e.warnings);
+        let p = &e.value.planes;
+        assert_eq!(p.len(), 2);
+        assert_eq!((p[0].fba_mask, p[0].face_frame, p[0].is_intra), (1, Some(0), true));
+        assert_eq!(
+            p[0].face_frame_rate,
+            Some(FrameRate {
+                rate: 25,
+                seconds: 0,
+                frequency_offset: false
+            })
+        );
+        assert_eq!(p[0].fap_quant, Some(1));
+        let fmt = p[0].fap_mask_types.as_ref().unwrap();
+        assert_eq!(fmt.len(), 10);
+        assert_eq!(fmt[0].mask_type, 0);
+        assert!(fmt[1..].iter().all(|g| g.mask_type == 3 && g.mask.is_empty()));
+        assert_eq!(p[0].fap_i_max.as_ref().unwrap()[0], 1080);
+        assert_eq!(p[0].fap_p_min.as_ref().unwrap()[65], -360);
+        assert_eq!((p[1].face_frame, p[1].is_intra), (Some(1), false));
+    }
+
+    #[test]
+    fn group_masks_follow_mask_types_1_and_2() {
+        // Group 1 (2 FAPs) type 1 with its mask, group 2 (16 FAPs) type 2 with its mask.
+        let g2 = "1 0 1 0 1 0 1 0 1 0 1 0 1 0 1 0";
+        let e = read(&format!("FBM 1\nFFR 0\nISI 1\nFMT 1 1 0 2 {g2} 0 0 0 0 0 0 0 0\n"));
+        let fmt = e.value.planes[0].fap_mask_types.clone().unwrap();
+        assert_eq!(fmt[0], GroupMask { mask_type: 1, mask: vec![true, false] });
+        assert_eq!(fmt[1].mask_type, 2);
+        assert_eq!(fmt[1].mask.len(), 16);
+        assert!(fmt[1].mask[0] && !fmt[1].mask[1]);
+        // BMT: group 6 (5 BAPs) type 1.
+        let rest = " 0".repeat(17);
+        let e = read(&format!("FBM 2\nBFR 0\nISI 1\nBMT 0 0 0 0 0 1 1 0 0 1 0 3{rest}\n"));
+        let bmt = e.value.planes[0].bap_mask_types.clone().unwrap();
+        assert_eq!(bmt.len(), 24);
+        assert_eq!(bmt[5].mask, vec![true, false, false, true, false]);
+        assert_eq!(bmt[6].mask_type, 3);
+    }
+
+    #[test]
+    fn overview_frr_typo_and_comments() {
+        let e = read("FBM 1 // each frame starts with this line\nFRR 7\nISI 0\n");
+        assert_eq!(e.value.planes[0].face_frame, Some(7));
+        assert!(e.warnings[0].message.contains("read as FFR"));
+        // At the very end of the file too.
+        let e = read("FBM 1\nISI 0\nFRR 9");
+        assert_eq!(e.value.planes[0].face_frame, Some(9));
+        // A real FRR spanning lines is not the typo.
+        let e = read("FBM 1\nFFR 0\nISI 1\nFRR 30\n0 1\n");
+        let r = e.value.planes[0].face_frame_rate.unwrap();
+        assert_eq!((r.rate, r.seconds, r.frequency_offset), (30, 0, true));
+        assert!((r.fps() - 29.97).abs() < 0.001);
+    }
+
+    #[test]
+    fn warns_for_intra_only_tags_in_p_planes_and_tags_outside_fbm() {
+        let e = read("FBM 1\nFFR 1\nISI 0\nFQU 2\nBQU 3\n");
+        let m: Vec<&str> = e.warnings.iter().map(|w| w.message.as_str()).collect();
+        assert!(m[0].contains("FQU belongs only in an I-frame"), "{m:?}");
+        assert!(m[1].contains("BQU is a BAP tag but this plane's FBM 1"), "{m:?}");
+        assert_eq!(e.warnings[0].pos, Pos { line: 4, col: 1 });
+    }
+
+    #[test]
+    fn write_read_round_trip() {
+        let mut e = read(&example()).value;
+        e.planes[1].body_frame = Some(3);
+        e.planes[1].fba_mask = 3;
+        e.planes[0].bap_i_max = Some((0..NUM_BAPS as i32).collect());
+        e.planes[0].face_time_code = Some(TimeCode {
+            hours: 1,
+            minutes: 2,
+            marker: true,
+            seconds: 3,
+        });
+        e.planes[0].gender = Some(true);
+        e.planes[0].coding_type = Some(0);
+        e.planes[0].face_skip_frames = Some(15);
+        let mut out = Vec::new();
+        write_epf(&e, &mut out).unwrap();
+        let back = read_epf(&out[..], "w.epf").unwrap();
+        assert_eq!(back.value, e);
+    }
+}

@@ -1,0 +1,33 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use fbaview::load::{LoadedFile, load_file};
+
+/// `../shared/samples/<name>`, beside the checkout (as CI lays it out).
+pub fn sample(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/samples")
+        .join(name)
+}
+
+/// Every sample animation file (`.fap`, `.bap`).
+pub fn all_samples() -> Vec<PathBuf> {
+    let dir = sample("");
+    let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .unwrap_or_else(|e| panic!("{}: {e} (shared/ must sit beside the checkout)", dir.display()))
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            p.extension()
+                .is_some_and(|e| e == "fap" || e == "bap")
+        })
+        .collect();
+    v.sort();
+    v
+}
+
+pub fn load(name: &str) -> LoadedFile {
+    let p = sample(name);
+    load_file(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
