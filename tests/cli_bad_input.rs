@@ -20,7 +20,12 @@ struct Case {
     expect: Vec<String>,
 }
 
-fn case(name: &'static str, file: &'static str, content: impl Into<Vec<u8>>, expect: &[&str]) -> Case {
+fn case(
+    name: &'static str,
+    file: &'static str,
+    content: impl Into<Vec<u8>>,
+    expect: &[&str],
+) -> Case {
     Case {
         name,
         file,
@@ -37,7 +42,12 @@ fn cases() -> Vec<Case> {
     };
     vec![
         case("empty file", "empty.fap", "", &["empty.fap:1:1:", "empty"]),
-        case("only comments", "comments.fap", "# nothing\n\n#\n", &["comments.fap:1:1:", "empty"]),
+        case(
+            "only comments",
+            "comments.fap",
+            "# nothing\n\n#\n",
+            &["comments.fap:1:1:", "empty"],
+        ),
         case(
             "truncated first mask",
             "short.fap",
@@ -48,25 +58,40 @@ fn cases() -> Vec<Case> {
             "truncated later mask",
             "later.fap",
             format!("2.1 x 25 2\n{MASK68}\n0 1 2 3\n0 0 1 1\n1 1 2 3\n"),
-            &["later.fap:4:8:", "mask has 4 entries", "expected 68 like the first mask line (line 2)"],
+            &[
+                "later.fap:4:8:",
+                "mask has 4 entries",
+                "expected 68 like the first mask line (line 2)",
+            ],
         ),
         case(
             "mask digit not 0/1",
             "digit.fap",
-            format!("2.1 x 25 1\n{}\n0 1 2 3\n", MASK68.replacen("1 1 1", "1 2 1", 1)),
+            format!(
+                "2.1 x 25 1\n{}\n0 1 2 3\n",
+                MASK68.replacen("1 1 1", "1 2 1", 1)
+            ),
             &["digit.fap:2:7:", "mask entry must be 0 or 1, found `2`"],
         ),
         case(
             "non-numeric value",
             "nan-token.fap",
             format!("2.1 x 25 1\n{MASK68}\n0 1 abc 3\n"),
-            &["nan-token.fap:3:5:", "expected a number for FAP 4 lower_t_midlip, found `abc`"],
+            &[
+                "nan-token.fap:3:5:",
+                "expected a number for FAP 4 lower_t_midlip, found `abc`",
+            ],
         ),
         case(
             "too few values",
             "few.fap",
             format!("2.1 x 25 1\n{MASK68}\n0 1 2\n"),
-            &["few.fap:3:6:", "expected 3 values", "found 2", "mask on line 2"],
+            &[
+                "few.fap:3:6:",
+                "expected 3 values",
+                "found 2",
+                "mask on line 2",
+            ],
         ),
         case(
             "too many values",
@@ -78,7 +103,10 @@ fn cases() -> Vec<Case> {
             "negative fps",
             "negfps.fap",
             format!("2.1 x -25 1\n{MASK68}\n0 1 2 3\n"),
-            &["negfps.fap:1:7:", "frame rate must be a positive number, found `-25`"],
+            &[
+                "negfps.fap:1:7:",
+                "frame rate must be a positive number, found `-25`",
+            ],
         ),
         case(
             "non-numeric fps",
@@ -90,7 +118,10 @@ fn cases() -> Vec<Case> {
             "header too short",
             "header.fap",
             "2.1 x\n",
-            &["header.fap:1:1:", "expected a header `<version> <name> <fps> <frames>`"],
+            &[
+                "header.fap:1:1:",
+                "expected a header `<version> <name> <fps> <frames>`",
+            ],
         ),
         case(
             "header frame count not a number",
@@ -211,7 +242,13 @@ fn missing_file_and_unknown_type_exit_2() {
     let (code, _, err) = run(&["info", "/nonexistent/x.fap"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("/nonexistent/x.fap"));
-    let (code, _, err) = run(&["info", Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml").to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "info",
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("Cargo.toml")
+            .to_str()
+            .unwrap(),
+    ]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown file type"));
 }

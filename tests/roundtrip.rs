@@ -99,7 +99,14 @@ fn frames(kind: TrackKind) -> impl Strategy<Value = Vec<(u32, Vec<bool>, Vec<f32
             prop::collection::vec(prop::bool::weighted(0.3), n),
             prop::collection::vec(value(), n),
             (0u8..15, 0u8..15, 0u8..64, any::<bool>()),
-            (0u8..7, 0u8..64, 0u8..7, 0u8..64, any::<bool>(), any::<bool>()),
+            (
+                0u8..7,
+                0u8..64,
+                0u8..7,
+                0u8..64,
+                any::<bool>(),
+                any::<bool>(),
+            ),
         )
             .prop_map(move |(gap, mask, vals, vis, exp)| {
                 let mut out = Vec::new();

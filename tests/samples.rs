@@ -41,7 +41,10 @@ fn xface_anger() {
     let (t, f) = face("xface_anger.fap");
     assert_eq!((t.len(), t.fps()), (108, 25.0));
     assert_eq!(f.source.version.as_deref(), Some("2.1"));
-    assert_eq!(f.animation.name, r"C:\Users\balci\Work\FACE\exml2fap\files\TempFile");
+    assert_eq!(
+        f.animation.name,
+        r"C:\Users\balci\Work\FACE\exml2fap\files\TempFile"
+    );
     assert!(f.warnings.is_empty(), "{:?}", f.warnings);
     // Line 103: "50 82 -83 -215 56 56 ..." with FAPs 3-20, 23-26, 31-42, 48-60, 63 set.
     let fr = f.animation.frame(50);
@@ -138,7 +141,10 @@ fn greta_cpp_walk_169_entry_masks_remapped() {
     assert_eq!(t.ever_set().count(), 169);
     // Line 3, frame 0: "0 -284 11196 -1429 24928 ..." = old (and new) BAPs 1, 2, 3, 4.
     let fr = f.animation.frame(0);
-    assert_eq!((fr.bap(1), fr.bap(2), fr.bap(3), fr.bap(4)), (-284.0, 11196.0, -1429.0, 24928.0));
+    assert_eq!(
+        (fr.bap(1), fr.bap(2), fr.bap(3), fr.bap(4)),
+        (-284.0, 11196.0, -1429.0, 24928.0)
+    );
     // Old BAPs 48.. are fingers (new 125..), old 98.. the spine (new 51..): skullbase never set.
     assert!(!fr.bap_set.get(47) && fr.bap_set.get(124) && fr.bap_set.get(50));
 }
@@ -149,7 +155,10 @@ fn greta_cpp_empty_bap() {
     assert_eq!((t.len(), t.fps()), (15, 25.0));
     let fr = f.animation.frame(0);
     // Mask line 2 sets old BAPs 32..=97; line 3 starts "0 -335 -357 12257".
-    assert_eq!((fr.bap(32), fr.bap(33), fr.bap(34)), (-335.0, -357.0, 12257.0));
+    assert_eq!(
+        (fr.bap(32), fr.bap(33), fr.bap(34)),
+        (-335.0, -357.0, 12257.0)
+    );
     // Old 48 maps to new 125 (l_pinky1_flexion): the 17th value, -155690.
     assert_eq!(fr.bap(125), -155690.0);
 }
@@ -167,7 +176,10 @@ fn greta_java_salutation_295_entries_wrong_count_late_start() {
     assert!(f.animation.frame(3).bap_set.is_empty());
     // Line 101 is frame 53: "53 -18136 -49897 355 -6214".
     let fr = f.animation.frame(53);
-    assert_eq!((fr.bap(32), fr.bap(33), fr.bap(34), fr.bap(35)), (-18136.0, -49897.0, 355.0, -6214.0));
+    assert_eq!(
+        (fr.bap(32), fr.bap(33), fr.bap(34), fr.bap(35)),
+        (-18136.0, -49897.0, 355.0, -6214.0)
+    );
 }
 
 #[test]
@@ -180,7 +192,10 @@ fn vreng_hi_32_with_186_entries() {
     assert_eq!(t.distinct_masks(), 4);
     // Line 3, frame 0: BAPs 32..=39 then 42..=47, 69..=71, 184..=186.
     let fr = f.animation.frame(0);
-    assert_eq!((fr.bap(32), fr.bap(36), fr.bap(39)), (4167.0, 67744.0, 3678.0));
+    assert_eq!(
+        (fr.bap(32), fr.bap(36), fr.bap(39)),
+        (4167.0, 67744.0, 3678.0)
+    );
     assert_eq!(fr.bap(186), 17.0);
 }
 
@@ -192,7 +207,10 @@ fn vreng_bye_clap_bof_show() {
     assert_eq!((t.len(), t.fps(), t.distinct_masks()), (59, 30.0, 8));
     // Line 63, frame 30.
     let fr = f.animation.frame(30);
-    assert_eq!((fr.bap(32), fr.bap(39), fr.bap(43)), (13159.0, 62266.0, 21443.0));
+    assert_eq!(
+        (fr.bap(32), fr.bap(39), fr.bap(43)),
+        (13159.0, 62266.0, 21443.0)
+    );
     // All finger flexions negative on both hands (SOURCES.md).
     assert_eq!((fr.bap(131), fr.bap(132)), (-34906.0, -34906.0));
     let (t, _) = body("bof.bap");

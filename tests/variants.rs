@@ -43,7 +43,11 @@ fn non_finite_values_are_clamped_with_a_positioned_warning() {
     assert_eq!((f.fap(3), f.fap(4), f.fap(5)), (4320.0, -1200.0, 0.0));
     assert_eq!(l.warnings.len(), 3);
     assert_eq!(l.warnings[0].pos.to_string(), "3:3");
-    assert!(l.warnings[0].message.contains("FAP 3 open_jaw is `inf`; clamped to 4320"));
+    assert!(
+        l.warnings[0]
+            .message
+            .contains("FAP 3 open_jaw is `inf`; clamped to 4320")
+    );
     assert_eq!(l.warnings[2].pos.to_string(), "3:17");
 }
 
@@ -51,10 +55,26 @@ fn non_finite_values_are_clamped_with_a_positioned_warning() {
 fn skipped_frames_and_wrong_header_count_warn_and_the_data_wins() {
     let m = mask68(&[3]);
     let l = read_fap(&format!("2.1 x 10 7\n{m}\n0 1\n{m}\n4 2\n{m}\n4 3\n"));
-    let msgs: Vec<String> = l.warnings.iter().map(|w| format!("{}: {}", w.pos, w.message)).collect();
-    assert!(msgs.iter().any(|m| m.starts_with("5:1: frame numbers skip from 0 to 4")), "{msgs:?}");
-    assert!(msgs.iter().any(|m| m.starts_with("7:1: frame number 4 does not follow 4; read as 5")), "{msgs:?}");
-    assert!(msgs.iter().any(|m| m.contains("header says 7 frames but the file has 3")), "{msgs:?}");
+    let msgs: Vec<String> = l
+        .warnings
+        .iter()
+        .map(|w| format!("{}: {}", w.pos, w.message))
+        .collect();
+    assert!(
+        msgs.iter()
+            .any(|m| m.starts_with("5:1: frame numbers skip from 0 to 4")),
+        "{msgs:?}"
+    );
+    assert!(
+        msgs.iter()
+            .any(|m| m.starts_with("7:1: frame number 4 does not follow 4; read as 5")),
+        "{msgs:?}"
+    );
+    assert!(
+        msgs.iter()
+            .any(|m| m.contains("header says 7 frames but the file has 3")),
+        "{msgs:?}"
+    );
     let a = l.value;
     assert_eq!(a.face.as_ref().unwrap().len(), 3);
     // Frames 1..3 hold frame 0's value.
@@ -67,11 +87,31 @@ fn skipped_frames_and_wrong_header_count_warn_and_the_data_wins() {
 #[test]
 fn viseme_and_expression_as_4_and_6_values() {
     let m = mask68(&[1, 2, 3]);
-    let l = read_fap(&format!("2.1 x 25 1\n{m}\n0 1 10 20 0 3 40 6 63 0 1 -100\n"));
+    let l = read_fap(&format!(
+        "2.1 x 25 1\n{m}\n0 1 10 20 0 3 40 6 63 0 1 -100\n"
+    ));
     let f = l.value.frame(0);
-    assert_eq!((f.viseme.select1, f.viseme.select2, f.viseme.blend, f.viseme.def), (1, 10, 20, false));
+    assert_eq!(
+        (
+            f.viseme.select1,
+            f.viseme.select2,
+            f.viseme.blend,
+            f.viseme.def
+        ),
+        (1, 10, 20, false)
+    );
     let e = f.expression;
-    assert_eq!((e.select1, e.intensity1, e.select2, e.intensity2, e.init_face, e.def), (3, 40, 6, 63, false, true));
+    assert_eq!(
+        (
+            e.select1,
+            e.intensity1,
+            e.select2,
+            e.intensity2,
+            e.init_face,
+            e.def
+        ),
+        (3, 40, 6, 63, false, true)
+    );
     assert_eq!(f.fap(3), -100.0);
 }
 
@@ -106,7 +146,13 @@ fn header_name_with_blanks_and_float_fps() {
 
 #[test]
 fn bap_masks_of_186_188_296_295_and_169_entries() {
-    for (n, version) in [(186, "3.1"), (188, "3.1"), (296, "3.2"), (295, "2.1"), (169, "0.0")] {
+    for (n, version) in [
+        (186, "3.1"),
+        (188, "3.1"),
+        (296, "3.2"),
+        (295, "2.1"),
+        (169, "0.0"),
+    ] {
         let s = format!("{version} x 25 1\n{}\n0 111 222\n", maskn(n, &[1, n]));
         let l = bap::read_bap(s.as_bytes(), "v.bap").unwrap();
         assert_eq!(l.source.mask_len, Some(n));
@@ -130,7 +176,12 @@ fn version_does_not_decide_the_mask_length() {
 
 #[test]
 fn empty_frames_with_only_a_frame_number() {
-    let s = format!("3.1 x 25 3\n{}\n0 5\n{}\n1\n{}\n2 7\n", maskn(186, &[39]), maskn(186, &[]), maskn(186, &[39]));
+    let s = format!(
+        "3.1 x 25 3\n{}\n0 5\n{}\n1\n{}\n2 7\n",
+        maskn(186, &[39]),
+        maskn(186, &[]),
+        maskn(186, &[39])
+    );
     let l = bap::read_bap(s.as_bytes(), "v.bap").unwrap();
     let a = l.value;
     assert_eq!(a.frame(1).bap(39), 5.0);

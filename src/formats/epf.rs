@@ -606,7 +606,10 @@ mod tests {
         assert!(e.warnings.is_empty(), "{:?}", e.warnings);
         let p = &e.value.planes;
         assert_eq!(p.len(), 2);
-        assert_eq!((p[0].fba_mask, p[0].face_frame, p[0].is_intra), (1, Some(0), true));
+        assert_eq!(
+            (p[0].fba_mask, p[0].face_frame, p[0].is_intra),
+            (1, Some(0), true)
+        );
         assert_eq!(
             p[0].face_frame_rate,
             Some(FrameRate {
@@ -619,7 +622,11 @@ mod tests {
         let fmt = p[0].fap_mask_types.as_ref().unwrap();
         assert_eq!(fmt.len(), 10);
         assert_eq!(fmt[0].mask_type, 0);
-        assert!(fmt[1..].iter().all(|g| g.mask_type == 3 && g.mask.is_empty()));
+        assert!(
+            fmt[1..]
+                .iter()
+                .all(|g| g.mask_type == 3 && g.mask.is_empty())
+        );
         assert_eq!(p[0].fap_i_max.as_ref().unwrap()[0], 1080);
         assert_eq!(p[0].fap_p_min.as_ref().unwrap()[65], -360);
         assert_eq!((p[1].face_frame, p[1].is_intra), (Some(1), false));
@@ -629,15 +636,25 @@ mod tests {
     fn group_masks_follow_mask_types_1_and_2() {
         // Group 1 (2 FAPs) type 1 with its mask, group 2 (16 FAPs) type 2 with its mask.
         let g2 = "1 0 1 0 1 0 1 0 1 0 1 0 1 0 1 0";
-        let e = read(&format!("FBM 1\nFFR 0\nISI 1\nFMT 1 1 0 2 {g2} 0 0 0 0 0 0 0 0\n"));
+        let e = read(&format!(
+            "FBM 1\nFFR 0\nISI 1\nFMT 1 1 0 2 {g2} 0 0 0 0 0 0 0 0\n"
+        ));
         let fmt = e.value.planes[0].fap_mask_types.clone().unwrap();
-        assert_eq!(fmt[0], GroupMask { mask_type: 1, mask: vec![true, false] });
+        assert_eq!(
+            fmt[0],
+            GroupMask {
+                mask_type: 1,
+                mask: vec![true, false]
+            }
+        );
         assert_eq!(fmt[1].mask_type, 2);
         assert_eq!(fmt[1].mask.len(), 16);
         assert!(fmt[1].mask[0] && !fmt[1].mask[1]);
         // BMT: group 6 (5 BAPs) type 1.
         let rest = " 0".repeat(17);
-        let e = read(&format!("FBM 2\nBFR 0\nISI 1\nBMT 0 0 0 0 0 1 1 0 0 1 0 3{rest}\n"));
+        let e = read(&format!(
+            "FBM 2\nBFR 0\nISI 1\nBMT 0 0 0 0 0 1 1 0 0 1 0 3{rest}\n"
+        ));
         let bmt = e.value.planes[0].bap_mask_types.clone().unwrap();
         assert_eq!(bmt.len(), 24);
         assert_eq!(bmt[5].mask, vec![true, false, false, true, false]);
@@ -664,7 +681,10 @@ mod tests {
         let e = read("FBM 1\nFFR 1\nISI 0\nFQU 2\nBQU 3\n");
         let m: Vec<&str> = e.warnings.iter().map(|w| w.message.as_str()).collect();
         assert!(m[0].contains("FQU belongs only in an I-frame"), "{m:?}");
-        assert!(m[1].contains("BQU is a BAP tag but this plane's FBM 1"), "{m:?}");
+        assert!(
+            m[1].contains("BQU is a BAP tag but this plane's FBM 1"),
+            "{m:?}"
+        );
         assert_eq!(e.warnings[0].pos, Pos { line: 4, col: 1 });
     }
 

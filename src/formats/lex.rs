@@ -111,12 +111,16 @@ impl<'a> Iterator for Tokens<'a> {
     }
 }
 
-/// Reads lines from a buffered byte stream, reusing one buffer.
+/// Reads lines from a buffered byte stream. A line that lies whole in the reader's buffer is
+/// returned in place (and consumed on the next call); only a line that straddles a buffer refill
+/// is copied into an own buffer.
 pub struct LineReader<R> {
     reader: R,
     buf: Vec<u8>,
     number: u64,
     file: String,
+    /// Bytes of the line returned last that are still to be consumed from `reader`.
+    pending: usize,
 }
 
 impl<R: BufRead> LineReader<R> {
@@ -126,6 +130,7 @@ impl<R: BufRead> LineReader<R> {
             buf: Vec::with_capacity(4096),
             number: 0,
             file: file.to_string(),
+            pending: 0,
         }
     }
 
@@ -136,8 +141,48 @@ impl<R: BufRead> LineReader<R> {
 
     /// The next line, without its line terminator, or `None` at end of input.
     pub fn next_line(&mut self) -> Result<Option<Line<'_>>, Error> {
-        self.buf.clear();
+        if self.pending > 0 {
+            self.reader.consume(std::mem::take(&mut self.pending));
+        }
         self.number += 1;
+        // Fast path: the whole line, newline included, is already in the reader's buffer.
+        let newline = loop {
+            match self.reader.fill_buf() {
+                Ok(c) if c.is_empty() => return Ok(None),
+                Ok(c) => break memchr::memchr(b'\n', c),
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(self.io_error(e)),
+            }
+        };
+        if let Some(i) = newline
+            && i < MAX_LINE_LEN + 1
+        {
+            // Same buffer again: nothing was consumed since the `fill_buf` above.
+            let chunk = match self.reader.fill_buf() {
+                Ok(c) => c,
+                Err(e) => {
+                    return Err(Error::Io {
+                        file: self.file.clone(),
+                        source: e,
+                    });
+                }
+            };
+            self.pending = i + 1;
+            let mut bytes = &chunk[..i];
+            if let [rest @ .., b'\r'] = bytes {
+                bytes = rest;
+            }
+            return check_text(&self.file, self.number, bytes);
+        }
+        self.next_line_copied()
+    }
+
+    /// The general case of [`next_line`](Self::next_line): a line that spans several reads of
+    /// the underlying reader (or is too long), gathered into `self.buf`.
+    #[cold]
+    #[inline(never)]
+    fn next_line_copied(&mut self) -> Result<Option<Line<'_>>, Error> {
+        self.buf.clear();
         loop {
             let chunk = match self.reader.fill_buf() {
                 Ok(c) => c,
@@ -181,21 +226,14 @@ impl<R: BufRead> LineReader<R> {
         if self.buf.last() == Some(&b'\r') {
             self.buf.pop();
         }
-        if let Some(i) = self.buf.iter().position(|&b| is_binary(b)) {
-            let n = self.number;
-            return Err(Error::syntax(
-                &self.file,
-                Pos {
-                    line: n,
-                    col: i as u64 + 1,
-                },
-                SyntaxError::Binary { byte: self.buf[i] },
-            ));
+        check_text(&self.file, self.number, &self.buf)
+    }
+
+    fn io_error(&self, source: std::io::Error) -> Error {
+        Error::Io {
+            file: self.file.clone(),
+            source,
         }
-        Ok(Some(Line {
-            number: self.number,
-            bytes: &self.buf,
-        }))
     }
 
     /// The next line that is neither blank nor a comment.
@@ -207,12 +245,37 @@ impl<R: BufRead> LineReader<R> {
                 Some(l) => l.is_blank_or_comment(),
             };
             if !skip {
-                return Ok(Some(Line {
-                    number: self.number,
-                    bytes: &self.buf,
-                }));
+                return self.current_line().map(Some);
             }
         }
+    }
+
+    /// The line [`next_line`](Self::next_line) returned last, again.
+    fn current_line(&mut self) -> Result<Line<'_>, Error> {
+        if self.pending == 0 {
+            return Ok(Line {
+                number: self.number,
+                bytes: &self.buf,
+            });
+        }
+        // In place: still the reader's current buffer, nothing consumed since.
+        let chunk = match self.reader.fill_buf() {
+            Ok(c) => c,
+            Err(e) => {
+                return Err(Error::Io {
+                    file: self.file.clone(),
+                    source: e,
+                });
+            }
+        };
+        let mut bytes = &chunk[..self.pending - 1];
+        if let [rest @ .., b'\r'] = bytes {
+            bytes = rest;
+        }
+        Ok(Line {
+            number: self.number,
+            bytes,
+        })
     }
 }
 
@@ -221,6 +284,50 @@ impl<R: BufRead> LineReader<R> {
 #[inline]
 fn is_binary(b: u8) -> bool {
     (b < 0x20 && !matches!(b, b'\t' | b'\r' | 0x0b | 0x0c)) || b == 0x7f
+}
+
+/// [`is_binary`] without branches, so that [`find_binary`] vectorises.
+#[inline(always)]
+fn is_binary_branchless(b: u8) -> bool {
+    let allowed_ctl = (b == b'\t') | (b == b'\r') | (b == 0x0b) | (b == 0x0c);
+    ((b < 0x20) & !allowed_ctl) | (b == 0x7f)
+}
+
+/// The index of the first [`is_binary`] byte, scanning 32 bytes at a time.
+#[inline]
+fn find_binary(bytes: &[u8]) -> Option<usize> {
+    const BLOCK: usize = 32;
+    let mut blocks = bytes.chunks_exact(BLOCK);
+    let mut at = 0;
+    for block in &mut blocks {
+        if block
+            .iter()
+            .fold(false, |any, &b| any | is_binary_branchless(b))
+        {
+            break;
+        }
+        at += BLOCK;
+    }
+    bytes[at..]
+        .iter()
+        .position(|&b| is_binary(b))
+        .map(|i| at + i)
+}
+
+/// A line as [`LineReader::next_line`] returns it, or the error for its first binary byte.
+#[inline]
+fn check_text<'a>(file: &str, number: u64, bytes: &'a [u8]) -> Result<Option<Line<'a>>, Error> {
+    if let Some(i) = find_binary(bytes) {
+        return Err(Error::syntax(
+            file,
+            Pos {
+                line: number,
+                col: i as u64 + 1,
+            },
+            SyntaxError::Binary { byte: bytes[i] },
+        ));
+    }
+    Ok(Some(Line { number, bytes }))
 }
 
 /// The result of reading one number token.

@@ -16,12 +16,14 @@ pub fn sample(name: &str) -> PathBuf {
 pub fn all_samples() -> Vec<PathBuf> {
     let dir = sample("");
     let mut v: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("{}: {e} (shared/ must sit beside the checkout)", dir.display()))
-        .map(|e| e.unwrap().path())
-        .filter(|p| {
-            p.extension()
-                .is_some_and(|e| e == "fap" || e == "bap")
+        .unwrap_or_else(|e| {
+            panic!(
+                "{}: {e} (shared/ must sit beside the checkout)",
+                dir.display()
+            )
         })
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "fap" || e == "bap"))
         .collect();
     v.sort();
     v
