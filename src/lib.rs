@@ -6,6 +6,7 @@
 //! and `dump` print.
 
 pub mod anim;
+pub mod codec;
 pub mod formats;
 pub mod load;
 pub mod report;

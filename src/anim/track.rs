@@ -324,6 +324,11 @@ impl TrackBuilder {
         self.values.reserve(frames.saturating_mul(values_per_frame));
     }
 
+    /// Changes the frame rate of the track being built.
+    pub fn set_fps(&mut self, fps: f64) {
+        self.fps = fps;
+    }
+
     /// The number of the last frame pushed.
     pub fn last_number(&self) -> Option<u32> {
         self.records.last().map(|r| r.number)

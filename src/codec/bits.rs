@@ -1,0 +1,324 @@
+//! MSB-first bit reader and writer over byte slices, with MPEG-4 start-code handling
+//! (`fba-bitstream.md` §1, §2.1). Arithmetic-coded runs add the FBA stuffing rule on top of these
+//! (see [`super::arith`]); plain fixed-length fields between runs are never stuffed.
+
+/// `0x000001BA`, fba_object_start_code (v1: face_object_start_code).
+pub const FBA_OBJECT_START_CODE: u32 = 0x0000_01BA;
+/// `0x000001BB`, fba_object_plane_start_code.
+pub const FBA_OBJECT_PLANE_START_CODE: u32 = 0x0000_01BB;
+/// Legacy object start code accepted by the reference-derived decoder.
+pub const FBA_OBJECT_START_CODE_OLD: u32 = 0x0000_0101;
+/// Legacy plane start code accepted by the reference-derived decoder.
+pub const FBA_OBJECT_PLANE_START_CODE_OLD: u32 = 0x0000_0103;
+/// `0x000001B1`, visual_object_sequence_end_code: the reference encoder ends FBA streams with it.
+pub const VISUAL_OBJECT_SEQUENCE_END_CODE: u32 = 0x0000_01B1;
+
+/// Reads bits MSB first. Reading past the end yields zero bits and is remembered, so that callers
+/// can tell a truncated stream from look-ahead (`fba-bitstream.md` §3.6: "feed zeros").
+#[derive(Debug, Clone)]
+pub struct BitReader<'a> {
+    data: &'a [u8],
+    pos: u64,
+}
+
+impl<'a> BitReader<'a> {
+    pub fn new(data: &'a [u8]) -> Self {
+        BitReader { data, pos: 0 }
+    }
+
+    /// Current position in bits from the start of the data.
+    #[inline]
+    pub fn pos(&self) -> u64 {
+        self.pos
+    }
+
+    /// Total length in bits.
+    #[inline]
+    pub fn len_bits(&self) -> u64 {
+        self.data.len() as u64 * 8
+    }
+
+    /// True when the position has gone beyond the data (zeros were fed).
+    #[inline]
+    pub fn overrun(&self) -> bool {
+        self.pos > self.len_bits()
+    }
+
+    /// Moves to an absolute bit position (may be beyond the end).
+    #[inline]
+    pub fn seek(&mut self, pos: u64) {
+        self.pos = pos;
+    }
+
+    /// One bit; 0 past the end.
+    #[inline]
+    pub fn read_bit(&mut self) -> u32 {
+        let p = self.pos;
+        self.pos += 1;
+        match self.data.get((p >> 3) as usize) {
+            Some(&b) => u32::from(b >> (7 - (p & 7) as u32)) & 1,
+            None => 0,
+        }
+    }
+
+    /// `n` bits (0..=32) as an unsigned number; zeros past the end.
+    #[inline]
+    pub fn read_bits(&mut self, n: u32) -> u32 {
+        debug_assert!(n <= 32);
+        let mut v: u64 = 0;
+        let mut left = n;
+        while left > 0 {
+            let p = self.pos;
+            let byte = self.data.get((p >> 3) as usize).copied().unwrap_or(0);
+            let avail = 8 - (p & 7) as u32;
+            let take = avail.min(left);
+            let bits = (u32::from(byte) >> (avail - take)) & ((1u32 << take) - 1);
+            v = (v << take) | u64::from(bits);
+            self.pos += u64::from(take);
+            left -= take;
+        }
+        v as u32
+    }
+
+    /// The next `n` bits without consuming them.
+    pub fn peek_bits(&self, n: u32) -> u32 {
+        let mut r = self.clone();
+        r.read_bits(n)
+    }
+
+    /// True at a byte boundary.
+    #[inline]
+    pub fn is_byte_aligned(&self) -> bool {
+        self.pos & 7 == 0
+    }
+
+    /// The position `nextbits_bytealigned()` looks at: the next byte boundary; when already
+    /// aligned, the current position, or the one after a `0x7F` stuffing byte.
+    pub fn next_aligned_pos(&self) -> u64 {
+        if self.is_byte_aligned() {
+            let at = (self.pos >> 3) as usize;
+            if self.data.get(at) == Some(&0x7F) {
+                self.pos + 8
+            } else {
+                self.pos
+            }
+        } else {
+            (self.pos | 7) + 1
+        }
+    }
+
+    /// MPEG-4 `nextbits_bytealigned()`: the 32 bits at [`Self::next_aligned_pos`], or `None` when
+    /// fewer than 32 bits remain there.
+    pub fn nextbits_bytealigned_32(&self) -> Option<u32> {
+        let at = self.next_aligned_pos();
+        if at + 32 > self.len_bits() {
+            return None;
+        }
+        let mut r = self.clone();
+        r.seek(at);
+        Some(r.read_bits(32))
+    }
+
+    /// True when only `next_start_code()` stuffing (a `0` then `1`s to the boundary, or one
+    /// `0x7F` byte) or nothing remains.
+    pub fn at_end(&self) -> bool {
+        self.next_aligned_pos() >= self.len_bits()
+    }
+
+    /// `next_start_code()`: skips the stuffing up to the next byte boundary (a `0` bit then `1`s,
+    /// or a whole `0x7F` byte when aligned). Returns false when the stuffing bits were not of
+    /// that form (the position still moves to the boundary).
+    pub fn next_start_code(&mut self) -> bool {
+        let target = self.next_aligned_pos();
+        let mut ok = true;
+        if self.is_byte_aligned() && target == self.pos {
+            return true;
+        }
+        let first = self.read_bit();
+        ok &= first == 0;
+        while self.pos < target {
+            ok &= self.read_bit() == 1;
+        }
+        ok
+    }
+
+    /// Searches byte-aligned from the current position for the start-code prefix `00 00 01`
+    /// and returns the full 32-bit code there, leaving the position on it.
+    pub fn find_start_code(&mut self) -> Option<u32> {
+        let from = (self.pos.div_ceil(8)) as usize;
+        let rest = self.data.get(from..)?;
+        let i = rest
+            .windows(4)
+            .position(|w| w[0] == 0 && w[1] == 0 && w[2] == 1)?;
+        self.pos = ((from + i) as u64) * 8;
+        Some(u32::from_be_bytes([
+            rest[i],
+            rest[i + 1],
+            rest[i + 2],
+            rest[i + 3],
+        ]))
+    }
+}
+
+/// Writes bits MSB first into a growing byte vector.
+#[derive(Debug, Clone, Default)]
+pub struct BitWriter {
+    bytes: Vec<u8>,
+    cur: u8,
+    nbits: u32,
+}
+
+impl BitWriter {
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Bits written so far.
+    #[inline]
+    pub fn len_bits(&self) -> u64 {
+        self.bytes.len() as u64 * 8 + u64::from(self.nbits)
+    }
+
+    #[inline]
+    pub fn put_bit(&mut self, bit: u32) {
+        self.cur = (self.cur << 1) | (bit & 1) as u8;
+        self.nbits += 1;
+        if self.nbits == 8 {
+            self.bytes.push(self.cur);
+            self.cur = 0;
+            self.nbits = 0;
+        }
+    }
+
+    /// Writes the low `n` bits of `value` (n ≤ 32), most significant first.
+    #[inline]
+    pub fn put_bits(&mut self, value: u32, n: u32) {
+        debug_assert!(n <= 32);
+        debug_assert!(n == 32 || value >> n == 0, "{value} does not fit {n} bits");
+        for i in (0..n).rev() {
+            self.put_bit((value >> i) & 1);
+        }
+    }
+
+    #[inline]
+    pub fn is_byte_aligned(&self) -> bool {
+        self.nbits == 0
+    }
+
+    /// `next_start_code()`: a `0` then `1`s to the byte boundary, or `0x7F` when aligned.
+    pub fn next_start_code(&mut self) {
+        if self.is_byte_aligned() {
+            self.put_bits(0x7F, 8);
+        } else {
+            self.put_bit(0);
+            while !self.is_byte_aligned() {
+                self.put_bit(1);
+            }
+        }
+    }
+
+    /// The written bytes; a partial last byte is padded with zeros.
+    pub fn into_bytes(mut self) -> Vec<u8> {
+        if self.nbits > 0 {
+            self.bytes.push(self.cur << (8 - self.nbits));
+        }
+        self.bytes
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn msb_first_round_trip() {
+        let mut w = BitWriter::new();
+        w.put_bits(0b101, 3);
+        w.put_bits(0xABCD, 16);
+        w.put_bit(1);
+        w.put_bits(0xFFFF_FFFF, 32);
+        assert_eq!(w.len_bits(), 52);
+        let bytes = w.into_bytes();
+        assert_eq!(bytes[0], 0b1011_0101);
+        let mut r = BitReader::new(&bytes);
+        assert_eq!(r.read_bits(3), 0b101);
+        assert_eq!(r.read_bits(16), 0xABCD);
+        assert_eq!(r.read_bit(), 1);
+        assert_eq!(r.read_bits(32), 0xFFFF_FFFF);
+        assert_eq!(r.pos(), 52);
+        assert!(!r.overrun());
+        assert_eq!(r.read_bits(8), 0, "padding");
+        assert_eq!(r.read_bits(8), 0, "past the end");
+        assert!(r.overrun());
+    }
+
+    #[test]
+    fn next_start_code_stuffing() {
+        // Unaligned: 0 then 1s; aligned: a whole 0x7F byte.
+        let mut w = BitWriter::new();
+        w.put_bits(0b110, 3);
+        w.next_start_code();
+        assert!(w.is_byte_aligned());
+        w.next_start_code();
+        w.put_bits(FBA_OBJECT_PLANE_START_CODE, 32);
+        let bytes = w.into_bytes();
+        assert_eq!(&bytes[..2], &[0b1100_1111, 0x7F]);
+        let mut r = BitReader::new(&bytes);
+        r.read_bits(3);
+        assert_eq!(r.nextbits_bytealigned_32(), Some(0x7F00_0001));
+        assert!(r.next_start_code());
+        assert_eq!(r.pos(), 8);
+        // Aligned on 0x7F: nextbits_bytealigned skips the stuffing byte.
+        assert_eq!(
+            r.nextbits_bytealigned_32(),
+            Some(FBA_OBJECT_PLANE_START_CODE)
+        );
+        assert!(r.next_start_code());
+        assert_eq!(r.read_bits(32), FBA_OBJECT_PLANE_START_CODE);
+        assert!(r.at_end());
+    }
+
+    #[test]
+    fn bad_stuffing_is_reported() {
+        let bytes = [0b1111_0000u8, 0];
+        let mut r = BitReader::new(&bytes);
+        r.read_bits(3);
+        assert!(!r.next_start_code(), "1 then 0s is not stuffing");
+        assert_eq!(r.pos(), 8);
+    }
+
+    #[test]
+    fn finds_start_codes_byte_aligned() {
+        let bytes = [
+            0x12, 0x00, 0x00, 0x01, 0xB0, 0x61, 0x00, 0x00, 0x01, 0xBA, 0xFF,
+        ];
+        let mut r = BitReader::new(&bytes);
+        assert_eq!(r.find_start_code(), Some(0x0000_01B0));
+        assert_eq!(r.pos(), 8);
+        r.seek(r.pos() + 32);
+        assert_eq!(r.find_start_code(), Some(FBA_OBJECT_START_CODE));
+        assert_eq!(r.pos(), 48);
+        r.seek(r.pos() + 32);
+        assert_eq!(r.find_start_code(), None);
+    }
+
+    #[test]
+    fn end_detection() {
+        // "0111" stuffing after 4 data bits, then nothing.
+        let bytes = [0b1010_0111];
+        let mut r = BitReader::new(&bytes);
+        r.read_bits(4);
+        assert!(r.at_end());
+        let mut r = BitReader::new(&bytes);
+        r.read_bits(3);
+        assert!(r.at_end(), "the next boundary is the end");
+        let two = [0b1010_0111, 0x7F];
+        let mut r = BitReader::new(&two);
+        r.read_bits(8);
+        assert!(r.at_end(), "an aligned 0x7F stuffing byte at the end");
+        let three = [0b1010_0111, 0x55];
+        let mut r = BitReader::new(&three);
+        r.read_bits(8);
+        assert!(!r.at_end());
+    }
+}

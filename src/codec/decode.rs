@@ -1,0 +1,544 @@
+//! The FBA decoder (predictive mode): `fba_object` → planes → [`Animation`]
+//! (`fba-bitstream.md` §1, §2, §3.4, §4, §5, §7).
+//!
+//! Every loop is bounded by the input, nothing is allocated in proportion to a value read from
+//! the stream, and an error stops decoding with the plane index and bit offset while every plane
+//! decoded before it is kept.
+
+use super::arith::{ArithDecoder, ArithError, Model};
+use super::bits::{self, BitReader};
+use super::interp;
+use super::part::{
+    HighLevelState, I_MAX, I_MIN, P_MAX, P_MIN, PartKind, PartState, expression_ranges,
+    viseme_ranges,
+};
+use super::quant::{BapSteps, dequant};
+use super::{Decoded, Error, ErrorKind, PlaneInfo};
+use crate::anim::{Animation, ParamMask, TrackBuilder, TrackKind};
+use crate::formats::epf::{FrameRate, TimeCode};
+
+/// Frame rate assumed before any I-plane sends one (the reference decoder's default).
+pub const DEFAULT_FRAME_RATE: f64 = 30.0;
+
+/// Decoder options.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct DecodeOptions {
+    pub bap_steps: BapSteps,
+}
+
+struct Decoder<'a> {
+    r: BitReader<'a>,
+    aa: ArithDecoder,
+    opts: DecodeOptions,
+    fap_groups: Vec<Vec<usize>>,
+    bap_groups: Vec<Vec<usize>>,
+    face: PartState,
+    high: HighLevelState,
+    body: PartState,
+    plane: usize,
+    plane_start: u64,
+}
+
+type Res<T> = Result<T, Error>;
+
+impl Decoder<'_> {
+    fn err(&self, kind: ErrorKind) -> Error {
+        Error {
+            plane: self.plane,
+            bit_offset: self.r.pos(),
+            kind,
+        }
+    }
+
+    fn err_at(&self, pos: u64, kind: ErrorKind) -> Error {
+        Error {
+            plane: self.plane,
+            bit_offset: pos,
+            kind,
+        }
+    }
+
+    fn bits(&mut self, n: u32) -> Res<u32> {
+        let v = self.r.read_bits(n);
+        if self.r.overrun() {
+            return Err(self.err(ErrorKind::Truncated));
+        }
+        Ok(v)
+    }
+
+    fn flag(&mut self) -> Res<bool> {
+        Ok(self.bits(1)? == 1)
+    }
+
+    fn marker(&mut self) -> Res<()> {
+        let pos = self.r.pos();
+        if self.bits(1)? != 1 {
+            return Err(self.err_at(pos, ErrorKind::Marker));
+        }
+        Ok(())
+    }
+
+    fn aa_reset(&mut self) {
+        self.aa.reset(&mut self.r);
+    }
+
+    fn aa(&mut self, model: &mut Model, adapt: bool) -> Res<i64> {
+        let pos = self.r.pos();
+        match self.aa.decode(model, adapt, &mut self.r) {
+            Ok(s) => Ok(s as i64),
+            Err(ArithError::OutOfInterval) => Err(self.err_at(pos, ErrorKind::Arith)),
+        }
+    }
+
+    fn aa_end(&mut self) -> Res<()> {
+        self.aa.end(&mut self.r);
+        if self.r.overrun() {
+            return Err(self.err(ErrorKind::Truncated));
+        }
+        Ok(())
+    }
+
+    /// `temporal_header()` (§2.2).
+    fn temporal_header(
+        &mut self,
+        is_intra: bool,
+    ) -> Res<(Option<FrameRate>, Option<TimeCode>, u64)> {
+        let mut rate = None;
+        let mut tc = None;
+        if is_intra {
+            if self.flag()? {
+                rate = Some(FrameRate {
+                    rate: self.bits(8)? as u8,
+                    seconds: self.bits(4)? as u8,
+                    frequency_offset: self.flag()?,
+                });
+            }
+            if self.flag()? {
+                let hours = self.bits(5)? as u8;
+                let minutes = self.bits(6)? as u8;
+                self.marker()?;
+                let seconds = self.bits(6)? as u8;
+                tc = Some(TimeCode {
+                    hours,
+                    minutes,
+                    marker: true,
+                    seconds,
+                });
+            }
+        }
+        let mut skip = 0u64;
+        if self.flag()? {
+            loop {
+                let n = self.bits(4)?;
+                skip += u64::from(n);
+                if n != 15 {
+                    break;
+                }
+            }
+        }
+        Ok((rate, tc, skip))
+    }
+
+    /// Mask types and group masks, gender, coding type, range flags and codes (§2.3, §2.4).
+    fn part_header(&mut self, kind: PartKind) -> Res<()> {
+        let groups = match kind {
+            PartKind::Fap => std::mem::take(&mut self.fap_groups),
+            PartKind::Bap => std::mem::take(&mut self.bap_groups),
+        };
+        let result = self.part_header_inner(kind, &groups);
+        match kind {
+            PartKind::Fap => self.fap_groups = groups,
+            PartKind::Bap => self.bap_groups = groups,
+        }
+        result
+    }
+
+    fn part_header_inner(&mut self, kind: PartKind, groups: &[Vec<usize>]) -> Res<()> {
+        let quant = self.bits(5)? as u8;
+        let mut types = Vec::with_capacity(groups.len());
+        let mut masks = Vec::with_capacity(groups.len());
+        for g in groups {
+            self.marker()?;
+            let pos = self.r.pos();
+            let t = self.bits(2)? as u8;
+            if t == 2 && !kind.allows_mask_type_2() {
+                return Err(self.err_at(pos, ErrorKind::BapMaskType2));
+            }
+            let mut m = Vec::new();
+            if t == 1 || t == 2 {
+                for _ in 0..g.len() {
+                    m.push(self.flag()?);
+                }
+            }
+            types.push(t);
+            masks.push(m);
+        }
+        let gender = self.flag()?;
+        let coding_pos = self.r.pos();
+        let coding_type = self.bits(1)? as u8;
+        if coding_type == 1 {
+            // DCT ("segment") mode, §2.5: decode_i_segment() would start here once its syntax
+            // and tables are available.
+            return Err(self.err_at(coding_pos, ErrorKind::DctNotSupported));
+        }
+        let flags = [self.flag()?, self.flag()?, self.flag()?, self.flag()?];
+        let state = match kind {
+            PartKind::Fap => &mut self.face,
+            PartKind::Bap => &mut self.body,
+        };
+        state.quant = quant;
+        state.gender = gender;
+        state.coding_type = coding_type;
+        state.set_mask(groups, &types, &masks);
+        let mask = state.mask.clone();
+        // decode_new_minmax: per flag, per coded group, a marker before members 0, 4, 8, 12.
+        for (table, &on) in [I_MAX, I_MIN, P_MAX, P_MIN].iter().zip(&flags) {
+            if !on {
+                continue;
+            }
+            for g in &groups[kind.first_coded_group()..] {
+                for (j, &i) in g.iter().enumerate() {
+                    if j & 3 == 0 {
+                        self.marker()?;
+                    }
+                    if mask[i] {
+                        let code = self.bits(5)? as u8;
+                        let state = match kind {
+                            PartKind::Fap => &mut self.face,
+                            PartKind::Bap => &mut self.body,
+                        };
+                        state.codes[i][*table] = code;
+                    }
+                }
+            }
+        }
+        let state = match kind {
+            PartKind::Fap => &mut self.face,
+            PartKind::Bap => &mut self.body,
+        };
+        state.reset_models(groups);
+        state.initialised = true;
+        Ok(())
+    }
+
+    /// The arithmetic-coded values of one part (the main run); returns nothing, updates `prev`.
+    fn part_values(&mut self, kind: PartKind, is_intra: bool) -> Res<()> {
+        let groups = match kind {
+            PartKind::Fap => std::mem::take(&mut self.fap_groups),
+            PartKind::Bap => std::mem::take(&mut self.bap_groups),
+        };
+        let steps = self.opts.bap_steps;
+        let mut state = match kind {
+            PartKind::Fap => std::mem::replace(&mut self.face, PartState::new(PartKind::Fap)),
+            PartKind::Bap => std::mem::replace(&mut self.body, PartState::new(PartKind::Bap)),
+        };
+        let result = (|| {
+            self.aa_reset();
+            for g in &groups[kind.first_coded_group()..] {
+                for &i in g {
+                    if !state.mask[i] {
+                        continue;
+                    }
+                    let step = kind.step(i, state.quant, steps);
+                    if is_intra {
+                        let range = state.i_ranges[i];
+                        let mut model = Model::new(range.size());
+                        let sym = self.aa(&mut model, false)?;
+                        state.prev[i] = dequant(sym + range.min, step);
+                    } else {
+                        let range = state.p_ranges[i];
+                        let model = state.p_models[i].as_mut().expect("masked P-model");
+                        let sym = self.aa(model, true)?;
+                        state.prev[i] =
+                            state.prev[i].saturating_add(dequant(sym + range.min, step));
+                    }
+                }
+            }
+            self.aa_end()
+        })();
+        match kind {
+            PartKind::Fap => {
+                self.face = state;
+                self.fap_groups = groups;
+            }
+            PartKind::Bap => {
+                self.body = state;
+                self.bap_groups = groups;
+            }
+        }
+        result
+    }
+
+    /// The viseme and expression runs with their fixed-length bits (§2.3).
+    fn high_level(&mut self, is_intra: bool) -> Res<()> {
+        let q = self.face.quant;
+        let qstep = i64::from(q);
+        let mut high = std::mem::take(&mut self.high);
+        let result = (|| {
+            if self.face.mask[0] {
+                let ranges = viseme_ranges(q);
+                self.aa_reset();
+                for (k, (ir, pr)) in ranges.iter().enumerate() {
+                    let step = if k == 2 { qstep } else { 0 };
+                    if is_intra {
+                        let sym = self.aa(&mut Model::new(ir.size()), false)?;
+                        high.viseme[k] = dequant(sym + ir.min, step);
+                    } else {
+                        let m = &mut high.viseme_p.as_mut().expect("viseme P-models")[k];
+                        let sym = self.aa(m, true)?;
+                        high.viseme[k] = high.viseme[k].saturating_add(dequant(sym + pr.min, step));
+                    }
+                }
+                self.aa_end()?;
+                high.viseme_def = self.flag()?;
+            }
+            if self.face.mask[1] {
+                let ranges = expression_ranges(q);
+                self.aa_reset();
+                for (k, (ir, pr)) in ranges.iter().enumerate() {
+                    let step = if k % 2 == 1 { qstep } else { 0 };
+                    if is_intra {
+                        let sym = self.aa(&mut Model::new(ir.size()), false)?;
+                        high.expression[k] = dequant(sym + ir.min, step);
+                    } else {
+                        let m = &mut high.expression_p.as_mut().expect("expression P-models")[k];
+                        let sym = self.aa(m, true)?;
+                        high.expression[k] =
+                            high.expression[k].saturating_add(dequant(sym + pr.min, step));
+                    }
+                }
+                self.aa_end()?;
+                high.init_face = self.flag()?;
+                high.expression_def = self.flag()?;
+            }
+            Ok(())
+        })();
+        self.high = high;
+        result
+    }
+
+    fn face_part(&mut self, is_intra: bool) -> Res<()> {
+        if is_intra {
+            self.part_header(PartKind::Fap)?;
+            let (v, e) = (self.face.mask[0], self.face.mask[1]);
+            self.high.reset_models(self.face.quant, v, e);
+        } else if !self.face.initialised {
+            return Err(self.err(ErrorKind::PBeforeI { part: "FAP" }));
+        }
+        self.high_level(is_intra)?;
+        self.part_values(PartKind::Fap, is_intra)
+    }
+
+    fn body_part(&mut self, is_intra: bool) -> Res<()> {
+        if is_intra {
+            self.part_header(PartKind::Bap)?;
+        } else if !self.body.initialised {
+            return Err(self.err(ErrorKind::PBeforeI { part: "BAP" }));
+        }
+        self.part_values(PartKind::Bap, is_intra)
+    }
+
+    /// The face record of the plane just decoded: mask (with mask type 2 estimates) and values.
+    fn face_record(&self, values: &mut Vec<f32>) -> ParamMask {
+        let mut mask = ParamMask::EMPTY;
+        let mut faps = [0f32; 68];
+        let mut set = [false; 68];
+        for i in 2..68 {
+            if self.face.mask[i] {
+                set[i] = true;
+                faps[i] = self.face.prev[i] as f32;
+            }
+        }
+        interp::estimate(&self.fap_groups, &self.face.mask_types, &mut set, &mut faps);
+        values.clear();
+        if self.face.mask[0] {
+            mask.set(0, true);
+            let v = &self.high.viseme;
+            values.extend([
+                v[0].clamp(0, 14) as f32,
+                v[1].clamp(0, 14) as f32,
+                v[2].clamp(0, 63) as f32,
+                f32::from(u8::from(self.high.viseme_def)),
+            ]);
+        }
+        if self.face.mask[1] {
+            mask.set(1, true);
+            let e = &self.high.expression;
+            values.extend([
+                e[0].clamp(0, 6) as f32,
+                e[1].clamp(0, 63) as f32,
+                e[2].clamp(0, 6) as f32,
+                e[3].clamp(0, 63) as f32,
+                f32::from(u8::from(self.high.init_face)),
+                f32::from(u8::from(self.high.expression_def)),
+            ]);
+        }
+        for i in 2..68 {
+            if set[i] {
+                mask.set(i, true);
+                values.push(faps[i]);
+            }
+        }
+        mask
+    }
+
+    fn body_record(&self, values: &mut Vec<f32>) -> ParamMask {
+        let mut mask = ParamMask::EMPTY;
+        values.clear();
+        for i in 0..self.body.mask.len() {
+            if self.body.mask[i] {
+                mask.set(i, true);
+                values.push(self.body.prev[i] as f32);
+            }
+        }
+        mask
+    }
+}
+
+/// Decodes an FBA elementary stream. Never fails as a whole: the result holds every plane
+/// decoded before an error, and the error itself.
+pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
+    let mut d = Decoder {
+        r: BitReader::new(data),
+        aa: ArithDecoder::new(),
+        opts,
+        fap_groups: PartKind::Fap.groups(),
+        bap_groups: PartKind::Bap.groups(),
+        face: PartState::new(PartKind::Fap),
+        high: HighLevelState::default(),
+        body: PartState::new(PartKind::Bap),
+        plane: 0,
+        plane_start: 0,
+    };
+    let mut planes: Vec<PlaneInfo> = Vec::new();
+    let mut face: Option<TrackBuilder> = None;
+    let mut body: Option<TrackBuilder> = None;
+    let mut fps: Option<f64> = None;
+    let mut warnings = Vec::new();
+    let mut values = Vec::with_capacity(300);
+    let error = (|| -> Res<()> {
+        // Find the fba_object start code (VOS / VO headers before it are skipped).
+        loop {
+            match d.r.find_start_code() {
+                Some(bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD) => {
+                    d.r.read_bits(32);
+                    break;
+                }
+                Some(_) => {
+                    d.r.read_bits(32);
+                }
+                None => return Err(d.err_at(0, ErrorKind::NoStartCode)),
+            }
+        }
+        let mut next_frame: u64 = 0;
+        let mut next_time = 0.0f64;
+        loop {
+            // End of the object: end of data, or a start code other than a plane start code
+            // (a new fba_object start code continues the stream).
+            if d.r.at_end() {
+                return Ok(());
+            }
+            if let Some(code) = d.r.nextbits_bytealigned_32() {
+                if code >> 8 == 1 {
+                    match code {
+                        bits::FBA_OBJECT_PLANE_START_CODE
+                        | bits::FBA_OBJECT_PLANE_START_CODE_OLD => {
+                            d.r.next_start_code();
+                            d.r.read_bits(32);
+                        }
+                        bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD => {
+                            d.r.next_start_code();
+                            d.r.read_bits(32);
+                            continue;
+                        }
+                        _ => return Ok(()),
+                    }
+                }
+            }
+            d.plane = planes.len();
+            d.plane_start = d.r.pos();
+            let is_intra = d.flag()?;
+            let mask = d.bits(2)? as u8;
+            let (rate, tc, skip) = d.temporal_header(is_intra)?;
+            if mask & 1 != 0 {
+                d.face_part(is_intra)?;
+            }
+            if mask & 2 != 0 {
+                d.body_part(is_intra)?;
+            }
+            // The plane is complete: record it.
+            if let Some(r) = rate {
+                let f = r.fps();
+                match fps {
+                    None => fps = Some(f),
+                    Some(prev) if (prev - f).abs() > 1e-9 => warnings.push(format!(
+                        "plane {}: frame rate changes from {prev} to {f}; the track keeps {prev}",
+                        d.plane
+                    )),
+                    _ => {}
+                }
+            }
+            let rate_now = fps.unwrap_or(DEFAULT_FRAME_RATE);
+            let time = match tc {
+                Some(t) => {
+                    f64::from(t.hours) * 3600.0 + f64::from(t.minutes) * 60.0 + f64::from(t.seconds)
+                }
+                None => next_time,
+            };
+            let number = u32::try_from(next_frame).map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+            let track_fps = rate_now;
+            if mask & 1 != 0 {
+                let m = d.face_record(&mut values);
+                face.get_or_insert_with(|| TrackBuilder::new(TrackKind::Face, track_fps))
+                    .push(number, m, &values)
+                    .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+            }
+            if mask & 2 != 0 {
+                let m = d.body_record(&mut values);
+                body.get_or_insert_with(|| TrackBuilder::new(TrackKind::Body, track_fps))
+                    .push(number, m, &values)
+                    .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+            }
+            planes.push(PlaneInfo {
+                index: d.plane,
+                bit_offset: d.plane_start,
+                bits: d.r.pos() - d.plane_start,
+                is_intra,
+                fba_object_mask: mask,
+                frame_number: number,
+                time_s: time,
+                frame_rate: rate,
+                time_code: tc,
+                skip_frames: skip,
+                fap_quant: (mask & 1 != 0).then_some(d.face.quant),
+                bap_quant: (mask & 2 != 0).then_some(d.body.quant),
+                coding_type: 0,
+            });
+            // The current plane's skip count pushes back the next plane (§2.2, as the
+            // reference-derived decoder does).
+            next_frame = next_frame + skip + 1;
+            next_time = time + (skip as f64 + 1.0) / rate_now;
+        }
+    })()
+    .err();
+    // A track's rate is the stream's (the first one sent), also for records made before it.
+    let rate = fps.unwrap_or(DEFAULT_FRAME_RATE);
+    let finish = |b: Option<TrackBuilder>| {
+        b.map(|mut b| {
+            b.set_fps(rate);
+            b.finish()
+        })
+    };
+    Decoded {
+        animation: Animation {
+            name: String::new(),
+            face: finish(face),
+            body: finish(body),
+        },
+        planes,
+        frame_rate: fps,
+        bytes: data.len(),
+        error,
+        warnings,
+    }
+}

@@ -1,0 +1,762 @@
+//! The FBA encoder (predictive mode): [`Animation`] → `.fba` (`fba-bitstream.md` §2, §3.5, §4,
+//! §5.2).
+//!
+//! Three passes. (1) Plan the planes: one per frame number that either track stores, skip
+//! counts for the gaps. (2) Simulate the closed loop (quantisation only; the arithmetic coder
+//! does not change values): a plane is intra when it is the first for a part, when the part's
+//! mask changes, every `intra_period` planes, and whenever a P residual would fall outside the
+//! largest P range; an I value that no range can hold is an error naming the parameter and the
+//! frame. (3) Choose, per I-plane, the tightest range codes for its I values and for the P
+//! residuals up to the part's next I-plane (min/max are always sent on I-planes), and write the
+//! bits. The result is decoded again and compared before it is returned.
+
+use super::arith::{ArithEncoder, Model};
+use super::bits::{self, BitWriter};
+use super::decode::{DecodeOptions, decode};
+use super::part::{
+    HighLevelState, I_MAX, I_MIN, P_MAX, P_MIN, PartKind, PartState, expression_ranges,
+    viseme_ranges,
+};
+use super::quant::{self, BapSteps, SymRange, code_for, dequant, max_level};
+use crate::anim::{Animation, EXPRESSION_SLOTS, Track, TrackKind, VISEME_SLOTS};
+use crate::formats::epf::FrameRate;
+
+/// Encoder settings.
+#[derive(Debug, Clone, Copy)]
+pub struct EncodeOptions {
+    /// `fap_quant` 0..=31 (0: no quantisation).
+    pub fap_quant: u8,
+    /// `bap_quant` 0..=31, an index into `bap_pred_scale` (0: no quantisation).
+    pub bap_quant: u8,
+    /// An I-plane at least every this many planes (0: only where needed).
+    pub intra_period: u32,
+    pub bap_steps: BapSteps,
+    /// Decode the result and compare it with what the encoder reconstructed.
+    pub verify: bool,
+}
+
+impl Default for EncodeOptions {
+    fn default() -> Self {
+        EncodeOptions {
+            fap_quant: 1,
+            bap_quant: 1,
+            intra_period: 0,
+            bap_steps: BapSteps::default(),
+            verify: true,
+        }
+    }
+}
+
+/// Why an animation could not be encoded.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EncodeError {
+    #[error("the animation has no frames")]
+    Empty,
+    #[error(
+        "{param}: value {value} at frame {frame} does not fit the largest I-frame range (±{limit}) at {quant_name} {quant}; use a larger {quant_name}"
+    )]
+    NotRepresentable {
+        param: String,
+        frame: u32,
+        value: f64,
+        limit: f64,
+        quant_name: &'static str,
+        quant: u8,
+    },
+    #[error(
+        "face ({face} fps) and body ({body} fps) frame rates differ; an FBA stream has one rate"
+    )]
+    RatesDiffer { face: f64, body: f64 },
+    #[error("frame rate {0} fps cannot be coded (frame_rate is 8 bits: at most 255 + 15/16)")]
+    FrameRate(f64),
+    #[error("{name} {value} is out of range 0..=31")]
+    Quant { name: &'static str, value: u8 },
+    #[error(
+        "internal error: the encoded stream does not decode to the encoder's reconstruction: {0}"
+    )]
+    Verify(String),
+}
+
+/// The encoded stream and facts about it.
+#[derive(Debug, Clone)]
+pub struct EncodeReport {
+    pub bytes: Vec<u8>,
+    pub planes: usize,
+    pub i_planes: usize,
+    pub frame_rate: FrameRate,
+    pub warnings: Vec<String>,
+}
+
+/// The `frame_rate seconds frequency_offset` fields for a rate (§2.2): exact in sixteenths, or
+/// an NTSC rate (×1000/1001); otherwise the nearest sixteenth, with a warning.
+pub fn frame_rate_fields(fps: f64) -> Result<(FrameRate, Option<String>), EncodeError> {
+    if !(fps > 0.0) || fps >= 256.0 {
+        return Err(EncodeError::FrameRate(fps));
+    }
+    let fields = |base: f64, off: bool| {
+        let sixteenths = (base * 16.0).round() as u32;
+        FrameRate {
+            rate: (sixteenths / 16).min(255) as u8,
+            seconds: (sixteenths % 16) as u8,
+            frequency_offset: off,
+        }
+    };
+    let exact = fields(fps, false);
+    if (exact.fps() - fps).abs() < 1e-9 * fps.max(1.0) {
+        return Ok((exact, None));
+    }
+    let ntsc = fields(fps * 1001.0 / 1000.0, true);
+    if ntsc.seconds == 0 && (ntsc.fps() - fps).abs() < 1e-3 {
+        return Ok((ntsc, None));
+    }
+    Ok((
+        exact,
+        Some(format!(
+            "frame rate {fps} fps is coded as {} fps (the nearest sixteenth)",
+            exact.fps()
+        )),
+    ))
+}
+
+/// One part of one plane as the encoder sees it: mask and target values by parameter index
+/// (FAP 1/2 in `high`).
+#[derive(Clone)]
+struct PartInput {
+    mask: Vec<bool>,
+    values: Vec<f64>,
+    viseme: [f64; 3],
+    viseme_def: bool,
+    expression: [f64; 4],
+    init_face: bool,
+    expression_def: bool,
+}
+
+impl PartInput {
+    fn empty(kind: PartKind) -> Self {
+        PartInput {
+            mask: vec![false; kind.params()],
+            values: vec![0.0; kind.params()],
+            viseme: [0.0; 3],
+            viseme_def: false,
+            expression: [0.0; 4],
+            init_face: false,
+            expression_def: false,
+        }
+    }
+
+    fn from_record(kind: PartKind, f: crate::anim::FrameRef<'_>) -> Self {
+        let tk = match kind {
+            PartKind::Fap => TrackKind::Face,
+            PartKind::Bap => TrackKind::Body,
+        };
+        let mut p = PartInput::empty(kind);
+        let mut at = 0;
+        for i in f.mask.iter() {
+            let w = tk.slot_width(i);
+            let v = &f.values[at..at + w];
+            at += w;
+            p.mask[i] = true;
+            match (kind, i) {
+                (PartKind::Fap, 0) => {
+                    debug_assert_eq!(w, VISEME_SLOTS);
+                    p.viseme = [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])];
+                    p.viseme_def = v[3] != 0.0;
+                }
+                (PartKind::Fap, 1) => {
+                    debug_assert_eq!(w, EXPRESSION_SLOTS);
+                    p.expression = [
+                        f64::from(v[0]),
+                        f64::from(v[1]),
+                        f64::from(v[2]),
+                        f64::from(v[3]),
+                    ];
+                    p.init_face = v[4] != 0.0;
+                    p.expression_def = v[5] != 0.0;
+                }
+                _ => p.values[i] = f64::from(v[0]),
+            }
+        }
+        p
+    }
+}
+
+/// The planned coding of one part of one plane.
+#[derive(Clone)]
+struct PartPlan {
+    input: PartInput,
+    is_intra: bool,
+    /// Levels (I) or residual levels (P) by parameter index.
+    levels: Vec<i64>,
+    viseme: [i64; 3],
+    expression: [i64; 4],
+    /// Reconstructed values after this plane (for verification).
+    recon: Vec<i64>,
+    /// Range codes to send (I-planes).
+    codes: Vec<[u8; 4]>,
+}
+
+struct Plane {
+    number: u32,
+    skip: u32,
+    is_intra: bool,
+    face: Option<PartPlan>,
+    body: Option<PartPlan>,
+}
+
+/// The closed-loop simulation of one part.
+struct Sim {
+    kind: PartKind,
+    quant: u8,
+    steps: BapSteps,
+    mask: Option<Vec<bool>>,
+    prev: Vec<i64>,
+    viseme: [i64; 3],
+    expression: [i64; 4],
+}
+
+impl Sim {
+    fn new(kind: PartKind, quant: u8, steps: BapSteps) -> Self {
+        Sim {
+            kind,
+            quant,
+            steps,
+            mask: None,
+            prev: vec![0; kind.params()],
+            viseme: [0; 3],
+            expression: [0; 4],
+        }
+    }
+
+    fn needs_intra(&self, input: &PartInput) -> bool {
+        self.mask.as_ref() != Some(&input.mask)
+    }
+
+    /// P residual levels, or `None` when one does not fit the largest P range.
+    fn try_p(&self, input: &PartInput) -> Option<Vec<i64>> {
+        let limit = max_level(self.kind.divisor(self.quant));
+        let mut levels = vec![0; self.kind.params()];
+        for i in self.coded(input) {
+            let step = self.kind.step(i, self.quant, self.steps);
+            let r = quant::quant(input.values[i] - self.prev[i] as f64, step);
+            if r.abs() > limit {
+                return None;
+            }
+            levels[i] = r;
+        }
+        Some(levels)
+    }
+
+    fn coded<'a>(&self, input: &'a PartInput) -> impl Iterator<Item = usize> + 'a {
+        let first = if self.kind == PartKind::Fap { 2 } else { 0 };
+        (first..self.kind.params()).filter(move |&i| input.mask[i])
+    }
+
+    fn i_levels(&self, input: &PartInput, frame: u32) -> Result<Vec<i64>, EncodeError> {
+        let limit = max_level(self.kind.divisor(self.quant));
+        let mut levels = vec![0; self.kind.params()];
+        for i in self.coded(input) {
+            let step = self.kind.step(i, self.quant, self.steps);
+            let l = quant::quant(input.values[i], step);
+            if l.abs() > limit {
+                return Err(EncodeError::NotRepresentable {
+                    param: self.kind.param_name(i),
+                    frame,
+                    value: input.values[i],
+                    limit: dequant(limit, step) as f64,
+                    quant_name: match self.kind {
+                        PartKind::Fap => "fap_quant",
+                        PartKind::Bap => "bap_quant",
+                    },
+                    quant: self.quant,
+                });
+            }
+            levels[i] = l;
+        }
+        Ok(levels)
+    }
+
+    /// Plans the part of one plane; `force_intra` when the plane is intra for another reason.
+    fn plan(
+        &mut self,
+        input: PartInput,
+        force_intra: bool,
+        frame: u32,
+    ) -> Result<PartPlan, EncodeError> {
+        let mut is_intra = force_intra || self.needs_intra(&input);
+        let mut levels = None;
+        if !is_intra {
+            levels = self.try_p(&input);
+            is_intra = levels.is_none();
+        }
+        let levels = match levels {
+            Some(l) => l,
+            None => self.i_levels(&input, frame)?,
+        };
+        for i in self.coded(&input) {
+            let step = self.kind.step(i, self.quant, self.steps);
+            let d = dequant(levels[i], step);
+            self.prev[i] = if is_intra { d } else { self.prev[i] + d };
+        }
+        // FAPs 1 and 2: selects unquantised, blend/intensities with step fap_quant.
+        let q = i64::from(self.quant);
+        let mut viseme = [0; 3];
+        let mut expression = [0; 4];
+        if self.kind == PartKind::Fap {
+            let b = quant::high_level_bound(self.quant);
+            let code = |target: f64, prev: &mut i64, step: i64, bound: i64| {
+                let l = if is_intra {
+                    quant::quant(target, step).clamp(0, bound)
+                } else {
+                    quant::quant(target - *prev as f64, step).clamp(-bound, bound)
+                };
+                let d = dequant(l, step);
+                *prev = if is_intra { d } else { *prev + d };
+                l
+            };
+            if input.mask[0] {
+                for k in 0..3 {
+                    let (step, bound) = if k == 2 { (q, b) } else { (0, 14) };
+                    viseme[k] = code(input.viseme[k], &mut self.viseme[k], step, bound);
+                }
+            }
+            if input.mask[1] {
+                for k in 0..4 {
+                    let (step, bound) = if k % 2 == 1 { (q, b) } else { (0, 6) };
+                    expression[k] = code(input.expression[k], &mut self.expression[k], step, bound);
+                }
+            }
+        }
+        if is_intra {
+            self.mask = Some(input.mask.clone());
+        }
+        Ok(PartPlan {
+            input,
+            is_intra,
+            levels,
+            viseme,
+            expression,
+            recon: self.prev.clone(),
+            codes: Vec::new(),
+        })
+    }
+}
+
+fn part_inputs(track: Option<&Track>, kind: PartKind) -> Vec<(u32, PartInput)> {
+    track.map_or_else(Vec::new, |t| {
+        t.frames()
+            .map(|f| (f.number, PartInput::from_record(kind, f)))
+            .collect()
+    })
+}
+
+/// Chooses the range codes of each I-plane of a part: the tightest for its I levels and for the
+/// P residuals up to the part's next I-plane.
+fn choose_codes(planes: &mut [Plane], kind: PartKind, quant: u8) {
+    let d = kind.divisor(quant);
+    let n = kind.params();
+    fn get(p: &mut Plane, kind: PartKind) -> Option<&mut PartPlan> {
+        match kind {
+            PartKind::Fap => p.face.as_mut(),
+            PartKind::Bap => p.body.as_mut(),
+        }
+    }
+    let mut current: Option<usize> = None;
+    let mut p_hi = vec![0i64; n];
+    let mut p_lo = vec![0i64; n];
+    let close = |planes: &mut [Plane], at: Option<usize>, hi: &mut Vec<i64>, lo: &mut Vec<i64>| {
+        if let Some(k) = at {
+            let part = get(&mut planes[k], kind).expect("I-plane of the part");
+            for i in 0..n {
+                part.codes[i][P_MAX] = code_for(hi[i], d).expect("checked by the simulation");
+                part.codes[i][P_MIN] = code_for(lo[i], d).expect("checked by the simulation");
+            }
+        }
+        hi.iter_mut().for_each(|v| *v = 0);
+        lo.iter_mut().for_each(|v| *v = 0);
+    };
+    for k in 0..planes.len() {
+        let Some(part) = get(&mut planes[k], kind) else {
+            continue;
+        };
+        if part.is_intra {
+            close(planes, current, &mut p_hi, &mut p_lo);
+            let part = get(&mut planes[k], kind).expect("part present");
+            part.codes = (0..n)
+                .map(|i| {
+                    let l = part.levels[i];
+                    [
+                        code_for(l.max(0), d).expect("checked by the simulation"),
+                        code_for((-l).max(0), d).expect("checked by the simulation"),
+                        0,
+                        0,
+                    ]
+                })
+                .collect();
+            current = Some(k);
+        } else {
+            for i in 0..n {
+                let l = part.levels[i];
+                p_hi[i] = p_hi[i].max(l);
+                p_lo[i] = p_lo[i].max(-l);
+            }
+        }
+    }
+    close(planes, current, &mut p_hi, &mut p_lo);
+}
+
+struct Writer {
+    w: BitWriter,
+    aa: ArithEncoder,
+    steps: BapSteps,
+    fap_groups: Vec<Vec<usize>>,
+    bap_groups: Vec<Vec<usize>>,
+    face: PartState,
+    high: HighLevelState,
+    body: PartState,
+}
+
+impl Writer {
+    fn part_header(&mut self, kind: PartKind, plan: &PartPlan, quant: u8) {
+        let groups = match kind {
+            PartKind::Fap => &self.fap_groups,
+            PartKind::Bap => &self.bap_groups,
+        };
+        let w = &mut self.w;
+        w.put_bits(u32::from(quant), 5);
+        let mut types = Vec::with_capacity(groups.len());
+        for g in groups {
+            let on = g.iter().filter(|&&i| plan.input.mask[i]).count();
+            let t: u8 = if on == 0 {
+                0
+            } else if on == g.len() {
+                3
+            } else {
+                1
+            };
+            w.put_bit(1); // marker
+            w.put_bits(u32::from(t), 2);
+            if t == 1 {
+                for &i in g {
+                    w.put_bit(u32::from(plan.input.mask[i]));
+                }
+            }
+            types.push(t);
+        }
+        w.put_bit(0); // fba_suggested_gender
+        w.put_bit(0); // fba_object_coding_type: predictive
+        w.put_bits(0b1111, 4); // new I max, I min, P max, P min: always sent
+        for table in [I_MAX, I_MIN, P_MAX, P_MIN] {
+            for g in &groups[kind.first_coded_group()..] {
+                for (j, &i) in g.iter().enumerate() {
+                    if j & 3 == 0 {
+                        w.put_bit(1);
+                    }
+                    if plan.input.mask[i] {
+                        w.put_bits(u32::from(plan.codes[i][table]), 5);
+                    }
+                }
+            }
+        }
+        let state = match kind {
+            PartKind::Fap => &mut self.face,
+            PartKind::Bap => &mut self.body,
+        };
+        state.quant = quant;
+        state.mask = plan.input.mask.clone();
+        state.mask_types = types;
+        for (i, c) in plan.codes.iter().enumerate() {
+            if plan.input.mask[i] {
+                state.codes[i] = *c;
+            }
+        }
+        let groups = match kind {
+            PartKind::Fap => &self.fap_groups,
+            PartKind::Bap => &self.bap_groups,
+        };
+        state.reset_models(groups);
+        state.initialised = true;
+    }
+
+    fn part_values(&mut self, kind: PartKind, plan: &PartPlan) {
+        let (groups, state) = match kind {
+            PartKind::Fap => (&self.fap_groups, &mut self.face),
+            PartKind::Bap => (&self.bap_groups, &mut self.body),
+        };
+        for g in &groups[kind.first_coded_group()..] {
+            for &i in g {
+                if !state.mask[i] {
+                    continue;
+                }
+                let l = plan.levels[i];
+                if plan.is_intra {
+                    let r = state.i_ranges[i];
+                    let mut m = Model::new(r.size());
+                    self.aa
+                        .encode(&mut self.w, &mut m, (l - r.min) as usize, false);
+                } else {
+                    let r = state.p_ranges[i];
+                    let m = state.p_models[i].as_mut().expect("masked P-model");
+                    self.aa.encode(&mut self.w, m, (l - r.min) as usize, true);
+                }
+            }
+        }
+        self.aa.flush(&mut self.w);
+    }
+
+    fn run(
+        &mut self,
+        ranges: &[(SymRange, SymRange)],
+        levels: &[i64],
+        models: Option<&mut [Model]>,
+        intra: bool,
+    ) {
+        match models {
+            Some(ms) if !intra => {
+                for ((l, (_, p)), m) in levels.iter().zip(ranges).zip(ms.iter_mut()) {
+                    self.aa.encode(&mut self.w, m, (l - p.min) as usize, true);
+                }
+            }
+            _ => {
+                for (l, (i, _)) in levels.iter().zip(ranges) {
+                    let mut m = Model::new(i.size());
+                    self.aa
+                        .encode(&mut self.w, &mut m, (l - i.min) as usize, false);
+                }
+            }
+        }
+        self.aa.flush(&mut self.w);
+    }
+
+    fn face_part(&mut self, plan: &PartPlan, quant: u8) {
+        if plan.is_intra {
+            self.part_header(PartKind::Fap, plan, quant);
+            self.high
+                .reset_models(quant, plan.input.mask[0], plan.input.mask[1]);
+        }
+        if plan.input.mask[0] {
+            let ranges = viseme_ranges(quant);
+            let mut models = self.high.viseme_p.take();
+            self.run(
+                &ranges,
+                &plan.viseme,
+                models.as_mut().map(|m| &mut m[..]),
+                plan.is_intra,
+            );
+            self.high.viseme_p = models;
+            self.w.put_bit(u32::from(plan.input.viseme_def));
+        }
+        if plan.input.mask[1] {
+            let ranges = expression_ranges(quant);
+            let mut models = self.high.expression_p.take();
+            self.run(
+                &ranges,
+                &plan.expression,
+                models.as_mut().map(|m| &mut m[..]),
+                plan.is_intra,
+            );
+            self.high.expression_p = models;
+            self.w.put_bit(u32::from(plan.input.init_face));
+            self.w.put_bit(u32::from(plan.input.expression_def));
+        }
+        self.part_values(PartKind::Fap, plan);
+    }
+
+    fn body_part(&mut self, plan: &PartPlan, quant: u8) {
+        if plan.is_intra {
+            self.part_header(PartKind::Bap, plan, quant);
+        }
+        self.part_values(PartKind::Bap, plan);
+    }
+}
+
+/// Encodes an animation as an FBA elementary stream.
+pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, EncodeError> {
+    for (name, value) in [("fap_quant", opts.fap_quant), ("bap_quant", opts.bap_quant)] {
+        if value > 31 {
+            return Err(EncodeError::Quant { name, value });
+        }
+    }
+    let face_t = anim.face.as_ref().filter(|t| !t.is_empty());
+    let body_t = anim.body.as_ref().filter(|t| !t.is_empty());
+    let fps = match (face_t, body_t) {
+        (None, None) => return Err(EncodeError::Empty),
+        (Some(f), Some(b)) if f.fps() != b.fps() => {
+            return Err(EncodeError::RatesDiffer {
+                face: f.fps(),
+                body: b.fps(),
+            });
+        }
+        (Some(f), _) => f.fps(),
+        (None, Some(b)) => b.fps(),
+    };
+    let mut warnings = Vec::new();
+    let (rate, w) = frame_rate_fields(fps)?;
+    warnings.extend(w);
+
+    // 1. Planes at every frame number either track stores (and at 0, so that a late first
+    //    frame keeps its time).
+    let faces = part_inputs(face_t, PartKind::Fap);
+    let bodies = part_inputs(body_t, PartKind::Bap);
+    let mut numbers: Vec<u32> = faces.iter().chain(&bodies).map(|(n, _)| *n).collect();
+    numbers.push(0);
+    numbers.sort_unstable();
+    numbers.dedup();
+    let (mut fi, mut bi) = (0, 0);
+    let mut face_sim = Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps);
+    let mut body_sim = Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps);
+    let mut planes: Vec<Plane> = Vec::with_capacity(numbers.len());
+    let mut since_intra = 0u32;
+    for (k, &n) in numbers.iter().enumerate() {
+        let take = |list: &[(u32, PartInput)], idx: &mut usize, kind: PartKind, present: bool| {
+            if list.get(*idx).is_some_and(|(m, _)| *m == n) {
+                *idx += 1;
+                Some(list[*idx - 1].1.clone())
+            } else if n == 0 && present {
+                Some(PartInput::empty(kind))
+            } else {
+                None
+            }
+        };
+        let face_in = take(&faces, &mut fi, PartKind::Fap, face_t.is_some());
+        let body_in = take(&bodies, &mut bi, PartKind::Bap, body_t.is_some());
+        // 2. The plane is intra if either part needs it (or the period says so).
+        let periodic = opts.intra_period > 0 && since_intra + 1 >= opts.intra_period;
+        let first = k == 0;
+        let mut intra = first || periodic;
+        for (sim, input) in [(&face_sim, &face_in), (&body_sim, &body_in)] {
+            if let Some(inp) = input {
+                intra |= sim.needs_intra(inp) || sim.try_p(inp).is_none();
+            }
+        }
+        let face = face_in.map(|i| face_sim.plan(i, intra, n)).transpose()?;
+        let body = body_in.map(|i| body_sim.plan(i, intra, n)).transpose()?;
+        since_intra = if intra { 0 } else { since_intra + 1 };
+        let skip = numbers.get(k + 1).map_or(0, |next| next - n - 1);
+        planes.push(Plane {
+            number: n,
+            skip,
+            is_intra: intra,
+            face,
+            body,
+        });
+    }
+
+    // 3. Range codes, then the bits.
+    choose_codes(&mut planes, PartKind::Fap, opts.fap_quant);
+    choose_codes(&mut planes, PartKind::Bap, opts.bap_quant);
+    let mut wr = Writer {
+        w: BitWriter::new(),
+        aa: ArithEncoder::new(),
+        steps: opts.bap_steps,
+        fap_groups: PartKind::Fap.groups(),
+        bap_groups: PartKind::Bap.groups(),
+        face: PartState::new(PartKind::Fap),
+        high: HighLevelState::default(),
+        body: PartState::new(PartKind::Bap),
+    };
+    let _ = wr.steps;
+    wr.w.put_bits(bits::FBA_OBJECT_START_CODE, 32);
+    for p in &planes {
+        wr.w.put_bit(u32::from(p.is_intra));
+        let mask = u32::from(p.face.is_some()) | (u32::from(p.body.is_some()) << 1);
+        wr.w.put_bits(mask, 2);
+        if p.is_intra {
+            wr.w.put_bit(1); // is_frame_rate
+            wr.w.put_bits(u32::from(rate.rate), 8);
+            wr.w.put_bits(u32::from(rate.seconds), 4);
+            wr.w.put_bit(u32::from(rate.frequency_offset));
+            wr.w.put_bit(0); // is_time_code
+        }
+        if p.skip > 0 {
+            wr.w.put_bit(1);
+            let mut n = p.skip;
+            while n >= 15 {
+                wr.w.put_bits(15, 4);
+                n -= 15;
+            }
+            wr.w.put_bits(n, 4);
+        } else {
+            wr.w.put_bit(0);
+        }
+        if let Some(f) = &p.face {
+            wr.face_part(f, opts.fap_quant);
+        }
+        if let Some(b) = &p.body {
+            wr.body_part(b, opts.bap_quant);
+        }
+    }
+    wr.w.next_start_code();
+    wr.w.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
+    let bytes = wr.w.into_bytes();
+    let report = EncodeReport {
+        bytes,
+        planes: planes.len(),
+        i_planes: planes.iter().filter(|p| p.is_intra).count(),
+        frame_rate: rate,
+        warnings,
+    };
+    if opts.verify {
+        verify(&report.bytes, &planes, opts)?;
+    }
+    Ok(report)
+}
+
+/// Decodes the stream and checks every plane against the encoder's reconstruction.
+fn verify(bytes: &[u8], planes: &[Plane], opts: &EncodeOptions) -> Result<(), EncodeError> {
+    let d = decode(
+        bytes,
+        DecodeOptions {
+            bap_steps: opts.bap_steps,
+        },
+    );
+    if let Some(e) = d.error {
+        return Err(EncodeError::Verify(e.to_string()));
+    }
+    if d.planes.len() != planes.len() {
+        return Err(EncodeError::Verify(format!(
+            "{} planes decoded, {} written",
+            d.planes.len(),
+            planes.len()
+        )));
+    }
+    let check =
+        |track: Option<&Track>, kind: PartKind, get: &dyn Fn(&Plane) -> Option<&PartPlan>| {
+            let mut rec = 0;
+            for p in planes {
+                let Some(part) = get(p) else { continue };
+                let t = track.ok_or_else(|| EncodeError::Verify("a track is missing".into()))?;
+                let f = t.frame(rec);
+                rec += 1;
+                if f.number != p.number {
+                    return Err(EncodeError::Verify(format!(
+                        "frame {} decoded as {}",
+                        p.number, f.number
+                    )));
+                }
+                let first = if kind == PartKind::Fap { 2 } else { 0 };
+                let coded: Vec<usize> = (first..kind.params())
+                    .filter(|&i| part.input.mask[i])
+                    .collect();
+                let low_level: Vec<f32> = f.values[f.values.len() - coded.len()..].to_vec();
+                for (k, &i) in coded.iter().enumerate() {
+                    if low_level[k] != part.recon[i] as f32 {
+                        return Err(EncodeError::Verify(format!(
+                            "{} at frame {}: decoded {}, reconstructed {}",
+                            kind.param_name(i),
+                            p.number,
+                            low_level[k],
+                            part.recon[i]
+                        )));
+                    }
+                }
+            }
+            Ok(())
+        };
+    check(d.animation.face.as_ref(), PartKind::Fap, &|p| {
+        p.face.as_ref()
+    })?;
+    check(d.animation.body.as_ref(), PartKind::Bap, &|p| {
+        p.body.as_ref()
+    })?;
+    Ok(())
+}
