@@ -3,14 +3,22 @@
 use std::path::{Path, PathBuf};
 
 use crate::anim::Animation;
-use crate::formats::{self, Loaded, SourceInfo, TextFormat, Warning};
+use crate::codec::{self, BapSteps, DecodeOptions};
+use crate::formats::{self, Loaded, Pos, SourceInfo, TextFormat, Warning};
 
 /// Why files could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum LoadError {
     #[error(transparent)]
     Format(#[from] formats::Error),
-    #[error("{file}: unknown file type (expected .fap, .bap or .epf)")]
+    #[error("{file}: {error}")]
+    Bitstream {
+        file: String,
+        error: codec::Error,
+        /// Everything decoded before the error.
+        partial: Box<LoadedFile>,
+    },
+    #[error("{file}: unknown file type (expected .fap, .bap, .fba or .epf)")]
     UnknownType { file: String },
     #[error("{file}: an .epf file holds encoder parameters, not an animation")]
     NotAnimation { file: String },
@@ -39,15 +47,62 @@ pub struct LoadedFile {
     pub animation: Animation,
     pub source: SourceInfo,
     pub warnings: Vec<Warning>,
+    /// For `.fba`: the decoded planes.
+    pub stream: Option<StreamInfo>,
 }
 
-/// Reads one animation file (`.fap` or `.bap`), chosen by extension.
+/// What `info` tells about a decoded `.fba` stream.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StreamInfo {
+    pub planes: Vec<codec::PlaneInfo>,
+    pub bytes: usize,
+    pub frame_rate: Option<f64>,
+    pub bap_steps: BapSteps,
+}
+
+/// How files are read.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LoadOptions {
+    /// The BAP step table for `.fba` streams.
+    pub bap_steps: BapSteps,
+}
+
+/// The file type of a path, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileType {
+    Text(TextFormat),
+    Fba,
+}
+
+impl FileType {
+    pub fn from_path(path: &Path) -> Option<Self> {
+        if let Some(t) = TextFormat::from_path(path) {
+            return Some(FileType::Text(t));
+        }
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        (ext == "fba").then_some(FileType::Fba)
+    }
+}
+
+/// Reads one animation file (`.fap`, `.bap` or `.fba`), chosen by extension.
 pub fn load_file(path: &Path) -> Result<LoadedFile, LoadError> {
+    load_file_with(path, &LoadOptions::default())
+}
+
+/// [`load_file`] with options.
+pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<LoadedFile, LoadError> {
     let file = path.display().to_string();
-    let loaded: Loaded<Animation> = match TextFormat::from_path(path) {
-        Some(TextFormat::Fap) => formats::fap::read_fap_file(path)?,
-        Some(TextFormat::Bap) => formats::bap::read_bap_file(path)?,
-        Some(TextFormat::Epf) => return Err(LoadError::NotAnimation { file }),
+    let loaded: Loaded<Animation> = match FileType::from_path(path) {
+        Some(FileType::Text(TextFormat::Fap)) => formats::fap::read_fap_file(path)?,
+        Some(FileType::Text(TextFormat::Bap)) => formats::bap::read_bap_file(path)?,
+        Some(FileType::Text(TextFormat::Epf)) => return Err(LoadError::NotAnimation { file }),
+        Some(FileType::Fba) => {
+            let bytes = std::fs::read(path).map_err(|source| formats::Error::Io {
+                file: file.clone(),
+                source,
+            })?;
+            return load_fba(&bytes, path, opts);
+        }
         None => return Err(LoadError::UnknownType { file }),
     };
     Ok(LoadedFile {
@@ -55,7 +110,52 @@ pub fn load_file(path: &Path) -> Result<LoadedFile, LoadError> {
         animation: loaded.value,
         source: loaded.source,
         warnings: loaded.warnings,
+        stream: None,
     })
+}
+
+/// Decodes an `.fba` stream held in memory; `path` names it.
+pub fn load_fba(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<LoadedFile, LoadError> {
+    let file = path.display().to_string();
+    let d = codec::decode(
+        bytes,
+        DecodeOptions {
+            bap_steps: opts.bap_steps,
+        },
+    );
+    let mut animation = d.animation;
+    animation.name = formats::fap::stem(&file);
+    let loaded = LoadedFile {
+        path: path.to_path_buf(),
+        animation,
+        source: SourceInfo {
+            format: "fba".into(),
+            ..SourceInfo::default()
+        },
+        warnings: d
+            .warnings
+            .into_iter()
+            .map(|message| Warning {
+                file: file.clone(),
+                pos: Pos::default(),
+                message,
+            })
+            .collect(),
+        stream: Some(StreamInfo {
+            planes: d.planes,
+            bytes: d.bytes,
+            frame_rate: d.frame_rate,
+            bap_steps: opts.bap_steps,
+        }),
+    };
+    match d.error {
+        None => Ok(loaded),
+        Some(error) => Err(LoadError::Bitstream {
+            file,
+            error,
+            partial: Box::new(loaded),
+        }),
+    }
 }
 
 /// Combines files into one animation: at most one face track and one body track. The name is
@@ -104,12 +204,14 @@ pub fn demo() -> Result<Vec<LoadedFile>, LoadError> {
             animation: fap.value,
             source: fap.source,
             warnings: fap.warnings,
+            stream: None,
         },
         LoadedFile {
             path: "assets/demo.bap".into(),
             animation: bap.value,
             source: bap.source,
             warnings: bap.warnings,
+            stream: None,
         },
     ])
 }

@@ -8,11 +8,12 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use fbaview::anim::{Animation, BapAngleUnit};
+use fbaview::codec::{self, BapSteps, EncodeOptions};
 use fbaview::formats::{self, TextFormat};
-use fbaview::load::{self, LoadError, LoadedFile};
+use fbaview::load::{self, FileType, LoadError, LoadOptions, LoadedFile};
 use fbaview::report::{self, FrameRange};
 
-/// A viewer and toolkit for MPEG-4 Face and Body Animation (.fap, .bap, .epf).
+/// A viewer and toolkit for MPEG-4 Face and Body Animation (.fap, .bap, .epf, .fba).
 #[derive(Parser, Debug)]
 #[command(name = "fbaview", version, about)]
 struct Cli {
@@ -25,7 +26,7 @@ enum Command {
     /// Summarise files: format, version, name, fps, frames, parameters ever set, value ranges,
     /// notes and warnings.
     Info {
-        /// Files to describe (.fap, .bap, .epf).
+        /// Files to describe (.fap, .bap, .fba, .epf).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Print JSON instead of text.
@@ -35,12 +36,18 @@ enum Command {
         /// reading of 3.2 files).
         #[arg(long, default_value = "1e-5rad")]
         bap_angle_unit: BapAngleUnit,
+        /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
+        #[arg(long, default_value = "experiment")]
+        bap_steps: BapSteps,
     },
     /// Print the values in effect per frame (after mask semantics), only parameters ever set.
     Dump {
-        /// Animation files: one .fap and/or one .bap.
+        /// Animation files: one .fap and/or one .bap, or one .fba.
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
+        #[arg(long, default_value = "experiment")]
+        bap_steps: BapSteps,
         /// Frames to print, both ends included: A..B, A.., ..B or N.
         #[arg(long)]
         frames: Option<FrameRange>,
@@ -48,14 +55,26 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Convert between formats (normalising): .fap/.bap in, .fap/.bap/.epf out.
+    /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba or .epf out.
     Convert {
-        /// Input files: one .fap and/or one .bap (or one .epf to normalise it).
+        /// Input files: one .fap and/or one .bap, or one .fba (or one .epf to normalise it).
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
         /// Output file; its extension picks the format.
         #[arg(short, long)]
         output: PathBuf,
+        /// fap_quant for .fba output, 0-31 (0: no quantisation).
+        #[arg(long, default_value_t = 1)]
+        fap_quant: u8,
+        /// bap_quant for .fba output, 0-31 (an index into bap_pred_scale; 0: none).
+        #[arg(long, default_value_t = 1)]
+        bap_quant: u8,
+        /// An I-plane at least every N planes in .fba output (0: only where needed).
+        #[arg(long, default_value_t = 0)]
+        intra_period: u32,
+        /// BAP step table for .fba input and output: experiment or standard.
+        #[arg(long, default_value = "experiment")]
+        bap_steps: BapSteps,
     },
 }
 
@@ -126,60 +145,131 @@ fn run(cli: Cli) -> Result<(), Failure> {
             files,
             json,
             bap_angle_unit,
+            bap_steps,
         }) => {
-            let mut loaded = Vec::new();
-            let mut epf_reports = Vec::new();
+            let opts = LoadOptions { bap_steps };
             for f in &files {
                 if TextFormat::from_path(f) == Some(TextFormat::Epf) {
-                    epf_reports.push(epf_info(f)?);
-                } else {
-                    loaded.push(load::load_file(f)?);
+                    let (text, value) = epf_info(f)?;
+                    if json {
+                        println_json(&value)?;
+                    } else {
+                        print_out(&text)?;
+                    }
+                    continue;
+                }
+                match load::load_file_with(f, &opts) {
+                    Ok(l) => print_info(&[l], json, bap_angle_unit)?,
+                    // A broken stream: describe what was decoded, then fail.
+                    Err(LoadError::Bitstream {
+                        partial,
+                        file,
+                        error,
+                    }) => {
+                        print_info(&[*partial], json, bap_angle_unit)?;
+                        return Err(LoadError::Bitstream {
+                            file,
+                            error,
+                            partial: Box::new(empty_loaded()),
+                        }
+                        .into());
+                    }
+                    Err(e) => return Err(e.into()),
                 }
             }
-            for (text, value) in &epf_reports {
-                if json {
-                    println_json(value)?;
-                } else {
-                    print_out(text)?;
-                }
-            }
-            print_info(&loaded, json, bap_angle_unit)
+            Ok(())
         }
         Some(Command::Dump {
             files,
             frames,
             json,
+            bap_steps,
         }) => {
-            let anim = load_animation(&files)?;
+            let (anim, failure) = load_animation_partial(&files, &LoadOptions { bap_steps })?;
             let range = frames.unwrap_or(FrameRange {
                 first: 0,
                 last: None,
             });
             if json {
-                println_json(&report::dump_json(&anim, range))
+                println_json(&report::dump_json(&anim, range))?;
             } else {
                 let stdout = std::io::stdout();
                 let mut out = std::io::BufWriter::new(stdout.lock());
                 report::dump_text(&anim, range, &mut out)
                     .and_then(|()| out.flush())
-                    .map_err(|e| internal(e.into()))
+                    .map_err(|e| internal(e.into()))?;
             }
+            failure.map_or(Ok(()), Err)
         }
-        Some(Command::Convert { inputs, output }) => convert(&inputs, &output),
+        Some(Command::Convert {
+            inputs,
+            output,
+            fap_quant,
+            bap_quant,
+            intra_period,
+            bap_steps,
+        }) => {
+            let enc = EncodeOptions {
+                fap_quant,
+                bap_quant,
+                intra_period,
+                bap_steps,
+                verify: true,
+            };
+            convert(&inputs, &output, &enc)
+        }
     }
 }
 
-fn load_animation(files: &[PathBuf]) -> Result<Animation, Failure> {
-    let loaded: Vec<LoadedFile> = files
-        .iter()
-        .map(|f| load::load_file(f))
-        .collect::<Result<_, _>>()?;
+fn empty_loaded() -> LoadedFile {
+    LoadedFile {
+        path: PathBuf::new(),
+        animation: Animation::default(),
+        source: Default::default(),
+        warnings: Vec::new(),
+        stream: None,
+    }
+}
+
+fn load_animation(files: &[PathBuf], opts: &LoadOptions) -> Result<Animation, Failure> {
+    match load_animation_partial(files, opts)? {
+        (anim, None) => Ok(anim),
+        (_, Some(failure)) => Err(failure),
+    }
+}
+
+/// Loads and combines files; a broken `.fba` stream gives what was decoded before the error
+/// together with the failure to report after it.
+fn load_animation_partial(
+    files: &[PathBuf],
+    opts: &LoadOptions,
+) -> Result<(Animation, Option<Failure>), Failure> {
+    let mut loaded: Vec<LoadedFile> = Vec::new();
+    let mut failure = None;
+    for f in files {
+        match load::load_file_with(f, opts) {
+            Ok(l) => loaded.push(l),
+            Err(LoadError::Bitstream {
+                file,
+                error,
+                partial,
+            }) if failure.is_none() => {
+                loaded.push(*partial);
+                failure = Some(Failure::from(LoadError::Bitstream {
+                    file,
+                    error,
+                    partial: Box::new(empty_loaded()),
+                }));
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
     for f in &loaded {
         for w in &f.warnings {
             eprintln!("{w}");
         }
     }
-    Ok(load::combine(&loaded)?)
+    Ok((load::combine(&loaded)?, failure))
 }
 
 fn epf_info(path: &Path) -> Result<(String, serde_json::Value), Failure> {
@@ -232,14 +322,14 @@ fn println_json(v: &serde_json::Value) -> Result<(), Failure> {
     print_out(&format!("{s}\n"))
 }
 
-fn convert(inputs: &[PathBuf], output: &Path) -> Result<(), Failure> {
-    let Some(out_format) = TextFormat::from_path(output) else {
-        return Err(bad_input(format!(
-            "{}: unknown output type (expected .fap, .bap or .epf)",
+fn convert(inputs: &[PathBuf], output: &Path, enc: &EncodeOptions) -> Result<(), Failure> {
+    let out_type = FileType::from_path(output).ok_or_else(|| {
+        bad_input(format!(
+            "{}: unknown output type (expected .fap, .bap, .fba or .epf)",
             output.display()
-        )));
-    };
-    if out_format == TextFormat::Epf {
+        ))
+    })?;
+    if out_type == FileType::Text(TextFormat::Epf) {
         let [input] = inputs else {
             return Err(bad_input(
                 "an .epf output takes exactly one .epf input".into(),
@@ -258,11 +348,26 @@ fn convert(inputs: &[PathBuf], output: &Path) -> Result<(), Failure> {
         formats::epf::write_epf_file(&e.value, output)?;
         return Ok(());
     }
-    let anim = load_animation(inputs)?;
-    match out_format {
-        TextFormat::Fap => formats::fap::write_fap_file(&anim, output)?,
-        TextFormat::Bap => formats::bap::write_bap_file(&anim, output)?,
-        TextFormat::Epf => unreachable!("handled above"),
+    let anim = load_animation(
+        inputs,
+        &LoadOptions {
+            bap_steps: enc.bap_steps,
+        },
+    )?;
+    match out_type {
+        FileType::Text(TextFormat::Fap) => formats::fap::write_fap_file(&anim, output)?,
+        FileType::Text(TextFormat::Bap) => formats::bap::write_bap_file(&anim, output)?,
+        FileType::Fba => {
+            let report = codec::encode(&anim, enc).map_err(|e| Failure {
+                bad_input: !matches!(e, codec::encode::EncodeError::Verify(_)),
+                error: anyhow::anyhow!("{}: {e}", output.display()),
+            })?;
+            for w in &report.warnings {
+                eprintln!("{}: warning: {w}", output.display());
+            }
+            formats::write_atomically(output, |w| w.write_all(&report.bytes))?;
+        }
+        FileType::Text(TextFormat::Epf) => unreachable!("handled above"),
     }
     Ok(())
 }

@@ -113,7 +113,7 @@ impl Model {
         if self.total == MAX_FREQ {
             let mut total = 0;
             for f in &mut self.freq {
-                *f = (*f + 1) / 2;
+                *f = (*f).div_ceil(2);
                 total += *f;
             }
             self.total = total;
@@ -135,6 +135,8 @@ impl Model {
 pub enum ArithError {
     /// The code value left the coding interval: the stream is corrupt.
     OutOfInterval,
+    /// The run's own bits go past the end of the data.
+    Truncated,
 }
 
 /// The decoder state of one run (§3.4), keeping the raw bit positions needed for an exact
@@ -149,6 +151,8 @@ pub struct ArithDecoder {
     logical: u64,
     /// Logical indices of the bits that followed a removed stuffing bit.
     stuffed: Vec<u64>,
+    /// Logical index of the first bit read past the end of the data.
+    overrun_at: Option<u64>,
 }
 
 impl ArithDecoder {
@@ -171,6 +175,9 @@ impl ArithDecoder {
         } else {
             self.zerorun = 0;
         }
+        if self.overrun_at.is_none() && r.pos() > r.len_bits() {
+            self.overrun_at = Some(self.logical);
+        }
         self.logical += 1;
         b
     }
@@ -184,6 +191,7 @@ impl ArithDecoder {
         self.run_start = r.pos();
         self.logical = 0;
         self.stuffed.clear();
+        self.overrun_at = None;
         for _ in 0..16 {
             self.code = (self.code << 1) | self.next_bit(r);
         }
@@ -237,11 +245,16 @@ impl ArithDecoder {
     }
 
     /// `aa_end()`: rewinds the reader to just after the run: 14 logical bits before the
-    /// decoder's position, counted in raw bits (stuffing included).
-    pub fn end(&mut self, r: &mut BitReader<'_>) {
+    /// decoder's position, counted in raw bits (stuffing included). Fails when a bit of the run
+    /// itself (not of the look-ahead) lay past the end of the data.
+    pub fn end(&mut self, r: &mut BitReader<'_>) -> Result<(), ArithError> {
         let keep = self.logical - REWIND;
+        if self.overrun_at.is_some_and(|i| i < keep) {
+            return Err(ArithError::Truncated);
+        }
         let stuffed_before = self.stuffed.iter().filter(|&&i| i < keep).count() as u64;
         r.seek(self.run_start + keep + stuffed_before);
+        Ok(())
     }
 }
 
@@ -353,7 +366,7 @@ mod tests {
             if self.cum[0] == MAX_FREQ {
                 let mut c = 0;
                 for i in (0..n).rev() {
-                    self.freq[i] = (self.freq[i] + 1) / 2;
+                    self.freq[i] = self.freq[i].div_ceil(2);
                     c += self.freq[i];
                     self.cum[i] = c;
                 }
@@ -420,7 +433,7 @@ mod tests {
         for (m, &(_, s)) in models.iter_mut().zip(symbols) {
             assert_eq!(dec.decode(m, adapt, &mut r), Ok(s));
         }
-        dec.end(&mut r);
+        dec.end(&mut r).unwrap();
         assert_eq!(r.pos(), run_bits, "rewind lands just after the run");
         assert_eq!(r.read_bits(7), 0b101_0101);
         (bytes, run_bits)
@@ -442,7 +455,7 @@ mod tests {
                 .map(|_| {
                     let n = 1 + (lcg(&mut seed) % 3721) as usize;
                     // Biased: mostly the top symbol (long runs of zeros in the output).
-                    let s = if lcg(&mut seed) % 4 == 0 {
+                    let s = if lcg(&mut seed).is_multiple_of(4) {
                         (lcg(&mut seed) as usize) % n
                     } else {
                         0

@@ -19,11 +19,27 @@ pub const VISUAL_OBJECT_SEQUENCE_END_CODE: u32 = 0x0000_01B1;
 pub struct BitReader<'a> {
     data: &'a [u8],
     pos: u64,
+    /// Set when any bit was read past the end (sticky until cleared).
+    past_end: bool,
 }
 
 impl<'a> BitReader<'a> {
     pub fn new(data: &'a [u8]) -> Self {
-        BitReader { data, pos: 0 }
+        BitReader {
+            data,
+            pos: 0,
+            past_end: false,
+        }
+    }
+
+    /// True when a bit past the end has been read since the last [`Self::clear_past_end`],
+    /// even if the position has since moved back (an arithmetic run's look-ahead).
+    pub fn read_past_end(&self) -> bool {
+        self.past_end
+    }
+
+    pub fn clear_past_end(&mut self) {
+        self.past_end = false;
     }
 
     /// Current position in bits from the start of the data.
@@ -57,7 +73,10 @@ impl<'a> BitReader<'a> {
         self.pos += 1;
         match self.data.get((p >> 3) as usize) {
             Some(&b) => u32::from(b >> (7 - (p & 7) as u32)) & 1,
-            None => 0,
+            None => {
+                self.past_end = true;
+                0
+            }
         }
     }
 
@@ -69,7 +88,13 @@ impl<'a> BitReader<'a> {
         let mut left = n;
         while left > 0 {
             let p = self.pos;
-            let byte = self.data.get((p >> 3) as usize).copied().unwrap_or(0);
+            let byte = match self.data.get((p >> 3) as usize) {
+                Some(&b) => b,
+                None => {
+                    self.past_end = true;
+                    0
+                }
+            };
             let avail = 8 - (p & 7) as u32;
             let take = avail.min(left);
             let bits = (u32::from(byte) >> (avail - take)) & ((1u32 << take) - 1);

@@ -43,9 +43,16 @@ type Res<T> = Result<T, Error>;
 
 impl Decoder<'_> {
     fn err(&self, kind: ErrorKind) -> Error {
+        // A truncated stream is reported where the data ends, not where the zeros fed past it
+        // took the reader.
+        let pos = if kind == ErrorKind::Truncated {
+            self.r.pos().min(self.r.len_bits())
+        } else {
+            self.r.pos()
+        };
         Error {
             plane: self.plane,
-            bit_offset: self.r.pos(),
+            bit_offset: pos,
             kind,
         }
     }
@@ -87,12 +94,12 @@ impl Decoder<'_> {
         match self.aa.decode(model, adapt, &mut self.r) {
             Ok(s) => Ok(s as i64),
             Err(ArithError::OutOfInterval) => Err(self.err_at(pos, ErrorKind::Arith)),
+            Err(ArithError::Truncated) => Err(self.err(ErrorKind::Truncated)),
         }
     }
 
     fn aa_end(&mut self) -> Res<()> {
-        self.aa.end(&mut self.r);
-        if self.r.overrun() {
+        if self.aa.end(&mut self.r).is_err() || self.r.overrun() {
             return Err(self.err(ErrorKind::Truncated));
         }
         Ok(())
@@ -290,6 +297,13 @@ impl Decoder<'_> {
                     }
                 }
                 self.aa_end()?;
+                check_high_level(
+                    &["viseme_select1", "viseme_select2", "viseme_blend"],
+                    &high.viseme,
+                    &[14, 14, 63],
+                    q,
+                )
+                .map_err(|k| self.err(k))?;
                 high.viseme_def = self.flag()?;
             }
             if self.face.mask[1] {
@@ -308,6 +322,18 @@ impl Decoder<'_> {
                     }
                 }
                 self.aa_end()?;
+                check_high_level(
+                    &[
+                        "expression_select1",
+                        "expression_intensity1",
+                        "expression_select2",
+                        "expression_intensity2",
+                    ],
+                    &high.expression,
+                    &[6, 63, 6, 63],
+                    q,
+                )
+                .map_err(|k| self.err(k))?;
                 high.init_face = self.flag()?;
                 high.expression_def = self.flag()?;
             }
@@ -395,6 +421,27 @@ impl Decoder<'_> {
     }
 }
 
+/// Selects must lie in their ranges; blend and intensities in `0..=B * fap_quant` (the
+/// quantised maximum, which may exceed 63 by less than a step).
+fn check_high_level(
+    names: &[&'static str],
+    values: &[i64],
+    max: &[i64],
+    q: u8,
+) -> Result<(), ErrorKind> {
+    for ((&field, &value), &m) in names.iter().zip(values).zip(max) {
+        let limit = if m == 63 {
+            super::quant::high_level_bound(q) * i64::from(q.max(1))
+        } else {
+            m
+        };
+        if !(0..=limit).contains(&value) {
+            return Err(ErrorKind::HighLevelRange { field, value });
+        }
+    }
+    Ok(())
+}
+
 /// Decodes an FBA elementary stream. Never fails as a whole: the result holds every plane
 /// decoded before an error, and the error itself.
 pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
@@ -436,27 +483,32 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
             // End of the object: end of data, or a start code other than a plane start code
             // (a new fba_object start code continues the stream).
             if d.r.at_end() {
+                warnings.push(format!(
+                    "the stream ends after plane {} without an end code (00 00 01 B1); it may be \
+                     truncated",
+                    planes.len().saturating_sub(1)
+                ));
                 return Ok(());
             }
-            if let Some(code) = d.r.nextbits_bytealigned_32() {
-                if code >> 8 == 1 {
-                    match code {
-                        bits::FBA_OBJECT_PLANE_START_CODE
-                        | bits::FBA_OBJECT_PLANE_START_CODE_OLD => {
-                            d.r.next_start_code();
-                            d.r.read_bits(32);
-                        }
-                        bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD => {
-                            d.r.next_start_code();
-                            d.r.read_bits(32);
-                            continue;
-                        }
-                        _ => return Ok(()),
+            if let Some(code) = d.r.nextbits_bytealigned_32()
+                && code >> 8 == 1
+            {
+                match code {
+                    bits::FBA_OBJECT_PLANE_START_CODE | bits::FBA_OBJECT_PLANE_START_CODE_OLD => {
+                        d.r.next_start_code();
+                        d.r.read_bits(32);
                     }
+                    bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD => {
+                        d.r.next_start_code();
+                        d.r.read_bits(32);
+                        continue;
+                    }
+                    _ => return Ok(()),
                 }
             }
             d.plane = planes.len();
             d.plane_start = d.r.pos();
+            d.r.clear_past_end();
             let is_intra = d.flag()?;
             let mask = d.bits(2)? as u8;
             let (rate, tc, skip) = d.temporal_header(is_intra)?;
@@ -465,6 +517,12 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
             }
             if mask & 2 != 0 {
                 d.body_part(is_intra)?;
+            }
+            // A plane whose decoding read past the end of the data (even in an arithmetic
+            // run's look-ahead) may have decoded the missing bits as zeros: it is not kept.
+            // Complete streams end with stuffing and an end code, so this only hits truncation.
+            if d.r.read_past_end() {
+                return Err(d.err_at(d.r.len_bits(), ErrorKind::Truncated));
             }
             // The plane is complete: record it.
             if let Some(r) = rate {

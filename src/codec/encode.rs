@@ -90,7 +90,7 @@ pub struct EncodeReport {
 /// The `frame_rate seconds frequency_offset` fields for a rate (§2.2): exact in sixteenths, or
 /// an NTSC rate (×1000/1001); otherwise the nearest sixteenth, with a warning.
 pub fn frame_rate_fields(fps: f64) -> Result<(FrameRate, Option<String>), EncodeError> {
-    if !(fps > 0.0) || fps >= 256.0 {
+    if fps.is_nan() || fps <= 0.0 || fps >= 256.0 {
         return Err(EncodeError::FrameRate(fps));
     }
     let fields = |base: f64, off: bool| {
@@ -314,15 +314,17 @@ impl Sim {
                 l
             };
             if input.mask[0] {
-                for k in 0..3 {
+                for (k, (level, prev)) in viseme.iter_mut().zip(&mut self.viseme).enumerate() {
                     let (step, bound) = if k == 2 { (q, b) } else { (0, 14) };
-                    viseme[k] = code(input.viseme[k], &mut self.viseme[k], step, bound);
+                    *level = code(input.viseme[k], prev, step, bound);
                 }
             }
             if input.mask[1] {
-                for k in 0..4 {
+                for (k, (level, prev)) in
+                    expression.iter_mut().zip(&mut self.expression).enumerate()
+                {
                     let (step, bound) = if k % 2 == 1 { (q, b) } else { (0, 6) };
-                    expression[k] = code(input.expression[k], &mut self.expression[k], step, bound);
+                    *level = code(input.expression[k], prev, step, bound);
                 }
             }
         }

@@ -43,6 +43,9 @@ pub enum ErrorKind {
     PBeforeI { part: &'static str },
     /// Frame numbers beyond 2^32 (absurd skip counts).
     TooManyFrames,
+    /// A viseme or expression field decoded outside its range (0-14 / 0-6 selects, blend and
+    /// intensities 0..=B·fap_quant).
+    HighLevelRange { field: &'static str, value: i64 },
 }
 
 impl fmt::Display for ErrorKind {
@@ -73,6 +76,12 @@ impl fmt::Display for ErrorKind {
                 write!(f, "a P-plane carries {part}s before any I-plane did")
             }
             ErrorKind::TooManyFrames => write!(f, "frame numbers beyond 2^32 (absurd skip counts)"),
+            ErrorKind::HighLevelRange { field, value } => {
+                write!(
+                    f,
+                    "{field} decoded as {value}, outside its range (corrupt stream)"
+                )
+            }
         }
     }
 }

@@ -175,7 +175,7 @@ impl PartState {
 }
 
 /// The P-models and values of FAPs 1 and 2 (§2.3, §5.4).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct HighLevelState {
     /// viseme_select1, viseme_select2, viseme_blend.
     pub viseme: [i64; 3],
@@ -186,20 +186,6 @@ pub struct HighLevelState {
     pub expression_def: bool,
     pub viseme_p: Option<[Model; 3]>,
     pub expression_p: Option<[Model; 4]>,
-}
-
-impl Default for HighLevelState {
-    fn default() -> Self {
-        HighLevelState {
-            viseme: [0; 3],
-            viseme_def: false,
-            expression: [0; 4],
-            init_face: false,
-            expression_def: false,
-            viseme_p: None,
-            expression_p: None,
-        }
-    }
 }
 
 /// Symbol ranges of the high-level fields (§5.4): I-frame `(min, max)` and P-frame `(min, max)`.

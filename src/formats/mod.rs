@@ -39,7 +39,12 @@ pub struct Warning {
 
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}: warning: {}", self.file, self.pos, self.message)
+        if self.pos.line == 0 {
+            // Not tied to a line (a file-wide note, or a bitstream warning naming its plane).
+            write!(f, "{}: warning: {}", self.file, self.message)
+        } else {
+            write!(f, "{}:{}: warning: {}", self.file, self.pos, self.message)
+        }
     }
 }
 

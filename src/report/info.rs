@@ -39,6 +39,24 @@ pub struct TrackInfo {
     pub expressions: Vec<String>,
 }
 
+/// What `info` adds for an `.fba` stream.
+#[derive(Debug, Clone, Serialize, PartialEq)]
+pub struct StreamSummary {
+    pub planes: u64,
+    pub i_planes: u64,
+    pub bytes: u64,
+    /// Average bits per plane (frame).
+    pub bits_per_frame: f64,
+    /// Distinct fap_quant / bap_quant values of the I-planes.
+    pub fap_quant: Vec<u8>,
+    pub bap_quant: Vec<u8>,
+    /// `predictive` (the only mode fbaview decodes).
+    pub coding_type: &'static str,
+    pub frame_rate: Option<f64>,
+    /// The BAP step table used to dequantise.
+    pub bap_steps: &'static str,
+}
+
 /// Everything `info` says about one file.
 #[derive(Debug, Clone, Serialize, PartialEq)]
 pub struct FileInfo {
@@ -50,6 +68,8 @@ pub struct FileInfo {
     pub mask_entries: Option<usize>,
     pub face: Option<TrackInfo>,
     pub body: Option<TrackInfo>,
+    /// For `.fba` streams.
+    pub stream: Option<StreamSummary>,
     /// Observations about the content (units, extension BAPs).
     pub notes: Vec<String>,
     pub warnings: Vec<String>,
@@ -181,6 +201,36 @@ fn body_notes(body: &TrackInfo, unit: BapAngleUnit, notes: &mut Vec<String>) {
     }
 }
 
+fn stream_summary(s: &crate::load::StreamInfo) -> StreamSummary {
+    let distinct = |get: &dyn Fn(&crate::codec::PlaneInfo) -> Option<u8>| {
+        let mut v: Vec<u8> = s
+            .planes
+            .iter()
+            .filter(|p| p.is_intra)
+            .filter_map(get)
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let bits: u64 = s.planes.iter().map(|p| p.bits).sum();
+    StreamSummary {
+        planes: s.planes.len() as u64,
+        i_planes: s.planes.iter().filter(|p| p.is_intra).count() as u64,
+        bytes: s.bytes as u64,
+        bits_per_frame: if s.planes.is_empty() {
+            0.0
+        } else {
+            bits as f64 / s.planes.len() as f64
+        },
+        fap_quant: distinct(&|p| p.fap_quant),
+        bap_quant: distinct(&|p| p.bap_quant),
+        coding_type: "predictive",
+        frame_rate: s.frame_rate,
+        bap_steps: s.bap_steps.name(),
+    }
+}
+
 /// Computes the `info` report for one loaded file.
 pub fn file_info(f: &LoadedFile, unit: BapAngleUnit) -> FileInfo {
     let face = f.animation.face.as_ref().map(track_info);
@@ -198,6 +248,7 @@ pub fn file_info(f: &LoadedFile, unit: BapAngleUnit) -> FileInfo {
         mask_entries: f.source.mask_len,
         face,
         body,
+        stream: f.stream.as_ref().map(stream_summary),
         notes,
         warnings: f.warnings.iter().map(ToString::to_string).collect(),
     }
@@ -221,6 +272,27 @@ impl FileInfo {
         }
         if let Some(n) = self.header_frames {
             let _ = writeln!(s, "  header   {n} frames");
+        }
+        if let Some(st) = &self.stream {
+            let q = |v: &[u8]| {
+                v.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            };
+            let _ = writeln!(
+                s,
+                "  stream   {} planes ({} I), {} bytes, {:.1} bits/frame, fap_quant [{}], \
+                 bap_quant [{}], {} coding, BAP steps {}",
+                st.planes,
+                st.i_planes,
+                st.bytes,
+                st.bits_per_frame,
+                q(&st.fap_quant),
+                q(&st.bap_quant),
+                st.coding_type,
+                st.bap_steps
+            );
         }
         for (label, t) in [("face", &self.face), ("body", &self.body)] {
             let Some(t) = t else { continue };
