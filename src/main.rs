@@ -75,6 +75,9 @@ enum Command {
         /// BAP step table for .fba input and output: experiment or standard.
         #[arg(long, default_value = "experiment")]
         bap_steps: BapSteps,
+        /// Encoder parameter file for .fba output: its planes, masks, quantisers and ranges.
+        #[arg(long)]
+        epf: Option<PathBuf>,
     },
 }
 
@@ -208,6 +211,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             bap_quant,
             intra_period,
             bap_steps,
+            epf,
         }) => {
             let enc = EncodeOptions {
                 fap_quant,
@@ -216,7 +220,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 bap_steps,
                 verify: true,
             };
-            convert(&inputs, &output, &enc)
+            convert(&inputs, &output, &enc, epf.as_deref())
         }
     }
 }
@@ -322,7 +326,15 @@ fn println_json(v: &serde_json::Value) -> Result<(), Failure> {
     print_out(&format!("{s}\n"))
 }
 
-fn convert(inputs: &[PathBuf], output: &Path, enc: &EncodeOptions) -> Result<(), Failure> {
+fn convert(
+    inputs: &[PathBuf],
+    output: &Path,
+    enc: &EncodeOptions,
+    epf: Option<&Path>,
+) -> Result<(), Failure> {
+    if epf.is_some() && FileType::from_path(output) != Some(FileType::Fba) {
+        return Err(bad_input("--epf applies only to .fba output".into()));
+    }
     let out_type = FileType::from_path(output).ok_or_else(|| {
         bad_input(format!(
             "{}: unknown output type (expected .fap, .bap, .fba or .epf)",
@@ -358,7 +370,21 @@ fn convert(inputs: &[PathBuf], output: &Path, enc: &EncodeOptions) -> Result<(),
         FileType::Text(TextFormat::Fap) => formats::fap::write_fap_file(&anim, output)?,
         FileType::Text(TextFormat::Bap) => formats::bap::write_bap_file(&anim, output)?,
         FileType::Fba => {
-            let report = codec::encode(&anim, enc).map_err(|e| Failure {
+            let params = match epf {
+                Some(p) => {
+                    let e = formats::epf::read_epf_file(p)?;
+                    for w in &e.warnings {
+                        eprintln!("{w}");
+                    }
+                    Some(e.value)
+                }
+                None => None,
+            };
+            let encoded = match &params {
+                Some(p) => codec::encode_with_epf(&anim, p, enc),
+                None => codec::encode(&anim, enc),
+            };
+            let report = encoded.map_err(|e| Failure {
                 bad_input: !matches!(e, codec::encode::EncodeError::Verify(_)),
                 error: anyhow::anyhow!("{}: {e}", output.display()),
             })?;

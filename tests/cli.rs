@@ -209,3 +209,100 @@ fn convert_epf_normalises() {
     assert_eq!(code, 0);
     assert!(out.contains("planes   2 (1 I, 1 P)"), "{out}");
 }
+
+#[test]
+fn convert_to_fba_and_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let fba = dir.path().join("pair.fba");
+    let fap = common::sample("xface_anger.fap");
+    // A face and a body at different rates cannot share a stream.
+    let (code, _, err) = run(&[
+        "convert",
+        s(&fap),
+        s(&common::sample("hi.bap")),
+        "-o",
+        s(&fba),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("frame rates differ"), "{err}");
+    assert!(!fba.exists());
+    let (code, _, err) = run(&[
+        "convert",
+        s(&fap),
+        "-o",
+        s(&fba),
+        "--fap-quant",
+        "2",
+        "--intra-period",
+        "25",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = run(&["info", s(&fba), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    assert_eq!(v["format"], "fba");
+    assert_eq!(v["stream"]["planes"], 108);
+    assert_eq!(v["stream"]["i_planes"], 5);
+    assert_eq!(v["stream"]["fap_quant"][0], 2);
+    assert_eq!(v["stream"]["coding_type"], "predictive");
+    assert!(v["stream"]["bits_per_frame"].as_f64().unwrap() > 0.0);
+    // Back to text: a .fap with the decoded values.
+    let back = dir.path().join("back.fap");
+    let (code, _, err) = run(&["convert", s(&fba), "-o", s(&back)]);
+    assert_eq!(code, 0, "{err}");
+    let a = fbaview::load::load_file(&fap).unwrap().animation;
+    let b = fbaview::load::load_file(&back).unwrap().animation;
+    assert_eq!(b.face.as_ref().unwrap().len(), 108);
+    let f = (a.frame(50), b.frame(50));
+    // FAP 48 head_pitch: QP 170 x fap_quant 2, within half a step.
+    assert!((f.0.fap(48) - f.1.fap(48)).abs() <= 170.0);
+    // Greta's eyeballs do not fit fap_quant 0.
+    let (code, _, err) = run(&[
+        "convert",
+        s(&common::sample("greta_cpp_bari21_1.fap")),
+        "-o",
+        s(&fba),
+        "--fap-quant",
+        "0",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("yaw_l_eyeball") && err.contains("at frame"),
+        "{err}"
+    );
+}
+
+#[test]
+fn convert_with_an_epf() {
+    let dir = tempfile::tempdir().unwrap();
+    let epf = dir.path().join("p.epf");
+    let mut text =
+        String::from("FBM 1\nFFR 0\nISI 1\nFRR 25 0 0\nFQU 1\nFMT 0 3 3 3 3 3 3 3 3 3\n");
+    for f in 1..43 {
+        text += &format!("FBM 1\nFFR {f}\nISI 0\n");
+    }
+    std::fs::write(&epf, text).unwrap();
+    let fba = dir.path().join("t.fba");
+    let (code, _, err) = run(&[
+        "convert",
+        s(&common::sample("xface_test.fap")),
+        "--epf",
+        s(&epf),
+        "-o",
+        s(&fba),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, _) = run(&["info", s(&fba)]);
+    assert_eq!(code, 0);
+    assert!(out.contains("43 planes (1 I)"), "{out}");
+    let (code, _, err) = run(&[
+        "convert",
+        s(&common::sample("xface_test.fap")),
+        "--epf",
+        s(&epf),
+        "-o",
+        s(&dir.path().join("x.fap")),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--epf applies only to .fba output"), "{err}");
+}

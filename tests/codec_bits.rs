@@ -249,3 +249,95 @@ fn our_encoder_writes_skip_chunks_and_frame_rates_as_specified() {
     assert_eq!(r.bytes[..4], [0, 0, 1, 0xBA]);
     assert_eq!(r.bytes[r.bytes.len() - 4..], [0, 0, 1, 0xB1]);
 }
+
+mod epf {
+    use fbaview::codec::{self, DecodeOptions, EncodeOptions};
+    use fbaview::formats::epf::read_epf;
+    use std::path::PathBuf;
+
+    fn sample(name: &str) -> fbaview::anim::Animation {
+        let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../shared/samples")
+            .join(name);
+        fbaview::load::load_file(&p).unwrap().animation
+    }
+
+    fn list(v: i32) -> String {
+        vec![v.to_string(); 66].join(" ")
+    }
+
+    /// The overview's default EPF shape: one I-plane with all four range tables, then P-planes.
+    fn epf(frames: u32, fqu: u8, fmt: &str, pmax: i32) -> String {
+        let mut s = format!(
+            "FBM 1\nFFR 0\nISI 1\nFRR 25 0 0\nFQU {fqu}\nFMT {fmt}\nFIX {}\nFIN {}\nFPX {}\nFPN {}\n",
+            list(1860),
+            list(-1860),
+            list(pmax),
+            list(-pmax)
+        );
+        for f in 1..frames {
+            s += &format!("FBM 1\nFFR {f}\nISI 0\n");
+        }
+        s
+    }
+
+    #[test]
+    fn an_epf_drives_planes_masks_quantiser_and_ranges() {
+        let a = sample("xface_anger.fap");
+        let text = epf(108, 2, "0 3 3 3 3 3 3 3 3 3", 600);
+        let e = read_epf(text.as_bytes(), "t.epf").unwrap().value;
+        let r = codec::encode_with_epf(&a, &e, &EncodeOptions::default()).unwrap();
+        assert_eq!((r.planes, r.i_planes), (108, 1));
+        let d = codec::decode(&r.bytes, DecodeOptions::default());
+        assert!(d.error.is_none(), "{:?}", d.error);
+        assert_eq!(d.planes[0].fap_quant, Some(2));
+        let b = d.animation;
+        // The EPF mask overrides the file's: all low-level FAPs, also those the file never set.
+        assert_eq!(b.face.as_ref().unwrap().ever_set().count(), 66);
+        for i in 0..108 {
+            let (x, y) = (a.frame(i), b.frame(i));
+            for n in 3..=68 {
+                let tol = f32::from(fbaview::standard::fap::fap(n as u8).unwrap().quant_step);
+                assert!((x.fap(n) - y.fap(n)).abs() <= tol, "frame {i} FAP {n}");
+            }
+        }
+        // A mask of group 2 only (type 1 with a group mask: FAPs 3 and 4).
+        let fmt = format!("0 1 1 1{} 0 0 0 0 0 0 0 0", " 0".repeat(14));
+        let text = epf(5, 1, &fmt, 600);
+        let e = read_epf(text.as_bytes(), "t.epf").unwrap().value;
+        let r = codec::encode_with_epf(&a, &e, &EncodeOptions::default()).unwrap();
+        let d = codec::decode(&r.bytes, DecodeOptions::default());
+        let set = d.animation.face.unwrap().ever_set();
+        assert_eq!(set.iter().collect::<Vec<_>>(), vec![2, 3]);
+    }
+
+    #[test]
+    fn a_p_range_too_small_fails_naming_the_plane() {
+        let a = sample("greta_cpp_bari21_1.fap");
+        let text = epf(408, 1, "0 3 3 3 3 3 3 3 3 3", 60);
+        let e = read_epf(text.as_bytes(), "t.epf").unwrap().value;
+        let err = codec::encode_with_epf(&a, &e, &EncodeOptions::default()).unwrap_err();
+        let msg = err.to_string();
+        assert!(msg.starts_with("EPF plane "), "{msg}");
+        assert!(msg.contains("AR coding out of range"), "{msg}");
+        assert!(msg.contains("FPX/BPX") || msg.contains("FPN/BPN"), "{msg}");
+    }
+
+    #[test]
+    fn epf_errors() {
+        let a = sample("xface_test.fap");
+        for (text, needle) in [
+            ("FBM 1\nFFR 0\nISI 0\n", "before any I-plane"),
+            ("FBM 1\nISI 1\n", "needs FFR"),
+            ("FBM 2\nBFR 0\nISI 1\n", "no .bap file"),
+            (
+                "FBM 1\nFFR 0\nISI 1\nCDM 1\n",
+                "DCT-coded FBA (segment mode) is not supported",
+            ),
+        ] {
+            let e = read_epf(text.as_bytes(), "t.epf").unwrap().value;
+            let err = codec::encode_with_epf(&a, &e, &EncodeOptions::default()).unwrap_err();
+            assert!(err.to_string().contains(needle), "{text}: {err}");
+        }
+    }
+}

@@ -19,7 +19,7 @@ use super::part::{
 };
 use super::quant::{self, BapSteps, SymRange, code_for, dequant, max_level};
 use crate::anim::{Animation, EXPRESSION_SLOTS, Track, TrackKind, VISEME_SLOTS};
-use crate::formats::epf::FrameRate;
+use crate::formats::epf::{EncoderParams, FrameRate, GroupMask, TimeCode};
 
 /// Encoder settings.
 #[derive(Debug, Clone, Copy)]
@@ -75,6 +75,9 @@ pub enum EncodeError {
         "internal error: the encoded stream does not decode to the encoder's reconstruction: {0}"
     )]
     Verify(String),
+    /// A plane of the encoder parameter file cannot be coded as it says.
+    #[error("EPF plane {plane}: {message}")]
+    Epf { plane: usize, message: String },
 }
 
 /// The encoded stream and facts about it.
@@ -193,12 +196,19 @@ struct PartPlan {
     recon: Vec<i64>,
     /// Range codes to send (I-planes).
     codes: Vec<[u8; 4]>,
+    /// Which of the four tables the EPF fixed (the others are chosen by the encoder).
+    codes_given: [bool; 4],
+    quant: u8,
+    gender: bool,
 }
 
 struct Plane {
     number: u32,
     skip: u32,
     is_intra: bool,
+    /// Sent on I-planes.
+    frame_rate: Option<FrameRate>,
+    time_code: Option<TimeCode>,
     face: Option<PartPlan>,
     body: Option<PartPlan>,
 }
@@ -339,6 +349,9 @@ impl Sim {
             expression,
             recon: self.prev.clone(),
             codes: Vec::new(),
+            codes_given: [false; 4],
+            quant: self.quant,
+            gender: false,
         })
     }
 }
@@ -353,8 +366,7 @@ fn part_inputs(track: Option<&Track>, kind: PartKind) -> Vec<(u32, PartInput)> {
 
 /// Chooses the range codes of each I-plane of a part: the tightest for its I levels and for the
 /// P residuals up to the part's next I-plane.
-fn choose_codes(planes: &mut [Plane], kind: PartKind, quant: u8) {
-    let d = kind.divisor(quant);
+fn choose_codes(planes: &mut [Plane], kind: PartKind) {
     let n = kind.params();
     fn get(p: &mut Plane, kind: PartKind) -> Option<&mut PartPlan> {
         match kind {
@@ -368,9 +380,14 @@ fn choose_codes(planes: &mut [Plane], kind: PartKind, quant: u8) {
     let close = |planes: &mut [Plane], at: Option<usize>, hi: &mut Vec<i64>, lo: &mut Vec<i64>| {
         if let Some(k) = at {
             let part = get(&mut planes[k], kind).expect("I-plane of the part");
+            let d = kind.divisor(part.quant);
             for i in 0..n {
-                part.codes[i][P_MAX] = code_for(hi[i], d).expect("checked by the simulation");
-                part.codes[i][P_MIN] = code_for(lo[i], d).expect("checked by the simulation");
+                if !part.codes_given[P_MAX] {
+                    part.codes[i][P_MAX] = code_for(hi[i], d).expect("checked by the simulation");
+                }
+                if !part.codes_given[P_MIN] {
+                    part.codes[i][P_MIN] = code_for(lo[i], d).expect("checked by the simulation");
+                }
             }
         }
         hi.iter_mut().for_each(|v| *v = 0);
@@ -383,17 +400,21 @@ fn choose_codes(planes: &mut [Plane], kind: PartKind, quant: u8) {
         if part.is_intra {
             close(planes, current, &mut p_hi, &mut p_lo);
             let part = get(&mut planes[k], kind).expect("part present");
-            part.codes = (0..n)
-                .map(|i| {
-                    let l = part.levels[i];
-                    [
-                        code_for(l.max(0), d).expect("checked by the simulation"),
-                        code_for((-l).max(0), d).expect("checked by the simulation"),
-                        0,
-                        0,
-                    ]
-                })
-                .collect();
+            let d = kind.divisor(part.quant);
+            if part.codes.is_empty() {
+                part.codes = vec![[0; 4]; n];
+            }
+            for i in 0..n {
+                let l = part.levels[i];
+                if !part.codes_given[I_MAX] {
+                    part.codes[i][I_MAX] =
+                        code_for(l.max(0), d).expect("checked by the simulation");
+                }
+                if !part.codes_given[I_MIN] {
+                    part.codes[i][I_MIN] =
+                        code_for((-l).max(0), d).expect("checked by the simulation");
+                }
+            }
             current = Some(k);
         } else {
             for i in 0..n {
@@ -409,7 +430,6 @@ fn choose_codes(planes: &mut [Plane], kind: PartKind, quant: u8) {
 struct Writer {
     w: BitWriter,
     aa: ArithEncoder,
-    steps: BapSteps,
     fap_groups: Vec<Vec<usize>>,
     bap_groups: Vec<Vec<usize>>,
     face: PartState,
@@ -418,7 +438,8 @@ struct Writer {
 }
 
 impl Writer {
-    fn part_header(&mut self, kind: PartKind, plan: &PartPlan, quant: u8) {
+    fn part_header(&mut self, kind: PartKind, plan: &PartPlan) {
+        let quant = plan.quant;
         let groups = match kind {
             PartKind::Fap => &self.fap_groups,
             PartKind::Bap => &self.bap_groups,
@@ -444,7 +465,7 @@ impl Writer {
             }
             types.push(t);
         }
-        w.put_bit(0); // fba_suggested_gender
+        w.put_bit(u32::from(plan.gender)); // fba_suggested_gender
         w.put_bit(0); // fba_object_coding_type: predictive
         w.put_bits(0b1111, 4); // new I max, I min, P max, P min: always sent
         for table in [I_MAX, I_MIN, P_MAX, P_MIN] {
@@ -529,9 +550,10 @@ impl Writer {
         self.aa.flush(&mut self.w);
     }
 
-    fn face_part(&mut self, plan: &PartPlan, quant: u8) {
+    fn face_part(&mut self, plan: &PartPlan) {
+        let quant = plan.quant;
         if plan.is_intra {
-            self.part_header(PartKind::Fap, plan, quant);
+            self.part_header(PartKind::Fap, plan);
             self.high
                 .reset_models(quant, plan.input.mask[0], plan.input.mask[1]);
         }
@@ -563,40 +585,39 @@ impl Writer {
         self.part_values(PartKind::Fap, plan);
     }
 
-    fn body_part(&mut self, plan: &PartPlan, quant: u8) {
+    fn body_part(&mut self, plan: &PartPlan) {
         if plan.is_intra {
-            self.part_header(PartKind::Bap, plan, quant);
+            self.part_header(PartKind::Bap, plan);
         }
         self.part_values(PartKind::Bap, plan);
     }
 }
 
-/// Encodes an animation as an FBA elementary stream.
-pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, EncodeError> {
-    for (name, value) in [("fap_quant", opts.fap_quant), ("bap_quant", opts.bap_quant)] {
-        if value > 31 {
-            return Err(EncodeError::Quant { name, value });
-        }
-    }
+/// The stream's frame rate: the tracks', which must agree.
+fn stream_fps(anim: &Animation) -> Result<f64, EncodeError> {
     let face_t = anim.face.as_ref().filter(|t| !t.is_empty());
     let body_t = anim.body.as_ref().filter(|t| !t.is_empty());
-    let fps = match (face_t, body_t) {
-        (None, None) => return Err(EncodeError::Empty),
-        (Some(f), Some(b)) if f.fps() != b.fps() => {
-            return Err(EncodeError::RatesDiffer {
-                face: f.fps(),
-                body: b.fps(),
-            });
-        }
-        (Some(f), _) => f.fps(),
-        (None, Some(b)) => b.fps(),
-    };
-    let mut warnings = Vec::new();
-    let (rate, w) = frame_rate_fields(fps)?;
-    warnings.extend(w);
+    match (face_t, body_t) {
+        (None, None) => Err(EncodeError::Empty),
+        (Some(f), Some(b)) if f.fps() != b.fps() => Err(EncodeError::RatesDiffer {
+            face: f.fps(),
+            body: b.fps(),
+        }),
+        (Some(f), _) => Ok(f.fps()),
+        (None, Some(b)) => Ok(b.fps()),
+    }
+}
 
-    // 1. Planes at every frame number either track stores (and at 0, so that a late first
-    //    frame keeps its time).
+/// Plans the planes of an animation (pass 1 and 2 of the module description).
+fn plan_auto(
+    anim: &Animation,
+    opts: &EncodeOptions,
+    rate: FrameRate,
+) -> Result<Vec<Plane>, EncodeError> {
+    let face_t = anim.face.as_ref().filter(|t| !t.is_empty());
+    let body_t = anim.body.as_ref().filter(|t| !t.is_empty());
+    // Planes at every frame number either track stores (and at 0, so that a late first frame
+    // keeps its time).
     let faces = part_inputs(face_t, PartKind::Fap);
     let bodies = part_inputs(body_t, PartKind::Bap);
     let mut numbers: Vec<u32> = faces.iter().chain(&bodies).map(|(n, _)| *n).collect();
@@ -621,10 +642,9 @@ pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, En
         };
         let face_in = take(&faces, &mut fi, PartKind::Fap, face_t.is_some());
         let body_in = take(&bodies, &mut bi, PartKind::Bap, body_t.is_some());
-        // 2. The plane is intra if either part needs it (or the period says so).
+        // The plane is intra if either part needs it (or the period says so).
         let periodic = opts.intra_period > 0 && since_intra + 1 >= opts.intra_period;
-        let first = k == 0;
-        let mut intra = first || periodic;
+        let mut intra = k == 0 || periodic;
         for (sim, input) in [(&face_sim, &face_in), (&body_sim, &body_in)] {
             if let Some(inp) = input {
                 intra |= sim.needs_intra(inp) || sim.try_p(inp).is_none();
@@ -638,36 +658,393 @@ pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, En
             number: n,
             skip,
             is_intra: intra,
+            frame_rate: Some(rate),
+            time_code: None,
             face,
             body,
         });
     }
+    Ok(planes)
+}
 
-    // 3. Range codes, then the bits.
-    choose_codes(&mut planes, PartKind::Fap, opts.fap_quant);
-    choose_codes(&mut planes, PartKind::Bap, opts.bap_quant);
+/// Range tables of an EPF plane for one part (`FIX FIN FPX FPN` / `BIX BIN BPX BPN`), as codes
+/// per parameter index.
+fn epf_codes(kind: PartKind, lists: [&Option<Vec<i32>>; 4]) -> ([bool; 4], Vec<[u8; 4]>) {
+    let n = kind.params();
+    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    let mut given = [false; 4];
+    let mut codes = vec![[0u8; 4]; n];
+    for (t, list) in lists.iter().enumerate() {
+        if let Some(v) = list {
+            given[t] = true;
+            for (j, &limit) in v.iter().enumerate() {
+                if let Some(c) = codes.get_mut(first + j) {
+                    c[t] = quant::code_from_epf(limit);
+                }
+            }
+        }
+    }
+    (given, codes)
+}
+
+/// The mask an EPF `FMT`/`BMT` line sets.
+fn epf_mask(kind: PartKind, groups: &[GroupMask]) -> Vec<bool> {
+    let mut mask = vec![false; kind.params()];
+    for (members, g) in kind.groups().iter().zip(groups) {
+        for (j, &i) in members.iter().enumerate() {
+            mask[i] = match g.mask_type {
+                0 => false,
+                3 => true,
+                _ => g.mask.get(j).copied().unwrap_or(false),
+            };
+        }
+    }
+    mask
+}
+
+/// Per-part EPF state across planes.
+struct EpfPart {
+    kind: PartKind,
+    sim: Sim,
+    mask: Option<Vec<bool>>,
+    /// Codes in effect (given ones persist across planes until the next I-plane gives others).
+    codes: Vec<[u8; 4]>,
+    /// Which tables the last I-plane gave.
+    given: [bool; 4],
+}
+
+/// Plans the planes an encoder parameter file describes (overview Annex C;
+/// `fba-bitstream.md` §8.3): its `FFR`/`BFR` frames, `ISI`, masks (which override the files'),
+/// quantisers, ranges, rates, time codes and skips. Ranges it does not give are chosen as in the
+/// automatic mode; a value that does not fit a range it gives is an error naming the plane.
+fn plan_epf(
+    anim: &Animation,
+    epf: &EncoderParams,
+    opts: &EncodeOptions,
+) -> Result<Vec<Plane>, EncodeError> {
+    let err = |plane: usize, message: String| EncodeError::Epf { plane, message };
+    let mut parts = [
+        EpfPart {
+            kind: PartKind::Fap,
+            sim: Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps),
+            mask: None,
+            codes: (0..68).map(|i| PartKind::Fap.default_codes(i)).collect(),
+            given: [false; 4],
+        },
+        EpfPart {
+            kind: PartKind::Bap,
+            sim: Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps),
+            mask: None,
+            codes: (0..296).map(|i| PartKind::Bap.default_codes(i)).collect(),
+            given: [false; 4],
+        },
+    ];
+    let mut planes = Vec::with_capacity(epf.planes.len());
+    let mut number: u64 = 0;
+    for (k, p) in epf.planes.iter().enumerate() {
+        if p.coding_type == Some(1) {
+            return Err(err(
+                k,
+                "CDM 1: DCT-coded FBA (segment mode) is not supported".into(),
+            ));
+        }
+        if p.fba_mask == 0 {
+            return Err(err(k, "FBM 0 carries neither FAPs nor BAPs".into()));
+        }
+        let mut plane_parts: [Option<PartPlan>; 2] = [None, None];
+        for (slot, part) in parts.iter_mut().enumerate() {
+            let bit = 1u8 << slot;
+            if p.fba_mask & bit == 0 {
+                continue;
+            }
+            let (track, frame, tag) = match part.kind {
+                PartKind::Fap => (anim.face.as_ref(), p.face_frame, "FFR"),
+                PartKind::Bap => (anim.body.as_ref(), p.body_frame, "BFR"),
+            };
+            let Some(track) = track else {
+                return Err(err(
+                    k,
+                    format!(
+                        "FBM {} asks for {}s but no {} file was given",
+                        p.fba_mask,
+                        if slot == 0 { "FAP" } else { "BAP" },
+                        if slot == 0 { ".fap" } else { ".bap" }
+                    ),
+                ));
+            };
+            let Some(frame) = frame else {
+                return Err(err(
+                    k,
+                    format!("FBM {} needs {tag} (the frame to take)", p.fba_mask),
+                ));
+            };
+            let state_values = frame_input(track, part.kind, frame);
+            let (quant_tag, mask_types, lists) = match part.kind {
+                PartKind::Fap => (
+                    p.fap_quant,
+                    &p.fap_mask_types,
+                    [&p.fap_i_max, &p.fap_i_min, &p.fap_p_max, &p.fap_p_min],
+                ),
+                PartKind::Bap => (
+                    p.bap_quant,
+                    &p.bap_mask_types,
+                    [&p.bap_i_max, &p.bap_i_min, &p.bap_p_max, &p.bap_p_min],
+                ),
+            };
+            let mut given = [false; 4];
+            if p.is_intra {
+                if let Some(q) = quant_tag {
+                    part.sim.quant = q;
+                }
+                part.mask = Some(match mask_types {
+                    Some(g) => epf_mask(part.kind, g),
+                    None => state_values.1.clone(),
+                });
+                let (g, codes) = epf_codes(part.kind, lists);
+                for (t, &on) in g.iter().enumerate() {
+                    if on {
+                        for (c, new) in part.codes.iter_mut().zip(&codes) {
+                            c[t] = new[t];
+                        }
+                    }
+                }
+                given = g;
+                part.given = g;
+            }
+            let Some(mask) = part.mask.clone() else {
+                return Err(err(
+                    k,
+                    format!(
+                        "a P-plane (ISI 0) carries {}s before any I-plane did",
+                        if slot == 0 { "FAP" } else { "BAP" }
+                    ),
+                ));
+            };
+            let mut input = state_values.0;
+            input.mask = mask;
+            let frame_no =
+                u32::try_from(number).map_err(|_| err(k, "frame numbers beyond 2^32".into()))?;
+            if !p.is_intra && part.sim.needs_intra(&input) {
+                return Err(err(k, "the mask changed in a P-plane".into()));
+            }
+            if !p.is_intra && part.sim.try_p(&input).is_none() {
+                return Err(err(k, "AR coding out of range: a P residual exceeds every P range; make the plane an I-plane (ISI 1)".into()));
+            }
+            let mut plan = part.sim.plan(input, p.is_intra, frame_no)?;
+            plan.gender = p.gender.unwrap_or(false);
+            if plan.is_intra {
+                plan.codes = part.codes.clone();
+                plan.codes_given = given;
+            }
+            // Levels must fit the ranges the EPF fixed (the current I-plane's, or for P-planes
+            // the last I-plane's).
+            let check = if p.is_intra {
+                given
+            } else {
+                [false, false, part.given[P_MAX], part.given[P_MIN]]
+            };
+            check_epf_ranges(&plan, &part.codes, check, part.kind, k)?;
+            plane_parts[slot] = Some(plan);
+        }
+        let [face, body] = plane_parts;
+        let skip = if p.fba_mask & 1 != 0 {
+            p.face_skip_frames
+        } else {
+            p.body_skip_frames
+        }
+        .unwrap_or(0);
+        let (rate, tc) = if p.fba_mask & 1 != 0 {
+            (p.face_frame_rate, p.face_time_code)
+        } else {
+            (p.body_frame_rate, p.body_time_code)
+        };
+        planes.push(Plane {
+            number: number as u32,
+            skip,
+            is_intra: p.is_intra,
+            frame_rate: if p.is_intra { rate } else { None },
+            time_code: if p.is_intra { tc } else { None },
+            face,
+            body,
+        });
+        number += u64::from(skip) + 1;
+    }
+    if planes.is_empty() {
+        return Err(EncodeError::Empty);
+    }
+    Ok(planes)
+}
+
+/// Checks the levels of a planned part against the range tables an EPF gave (`check`): on an
+/// I-plane its own I tables, on a P-plane the P tables of the last I-plane.
+fn check_epf_ranges(
+    plan: &PartPlan,
+    codes: &[[u8; 4]],
+    check: [bool; 4],
+    kind: PartKind,
+    plane: usize,
+) -> Result<(), EncodeError> {
+    let d = kind.divisor(plan.quant);
+    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    for i in (first..kind.params()).filter(|&i| plan.input.mask[i]) {
+        let l = plan.levels[i];
+        let c = codes[i];
+        let (lo, hi, tags) = if plan.is_intra {
+            (I_MIN, I_MAX, ["FIN/BIN", "FIX/BIX"])
+        } else {
+            (P_MIN, P_MAX, ["FPN/BPN", "FPX/BPX"])
+        };
+        if !check[lo] && !check[hi] {
+            continue;
+        }
+        let r = SymRange::from_codes(c[lo], c[hi], d);
+        if (check[lo] && l < r.min) || (check[hi] && l > r.max) {
+            return Err(EncodeError::Epf {
+                plane,
+                message: format!(
+                    "AR coding out of range: {} needs level {l}, outside {}..={} that {} give; \
+                     widen them",
+                    kind.param_name(i),
+                    r.min,
+                    r.max,
+                    if l < r.min { tags[0] } else { tags[1] }
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The values in effect at frame number `frame` of a track, and the mask of the record there
+/// (empty when the file has no record at that frame).
+fn frame_input(track: &Track, kind: PartKind, frame: u32) -> (PartInput, Vec<bool>) {
+    let state = track.state_at_number(u64::from(frame));
+    let tk = track.kind();
+    let mut input = PartInput::empty(kind);
+    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    for i in first..kind.params() {
+        input.values[i] = f64::from(state.slots[tk.slot_start(i)]);
+    }
+    if kind == PartKind::Fap {
+        let s = &state.slots;
+        input.viseme = [f64::from(s[0]), f64::from(s[1]), f64::from(s[2])];
+        input.viseme_def = s[3] != 0.0;
+        input.expression = [
+            f64::from(s[4]),
+            f64::from(s[5]),
+            f64::from(s[6]),
+            f64::from(s[7]),
+        ];
+        input.init_face = s[8] != 0.0;
+        input.expression_def = s[9] != 0.0;
+    }
+    let record_mask = match track.record_at_number(u64::from(frame)) {
+        Some(r) if track.frame(r).number == frame => {
+            let m = track.frame(r).mask;
+            (0..kind.params()).map(|i| m.get(i)).collect()
+        }
+        _ => vec![false; kind.params()],
+    };
+    (input, record_mask)
+}
+
+/// Encodes an animation as an FBA elementary stream, planning the planes itself.
+pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, EncodeError> {
+    encode_planned(anim, None, opts)
+}
+
+/// Encodes an animation as the planes of an encoder parameter file describe.
+pub fn encode_with_epf(
+    anim: &Animation,
+    epf: &EncoderParams,
+    opts: &EncodeOptions,
+) -> Result<EncodeReport, EncodeError> {
+    encode_planned(anim, Some(epf), opts)
+}
+
+fn encode_planned(
+    anim: &Animation,
+    epf: Option<&EncoderParams>,
+    opts: &EncodeOptions,
+) -> Result<EncodeReport, EncodeError> {
+    for (name, value) in [("fap_quant", opts.fap_quant), ("bap_quant", opts.bap_quant)] {
+        if value > 31 {
+            return Err(EncodeError::Quant { name, value });
+        }
+    }
+    let mut warnings = Vec::new();
+    let (mut planes, rate) = match epf {
+        None => {
+            let fps = stream_fps(anim)?;
+            let (rate, w) = frame_rate_fields(fps)?;
+            warnings.extend(w);
+            (plan_auto(anim, opts, rate)?, rate)
+        }
+        Some(e) => {
+            let planes = plan_epf(anim, e, opts)?;
+            let rate = planes
+                .iter()
+                .find_map(|p| p.frame_rate)
+                .unwrap_or(FrameRate {
+                    rate: 30,
+                    seconds: 0,
+                    frequency_offset: false,
+                });
+            (planes, rate)
+        }
+    };
+    choose_codes(&mut planes, PartKind::Fap);
+    choose_codes(&mut planes, PartKind::Bap);
+    let bytes = write_planes(&planes);
+    let report = EncodeReport {
+        bytes,
+        planes: planes.len(),
+        i_planes: planes.iter().filter(|p| p.is_intra).count(),
+        frame_rate: rate,
+        warnings,
+    };
+    if opts.verify {
+        verify(&report.bytes, &planes, opts)?;
+    }
+    Ok(report)
+}
+
+/// Pass 3: the bits.
+fn write_planes(planes: &[Plane]) -> Vec<u8> {
     let mut wr = Writer {
         w: BitWriter::new(),
         aa: ArithEncoder::new(),
-        steps: opts.bap_steps,
         fap_groups: PartKind::Fap.groups(),
         bap_groups: PartKind::Bap.groups(),
         face: PartState::new(PartKind::Fap),
         high: HighLevelState::default(),
         body: PartState::new(PartKind::Bap),
     };
-    let _ = wr.steps;
     wr.w.put_bits(bits::FBA_OBJECT_START_CODE, 32);
-    for p in &planes {
+    for p in planes {
         wr.w.put_bit(u32::from(p.is_intra));
         let mask = u32::from(p.face.is_some()) | (u32::from(p.body.is_some()) << 1);
         wr.w.put_bits(mask, 2);
         if p.is_intra {
-            wr.w.put_bit(1); // is_frame_rate
-            wr.w.put_bits(u32::from(rate.rate), 8);
-            wr.w.put_bits(u32::from(rate.seconds), 4);
-            wr.w.put_bit(u32::from(rate.frequency_offset));
-            wr.w.put_bit(0); // is_time_code
+            match p.frame_rate {
+                Some(rate) => {
+                    wr.w.put_bit(1);
+                    wr.w.put_bits(u32::from(rate.rate), 8);
+                    wr.w.put_bits(u32::from(rate.seconds), 4);
+                    wr.w.put_bit(u32::from(rate.frequency_offset));
+                }
+                None => wr.w.put_bit(0),
+            }
+            match p.time_code {
+                Some(t) => {
+                    wr.w.put_bit(1);
+                    wr.w.put_bits(u32::from(t.hours), 5);
+                    wr.w.put_bits(u32::from(t.minutes), 6);
+                    wr.w.put_bit(1);
+                    wr.w.put_bits(u32::from(t.seconds), 6);
+                }
+                None => wr.w.put_bit(0),
+            }
         }
         if p.skip > 0 {
             wr.w.put_bit(1);
@@ -681,26 +1058,15 @@ pub fn encode(anim: &Animation, opts: &EncodeOptions) -> Result<EncodeReport, En
             wr.w.put_bit(0);
         }
         if let Some(f) = &p.face {
-            wr.face_part(f, opts.fap_quant);
+            wr.face_part(f);
         }
         if let Some(b) = &p.body {
-            wr.body_part(b, opts.bap_quant);
+            wr.body_part(b);
         }
     }
     wr.w.next_start_code();
     wr.w.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
-    let bytes = wr.w.into_bytes();
-    let report = EncodeReport {
-        bytes,
-        planes: planes.len(),
-        i_planes: planes.iter().filter(|p| p.is_intra).count(),
-        frame_rate: rate,
-        warnings,
-    };
-    if opts.verify {
-        verify(&report.bytes, &planes, opts)?;
-    }
-    Ok(report)
+    wr.w.into_bytes()
 }
 
 /// Decodes the stream and checks every plane against the encoder's reconstruction.

@@ -18,7 +18,7 @@ pub mod quant;
 use std::fmt;
 
 pub use decode::{DecodeOptions, decode};
-pub use encode::{EncodeOptions, EncodeReport, encode};
+pub use encode::{EncodeError, EncodeOptions, EncodeReport, encode, encode_with_epf};
 pub use quant::BapSteps;
 
 use crate::anim::Animation;

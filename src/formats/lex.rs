@@ -82,6 +82,13 @@ pub struct Tokens<'a> {
     line: u64,
 }
 
+impl<'a> Tokens<'a> {
+    /// The bytes not yet tokenised.
+    pub fn rest(&self) -> &'a [u8] {
+        &self.bytes[self.at..]
+    }
+}
+
 impl<'a> Iterator for Tokens<'a> {
     type Item = Token<'a>;
 
@@ -148,7 +155,7 @@ impl<R: BufRead> LineReader<R> {
         // Fast path: the whole line, newline included, is already in the reader's buffer.
         let newline = loop {
             match self.reader.fill_buf() {
-                Ok(c) if c.is_empty() => return Ok(None),
+                Ok([]) => return Ok(None),
                 Ok(c) => break memchr::memchr(b'\n', c),
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                 Err(e) => return Err(self.io_error(e)),
@@ -387,6 +394,61 @@ pub fn parse_int(tok: &[u8]) -> Option<i64> {
     Some(if neg { -v } else { v })
 }
 
+/// Parses the whitespace-separated tokens of `bytes` as values, appending them to `out`, if
+/// there are exactly `expected` tokens and every one is a finite number by [`parse_value`].
+/// Returns `false` otherwise, leaving `out` with an unspecified tail: the caller then takes the
+/// general path, which reports the problem. Integer tokens are tokenised and converted in one
+/// pass; any other token goes through [`parse_value`].
+#[inline]
+pub fn parse_finite_values(bytes: &[u8], expected: usize, out: &mut Vec<f32>) -> bool {
+    out.reserve(expected);
+    let n = bytes.len();
+    let mut i = 0;
+    let mut count = 0;
+    loop {
+        while i < n && is_space(bytes[i]) {
+            i += 1;
+        }
+        if i == n {
+            return count == expected;
+        }
+        if count == expected {
+            return false;
+        }
+        let start = i;
+        let neg = bytes[i] == b'-';
+        if neg || bytes[i] == b'+' {
+            i += 1;
+        }
+        let digits = i;
+        let mut v: i64 = 0;
+        while i < n {
+            let d = bytes[i].wrapping_sub(b'0');
+            if d > 9 {
+                break;
+            }
+            // Wrapping: a token of more than 18 digits is re-read by `parse_value` below.
+            v = v.wrapping_mul(10).wrapping_add(i64::from(d));
+            i += 1;
+        }
+        let len = i - digits;
+        let value = if (i == n || is_space(bytes[i])) && (1..=18).contains(&len) {
+            // What `parse_value` gives for an integer token (always finite).
+            (if neg { -v } else { v }) as f32
+        } else {
+            while i < n && !is_space(bytes[i]) {
+                i += 1;
+            }
+            match parse_value(&bytes[start..i]) {
+                Some(Number::Finite(f)) => f,
+                _ => return false,
+            }
+        };
+        out.push(value);
+        count += 1;
+    }
+}
+
 /// A float type the slow path can produce.
 pub trait Float: std::str::FromStr + Copy + std::ops::Neg<Output = Self> {
     const INFINITY: Self;
@@ -507,6 +569,149 @@ mod tests {
         let mut r = LineReader::new(&big[..], "big.fap");
         let e = r.next_line().err().unwrap();
         assert!(e.to_string().contains("big.fap:1:1"), "{e}");
+    }
+
+    /// Lines and errors as the reader gives them (up to the first error), for `next_line` or
+    /// `next_content_line`.
+    fn read_all(
+        input: &[u8],
+        capacity: usize,
+        content: bool,
+    ) -> Vec<Result<(u64, Vec<u8>), String>> {
+        let mut r = LineReader::new(std::io::BufReader::with_capacity(capacity, input), "t");
+        let mut out = Vec::new();
+        loop {
+            let next = if content {
+                r.next_content_line()
+            } else {
+                r.next_line()
+            };
+            match next {
+                Ok(Some(l)) => out.push(Ok((l.number, l.bytes.to_vec()))),
+                Ok(None) => return out,
+                Err(e) => {
+                    out.push(Err(e.to_string()));
+                    return out;
+                }
+            }
+        }
+    }
+
+    /// The lines of `input` by definition: split at LF, one CR dropped before it, an empty
+    /// last piece is no line; the first binary byte ends the read.
+    fn reference(input: &[u8]) -> Vec<Result<(u64, Vec<u8>), String>> {
+        let mut pieces: Vec<&[u8]> = input.split(|&b| b == b'\n').collect();
+        if pieces.last().is_some_and(|p| p.is_empty()) {
+            pieces.pop();
+        }
+        let mut out = Vec::new();
+        for (i, p) in pieces.into_iter().enumerate() {
+            let p = p.strip_suffix(b"\r").unwrap_or(p);
+            if let Some(c) = p.iter().position(|&b| is_binary(b)) {
+                out.push(Err(format!(
+                    "t:{}:{}: binary data (byte 0x{:02x}); expected a text file",
+                    i + 1,
+                    c + 1,
+                    p[c]
+                )));
+                return out;
+            }
+            out.push(Ok((i as u64 + 1, p.to_vec())));
+        }
+        out
+    }
+
+    #[test]
+    fn lines_do_not_depend_on_how_the_reader_buffers() {
+        let mut x: u64 = 1;
+        for case in 0..400 {
+            let len = case % 97 * 3;
+            let input: Vec<u8> = (0..len)
+                .map(|_| {
+                    x = x
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    // Mostly text, sometimes a control byte.
+                    b"ab 1\t\r\n\n#  9\x00\x7f\x0b"
+                        [(x >> 33) as usize % if case % 4 == 0 { 15 } else { 12 }]
+                })
+                .collect();
+            let want = reference(&input);
+            for capacity in [1, 2, 3, 5, 16, 4096] {
+                assert_eq!(
+                    read_all(&input, capacity, false),
+                    want,
+                    "{input:?} capacity {capacity}"
+                );
+            }
+            let content_lines: Vec<_> = want
+                .iter()
+                .filter(|l| match l {
+                    Ok((_, b)) => !(Line {
+                        number: 0,
+                        bytes: b,
+                    })
+                    .is_blank_or_comment(),
+                    Err(_) => true,
+                })
+                .cloned()
+                .collect();
+            for capacity in [1, 3, 4096] {
+                assert_eq!(read_all(&input, capacity, true), content_lines, "{input:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn line_length_limit_is_exact_in_every_buffering() {
+        for capacity in [1 << 10, 2 << 20] {
+            let mut ok = vec![b'1'; MAX_LINE_LEN];
+            ok.extend_from_slice(b"\n2\n");
+            let l = read_all(&ok, capacity, false);
+            assert_eq!(l.len(), 2, "capacity {capacity}");
+            assert_eq!(l[0].as_ref().map(|(_, b)| b.len()), Ok(MAX_LINE_LEN));
+            let mut long = vec![b'1'; MAX_LINE_LEN + 1];
+            long.extend_from_slice(b"\n2\n");
+            let l = read_all(&long, capacity, false);
+            assert!(
+                matches!(&l[..], [Err(e)] if e.starts_with("t:1:1: line longer")),
+                "capacity {capacity}: {:?}",
+                l.iter()
+                    .map(|r| r.as_ref().map(|(n, b)| (*n, b.len())))
+                    .collect::<Vec<_>>()
+            );
+        }
+    }
+
+    #[test]
+    fn finite_values_fast_path() {
+        let mut out = Vec::new();
+        assert!(parse_finite_values(b" 1 -2\t+3  0.5 -0 ", 5, &mut out));
+        assert_eq!(out, [1.0, -2.0, 3.0, 0.5, 0.0]);
+        assert!(
+            out[4].is_sign_positive(),
+            "-0 reads as an integer, like parse_value"
+        );
+        for (line, n) in [
+            (&b"1 2"[..], 3),
+            (b"1 2 3", 2),
+            (b"1 x", 2),
+            (b"1 inf", 2),
+            (b"1 1e39", 2),
+            (b"1 -", 2),
+        ] {
+            out.clear();
+            assert!(!parse_finite_values(line, n, &mut out), "{line:?}");
+        }
+        out.clear();
+        assert!(parse_finite_values(
+            b"1234567890123456789 -123456789012345678",
+            2,
+            &mut out
+        ));
+        assert_eq!(out, [1234567890123456789.0, -123456789012345678.0]);
+        out.clear();
+        assert!(parse_finite_values(b"", 0, &mut out) && out.is_empty());
     }
 
     #[test]

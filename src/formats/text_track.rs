@@ -40,7 +40,29 @@ pub(crate) trait TrackFormat {
         warnings: &mut Warnings,
     ) -> Result<(), (Pos, SyntaxError)>;
     /// Tokens parameter `param` takes on a value line: `(standard layout, one-token layout)`.
+    ///
+    /// A parameter `Some(p)` with `(1, 1)` must be one whose [`read_value`](Self::read_value)
+    /// is [`read_number`] of one token followed by pushing the value: the reader's fast path
+    /// relies on it for lines where every value is finite.
     fn tokens_for(param: Option<usize>) -> (usize, usize);
+}
+
+/// Whether [`read`] may take its fast paths (the general path alone gives the same results; the
+/// tests compare the two).
+#[cfg(not(test))]
+#[inline(always)]
+fn fast_paths() -> bool {
+    true
+}
+
+#[cfg(test)]
+thread_local! {
+    static GENERAL_PATH_ONLY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+#[cfg(test)]
+fn fast_paths() -> bool {
+    !GENERAL_PATH_ONLY.with(|c| c.get())
 }
 
 /// The header line: `<version> <name> <fps> <frames>`. A name with blanks (tokens between the
@@ -142,6 +164,10 @@ fn parse_header(line: &Line<'_>, file: &str) -> Result<Header, Error> {
     })
 }
 
+/// The most values reserved ahead on the strength of the header's frame count (64 MiB, an hour
+/// of all 186 standard BAPs at 25 fps).
+const MAX_RESERVED_VALUES: usize = 1 << 24;
+
 /// Reads a whole `.fap` or `.bap` text into a track.
 pub(crate) fn read<F: TrackFormat, R: BufRead>(
     reader: R,
@@ -197,9 +223,15 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
     let mut warned_single = false;
     let mut set_entries: Vec<usize> = Vec::with_capacity(296);
     let mut warned_dropped = false;
+    let fast = fast_paths();
+    // The last mask line parsed and what it gave: a mask line with the same bytes gives the same
+    // result (most files repeat one mask line throughout), so it is not parsed again.
+    // `set_entries` always belongs to this line.
+    let mut last_mask_line: Vec<u8> = Vec::with_capacity(1024);
+    let mut last_mask: Option<(ParamMask, (usize, usize), bool)> = None;
     loop {
         // 1. The mask line.
-        let (mask_line_no, mask, costs) = {
+        let (mask_line_no, mask, costs, simple) = {
             let owned;
             let line = match pending_mask.take() {
                 Some((n, bytes)) => {
@@ -214,67 +246,92 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
                     None => break,
                 },
             };
-            let n_tokens = line.tokens().count();
-            if layout.is_none() {
-                let l = F::layout(n_tokens, &mut warnings, line.pos(1)).map_err(|expected| {
-                    Error::syntax(
+            if let Some((mask, costs, simple)) = last_mask
+                && fast
+                && line.bytes == &last_mask_line[..]
+            {
+                (line.number, mask, costs, simple)
+            } else {
+                let n_tokens = line.tokens().count();
+                if layout.is_none() {
+                    let l =
+                        F::layout(n_tokens, &mut warnings, line.pos(1)).map_err(|expected| {
+                            Error::syntax(
+                                file,
+                                line.pos(1),
+                                SyntaxError::MaskLength {
+                                    found: n_tokens,
+                                    expected,
+                                },
+                            )
+                        })?;
+                    source.mask_len = Some(l.len);
+                    layout = Some((l, line.number));
+                }
+                let (lay, first_line) = layout.as_ref().expect("layout set above");
+                if n_tokens != lay.len {
+                    let pos = if n_tokens < lay.len {
+                        line.end_pos()
+                    } else {
+                        line.tokens().nth(lay.len).map_or(line.end_pos(), |t| t.pos)
+                    };
+                    return Err(Error::syntax(
                         file,
-                        line.pos(1),
+                        pos,
                         SyntaxError::MaskLength {
                             found: n_tokens,
-                            expected,
+                            expected: format!(
+                                "expected {} like the first mask line (line {first_line})",
+                                lay.len
+                            ),
                         },
-                    )
-                })?;
-                source.mask_len = Some(l.len);
-                layout = Some((l, line.number));
-            }
-            let (lay, first_line) = layout.as_ref().expect("layout set above");
-            if n_tokens != lay.len {
-                let pos = if n_tokens < lay.len {
-                    line.end_pos()
-                } else {
-                    line.tokens().nth(lay.len).map_or(line.end_pos(), |t| t.pos)
-                };
-                return Err(Error::syntax(
-                    file,
-                    pos,
-                    SyntaxError::MaskLength {
-                        found: n_tokens,
-                        expected: format!(
-                            "expected {} like the first mask line (line {first_line})",
-                            lay.len
-                        ),
-                    },
-                ));
-            }
-            let mut mask = ParamMask::EMPTY;
-            // Tokens the value line needs: (standard layout, one-token FAP 1/2 layout).
-            let mut costs = (0usize, 0usize);
-            set_entries.clear();
-            for (entry, t) in line.tokens().enumerate() {
-                match t.bytes {
-                    b"0" => {}
-                    b"1" => {
-                        let p = lay.params[entry];
-                        if let Some(p) = p {
-                            mask.set(p, true);
+                    ));
+                }
+                let mut mask = ParamMask::EMPTY;
+                // Tokens the value line needs: (standard layout, one-token FAP 1/2 layout).
+                let mut costs = (0usize, 0usize);
+                // Every value is one token read with `read_number` (see `TrackFormat::tokens_for`).
+                let mut simple = true;
+                set_entries.clear();
+                for (entry, t) in line.tokens().enumerate() {
+                    match t.bytes {
+                        b"0" => {}
+                        b"1" => {
+                            let p = lay.params[entry];
+                            if let Some(p) = p {
+                                mask.set(p, true);
+                            }
+                            set_entries.push(entry);
+                            let (a, b) = F::tokens_for(p);
+                            simple &= p.is_some() && (a, b) == (1, 1);
+                            costs.0 += a;
+                            costs.1 += b;
                         }
-                        set_entries.push(entry);
-                        let (a, b) = F::tokens_for(p);
-                        costs.0 += a;
-                        costs.1 += b;
-                    }
-                    _ => {
-                        return Err(Error::syntax(
-                            file,
-                            t.pos,
-                            SyntaxError::MaskDigit { found: t.display() },
-                        ));
+                        _ => {
+                            return Err(Error::syntax(
+                                file,
+                                t.pos,
+                                SyntaxError::MaskDigit { found: t.display() },
+                            ));
+                        }
                     }
                 }
+                if last_mask.is_none()
+                    && let Some(h) = &header
+                {
+                    // The first mask: room for the values of the frames the header announces
+                    // if they all carry as many, so that the value store need not grow (by
+                    // doubling, up to twice the values, and a copy). Again only up to a sane
+                    // size, since the header may lie.
+                    let per_frame = F::KIND.values_for(&mask).max(1);
+                    let frames = h.frames.min(1 << 20) as usize;
+                    builder.reserve(frames.min(MAX_RESERVED_VALUES / per_frame), per_frame);
+                }
+                last_mask_line.clear();
+                last_mask_line.extend_from_slice(line.bytes);
+                last_mask = Some((mask, costs, simple));
+                (line.number, mask, costs, simple)
             }
-            (line.number, mask, costs)
         };
         let (lay, _) = layout.as_ref().expect("layout set");
 
@@ -303,65 +360,70 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
         };
         let number =
             parse_frame_number(&num_tok).map_err(|k| Error::syntax(file, num_tok.pos, k))?;
-        let found = line.tokens().count() - 1;
-        let single = if found == costs.0 {
-            false
-        } else if found == costs.1 {
-            if !warned_single {
-                warned_single = true;
-                warnings.push(
-                    "one-token-high-level",
-                    line.pos(1),
-                    "FAP 1/2 written as one value each (Greta Java layout); read as \
-                     viseme_select1 / expression_select1 at full blend/intensity",
-                );
-            }
-            true
-        } else {
-            let expected = if costs.0 == costs.1 {
-                costs.0.to_string()
-            } else {
-                format!(
-                    "{} (or {} with FAP 1/2 as one value each)",
-                    costs.0, costs.1
-                )
-            };
-            let pos = if found > costs.0.max(costs.1) {
-                line.tokens()
-                    .nth(costs.0.max(costs.1) + 1)
-                    .map_or(line.end_pos(), |t| t.pos)
-            } else {
-                line.end_pos()
-            };
-            return Err(Error::syntax(
-                file,
-                pos,
-                SyntaxError::ValueCount {
-                    expected,
-                    found,
-                    mask_line: mask_line_no,
-                },
-            ));
-        };
-
         values.clear();
-        for &entry in &set_entries {
-            match lay.params[entry] {
-                Some(p) => F::read_value(p, &mut toks, single, &mut values, &mut warnings)
-                    .map_err(|(pos, kind)| Error::syntax(file, pos, kind))?,
-                None => {
-                    let t = toks.next().expect("value count checked above");
-                    if !warned_dropped {
-                        warned_dropped = true;
-                        warnings.push(
-                            "dropped-entry",
-                            t.pos,
-                            format!(
-                                "mask entry {} names no {} parameter; its value is ignored",
-                                entry + 1,
-                                F::FORMAT.to_uppercase()
-                            ),
-                        );
+        // Fast path: the right number of tokens, all finite numbers, one per parameter. Anything
+        // else goes the general way, which then finds and reports the problem.
+        if !(fast && simple && lex::parse_finite_values(toks.rest(), costs.0, &mut values)) {
+            let found = line.tokens().count() - 1;
+            let single = if found == costs.0 {
+                false
+            } else if found == costs.1 {
+                if !warned_single {
+                    warned_single = true;
+                    warnings.push(
+                        "one-token-high-level",
+                        line.pos(1),
+                        "FAP 1/2 written as one value each (Greta Java layout); read as \
+                     viseme_select1 / expression_select1 at full blend/intensity",
+                    );
+                }
+                true
+            } else {
+                let expected = if costs.0 == costs.1 {
+                    costs.0.to_string()
+                } else {
+                    format!(
+                        "{} (or {} with FAP 1/2 as one value each)",
+                        costs.0, costs.1
+                    )
+                };
+                let pos = if found > costs.0.max(costs.1) {
+                    line.tokens()
+                        .nth(costs.0.max(costs.1) + 1)
+                        .map_or(line.end_pos(), |t| t.pos)
+                } else {
+                    line.end_pos()
+                };
+                return Err(Error::syntax(
+                    file,
+                    pos,
+                    SyntaxError::ValueCount {
+                        expected,
+                        found,
+                        mask_line: mask_line_no,
+                    },
+                ));
+            };
+
+            values.clear();
+            for &entry in &set_entries {
+                match lay.params[entry] {
+                    Some(p) => F::read_value(p, &mut toks, single, &mut values, &mut warnings)
+                        .map_err(|(pos, kind)| Error::syntax(file, pos, kind))?,
+                    None => {
+                        let t = toks.next().expect("value count checked above");
+                        if !warned_dropped {
+                            warned_dropped = true;
+                            warnings.push(
+                                "dropped-entry",
+                                t.pos,
+                                format!(
+                                    "mask entry {} names no {} parameter; its value is ignored",
+                                    entry + 1,
+                                    F::FORMAT.to_uppercase()
+                                ),
+                            );
+                        }
                     }
                 }
             }
@@ -472,5 +534,205 @@ pub(crate) fn read_number(
                 found: t.display(),
             },
         )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The fast paths of [`read`] against the general path alone, on generated and mutated
+    //! inputs: results, warnings and errors must be identical.
+
+    use super::GENERAL_PATH_ONLY;
+    use crate::formats::{bap, fap};
+
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u32 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (self.0 >> 33) as u32
+        }
+        fn below(&mut self, n: usize) -> usize {
+            self.next() as usize % n
+        }
+        fn pick<'a>(&mut self, from: &[&'a str]) -> &'a str {
+            from[self.below(from.len())]
+        }
+    }
+
+    /// An unusual value token; `bad` allows tokens that are no number.
+    fn odd_value(rng: &mut Rng, bad: bool) -> String {
+        match rng.below(if bad { 3 } else { 2 }) {
+            0 => rng
+                .pick(&["inf", "-inf", "nan", "1.#INF00", "-1.#IND00"])
+                .into(),
+            1 => rng
+                .pick(&[
+                    "1.5",
+                    "-0.25",
+                    "1e3",
+                    "-0",
+                    "+7",
+                    ".5",
+                    "1e39",
+                    "12345678901234567890",
+                ])
+                .into(),
+            _ => rng.pick(&["x", "1-2", "--3", "+", "0x10"]).into(),
+        }
+    }
+
+    /// A `.fap` or `.bap`-like text with the variants the readers accept, and some they refuse.
+    fn generate(rng: &mut Rng, face: bool) -> Vec<u8> {
+        let eol = if rng.below(4) == 0 { "\r\n" } else { "\n" };
+        let sep = || " ";
+        let mut s = String::new();
+        let mask_len = if face {
+            [68, 68, 69][rng.below(3)]
+        } else {
+            [186, 186, 296, 169, 188, 295][rng.below(6)]
+        };
+        let frames = 1 + rng.below(6);
+        match rng.below(4) {
+            0 => {}
+            1 => s += &format!("# comment{eol}"),
+            _ => {}
+        }
+        if rng.below(5) != 0 {
+            let v = if face { "2.1" } else { "3.1" };
+            s += &format!("{v} some name 25 {}{eol}", frames + rng.below(2));
+        }
+        let mut mask: Vec<bool> = vec![true; mask_len];
+        let single = face && rng.below(4) == 0;
+        let bad = rng.below(4) == 0;
+        let mut number = rng.below(3);
+        for _ in 0..frames {
+            if rng.below(6) == 0 {
+                s += rng.pick(&["\n", "# c\n", "  \t\n", "\r\n"]);
+            }
+            match rng.below(4) {
+                0 => mask.iter_mut().for_each(|m| *m = rng.below(2) == 0),
+                1 => mask.iter_mut().enumerate().for_each(|(i, m)| *m = i >= 2),
+                _ => {}
+            }
+            let line: Vec<&str> = mask.iter().map(|&m| if m { "1" } else { "0" }).collect();
+            s += &line.join(sep());
+            s += eol;
+            s += &number.to_string();
+            for (i, &m) in mask.iter().enumerate() {
+                if !m {
+                    continue;
+                }
+                let n = match (face, i, single) {
+                    (true, 0, false) => 4,
+                    (true, 1, false) => 6,
+                    _ => 1,
+                };
+                for _ in 0..n {
+                    s += if rng.below(20) == 0 { "\t" } else { " " };
+                    if rng.below(100) == 0 {
+                        s += &odd_value(rng, bad);
+                    } else {
+                        s += &(rng.below(2001) as i64 - 1000).to_string();
+                    }
+                }
+            }
+            s += eol;
+            number = match rng.below(10) {
+                0 => number,
+                1 => number + 3,
+                _ => number + 1,
+            };
+        }
+        s.into_bytes()
+    }
+
+    fn mutate(rng: &mut Rng, bytes: &mut Vec<u8>) {
+        const ALPHABET: &[u8] = b" \t\r\n01-+.#9ex\x00\x7f";
+        for _ in 0..1 + rng.below(3) {
+            if bytes.is_empty() {
+                return;
+            }
+            let at = rng.below(bytes.len());
+            let b = ALPHABET[rng.below(ALPHABET.len())];
+            match rng.below(3) {
+                0 => bytes[at] = b,
+                1 => bytes.insert(at, b),
+                _ => {
+                    bytes.remove(at);
+                }
+            }
+        }
+    }
+
+    fn outcome(input: &[u8], face: bool, general_only: bool, capacity: usize) -> String {
+        GENERAL_PATH_ONLY.with(|c| c.set(general_only));
+        let reader = std::io::BufReader::with_capacity(capacity, input);
+        let result = if face {
+            fap::read_fap(reader, "t.fap")
+        } else {
+            bap::read_bap(reader, "t.bap")
+        };
+        GENERAL_PATH_ONLY.with(|c| c.set(false));
+        match result {
+            Ok(l) => format!("{:?}\n{:?}\n{:?}", l.value, l.source, l.warnings),
+            Err(e) => format!("error: {e}"),
+        }
+    }
+
+    fn check(input: &[u8], face: bool) {
+        let general = outcome(input, face, true, 1 << 16);
+        for capacity in [1 << 16, 7] {
+            let fast = outcome(input, face, false, capacity);
+            assert_eq!(
+                fast,
+                general,
+                "input (capacity {capacity}):\n{}",
+                String::from_utf8_lossy(input)
+            );
+        }
+    }
+
+    #[test]
+    fn fast_paths_match_the_general_path() {
+        let mut rng = Rng(0x5eed);
+        let (mut ok, mut err) = (0, 0);
+        for case in 0..1500 {
+            let face = case % 2 == 0;
+            let mut input = generate(&mut rng, face);
+            if case % 3 != 0 {
+                mutate(&mut rng, &mut input);
+            }
+            check(&input, face);
+            if outcome(&input, face, false, 1 << 16).starts_with("error") {
+                err += 1;
+            } else {
+                ok += 1;
+            }
+        }
+        // Both outcomes are well represented.
+        assert!(ok > 250 && err > 250, "{ok} read, {err} refused");
+    }
+
+    #[test]
+    fn fast_paths_match_the_general_path_on_the_demo_and_samples() {
+        check(crate::demo::FAP, true);
+        check(crate::demo::BAP, false);
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples");
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for e in entries.flatten() {
+            let p = e.path();
+            let face = match p.extension().and_then(|x| x.to_str()) {
+                Some("fap") => true,
+                Some("bap") => false,
+                _ => continue,
+            };
+            check(&std::fs::read(&p).unwrap(), face);
+        }
     }
 }
