@@ -147,6 +147,12 @@ fn greta_cpp_walk_169_entry_masks_remapped() {
     );
     // Old BAPs 48.. are fingers (new 125..), old 98.. the spine (new 51..): skullbase never set.
     assert!(!fr.bap_set.get(47) && fr.bap_set.get(124) && fr.bap_set.get(50));
+    // Values follow the entries, not the new numbers: line 3's old 100, 119 and 156 (the 101st,
+    // 120th and 157th values) are vc1_tilt, vt1_roll and vl1_torsion (old n -> new n - 47).
+    assert_eq!(
+        (fr.bap(53), fr.bap(72), fr.bap(109)),
+        (3300.0, 6705.0, -6600.0)
+    );
 }
 
 #[test]

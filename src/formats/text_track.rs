@@ -222,6 +222,9 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
     let mut values: Vec<f32> = Vec::with_capacity(400);
     let mut warned_single = false;
     let mut set_entries: Vec<usize> = Vec::with_capacity(296);
+    // Whether mask entries map to ascending parameters (all layouts but the old 169-BAP one).
+    let mut entries_in_param_order = true;
+    let mut reorder: Vec<(usize, f32)> = Vec::new();
     let mut warned_dropped = false;
     let fast = fast_paths();
     // The last mask line parsed and what it gave: a mask line with the same bytes gives the same
@@ -266,6 +269,7 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
                             )
                         })?;
                     source.mask_len = Some(l.len);
+                    entries_in_param_order = l.params.iter().flatten().is_sorted();
                     layout = Some((l, line.number));
                 }
                 let (lay, first_line) = layout.as_ref().expect("layout set above");
@@ -427,6 +431,23 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
                     }
                 }
             }
+        }
+
+        // Values stand in the file in mask-entry order; the track wants them in parameter order.
+        // Only the old 169-BAP layout maps entries out of order (old 48-97 are fingers, new
+        // 125-180; old 98-169 the spine, new 51-122), and its values are one token each.
+        if !entries_in_param_order {
+            reorder.clear();
+            reorder.extend(
+                set_entries
+                    .iter()
+                    .filter_map(|&e| lay.params[e])
+                    .zip(values.iter().copied()),
+            );
+            debug_assert_eq!(reorder.len(), values.len(), "one value per reordered entry");
+            reorder.sort_unstable_by_key(|&(p, _)| p);
+            values.clear();
+            values.extend(reorder.iter().map(|&(_, v)| v));
         }
 
         let number = match builder.last_number() {

@@ -41,11 +41,17 @@ pub fn write_atomically(
     Ok(())
 }
 
-/// The header name as written: never empty, no blanks that would split it differently.
+/// The header name as written: never empty, and without the bytes the reader splits tokens on
+/// (ASCII blanks, which become single spaces) or refuses (other control characters, which
+/// become `_`). Other characters, non-ASCII blanks included, are kept as they are.
 pub(crate) fn header_name(name: &str) -> String {
     let cleaned: String = name
         .chars()
-        .map(|c| if c.is_whitespace() { ' ' } else { c })
+        .map(|c| match c {
+            ' ' | '\t' | '\r' | '\n' | '\x0b' | '\x0c' => ' ',
+            c if c.is_ascii_control() => '_',
+            c => c,
+        })
         .collect();
     let cleaned = cleaned
         .split(' ')
