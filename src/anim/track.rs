@@ -287,7 +287,11 @@ impl Track {
         for p in f.mask.iter() {
             let s = self.kind.slot_start(p);
             let w = self.kind.slot_width(p);
-            state.slots[s..s + w].copy_from_slice(&f.values[at..at + w]);
+            if w == 1 {
+                state.slots[s] = f.values[at];
+            } else {
+                state.slots[s..s + w].copy_from_slice(&f.values[at..at + w]);
+            }
             at += w;
         }
         state.active = *f.mask;
@@ -374,16 +378,28 @@ impl TrackBuilder {
             .ok_or(TrackError::TooLarge {
                 limit: u64::from(u32::MAX),
             })?;
-        let next_id = self.masks.len() as u32;
-        let id = *self.mask_ids.entry(mask).or_insert_with(|| {
-            self.masks.push(mask);
-            next_id
-        });
+        // Most frames repeat the previous frame's mask: check it before hashing.
+        let id = match self.records.last() {
+            Some(r) if self.masks[r.mask as usize] == mask => r.mask,
+            _ => {
+                let next_id = self.masks.len() as u32;
+                *self.mask_ids.entry(mask).or_insert_with(|| {
+                    self.masks.push(mask);
+                    next_id
+                })
+            }
+        };
         self.records.push(Record {
             number,
             mask: id,
             start,
         });
+        if self.values.capacity() - self.values.len() < values.len() {
+            // Grow by an eighth rather than doubling, so that spare capacity (and the peak
+            // memory of a reader) stays within 1/8 of the stored values.
+            let extra = (self.values.len() / 8).max(values.len()).max(4096);
+            self.values.reserve_exact(extra);
+        }
         self.values.extend_from_slice(values);
         Ok(())
     }

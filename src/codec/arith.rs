@@ -2,9 +2,12 @@
 //! Annex E style 16-bit coder with adaptive frequency models, the FBA stuffing rule (a `1` after
 //! 22 zeros) and the 14-bit rewind at the end of each run.
 //!
-//! Models keep the standard's frequencies exactly but store them in a Fenwick tree, so that the
-//! descending cumulative counts `cum[k]` the standard uses cost O(log n) instead of O(n) per
-//! symbol; the halving at 16383 rebuilds the tree. The coded bits are identical.
+//! Models are the standard's frequency and descending cumulative tables exactly; the symbol
+//! search starts at the most frequent symbol instead of the top, which finds the same symbol.
+//!
+//! All interval arithmetic fits `u32`: an interval length is at most `TOP + 1 = 2^16` and a
+//! total count at most `MAX_FREQ = 16383 < 2^14` (models have at most 3721 symbols, and the
+//! halving keeps totals ≤ 16383), so products stay below 2^30.
 
 use super::bits::{BitReader, BitWriter};
 
@@ -20,29 +23,26 @@ pub const ZEROMAX: u32 = 22;
 /// Bits the decoder rewinds at the end of a run (§3.4).
 pub const REWIND: u64 = 14;
 
-/// An adaptive frequency model over `n` symbols (symbol `s` stands for value `s + min`).
+/// An adaptive frequency model over `n` symbols (symbol `s` stands for value `s + min`), with
+/// the standard's descending cumulative table `cum` (§3.2: `cum[0]` is the total, `cum[n] = 0`,
+/// symbol `s` owns `[cum[s+1], cum[s])`).
 #[derive(Debug, Clone)]
 pub struct Model {
     freq: Vec<u32>,
-    /// 1-based Fenwick tree over `freq`.
-    tree: Vec<u32>,
-    total: u32,
-    /// Highest power of two ≤ n, for the tree descent.
-    top_bit: usize,
+    cum: Vec<u32>,
+    /// The most frequent symbol so far, where the symbol search starts.
+    mode: usize,
 }
 
 impl Model {
     /// A uniform model of `n` symbols (§3.2: every frequency 1). `n` must be 1..=MAX_FREQ.
     pub fn new(n: usize) -> Self {
         assert!((1..=MAX_FREQ as usize).contains(&n), "model size {n}");
-        let mut m = Model {
+        Model {
             freq: vec![1; n],
-            tree: vec![0; n + 1],
-            total: n as u32,
-            top_bit: 1usize << (usize::BITS - 1 - n.leading_zeros()),
-        };
-        m.rebuild();
-        m
+            cum: (0..=n).map(|j| (n - j) as u32).collect(),
+            mode: n / 2,
+        }
     }
 
     /// Number of symbols.
@@ -55,77 +55,54 @@ impl Model {
     }
 
     /// `cum[0]`, the total count.
-    pub fn total(&self) -> u32 {
-        self.total
-    }
-
-    fn rebuild(&mut self) {
-        let n = self.freq.len();
-        for i in 1..=n {
-            self.tree[i] = self.freq[i - 1];
-        }
-        for i in 1..=n {
-            let parent = i + (i & i.wrapping_neg());
-            if parent <= n {
-                self.tree[parent] += self.tree[i];
-            }
-        }
-    }
-
-    /// Sum of the frequencies of symbols `0..s`.
     #[inline]
-    fn prefix(&self, s: usize) -> u32 {
-        let mut i = s;
-        let mut sum = 0;
-        while i > 0 {
-            sum += self.tree[i];
-            i &= i - 1;
-        }
-        sum
+    pub fn total(&self) -> u32 {
+        self.cum[0]
     }
 
-    /// The standard's descending cumulative count: `cum[s] = sum of freq[s..n]`.
+    /// `cum[s]`.
     #[inline]
     pub fn cum(&self, s: usize) -> u32 {
-        self.total - self.prefix(s)
+        self.cum[s]
     }
 
-    /// The symbol `s` with `prefix(s) < t <= prefix(s + 1)`, for `1 <= t <= total`.
+    /// The symbol `s` with `cum[s+1] <= c < cum[s]`, for `c < total` (what the standard's
+    /// `k = 1; while cum[k] > c: k += 1` finds, as `k - 1`). The search starts at the most
+    /// frequent symbol: adapted models are peaked (P residuals cluster around zero), so it
+    /// is short; it is bounded by the model size.
     #[inline]
-    fn find(&self, mut t: u32) -> usize {
-        let n = self.freq.len();
-        let mut pos = 0;
-        let mut step = self.top_bit;
-        while step > 0 {
-            let next = pos + step;
-            if next <= n && self.tree[next] < t {
-                pos = next;
-                t -= self.tree[next];
+    fn find(&self, c: u32) -> usize {
+        let mut s = self.mode;
+        if self.cum[s] > c {
+            while self.cum[s + 1] > c {
+                s += 1;
             }
-            step >>= 1;
+        } else {
+            while self.cum[s] <= c {
+                s -= 1;
+            }
         }
-        pos
+        s
     }
 
     /// The adaptation after coding `s` (§3.3): halve at `MAX_FREQ`, then count `s`.
     #[inline]
     pub fn update(&mut self, s: usize) {
-        if self.total == MAX_FREQ {
-            let mut total = 0;
-            for f in &mut self.freq {
-                *f = (*f).div_ceil(2);
-                total += *f;
+        if self.cum[0] == MAX_FREQ {
+            let mut c = 0;
+            for i in (0..self.freq.len()).rev() {
+                self.freq[i] = self.freq[i].div_ceil(2);
+                c += self.freq[i];
+                self.cum[i] = c;
             }
-            self.total = total;
-            self.rebuild();
         }
         self.freq[s] += 1;
-        self.total += 1;
-        let n = self.freq.len();
-        let mut i = s + 1;
-        while i <= n {
-            self.tree[i] += 1;
-            i += i & i.wrapping_neg();
+        // cum[0..=s] += 1: a contiguous run the compiler vectorises.
+        for c in &mut self.cum[..=s] {
+            *c += 1;
+        }
+        if self.freq[s] > self.freq[self.mode] {
+            self.mode = s;
         }
     }
 }
@@ -208,40 +185,100 @@ impl ArithDecoder {
         if self.code < self.low || self.code > self.high {
             return Err(ArithError::OutOfInterval);
         }
-        let length = u64::from(self.high - self.low) + 1;
-        let total = u64::from(model.total());
-        let c = ((u64::from(self.code - self.low) + 1) * total - 1) / length;
+        let length = self.high - self.low + 1;
+        let total = model.total();
+        let c = ((self.code - self.low + 1) * total - 1) / length;
         if c >= total {
             return Err(ArithError::OutOfInterval);
         }
-        let s = model.find((total - c) as u32);
-        let cum_s = u64::from(model.cum(s));
-        let cum_s1 = cum_s - u64::from(model.freq[s]);
-        let high = u64::from(self.low) + (length * cum_s) / total - 1;
-        let low = u64::from(self.low) + (length * cum_s1) / total;
-        self.high = high as u32;
-        self.low = low as u32;
-        loop {
-            if self.high < Q2 {
-            } else if self.low >= Q2 {
-                self.code = self.code.wrapping_sub(Q2);
-                self.low -= Q2;
-                self.high -= Q2;
-            } else if self.low >= Q1 && self.high < Q3 {
-                self.code = self.code.wrapping_sub(Q1);
-                self.low -= Q1;
-                self.high -= Q1;
-            } else {
-                break;
-            }
-            self.low <<= 1;
-            self.high = (self.high << 1) | 1;
-            self.code = (self.code.wrapping_shl(1) | self.next_bit(r)) & 0x1_FFFF;
-        }
+        let s = model.find(c);
+        let cum_s = model.cum[s];
+        let cum_s1 = model.cum[s + 1];
+        self.narrow(length, total, cum_s, cum_s1, r);
         if adapt {
             model.update(s);
         }
         Ok(s)
+    }
+
+    /// `aa()` with a fresh uniform model of `n` symbols (an I-frame model, used once): the same
+    /// bits as [`Self::decode`] on `Model::new(n)`, without building the model.
+    #[inline]
+    pub fn decode_uniform(&mut self, n: usize, r: &mut BitReader<'_>) -> Result<usize, ArithError> {
+        if self.code < self.low || self.code > self.high {
+            return Err(ArithError::OutOfInterval);
+        }
+        let length = self.high - self.low + 1;
+        let total = n as u32;
+        let c = ((self.code - self.low + 1) * total - 1) / length;
+        if c >= total {
+            return Err(ArithError::OutOfInterval);
+        }
+        // cum[k] = n - k: the symbol s with cum[s+1] <= c < cum[s] is n - 1 - c.
+        let s = (total - 1 - c) as usize;
+        let cum_s = total - s as u32;
+        self.narrow(length, total, cum_s, cum_s - 1, r);
+        Ok(s)
+    }
+
+    /// Narrows the interval to `[cum_s1, cum_s) / total` and renormalises (§3.4). The shifts
+    /// of the standard's loop for which low and high share their top bit (its first two cases)
+    /// are done together: all the leading bits they share go out at once, and as many code bits
+    /// come in. The third case (underflow) goes one bit at a time, as written.
+    #[inline(always)]
+    fn narrow(&mut self, length: u32, total: u32, cum_s: u32, cum_s1: u32, r: &mut BitReader<'_>) {
+        self.high = self.low + (length * cum_s) / total - 1;
+        self.low += (length * cum_s1) / total;
+        loop {
+            // low, high < 2^16: the number of leading bits they share, 0..=16.
+            let k = (self.low ^ self.high)
+                .leading_zeros()
+                .saturating_sub(16)
+                .min(16);
+            if k > 0 {
+                let bits = self.next_bits(k, r);
+                self.low = (self.low << k) & 0xFFFF;
+                self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
+                self.code = ((self.code << k) | bits) & 0xFFFF;
+            }
+            if self.low >= Q1 && self.high < Q3 {
+                self.code = self.code.wrapping_sub(Q1);
+                self.low -= Q1;
+                self.high -= Q1;
+                self.low <<= 1;
+                self.high = (self.high << 1) | 1;
+                self.code = (self.code.wrapping_shl(1) | self.next_bit(r)) & 0x1_FFFF;
+                continue;
+            }
+            break;
+        }
+    }
+
+    /// `k` (1..=16) logical bits, MSB first: at once when no stuffing bit can fall among them
+    /// and they lie inside the data, else one at a time.
+    #[inline(always)]
+    fn next_bits(&mut self, k: u32, r: &mut BitReader<'_>) -> u32 {
+        if self.zerorun < ZEROMAX && r.pos() + u64::from(k) <= r.len_bits() {
+            let chunk = r.peek_bits(k);
+            // Zeros at the front of the chunk extend the current run; a stuffing bit could
+            // only be due before one of them (a one restarts the run, and k < 22).
+            let lead = (chunk << (32 - k)).leading_zeros().min(k - 1);
+            if self.zerorun + lead < ZEROMAX {
+                r.seek(r.pos() + u64::from(k));
+                self.zerorun = if chunk == 0 {
+                    self.zerorun + k
+                } else {
+                    chunk.trailing_zeros()
+                };
+                self.logical += u64::from(k);
+                return chunk;
+            }
+        }
+        let mut v = 0;
+        for _ in 0..k {
+            v = (v << 1) | self.next_bit(r);
+        }
+        v
     }
 
     /// `aa_end()`: rewinds the reader to just after the run: 14 logical bits before the
@@ -305,12 +342,28 @@ impl ArithEncoder {
     /// `AR_Encode`: codes symbol `s`; adapts the model when `adapt` is set.
     #[inline]
     pub fn encode(&mut self, w: &mut BitWriter, model: &mut Model, s: usize, adapt: bool) {
-        let length = u64::from(self.high - self.low) + 1;
-        let total = u64::from(model.total());
-        let cum_s = u64::from(model.cum(s));
-        let cum_s1 = cum_s - u64::from(model.freq[s]);
-        self.high = (u64::from(self.low) + (length * cum_s) / total - 1) as u32;
-        self.low = (u64::from(self.low) + (length * cum_s1) / total) as u32;
+        let total = model.total();
+        let cum_s = model.cum[s];
+        let cum_s1 = model.cum[s + 1];
+        self.narrow(w, total, cum_s, cum_s1);
+        if adapt {
+            model.update(s);
+        }
+    }
+
+    /// `AR_Encode` with a fresh uniform model of `n` symbols (an I-frame model, used once).
+    #[inline]
+    pub fn encode_uniform(&mut self, w: &mut BitWriter, n: usize, s: usize) {
+        let total = n as u32;
+        let cum_s = total - s as u32;
+        self.narrow(w, total, cum_s, cum_s - 1);
+    }
+
+    #[inline]
+    fn narrow(&mut self, w: &mut BitWriter, total: u32, cum_s: u32, cum_s1: u32) {
+        let length = self.high - self.low + 1;
+        self.high = self.low + (length * cum_s) / total - 1;
+        self.low += (length * cum_s1) / total;
         loop {
             if self.high < Q2 {
                 self.emit(w, 0);
@@ -327,9 +380,6 @@ impl ArithEncoder {
             }
             self.low <<= 1;
             self.high = (self.high << 1) | 1;
-        }
-        if adapt {
-            model.update(s);
         }
     }
 
@@ -387,7 +437,7 @@ mod tests {
     }
 
     #[test]
-    fn fenwick_model_matches_the_standards_table_through_halvings() {
+    fn model_matches_the_standards_table_through_halvings() {
         let mut seed = 7;
         for n in [1usize, 2, 3, 7, 64, 121, 1201, 3721] {
             let mut a = Model::new(n);
@@ -408,7 +458,7 @@ mod tests {
                 while b.cum[k] > c {
                     k += 1;
                 }
-                assert_eq!(a.find(a.total() - c), k - 1);
+                assert_eq!(a.find(c), k - 1);
             }
         }
     }
@@ -437,6 +487,32 @@ mod tests {
         assert_eq!(r.pos(), run_bits, "rewind lands just after the run");
         assert_eq!(r.read_bits(7), 0b101_0101);
         (bytes, run_bits)
+    }
+
+    #[test]
+    fn uniform_coding_equals_a_fresh_model() {
+        let mut seed = 5;
+        let syms: Vec<(usize, usize)> = (0..500)
+            .map(|_| {
+                let n = 1 + (lcg(&mut seed) % 3721) as usize;
+                (n, (lcg(&mut seed) as usize) % n)
+            })
+            .collect();
+        let (with_models, _) = round_trip(&syms, false);
+        let mut w = BitWriter::new();
+        let mut enc = ArithEncoder::new();
+        for &(n, s) in &syms {
+            enc.encode_uniform(&mut w, n, s);
+        }
+        enc.flush(&mut w);
+        w.put_bits(0b101_0101, 7);
+        assert_eq!(w.into_bytes(), with_models);
+        let mut r = BitReader::new(&with_models);
+        let mut dec = ArithDecoder::new();
+        dec.reset(&mut r);
+        for &(n, s) in &syms {
+            assert_eq!(dec.decode_uniform(n, &mut r), Ok(s));
+        }
     }
 
     #[test]

@@ -105,10 +105,18 @@ impl<'a> BitReader<'a> {
         v as u32
     }
 
-    /// The next `n` bits without consuming them.
+    /// The next `n` bits (1..=25) without consuming them; zeros past the end.
+    #[inline]
     pub fn peek_bits(&self, n: u32) -> u32 {
-        let mut r = self.clone();
-        r.read_bits(n)
+        debug_assert!((1..=25).contains(&n));
+        let byte = (self.pos >> 3) as usize;
+        let mut word = [0u8; 4];
+        if let Some(rest) = self.data.get(byte..) {
+            let take = rest.len().min(4);
+            word[..take].copy_from_slice(&rest[..take]);
+        }
+        let w = u32::from_be_bytes(word);
+        (w << (self.pos & 7)) >> (32 - n)
     }
 
     /// True at a byte boundary.

@@ -98,6 +98,15 @@ impl Decoder<'_> {
         }
     }
 
+    fn aa_uniform(&mut self, n: usize) -> Res<i64> {
+        let pos = self.r.pos();
+        match self.aa.decode_uniform(n, &mut self.r) {
+            Ok(s) => Ok(s as i64),
+            Err(ArithError::OutOfInterval) => Err(self.err_at(pos, ErrorKind::Arith)),
+            Err(ArithError::Truncated) => Err(self.err(ErrorKind::Truncated)),
+        }
+    }
+
     fn aa_end(&mut self) -> Res<()> {
         if self.aa.end(&mut self.r).is_err() || self.r.overrun() {
             return Err(self.err(ErrorKind::Truncated));
@@ -223,57 +232,51 @@ impl Decoder<'_> {
             PartKind::Fap => &mut self.face,
             PartKind::Bap => &mut self.body,
         };
-        state.reset_models(groups);
+        state.reset_models(groups, self.opts.bap_steps);
         state.initialised = true;
         Ok(())
     }
 
-    /// The arithmetic-coded values of one part (the main run); returns nothing, updates `prev`.
+    /// The arithmetic-coded values of one part (the main run); updates `prev`.
     fn part_values(&mut self, kind: PartKind, is_intra: bool) -> Res<()> {
-        let groups = match kind {
-            PartKind::Fap => std::mem::take(&mut self.fap_groups),
-            PartKind::Bap => std::mem::take(&mut self.bap_groups),
+        let Decoder {
+            r,
+            aa,
+            face,
+            body,
+            plane,
+            ..
+        } = self;
+        let state = match kind {
+            PartKind::Fap => face,
+            PartKind::Bap => body,
         };
-        let steps = self.opts.bap_steps;
-        let mut state = match kind {
-            PartKind::Fap => std::mem::replace(&mut self.face, PartState::new(PartKind::Fap)),
-            PartKind::Bap => std::mem::replace(&mut self.body, PartState::new(PartKind::Bap)),
+        let fail = |pos: u64, e: ArithError| Error {
+            plane: *plane,
+            bit_offset: pos,
+            kind: match e {
+                ArithError::OutOfInterval => ErrorKind::Arith,
+                ArithError::Truncated => ErrorKind::Truncated,
+            },
         };
-        let result = (|| {
-            self.aa_reset();
-            for g in &groups[kind.first_coded_group()..] {
-                for &i in g {
-                    if !state.mask[i] {
-                        continue;
-                    }
-                    let step = kind.step(i, state.quant, steps);
-                    if is_intra {
-                        let range = state.i_ranges[i];
-                        let mut model = Model::new(range.size());
-                        let sym = self.aa(&mut model, false)?;
-                        state.prev[i] = dequant(sym + range.min, step);
-                    } else {
-                        let range = state.p_ranges[i];
-                        let model = state.p_models[i].as_mut().expect("masked P-model");
-                        let sym = self.aa(model, true)?;
-                        state.prev[i] =
-                            state.prev[i].saturating_add(dequant(sym + range.min, step));
-                    }
-                }
-            }
-            self.aa_end()
-        })();
-        match kind {
-            PartKind::Fap => {
-                self.face = state;
-                self.fap_groups = groups;
-            }
-            PartKind::Bap => {
-                self.body = state;
-                self.bap_groups = groups;
+        aa.reset(r);
+        for &i in &state.coded {
+            let pos = r.pos();
+            let step = state.steps[i];
+            if is_intra {
+                let range = state.i_ranges[i];
+                let sym = aa
+                    .decode_uniform(range.size(), r)
+                    .map_err(|e| fail(pos, e))? as i64;
+                state.prev[i] = dequant(sym + range.min, step);
+            } else {
+                let range = state.p_ranges[i];
+                let model = state.p_models[i].as_mut().expect("masked P-model");
+                let sym = aa.decode(model, true, r).map_err(|e| fail(pos, e))? as i64;
+                state.prev[i] = state.prev[i].saturating_add(dequant(sym + range.min, step));
             }
         }
-        result
+        self.aa_end()
     }
 
     /// The viseme and expression runs with their fixed-length bits (§2.3).
@@ -288,7 +291,7 @@ impl Decoder<'_> {
                 for (k, (ir, pr)) in ranges.iter().enumerate() {
                     let step = if k == 2 { qstep } else { 0 };
                     if is_intra {
-                        let sym = self.aa(&mut Model::new(ir.size()), false)?;
+                        let sym = self.aa_uniform(ir.size())?;
                         high.viseme[k] = dequant(sym + ir.min, step);
                     } else {
                         let m = &mut high.viseme_p.as_mut().expect("viseme P-models")[k];
@@ -312,7 +315,7 @@ impl Decoder<'_> {
                 for (k, (ir, pr)) in ranges.iter().enumerate() {
                     let step = if k % 2 == 1 { qstep } else { 0 };
                     if is_intra {
-                        let sym = self.aa(&mut Model::new(ir.size()), false)?;
+                        let sym = self.aa_uniform(ir.size())?;
                         high.expression[k] = dequant(sym + ir.min, step);
                     } else {
                         let m = &mut high.expression_p.as_mut().expect("expression P-models")[k];

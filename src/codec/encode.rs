@@ -496,31 +496,25 @@ impl Writer {
             PartKind::Fap => &self.fap_groups,
             PartKind::Bap => &self.bap_groups,
         };
-        state.reset_models(groups);
+        state.reset_models(groups, BapSteps::default());
         state.initialised = true;
     }
 
     fn part_values(&mut self, kind: PartKind, plan: &PartPlan) {
-        let (groups, state) = match kind {
-            PartKind::Fap => (&self.fap_groups, &mut self.face),
-            PartKind::Bap => (&self.bap_groups, &mut self.body),
+        let state = match kind {
+            PartKind::Fap => &mut self.face,
+            PartKind::Bap => &mut self.body,
         };
-        for g in &groups[kind.first_coded_group()..] {
-            for &i in g {
-                if !state.mask[i] {
-                    continue;
-                }
-                let l = plan.levels[i];
-                if plan.is_intra {
-                    let r = state.i_ranges[i];
-                    let mut m = Model::new(r.size());
-                    self.aa
-                        .encode(&mut self.w, &mut m, (l - r.min) as usize, false);
-                } else {
-                    let r = state.p_ranges[i];
-                    let m = state.p_models[i].as_mut().expect("masked P-model");
-                    self.aa.encode(&mut self.w, m, (l - r.min) as usize, true);
-                }
+        for &i in &state.coded {
+            let l = plan.levels[i];
+            if plan.is_intra {
+                let r = state.i_ranges[i];
+                self.aa
+                    .encode_uniform(&mut self.w, r.size(), (l - r.min) as usize);
+            } else {
+                let r = state.p_ranges[i];
+                let m = state.p_models[i].as_mut().expect("masked P-model");
+                self.aa.encode(&mut self.w, m, (l - r.min) as usize, true);
             }
         }
         self.aa.flush(&mut self.w);

@@ -124,6 +124,10 @@ pub struct PartState {
     /// Reconstructed values by parameter index (the high-level FAPs are kept in
     /// [`HighLevelState`]).
     pub prev: Vec<i64>,
+    /// The masked parameters of the main run, in coding order (set at each I-plane).
+    pub coded: Vec<usize>,
+    /// Dequantisation step per parameter index for the current quantiser.
+    pub steps: Vec<i64>,
 }
 
 impl PartState {
@@ -142,19 +146,27 @@ impl PartState {
             p_ranges: vec![SymRange { min: 0, max: 0 }; n],
             p_models: vec![None; n],
             prev: vec![0; n],
+            coded: Vec::new(),
+            steps: vec![0; n],
         }
     }
 
-    /// Recomputes the symbol ranges from the codes and the current quantiser, and makes the
-    /// P-models of the masked, coded parameters uniform (§3.3: at every I-plane).
-    pub fn reset_models(&mut self, groups: &[Vec<usize>]) {
+    /// Recomputes the symbol ranges and steps from the codes and the current quantiser, the
+    /// coding order of the masked parameters, and makes their P-models uniform (§3.3: at every
+    /// I-plane).
+    pub fn reset_models(&mut self, groups: &[Vec<usize>], bap_steps: BapSteps) {
         let d = self.kind.divisor(self.quant);
+        self.coded.clear();
         for g in &groups[self.kind.first_coded_group()..] {
             for &i in g {
                 let c = self.codes[i];
                 self.i_ranges[i] = SymRange::from_codes(c[I_MIN], c[I_MAX], d);
                 self.p_ranges[i] = SymRange::from_codes(c[P_MIN], c[P_MAX], d);
+                self.steps[i] = self.kind.step(i, self.quant, bap_steps);
                 self.p_models[i] = self.mask[i].then(|| Model::new(self.p_ranges[i].size()));
+                if self.mask[i] {
+                    self.coded.push(i);
+                }
             }
         }
     }
