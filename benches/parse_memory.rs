@@ -122,6 +122,16 @@ fn measure(label: &str, input: &common::Input, parse: impl FnOnce(&[u8]) -> fbav
     );
 }
 
+/// The input with the header's frame count replaced by 0.
+fn unannounced(bytes: &[u8]) -> Vec<u8> {
+    let eol = bytes.iter().position(|&b| b == b'\n').expect("header line");
+    let header = std::str::from_utf8(&bytes[..eol]).expect("ASCII header");
+    let (fields, _) = header.rsplit_once(' ').expect("header fields");
+    let mut out = format!("{fields} 0").into_bytes();
+    out.extend_from_slice(&bytes[eol..]);
+    out
+}
+
 fn main() {
     let size = common::input_megabytes() << 20;
     let fap_in = common::fap(size);
@@ -132,7 +142,21 @@ fn main() {
             .face
             .expect("face track")
     });
+    // The same frames under a header that announces none: the reader gets no size hint, and
+    // the value store grows by doubling.
+    let unhinted = common::Input {
+        bytes: unannounced(&fap_in.bytes),
+        frames: fap_in.frames,
+    };
     drop(fap_in);
+    measure("fap, header claims 0 frames", &unhinted, |bytes| {
+        fbaview::formats::fap::read_fap(BufReader::with_capacity(1 << 16, bytes), "bench.fap")
+            .expect("generated .fap parses")
+            .value
+            .face
+            .expect("face track")
+    });
+    drop(unhinted);
     let bap_in = common::bap(size);
     measure("bap", &bap_in, |bytes| {
         fbaview::formats::bap::read_bap(BufReader::with_capacity(1 << 16, bytes), "bench.bap")

@@ -359,6 +359,9 @@ pub fn parse_number(tok: &[u8]) -> Option<Number<f64>> {
 
 /// Parses a decimal number token as `f32`, rounding once (so that the shortest decimal form of
 /// any `f32` reads back as exactly that `f32`).
+///
+/// [`parse_finite_values`] repeats the integer case inline: change both together (the tests
+/// `finite_values_fast_path` and `text_track::tests` compare them).
 #[inline]
 pub fn parse_value(tok: &[u8]) -> Option<Number<f32>> {
     if let Some(v) = parse_int(tok) {
