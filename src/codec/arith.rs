@@ -359,27 +359,55 @@ impl ArithEncoder {
         self.narrow(w, total, cum_s, cum_s - 1);
     }
 
-    #[inline]
+    /// Narrows the interval and renormalises (§3.5). As in the decoder, the shifts for which
+    /// low and high share their top bit go out together: the first through `emit` (it settles
+    /// the pending underflow bits), the rest as plain bits.
+    #[inline(always)]
     fn narrow(&mut self, w: &mut BitWriter, total: u32, cum_s: u32, cum_s1: u32) {
         let length = self.high - self.low + 1;
         self.high = self.low + (length * cum_s) / total - 1;
         self.low += (length * cum_s1) / total;
         loop {
-            if self.high < Q2 {
-                self.emit(w, 0);
-            } else if self.low >= Q2 {
-                self.emit(w, 1);
-                self.low -= Q2;
-                self.high -= Q2;
-            } else if self.low >= Q1 && self.high < Q3 {
-                self.pending += 1;
-                self.low -= Q1;
-                self.high -= Q1;
-            } else {
-                break;
+            let k = (self.low ^ self.high)
+                .leading_zeros()
+                .saturating_sub(16)
+                .min(16);
+            if k > 0 {
+                let bits = self.low >> (16 - k);
+                self.emit(w, bits >> (k - 1));
+                if k > 1 {
+                    self.put_bits(w, bits & ((1 << (k - 1)) - 1), k - 1);
+                }
+                self.low = (self.low << k) & 0xFFFF;
+                self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
             }
-            self.low <<= 1;
-            self.high = (self.high << 1) | 1;
+            if self.low >= Q1 && self.high < Q3 {
+                self.pending += 1;
+                self.low = (self.low - Q1) << 1;
+                self.high = ((self.high - Q1) << 1) | 1;
+                continue;
+            }
+            break;
+        }
+    }
+
+    /// `n` (1..=15) bits through the stuffing rule: at once when no stuffing can fall among them.
+    #[inline(always)]
+    fn put_bits(&mut self, w: &mut BitWriter, bits: u32, n: u32) {
+        let lead = (bits << (32 - n)).leading_zeros().min(n);
+        // A stuffing bit is due before a bit when 22 zeros precede it; only the zeros at the
+        // front of `bits` can extend the current run that far (a one restarts it, n < 22).
+        if self.zerorun + lead < ZEROMAX {
+            w.put_bits(bits, n);
+            self.zerorun = if bits == 0 {
+                self.zerorun + n
+            } else {
+                bits.trailing_zeros()
+            };
+        } else {
+            for i in (0..n).rev() {
+                self.put_bit(w, (bits >> i) & 1);
+            }
         }
     }
 

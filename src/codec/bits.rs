@@ -197,7 +197,8 @@ impl<'a> BitReader<'a> {
 #[derive(Debug, Clone, Default)]
 pub struct BitWriter {
     bytes: Vec<u8>,
-    cur: u8,
+    /// Pending bits, right-aligned (`nbits` of them, fewer than 8 between calls).
+    acc: u64,
     nbits: u32,
 }
 
@@ -214,13 +215,7 @@ impl BitWriter {
 
     #[inline]
     pub fn put_bit(&mut self, bit: u32) {
-        self.cur = (self.cur << 1) | (bit & 1) as u8;
-        self.nbits += 1;
-        if self.nbits == 8 {
-            self.bytes.push(self.cur);
-            self.cur = 0;
-            self.nbits = 0;
-        }
+        self.put_bits(bit & 1, 1);
     }
 
     /// Writes the low `n` bits of `value` (n ≤ 32), most significant first.
@@ -228,9 +223,16 @@ impl BitWriter {
     pub fn put_bits(&mut self, value: u32, n: u32) {
         debug_assert!(n <= 32);
         debug_assert!(n == 32 || value >> n == 0, "{value} does not fit {n} bits");
-        for i in (0..n).rev() {
-            self.put_bit((value >> i) & 1);
+        if n == 0 {
+            return;
         }
+        self.acc = (self.acc << n) | u64::from(value);
+        self.nbits += n;
+        while self.nbits >= 8 {
+            self.nbits -= 8;
+            self.bytes.push((self.acc >> self.nbits) as u8);
+        }
+        self.acc &= (1u64 << self.nbits) - 1;
     }
 
     #[inline]
@@ -253,7 +255,7 @@ impl BitWriter {
     /// The written bytes; a partial last byte is padded with zeros.
     pub fn into_bytes(mut self) -> Vec<u8> {
         if self.nbits > 0 {
-            self.bytes.push(self.cur << (8 - self.nbits));
+            self.bytes.push((self.acc << (8 - self.nbits)) as u8);
         }
         self.bytes
     }

@@ -18,7 +18,9 @@ use super::part::{
     viseme_ranges,
 };
 use super::quant::{self, BapSteps, SymRange, code_for, dequant, max_level};
-use crate::anim::{Animation, EXPRESSION_SLOTS, Track, TrackKind, VISEME_SLOTS};
+use crate::anim::{
+    Animation, EXPRESSION_SLOTS, ParamMask, Track, TrackBuilder, TrackKind, VISEME_SLOTS,
+};
 use crate::formats::epf::{EncoderParams, FrameRate, GroupMask, TimeCode};
 
 /// Encoder settings.
@@ -194,6 +196,8 @@ struct PartPlan {
     expression: [i64; 4],
     /// Reconstructed values after this plane (for verification).
     recon: Vec<i64>,
+    viseme_recon: [i64; 3],
+    expression_recon: [i64; 4],
     /// Range codes to send (I-planes).
     codes: Vec<[u8; 4]>,
     /// Which of the four tables the EPF fixed (the others are chosen by the encoder).
@@ -213,11 +217,56 @@ struct Plane {
     body: Option<PartPlan>,
 }
 
+impl PartPlan {
+    /// The record a decoder reconstructs from this part: its mask and values in track order
+    /// (high-level fields clamped as the decoder stores them).
+    fn recon_record(&self, kind: PartKind, values: &mut Vec<f32>) -> ParamMask {
+        let mut mask = ParamMask::EMPTY;
+        values.clear();
+        if kind == PartKind::Fap {
+            if self.input.mask[0] {
+                mask.set(0, true);
+                let v = &self.viseme_recon;
+                values.extend([
+                    v[0].clamp(0, 14) as f32,
+                    v[1].clamp(0, 14) as f32,
+                    v[2].clamp(0, 63) as f32,
+                    f32::from(u8::from(self.input.viseme_def)),
+                ]);
+            }
+            if self.input.mask[1] {
+                mask.set(1, true);
+                let e = &self.expression_recon;
+                values.extend([
+                    e[0].clamp(0, 6) as f32,
+                    e[1].clamp(0, 63) as f32,
+                    e[2].clamp(0, 6) as f32,
+                    e[3].clamp(0, 63) as f32,
+                    f32::from(u8::from(self.input.init_face)),
+                    f32::from(u8::from(self.input.expression_def)),
+                ]);
+            }
+        }
+        let first = if kind == PartKind::Fap { 2 } else { 0 };
+        for i in first..kind.params() {
+            if self.input.mask[i] {
+                mask.set(i, true);
+                values.push(self.recon[i] as f32);
+            }
+        }
+        mask
+    }
+}
+
 /// The closed-loop simulation of one part.
+
 struct Sim {
     kind: PartKind,
     quant: u8,
     steps: BapSteps,
+    /// Dequantisation step per parameter for `quant` (and the quantiser they were made for).
+    step_of: Vec<i64>,
+    step_quant: Option<u8>,
     mask: Option<Vec<bool>>,
     prev: Vec<i64>,
     viseme: [i64; 3],
@@ -230,10 +279,22 @@ impl Sim {
             kind,
             quant,
             steps,
+            step_of: vec![0; kind.params()],
+            step_quant: None,
             mask: None,
             prev: vec![0; kind.params()],
             viseme: [0; 3],
             expression: [0; 4],
+        }
+    }
+
+    /// The steps of the current quantiser (recomputed only when it changes).
+    fn refresh_steps(&mut self) {
+        if self.step_quant != Some(self.quant) {
+            for i in 0..self.kind.params() {
+                self.step_of[i] = self.kind.step(i, self.quant, self.steps);
+            }
+            self.step_quant = Some(self.quant);
         }
     }
 
@@ -242,11 +303,12 @@ impl Sim {
     }
 
     /// P residual levels, or `None` when one does not fit the largest P range.
-    fn try_p(&self, input: &PartInput) -> Option<Vec<i64>> {
+    fn try_p(&mut self, input: &PartInput) -> Option<Vec<i64>> {
+        self.refresh_steps();
         let limit = max_level(self.kind.divisor(self.quant));
         let mut levels = vec![0; self.kind.params()];
         for i in self.coded(input) {
-            let step = self.kind.step(i, self.quant, self.steps);
+            let step = self.step_of[i];
             let r = quant::quant(input.values[i] - self.prev[i] as f64, step);
             if r.abs() > limit {
                 return None;
@@ -261,11 +323,12 @@ impl Sim {
         (first..self.kind.params()).filter(move |&i| input.mask[i])
     }
 
-    fn i_levels(&self, input: &PartInput, frame: u32) -> Result<Vec<i64>, EncodeError> {
+    fn i_levels(&mut self, input: &PartInput, frame: u32) -> Result<Vec<i64>, EncodeError> {
+        self.refresh_steps();
         let limit = max_level(self.kind.divisor(self.quant));
         let mut levels = vec![0; self.kind.params()];
         for i in self.coded(input) {
-            let step = self.kind.step(i, self.quant, self.steps);
+            let step = self.step_of[i];
             let l = quant::quant(input.values[i], step);
             if l.abs() > limit {
                 return Err(EncodeError::NotRepresentable {
@@ -286,24 +349,28 @@ impl Sim {
     }
 
     /// Plans the part of one plane; `force_intra` when the plane is intra for another reason.
+    /// `p_levels` are this part's P residual levels when the caller already computed them
+    /// for this plane (and the plane is not intra).
     fn plan(
         &mut self,
         input: PartInput,
         force_intra: bool,
         frame: u32,
+        p_levels: Option<Vec<i64>>,
     ) -> Result<PartPlan, EncodeError> {
         let mut is_intra = force_intra || self.needs_intra(&input);
         let mut levels = None;
         if !is_intra {
-            levels = self.try_p(&input);
+            levels = p_levels.or_else(|| self.try_p(&input));
             is_intra = levels.is_none();
         }
         let levels = match levels {
             Some(l) => l,
             None => self.i_levels(&input, frame)?,
         };
+        self.refresh_steps();
         for i in self.coded(&input) {
-            let step = self.kind.step(i, self.quant, self.steps);
+            let step = self.step_of[i];
             let d = dequant(levels[i], step);
             self.prev[i] = if is_intra { d } else { self.prev[i] + d };
         }
@@ -348,6 +415,8 @@ impl Sim {
             viseme,
             expression,
             recon: self.prev.clone(),
+            viseme_recon: self.viseme,
+            expression_recon: self.expression,
             codes: Vec::new(),
             codes_given: [false; 4],
             quant: self.quant,
@@ -356,75 +425,71 @@ impl Sim {
     }
 }
 
-fn part_inputs(track: Option<&Track>, kind: PartKind) -> Vec<(u32, PartInput)> {
-    track.map_or_else(Vec::new, |t| {
-        t.frames()
-            .map(|f| (f.number, PartInput::from_record(kind, f)))
-            .collect()
-    })
+/// Chooses the range codes of each I-plane of a part, streaming: the tightest for its I
+/// levels and for the P residuals up to the part's next I-plane. Codes an EPF gave are kept.
+struct CodeChooser {
+    kind: PartKind,
+    /// The open segment: its I-plane's index, divisor, given tables and codes.
+    open: Option<(usize, i64, [bool; 4], Vec<[u8; 4]>)>,
+    p_hi: Vec<i64>,
+    p_lo: Vec<i64>,
+    /// Finished codes by plane index.
+    done: std::collections::HashMap<usize, Vec<[u8; 4]>>,
 }
 
-/// Chooses the range codes of each I-plane of a part: the tightest for its I levels and for the
-/// P residuals up to the part's next I-plane.
-fn choose_codes(planes: &mut [Plane], kind: PartKind) {
-    let n = kind.params();
-    fn get(p: &mut Plane, kind: PartKind) -> Option<&mut PartPlan> {
-        match kind {
-            PartKind::Fap => p.face.as_mut(),
-            PartKind::Bap => p.body.as_mut(),
+impl CodeChooser {
+    fn new(kind: PartKind) -> Self {
+        CodeChooser {
+            kind,
+            open: None,
+            p_hi: vec![0; kind.params()],
+            p_lo: vec![0; kind.params()],
+            done: Default::default(),
         }
     }
-    let mut current: Option<usize> = None;
-    let mut p_hi = vec![0i64; n];
-    let mut p_lo = vec![0i64; n];
-    let close = |planes: &mut [Plane], at: Option<usize>, hi: &mut Vec<i64>, lo: &mut Vec<i64>| {
-        if let Some(k) = at {
-            let part = get(&mut planes[k], kind).expect("I-plane of the part");
-            let d = kind.divisor(part.quant);
-            for i in 0..n {
-                if !part.codes_given[P_MAX] {
-                    part.codes[i][P_MAX] = code_for(hi[i], d).expect("checked by the simulation");
+
+    fn close(&mut self) {
+        if let Some((k, d, given, mut codes)) = self.open.take() {
+            for (i, c) in codes.iter_mut().enumerate() {
+                if !given[P_MAX] {
+                    c[P_MAX] = code_for(self.p_hi[i], d).expect("checked by the simulation");
                 }
-                if !part.codes_given[P_MIN] {
-                    part.codes[i][P_MIN] = code_for(lo[i], d).expect("checked by the simulation");
+                if !given[P_MIN] {
+                    c[P_MIN] = code_for(self.p_lo[i], d).expect("checked by the simulation");
                 }
             }
+            self.done.insert(k, codes);
         }
-        hi.iter_mut().for_each(|v| *v = 0);
-        lo.iter_mut().for_each(|v| *v = 0);
-    };
-    for k in 0..planes.len() {
-        let Some(part) = get(&mut planes[k], kind) else {
-            continue;
-        };
+        self.p_hi.iter_mut().for_each(|v| *v = 0);
+        self.p_lo.iter_mut().for_each(|v| *v = 0);
+    }
+
+    fn add(&mut self, k: usize, part: &PartPlan) {
         if part.is_intra {
-            close(planes, current, &mut p_hi, &mut p_lo);
-            let part = get(&mut planes[k], kind).expect("part present");
-            let d = kind.divisor(part.quant);
-            if part.codes.is_empty() {
-                part.codes = vec![[0; 4]; n];
-            }
-            for i in 0..n {
+            self.close();
+            let d = self.kind.divisor(part.quant);
+            let mut codes = if part.codes.is_empty() {
+                vec![[0; 4]; self.kind.params()]
+            } else {
+                part.codes.clone()
+            };
+            for (i, c) in codes.iter_mut().enumerate() {
                 let l = part.levels[i];
                 if !part.codes_given[I_MAX] {
-                    part.codes[i][I_MAX] =
-                        code_for(l.max(0), d).expect("checked by the simulation");
+                    c[I_MAX] = code_for(l.max(0), d).expect("checked by the simulation");
                 }
                 if !part.codes_given[I_MIN] {
-                    part.codes[i][I_MIN] =
-                        code_for((-l).max(0), d).expect("checked by the simulation");
+                    c[I_MIN] = code_for((-l).max(0), d).expect("checked by the simulation");
                 }
             }
-            current = Some(k);
+            self.open = Some((k, d, part.codes_given, codes));
         } else {
-            for i in 0..n {
-                let l = part.levels[i];
-                p_hi[i] = p_hi[i].max(l);
-                p_lo[i] = p_lo[i].max(-l);
+            for (i, &l) in part.levels.iter().enumerate() {
+                self.p_hi[i] = self.p_hi[i].max(l);
+                self.p_lo[i] = self.p_lo[i].max(-l);
             }
         }
     }
-    close(planes, current, &mut p_hi, &mut p_lo);
 }
 
 struct Writer {
@@ -438,6 +503,73 @@ struct Writer {
 }
 
 impl Writer {
+    fn new() -> Self {
+        let mut wr = Writer {
+            w: BitWriter::new(),
+            aa: ArithEncoder::new(),
+            fap_groups: PartKind::Fap.groups(),
+            bap_groups: PartKind::Bap.groups(),
+            face: PartState::new(PartKind::Fap),
+            high: HighLevelState::default(),
+            body: PartState::new(PartKind::Bap),
+        };
+        wr.w.put_bits(bits::FBA_OBJECT_START_CODE, 32);
+        wr
+    }
+
+    /// Writes one plane: header, temporal header, then the parts.
+    fn plane(&mut self, p: &Plane) {
+        let w = &mut self.w;
+        w.put_bit(u32::from(p.is_intra));
+        let mask = u32::from(p.face.is_some()) | (u32::from(p.body.is_some()) << 1);
+        w.put_bits(mask, 2);
+        if p.is_intra {
+            match p.frame_rate {
+                Some(rate) => {
+                    w.put_bit(1);
+                    w.put_bits(u32::from(rate.rate), 8);
+                    w.put_bits(u32::from(rate.seconds), 4);
+                    w.put_bit(u32::from(rate.frequency_offset));
+                }
+                None => w.put_bit(0),
+            }
+            match p.time_code {
+                Some(t) => {
+                    w.put_bit(1);
+                    w.put_bits(u32::from(t.hours), 5);
+                    w.put_bits(u32::from(t.minutes), 6);
+                    w.put_bit(1);
+                    w.put_bits(u32::from(t.seconds), 6);
+                }
+                None => w.put_bit(0),
+            }
+        }
+        if p.skip > 0 {
+            w.put_bit(1);
+            let mut n = p.skip;
+            while n >= 15 {
+                w.put_bits(15, 4);
+                n -= 15;
+            }
+            w.put_bits(n, 4);
+        } else {
+            w.put_bit(0);
+        }
+        if let Some(f) = &p.face {
+            self.face_part(f);
+        }
+        if let Some(b) = &p.body {
+            self.body_part(b);
+        }
+    }
+
+    /// Stuffing and the end code; the bytes.
+    fn finish(mut self) -> Vec<u8> {
+        self.w.next_start_code();
+        self.w.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
+        self.w.into_bytes()
+    }
+
     fn part_header(&mut self, kind: PartKind, plan: &PartPlan) {
         let quant = plan.quant;
         let groups = match kind {
@@ -602,53 +734,82 @@ fn stream_fps(anim: &Animation) -> Result<f64, EncodeError> {
     }
 }
 
-/// Plans the planes of an animation (pass 1 and 2 of the module description).
-fn plan_auto(
+/// Plans the planes of an animation one at a time and hands each to `f`. With `forced`, the
+/// plane types are taken from an earlier run instead of decided again (the second pass).
+fn for_each_plane_auto(
     anim: &Animation,
     opts: &EncodeOptions,
     rate: FrameRate,
-) -> Result<Vec<Plane>, EncodeError> {
+    forced: Option<&[bool]>,
+    f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
+) -> Result<(), EncodeError> {
     let face_t = anim.face.as_ref().filter(|t| !t.is_empty());
     let body_t = anim.body.as_ref().filter(|t| !t.is_empty());
     // Planes at every frame number either track stores (and at 0, so that a late first frame
-    // keeps its time).
-    let faces = part_inputs(face_t, PartKind::Fap);
-    let bodies = part_inputs(body_t, PartKind::Bap);
-    let mut numbers: Vec<u32> = faces.iter().chain(&bodies).map(|(n, _)| *n).collect();
-    numbers.push(0);
-    numbers.sort_unstable();
-    numbers.dedup();
-    let (mut fi, mut bi) = (0, 0);
+    // keeps its time): a merge of the two tracks' frame numbers.
+    let next_number = |fi: usize, bi: usize| {
+        let a = face_t.and_then(|t| (fi < t.len()).then(|| t.frame(fi).number));
+        let b = body_t.and_then(|t| (bi < t.len()).then(|| t.frame(bi).number));
+        match (a, b) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
+    };
+    let (mut fi, mut bi) = (0usize, 0usize);
     let mut face_sim = Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps);
     let mut body_sim = Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps);
-    let mut planes: Vec<Plane> = Vec::with_capacity(numbers.len());
     let mut since_intra = 0u32;
-    for (k, &n) in numbers.iter().enumerate() {
-        let take = |list: &[(u32, PartInput)], idx: &mut usize, kind: PartKind, present: bool| {
-            if list.get(*idx).is_some_and(|(m, _)| *m == n) {
+    let mut k = 0usize;
+    let mut n = 0u32;
+    loop {
+        let take = |t: Option<&Track>, idx: &mut usize, kind: PartKind| {
+            let t = t?;
+            if *idx < t.len() && t.frame(*idx).number == n {
                 *idx += 1;
-                Some(list[*idx - 1].1.clone())
-            } else if n == 0 && present {
+                Some(PartInput::from_record(kind, t.frame(*idx - 1)))
+            } else if n == 0 {
                 Some(PartInput::empty(kind))
             } else {
                 None
             }
         };
-        let face_in = take(&faces, &mut fi, PartKind::Fap, face_t.is_some());
-        let body_in = take(&bodies, &mut bi, PartKind::Bap, body_t.is_some());
+        let face_in = take(face_t, &mut fi, PartKind::Fap);
+        let body_in = take(body_t, &mut bi, PartKind::Bap);
         // The plane is intra if either part needs it (or the period says so).
-        let periodic = opts.intra_period > 0 && since_intra + 1 >= opts.intra_period;
-        let mut intra = k == 0 || periodic;
-        for (sim, input) in [(&face_sim, &face_in), (&body_sim, &body_in)] {
-            if let Some(inp) = input {
-                intra |= sim.needs_intra(inp) || sim.try_p(inp).is_none();
+        let (intra, face_p, body_p) = match forced {
+            Some(types) => (types[k], None, None),
+            None => {
+                let periodic = opts.intra_period > 0 && since_intra + 1 >= opts.intra_period;
+                let mut intra = k == 0 || periodic;
+                let mut p_levels = |sim: &mut Sim, input: &Option<PartInput>| {
+                    let inp = input.as_ref()?;
+                    if intra || sim.needs_intra(inp) {
+                        intra = true;
+                        return None;
+                    }
+                    let levels = sim.try_p(inp);
+                    intra |= levels.is_none();
+                    levels
+                };
+                let face_p = p_levels(&mut face_sim, &face_in);
+                let body_p = p_levels(&mut body_sim, &body_in);
+                if intra {
+                    (true, None, None)
+                } else {
+                    (false, face_p, body_p)
+                }
             }
-        }
-        let face = face_in.map(|i| face_sim.plan(i, intra, n)).transpose()?;
-        let body = body_in.map(|i| body_sim.plan(i, intra, n)).transpose()?;
+        };
+        let face = face_in
+            .map(|i| face_sim.plan(i, intra, n, face_p))
+            .transpose()?;
+        let body = body_in
+            .map(|i| body_sim.plan(i, intra, n, body_p))
+            .transpose()?;
         since_intra = if intra { 0 } else { since_intra + 1 };
-        let skip = numbers.get(k + 1).map_or(0, |next| next - n - 1);
-        planes.push(Plane {
+        let next = next_number(fi, bi);
+        let skip = next.map_or(0, |m| m - n - 1);
+        f(Plane {
             number: n,
             skip,
             is_intra: intra,
@@ -656,9 +817,13 @@ fn plan_auto(
             time_code: None,
             face,
             body,
-        });
+        })?;
+        k += 1;
+        match next {
+            Some(m) => n = m,
+            None => return Ok(()),
+        }
     }
-    Ok(planes)
 }
 
 /// Range tables of an EPF plane for one part (`FIX FIN FPX FPN` / `BIX BIN BPX BPN`), as codes
@@ -711,11 +876,12 @@ struct EpfPart {
 /// `fba-bitstream.md` §8.3): its `FFR`/`BFR` frames, `ISI`, masks (which override the files'),
 /// quantisers, ranges, rates, time codes and skips. Ranges it does not give are chosen as in the
 /// automatic mode; a value that does not fit a range it gives is an error naming the plane.
-fn plan_epf(
+fn for_each_plane_epf(
     anim: &Animation,
     epf: &EncoderParams,
     opts: &EncodeOptions,
-) -> Result<Vec<Plane>, EncodeError> {
+    f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
+) -> Result<(), EncodeError> {
     let err = |plane: usize, message: String| EncodeError::Epf { plane, message };
     let mut parts = [
         EpfPart {
@@ -733,7 +899,6 @@ fn plan_epf(
             given: [false; 4],
         },
     ];
-    let mut planes = Vec::with_capacity(epf.planes.len());
     let mut number: u64 = 0;
     for (k, p) in epf.planes.iter().enumerate() {
         if p.coding_type == Some(1) {
@@ -824,7 +989,7 @@ fn plan_epf(
             if !p.is_intra && part.sim.try_p(&input).is_none() {
                 return Err(err(k, "AR coding out of range: a P residual exceeds every P range; make the plane an I-plane (ISI 1)".into()));
             }
-            let mut plan = part.sim.plan(input, p.is_intra, frame_no)?;
+            let mut plan = part.sim.plan(input, p.is_intra, frame_no, None)?;
             plan.gender = p.gender.unwrap_or(false);
             if plan.is_intra {
                 plan.codes = part.codes.clone();
@@ -852,7 +1017,7 @@ fn plan_epf(
         } else {
             (p.body_frame_rate, p.body_time_code)
         };
-        planes.push(Plane {
+        f(Plane {
             number: number as u32,
             skip,
             is_intra: p.is_intra,
@@ -860,13 +1025,13 @@ fn plan_epf(
             time_code: if p.is_intra { tc } else { None },
             face,
             body,
-        });
+        })?;
         number += u64::from(skip) + 1;
     }
-    if planes.is_empty() {
+    if epf.planes.is_empty() {
         return Err(EncodeError::Empty);
     }
-    Ok(planes)
+    Ok(())
 }
 
 /// Checks the levels of a planned part against the range tables an EPF gave (`check`): on an
@@ -967,104 +1132,105 @@ fn encode_planned(
         }
     }
     let mut warnings = Vec::new();
-    let (mut planes, rate) = match epf {
+    let auto_rate = match epf {
         None => {
-            let fps = stream_fps(anim)?;
-            let (rate, w) = frame_rate_fields(fps)?;
+            let (rate, w) = frame_rate_fields(stream_fps(anim)?)?;
             warnings.extend(w);
-            (plan_auto(anim, opts, rate)?, rate)
+            Some(rate)
         }
-        Some(e) => {
-            let planes = plan_epf(anim, e, opts)?;
-            let rate = planes
-                .iter()
-                .find_map(|p| p.frame_rate)
-                .unwrap_or(FrameRate {
-                    rate: 30,
-                    seconds: 0,
-                    frequency_offset: false,
-                });
-            (planes, rate)
-        }
+        Some(_) => None,
     };
-    choose_codes(&mut planes, PartKind::Fap);
-    choose_codes(&mut planes, PartKind::Bap);
-    let bytes = write_planes(&planes);
+    let run = |forced: Option<&[bool]>, f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>| match (
+        epf, auto_rate,
+    ) {
+        (Some(e), _) => for_each_plane_epf(anim, e, opts, f),
+        (None, Some(rate)) => for_each_plane_auto(anim, opts, rate, forced, f),
+        (None, None) => unreachable!("a rate without an EPF"),
+    };
+
+    // Pass 1: decide the plane types and choose the range codes.
+    let mut types = Vec::new();
+    let mut rate = auto_rate;
+    let mut face_codes = CodeChooser::new(PartKind::Fap);
+    let mut body_codes = CodeChooser::new(PartKind::Bap);
+    run(None, &mut |p: Plane| {
+        let k = types.len();
+        types.push(p.is_intra);
+        rate = rate.or(p.frame_rate);
+        if let Some(part) = &p.face {
+            face_codes.add(k, part);
+        }
+        if let Some(part) = &p.body {
+            body_codes.add(k, part);
+        }
+        Ok(())
+    })?;
+    face_codes.close();
+    body_codes.close();
+
+    // Pass 2: the same planes again (the simulation is deterministic), written as they come,
+    // with what a decoder must reconstruct kept for the check.
+    let mut wr = Writer::new();
+    let mut recon = opts.verify.then(|| {
+        (
+            TrackBuilder::new(TrackKind::Face, 0.0),
+            TrackBuilder::new(TrackKind::Body, 0.0),
+        )
+    });
+    let mut k = 0;
+    let mut values = Vec::with_capacity(300);
+    run(Some(&types), &mut |mut p: Plane| {
+        if p.is_intra != types[k] {
+            return Err(EncodeError::Verify(format!(
+                "plane {k} changed type between passes"
+            )));
+        }
+        if p.is_intra {
+            for (part, codes) in [
+                (&mut p.face, &mut face_codes),
+                (&mut p.body, &mut body_codes),
+            ] {
+                if let Some(part) = part {
+                    part.codes = codes.done.remove(&k).expect("codes of every I-plane");
+                }
+            }
+        }
+        wr.plane(&p);
+        if let Some((face, body)) = &mut recon {
+            if let Some(part) = &p.face {
+                let mask = part.recon_record(PartKind::Fap, &mut values);
+                face.push(p.number, mask, &values)
+                    .map_err(|e| EncodeError::Verify(e.to_string()))?;
+            }
+            if let Some(part) = &p.body {
+                let mask = part.recon_record(PartKind::Bap, &mut values);
+                body.push(p.number, mask, &values)
+                    .map_err(|e| EncodeError::Verify(e.to_string()))?;
+            }
+        }
+        k += 1;
+        Ok(())
+    })?;
+    let bytes = wr.finish();
     let report = EncodeReport {
         bytes,
-        planes: planes.len(),
-        i_planes: planes.iter().filter(|p| p.is_intra).count(),
-        frame_rate: rate,
+        planes: types.len(),
+        i_planes: types.iter().filter(|&&t| t).count(),
+        frame_rate: rate.unwrap_or(FrameRate {
+            rate: 30,
+            seconds: 0,
+            frequency_offset: false,
+        }),
         warnings,
     };
-    if opts.verify {
-        verify(&report.bytes, &planes, opts)?;
+    if let Some((face, body)) = recon {
+        verify(&report.bytes, face.finish(), body.finish(), opts)?;
     }
     Ok(report)
 }
 
-/// Pass 3: the bits.
-fn write_planes(planes: &[Plane]) -> Vec<u8> {
-    let mut wr = Writer {
-        w: BitWriter::new(),
-        aa: ArithEncoder::new(),
-        fap_groups: PartKind::Fap.groups(),
-        bap_groups: PartKind::Bap.groups(),
-        face: PartState::new(PartKind::Fap),
-        high: HighLevelState::default(),
-        body: PartState::new(PartKind::Bap),
-    };
-    wr.w.put_bits(bits::FBA_OBJECT_START_CODE, 32);
-    for p in planes {
-        wr.w.put_bit(u32::from(p.is_intra));
-        let mask = u32::from(p.face.is_some()) | (u32::from(p.body.is_some()) << 1);
-        wr.w.put_bits(mask, 2);
-        if p.is_intra {
-            match p.frame_rate {
-                Some(rate) => {
-                    wr.w.put_bit(1);
-                    wr.w.put_bits(u32::from(rate.rate), 8);
-                    wr.w.put_bits(u32::from(rate.seconds), 4);
-                    wr.w.put_bit(u32::from(rate.frequency_offset));
-                }
-                None => wr.w.put_bit(0),
-            }
-            match p.time_code {
-                Some(t) => {
-                    wr.w.put_bit(1);
-                    wr.w.put_bits(u32::from(t.hours), 5);
-                    wr.w.put_bits(u32::from(t.minutes), 6);
-                    wr.w.put_bit(1);
-                    wr.w.put_bits(u32::from(t.seconds), 6);
-                }
-                None => wr.w.put_bit(0),
-            }
-        }
-        if p.skip > 0 {
-            wr.w.put_bit(1);
-            let mut n = p.skip;
-            while n >= 15 {
-                wr.w.put_bits(15, 4);
-                n -= 15;
-            }
-            wr.w.put_bits(n, 4);
-        } else {
-            wr.w.put_bit(0);
-        }
-        if let Some(f) = &p.face {
-            wr.face_part(f);
-        }
-        if let Some(b) = &p.body {
-            wr.body_part(b);
-        }
-    }
-    wr.w.next_start_code();
-    wr.w.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
-    wr.w.into_bytes()
-}
-
-/// Decodes the stream and checks every plane against the encoder's reconstruction.
-fn verify(bytes: &[u8], planes: &[Plane], opts: &EncodeOptions) -> Result<(), EncodeError> {
+/// Decodes the stream and checks it against the encoder's reconstruction, frame by frame.
+fn verify(bytes: &[u8], face: Track, body: Track, opts: &EncodeOptions) -> Result<(), EncodeError> {
     let d = decode(
         bytes,
         DecodeOptions {
@@ -1074,51 +1240,27 @@ fn verify(bytes: &[u8], planes: &[Plane], opts: &EncodeOptions) -> Result<(), En
     if let Some(e) = d.error {
         return Err(EncodeError::Verify(e.to_string()));
     }
-    if d.planes.len() != planes.len() {
-        return Err(EncodeError::Verify(format!(
-            "{} planes decoded, {} written",
-            d.planes.len(),
-            planes.len()
-        )));
-    }
-    let check =
-        |track: Option<&Track>, kind: PartKind, get: &dyn Fn(&Plane) -> Option<&PartPlan>| {
-            let mut rec = 0;
-            for p in planes {
-                let Some(part) = get(p) else { continue };
-                let t = track.ok_or_else(|| EncodeError::Verify("a track is missing".into()))?;
-                let f = t.frame(rec);
-                rec += 1;
-                if f.number != p.number {
-                    return Err(EncodeError::Verify(format!(
-                        "frame {} decoded as {}",
-                        p.number, f.number
-                    )));
-                }
-                let first = if kind == PartKind::Fap { 2 } else { 0 };
-                let coded: Vec<usize> = (first..kind.params())
-                    .filter(|&i| part.input.mask[i])
-                    .collect();
-                let low_level: Vec<f32> = f.values[f.values.len() - coded.len()..].to_vec();
-                for (k, &i) in coded.iter().enumerate() {
-                    if low_level[k] != part.recon[i] as f32 {
-                        return Err(EncodeError::Verify(format!(
-                            "{} at frame {}: decoded {}, reconstructed {}",
-                            kind.param_name(i),
-                            p.number,
-                            low_level[k],
-                            part.recon[i]
-                        )));
-                    }
-                }
+    for (expected, got, what) in [
+        (face, d.animation.face, "face"),
+        (body, d.animation.body, "body"),
+    ] {
+        let got_len = got.as_ref().map_or(0, Track::len);
+        if got_len != expected.len() {
+            return Err(EncodeError::Verify(format!(
+                "{what}: {got_len} frames decoded, {} written",
+                expected.len()
+            )));
+        }
+        let Some(got) = got else { continue };
+        for i in 0..expected.len() {
+            let (a, b) = (expected.frame(i), got.frame(i));
+            if a.number != b.number || a.mask != b.mask || a.values != b.values {
+                return Err(EncodeError::Verify(format!(
+                    "{what} frame {} does not decode to what was encoded",
+                    a.number
+                )));
             }
-            Ok(())
-        };
-    check(d.animation.face.as_ref(), PartKind::Fap, &|p| {
-        p.face.as_ref()
-    })?;
-    check(d.animation.body.as_ref(), PartKind::Bap, &|p| {
-        p.body.as_ref()
-    })?;
+        }
+    }
     Ok(())
 }

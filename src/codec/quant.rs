@@ -70,6 +70,13 @@ pub fn quant(x: f64, q: i64) -> i64 {
     if q == 0 {
         return x.round() as i64;
     }
+    // Whole numbers (what files hold) in integer arithmetic: `trunc` of a positive exact
+    // quotient is integer division.
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        let a = (x as i64).abs();
+        let level = if a <= q / 2 { 0 } else { (a + q / 2) / q };
+        return if x < 0.0 { -level } else { level };
+    }
     let half = (q / 2) as f64;
     let a = x.abs();
     let level = if a <= half {
@@ -167,6 +174,10 @@ mod tests {
         assert_eq!(quant(86.0, 170), 1);
         assert_eq!(quant(3827.0, 0), 3827);
         assert_eq!(quant(2.5, 0), 3);
+        // Fractions take the floating-point way of §5.2: (2.5 + 2) / 4 truncates to 1.
+        assert_eq!(quant(2.5, 4), 1);
+        assert_eq!(quant(-2.0, 4), 0);
+        assert_eq!(quant(-2.1, 4), -1);
         assert_eq!(dequant(3, 0), 3);
         assert_eq!(dequant(3, 128), 384);
     }
