@@ -259,7 +259,6 @@ impl PartPlan {
 }
 
 /// The closed-loop simulation of one part.
-
 struct Sim {
     kind: PartKind,
     quant: u8,
@@ -429,12 +428,21 @@ impl Sim {
 /// levels and for the P residuals up to the part's next I-plane. Codes an EPF gave are kept.
 struct CodeChooser {
     kind: PartKind,
-    /// The open segment: its I-plane's index, divisor, given tables and codes.
-    open: Option<(usize, i64, [bool; 4], Vec<[u8; 4]>)>,
+    open: Option<Segment>,
     p_hi: Vec<i64>,
     p_lo: Vec<i64>,
     /// Finished codes by plane index.
     done: std::collections::HashMap<usize, Vec<[u8; 4]>>,
+}
+
+/// The segment from a part's I-plane to its next one.
+struct Segment {
+    /// Index of the I-plane.
+    plane: usize,
+    divisor: i64,
+    /// Tables the EPF gave (kept as given).
+    given: [bool; 4],
+    codes: Vec<[u8; 4]>,
 }
 
 impl CodeChooser {
@@ -449,16 +457,18 @@ impl CodeChooser {
     }
 
     fn close(&mut self) {
-        if let Some((k, d, given, mut codes)) = self.open.take() {
-            for (i, c) in codes.iter_mut().enumerate() {
-                if !given[P_MAX] {
-                    c[P_MAX] = code_for(self.p_hi[i], d).expect("checked by the simulation");
+        if let Some(mut seg) = self.open.take() {
+            for (i, c) in seg.codes.iter_mut().enumerate() {
+                if !seg.given[P_MAX] {
+                    c[P_MAX] =
+                        code_for(self.p_hi[i], seg.divisor).expect("checked by the simulation");
                 }
-                if !given[P_MIN] {
-                    c[P_MIN] = code_for(self.p_lo[i], d).expect("checked by the simulation");
+                if !seg.given[P_MIN] {
+                    c[P_MIN] =
+                        code_for(self.p_lo[i], seg.divisor).expect("checked by the simulation");
                 }
             }
-            self.done.insert(k, codes);
+            self.done.insert(seg.plane, seg.codes);
         }
         self.p_hi.iter_mut().for_each(|v| *v = 0);
         self.p_lo.iter_mut().for_each(|v| *v = 0);
@@ -482,7 +492,12 @@ impl CodeChooser {
                     c[I_MIN] = code_for((-l).max(0), d).expect("checked by the simulation");
                 }
             }
-            self.open = Some((k, d, part.codes_given, codes));
+            self.open = Some(Segment {
+                plane: k,
+                divisor: d,
+                given: part.codes_given,
+                codes,
+            });
         } else {
             for (i, &l) in part.levels.iter().enumerate() {
                 self.p_hi[i] = self.p_hi[i].max(l);
