@@ -9,6 +9,15 @@ impl ParamMask {
     /// The empty mask.
     pub const EMPTY: ParamMask = ParamMask([0; 5]);
 
+    /// The mask with the given indices set.
+    pub fn from_indices(indices: &[usize]) -> Self {
+        let mut m = ParamMask::EMPTY;
+        for &i in indices {
+            m.set(i, true);
+        }
+        m
+    }
+
     /// The mask with indices `0..n` set.
     pub fn first_n(n: usize) -> Self {
         let mut m = ParamMask::EMPTY;

@@ -440,11 +440,7 @@ mod tests {
     use super::*;
 
     fn mask(ids: &[usize]) -> ParamMask {
-        let mut m = ParamMask::EMPTY;
-        for &i in ids {
-            m.set(i, true);
-        }
-        m
+        ParamMask::from_indices(ids)
     }
 
     #[test]

@@ -182,15 +182,8 @@ impl ArithDecoder {
         adapt: bool,
         r: &mut BitReader<'_>,
     ) -> Result<usize, ArithError> {
-        if self.code < self.low || self.code > self.high {
-            return Err(ArithError::OutOfInterval);
-        }
-        let length = self.high - self.low + 1;
         let total = model.total();
-        let c = ((self.code - self.low + 1) * total - 1) / length;
-        if c >= total {
-            return Err(ArithError::OutOfInterval);
-        }
+        let (length, c) = self.target(total)?;
         let s = model.find(c);
         let cum_s = model.cum[s];
         let cum_s1 = model.cum[s + 1];
@@ -205,20 +198,28 @@ impl ArithDecoder {
     /// bits as [`Self::decode`] on `Model::new(n)`, without building the model.
     #[inline]
     pub fn decode_uniform(&mut self, n: usize, r: &mut BitReader<'_>) -> Result<usize, ArithError> {
-        if self.code < self.low || self.code > self.high {
-            return Err(ArithError::OutOfInterval);
-        }
-        let length = self.high - self.low + 1;
         let total = n as u32;
-        let c = ((self.code - self.low + 1) * total - 1) / length;
-        if c >= total {
-            return Err(ArithError::OutOfInterval);
-        }
+        let (length, c) = self.target(total)?;
         // cum[k] = n - k: the symbol s with cum[s+1] <= c < cum[s] is n - 1 - c.
         let s = (total - 1 - c) as usize;
         let cum_s = total - s as u32;
         self.narrow(length, total, cum_s, cum_s - 1, r);
         Ok(s)
+    }
+
+    /// The interval length and the scaled code value `c` of §3.4 for a model of `total`
+    /// counts: the symbol to decode is the one with `cum[s+1] <= c < cum[s]`.
+    #[inline(always)]
+    fn target(&self, total: u32) -> Result<(u32, u32), ArithError> {
+        if self.code < self.low || self.code > self.high {
+            return Err(ArithError::OutOfInterval);
+        }
+        let length = self.high - self.low + 1;
+        let c = ((self.code - self.low + 1) * total - 1) / length;
+        if c >= total {
+            return Err(ArithError::OutOfInterval);
+        }
+        Ok((length, c))
     }
 
     /// Narrows the interval to `[cum_s1, cum_s) / total` and renormalises (§3.4). The shifts

@@ -10,7 +10,7 @@ use super::bits::{self, BitReader};
 use super::interp;
 use super::part::{
     HighLevelState, I_MAX, I_MIN, P_MAX, P_MIN, PartKind, PartState, expression_ranges,
-    viseme_ranges,
+    expression_slots, viseme_ranges, viseme_slots,
 };
 use super::quant::{BapSteps, dequant};
 use super::{Decoded, Error, ErrorKind, PlaneInfo};
@@ -382,25 +382,16 @@ impl Decoder<'_> {
         values.clear();
         if self.face.mask[0] {
             mask.set(0, true);
-            let v = &self.high.viseme;
-            values.extend([
-                v[0].clamp(0, 14) as f32,
-                v[1].clamp(0, 14) as f32,
-                v[2].clamp(0, 63) as f32,
-                f32::from(u8::from(self.high.viseme_def)),
-            ]);
+            values.extend(viseme_slots(&self.high.viseme, self.high.viseme_def));
         }
         if self.face.mask[1] {
             mask.set(1, true);
-            let e = &self.high.expression;
-            values.extend([
-                e[0].clamp(0, 6) as f32,
-                e[1].clamp(0, 63) as f32,
-                e[2].clamp(0, 6) as f32,
-                e[3].clamp(0, 63) as f32,
-                f32::from(u8::from(self.high.init_face)),
-                f32::from(u8::from(self.high.expression_def)),
-            ]);
+            let h = &self.high;
+            values.extend(expression_slots(
+                &h.expression,
+                h.init_face,
+                h.expression_def,
+            ));
         }
         for i in 2..68 {
             if set[i] {

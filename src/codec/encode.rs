@@ -15,7 +15,7 @@ use super::bits::{self, BitWriter};
 use super::decode::{DecodeOptions, decode};
 use super::part::{
     HighLevelState, I_MAX, I_MIN, P_MAX, P_MIN, PartKind, PartState, expression_ranges,
-    viseme_ranges,
+    expression_slots, viseme_ranges, viseme_slots,
 };
 use super::quant::{self, BapSteps, SymRange, code_for, dequant, max_level};
 use crate::anim::{
@@ -224,27 +224,18 @@ impl PartPlan {
         let mut mask = ParamMask::EMPTY;
         values.clear();
         if kind == PartKind::Fap {
-            if self.input.mask[0] {
+            let inp = &self.input;
+            if inp.mask[0] {
                 mask.set(0, true);
-                let v = &self.viseme_recon;
-                values.extend([
-                    v[0].clamp(0, 14) as f32,
-                    v[1].clamp(0, 14) as f32,
-                    v[2].clamp(0, 63) as f32,
-                    f32::from(u8::from(self.input.viseme_def)),
-                ]);
+                values.extend(viseme_slots(&self.viseme_recon, inp.viseme_def));
             }
-            if self.input.mask[1] {
+            if inp.mask[1] {
                 mask.set(1, true);
-                let e = &self.expression_recon;
-                values.extend([
-                    e[0].clamp(0, 6) as f32,
-                    e[1].clamp(0, 63) as f32,
-                    e[2].clamp(0, 6) as f32,
-                    e[3].clamp(0, 63) as f32,
-                    f32::from(u8::from(self.input.init_face)),
-                    f32::from(u8::from(self.input.expression_def)),
-                ]);
+                values.extend(expression_slots(
+                    &self.expression_recon,
+                    inp.init_face,
+                    inp.expression_def,
+                ));
             }
         }
         let first = if kind == PartKind::Fap { 2 } else { 0 };

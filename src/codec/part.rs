@@ -228,3 +228,26 @@ impl HighLevelState {
         self.expression_p = expression.then(|| e.map(|(_, p)| Model::new(p.size())));
     }
 }
+
+/// The four track values of FAP 1 as a decoder stores them: selects and blend clamped to their
+/// ranges (a blend quantised with a coarse `fap_quant` may reconstruct a little above 63).
+pub fn viseme_slots(v: &[i64; 3], def: bool) -> [f32; 4] {
+    [
+        v[0].clamp(0, 14) as f32,
+        v[1].clamp(0, 14) as f32,
+        v[2].clamp(0, 63) as f32,
+        f32::from(u8::from(def)),
+    ]
+}
+
+/// The six track values of FAP 2 as a decoder stores them (see [`viseme_slots`]).
+pub fn expression_slots(e: &[i64; 4], init_face: bool, def: bool) -> [f32; 6] {
+    [
+        e[0].clamp(0, 6) as f32,
+        e[1].clamp(0, 63) as f32,
+        e[2].clamp(0, 6) as f32,
+        e[3].clamp(0, 63) as f32,
+        f32::from(u8::from(init_face)),
+        f32::from(u8::from(def)),
+    ]
+}
