@@ -6,7 +6,9 @@
 //! and `dump` print.
 
 pub mod anim;
+pub mod body;
 pub mod codec;
+pub mod export;
 pub mod formats;
 pub mod load;
 pub mod report;

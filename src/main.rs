@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use fbaview::anim::{Animation, BapAngleUnit};
+use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
 use fbaview::codec::{self, BapSteps, EncodeOptions};
 use fbaview::formats::{self, TextFormat};
 use fbaview::load::{self, FileType, LoadError, LoadOptions, LoadedFile};
@@ -55,7 +56,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba or .epf out.
+    /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba, .epf or .bvh (the body
+    /// posed on the Annex 5 skeleton) out.
     Convert {
         /// Input files: one .fap and/or one .bap, or one .fba (or one .epf to normalise it).
         #[arg(required = true)]
@@ -78,6 +80,36 @@ enum Command {
         /// Encoder parameter file for .fba output: its planes, masks, quantisers and ranges.
         #[arg(long)]
         epf: Option<PathBuf>,
+        /// BAP sign convention for .bvh output: visage (default) or greta.
+        #[arg(long)]
+        bap_signs: Option<SignPreset>,
+        /// Unit of rotational BAP values for .bvh output: 1e-5rad (default) or pi-1e-5rad.
+        #[arg(long)]
+        bap_angle_unit: Option<BapAngleUnit>,
+    },
+    /// Print the posed skeleton of one frame: world position (metres) and rotation (quaternion)
+    /// of every joint. With no file, the neutral pose.
+    Pose {
+        /// Animation files: one .fap and/or one .bap, or one .fba; none for the neutral pose.
+        files: Vec<PathBuf>,
+        /// Frame of the animation's frame grid.
+        #[arg(long, default_value_t = 0)]
+        frame: u64,
+        /// H-Anim level of articulation: 1 (18 joints), 2 (71) or 3 (all 87 BAP joints).
+        #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=3))]
+        loa: u8,
+        /// BAP sign convention: visage or greta.
+        #[arg(long, default_value = "visage")]
+        bap_signs: SignPreset,
+        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
+        #[arg(long, default_value = "1e-5rad")]
+        bap_angle_unit: BapAngleUnit,
+        /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
+        #[arg(long, default_value = "experiment")]
+        bap_steps: BapSteps,
+        /// Print JSON: {"frame":n,"joints":{"l_elbow":{"p":[x,y,z],"q":[x,y,z,w]},..}}.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -212,6 +244,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             intra_period,
             bap_steps,
             epf,
+            bap_signs,
+            bap_angle_unit,
         }) => {
             let enc = EncodeOptions {
                 fap_quant,
@@ -220,8 +254,139 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 bap_steps,
                 verify: true,
             };
+            if is_bvh(&output) {
+                let pose = PoseOptions {
+                    signs: bap_signs.unwrap_or_default(),
+                    angle_unit: bap_angle_unit.unwrap_or_default(),
+                };
+                return convert_bvh(&inputs, &output, bap_steps, epf.as_deref(), pose);
+            }
+            if bap_signs.is_some() || bap_angle_unit.is_some() {
+                return Err(bad_input(
+                    "--bap-signs and --bap-angle-unit apply only to .bvh output".into(),
+                ));
+            }
             convert(&inputs, &output, &enc, epf.as_deref())
         }
+        Some(Command::Pose {
+            files,
+            frame,
+            loa,
+            bap_signs,
+            bap_angle_unit,
+            bap_steps,
+            json,
+        }) => pose(
+            &files,
+            frame,
+            loa,
+            PoseOptions {
+                signs: bap_signs,
+                angle_unit: bap_angle_unit,
+            },
+            bap_steps,
+            json,
+        ),
+    }
+}
+
+fn is_bvh(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+}
+
+/// `convert IN... -o OUT.bvh`: the body posed on the full skeleton, one BVH frame per frame.
+fn convert_bvh(
+    inputs: &[PathBuf],
+    output: &Path,
+    bap_steps: BapSteps,
+    epf: Option<&Path>,
+    pose: PoseOptions,
+) -> Result<(), Failure> {
+    if epf.is_some() {
+        return Err(bad_input("--epf applies only to .fba output".into()));
+    }
+    let anim = load_animation(inputs, &LoadOptions { bap_steps })?;
+    let rig = PoseRig::full(pose);
+    fbaview::export::bvh::write_bvh_file(&anim, &rig, output).map_err(|e| Failure {
+        bad_input: e.is_bad_input(),
+        error: e.into(),
+    })
+}
+
+/// `pose`: one frame's joint positions and rotations, as JSON or a table.
+fn pose(
+    files: &[PathBuf],
+    frame: u64,
+    loa: u8,
+    opts: PoseOptions,
+    bap_steps: BapSteps,
+    json: bool,
+) -> Result<(), Failure> {
+    let skeleton = Skeleton::loa(loa).map_err(|e| bad_input(e.to_string()))?;
+    let rig = PoseRig::new(skeleton, opts);
+    let baps = if files.is_empty() {
+        [0.0; fbaview::standard::NUM_BAPS]
+    } else {
+        let anim = load_animation(files, &LoadOptions { bap_steps })?;
+        let count = anim.frame_count();
+        if frame >= count {
+            return Err(bad_input(format!(
+                "frame {frame} is past the end (the animation has {count} frames, 0..{})",
+                count.saturating_sub(1)
+            )));
+        }
+        anim.frame(frame).baps
+    };
+    let p = rig.pose(&baps);
+    let joints = rig.skeleton().joints();
+    // Rounded to 1e-6 (a micrometre; a millionth for quaternions), -0 written as 0.
+    let r = |v: f32| {
+        let x = (f64::from(v) * 1e6).round() / 1e6;
+        if x == 0.0 { 0.0 } else { x }
+    };
+    if json {
+        let mut map = serde_json::Map::new();
+        for (i, j) in joints.iter().enumerate() {
+            let q = p.rotations[i];
+            map.insert(
+                j.name.to_string(),
+                serde_json::json!({
+                    "p": p.positions[i].to_array().map(r),
+                    "q": [r(q.x), r(q.y), r(q.z), r(q.w)],
+                }),
+            );
+        }
+        println_json(&serde_json::json!({ "frame": frame, "joints": map }))
+    } else {
+        let mut text = format!(
+            "frame {frame}: {} joints (LOA {loa}), BAP signs {}, angle unit {}\n{:<20} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9} {:>9}\n",
+            joints.len(),
+            opts.signs,
+            opts.angle_unit.name(),
+            "joint",
+            "x (m)",
+            "y (m)",
+            "z (m)",
+            "qx",
+            "qy",
+            "qz",
+            "qw"
+        );
+        for (i, j) in joints.iter().enumerate() {
+            let [x, y, z] = p.positions[i].to_array().map(r);
+            let q = p.rotations[i];
+            text.push_str(&format!(
+                "{:<20} {x:>9.4} {y:>9.4} {z:>9.4}   {:>9.5} {:>9.5} {:>9.5} {:>9.5}\n",
+                j.name,
+                r(q.x),
+                r(q.y),
+                r(q.z),
+                r(q.w)
+            ));
+        }
+        print_out(&text)
     }
 }
 
@@ -337,7 +502,7 @@ fn convert(
     }
     let out_type = FileType::from_path(output).ok_or_else(|| {
         bad_input(format!(
-            "{}: unknown output type (expected .fap, .bap, .fba or .epf)",
+            "{}: unknown output type (expected .fap, .bap, .fba, .epf or .bvh)",
             output.display()
         ))
     })?;
