@@ -107,6 +107,30 @@ impl Model {
     }
 }
 
+/// `RECIPROCALS[d] = floor((2^64 - 1) / d) + 1` for every possible total `d` (2..=MAX_FREQ;
+/// entries 0 and 1 unused), so that dividing by a model's total is a multiplication.
+static RECIPROCALS: [u64; MAX_FREQ as usize + 1] = {
+    let mut t = [0u64; MAX_FREQ as usize + 1];
+    let mut d = 2;
+    while d <= MAX_FREQ as usize {
+        t[d] = u64::MAX / d as u64 + 1;
+        d += 1;
+    }
+    t
+};
+
+/// `floor(a / d)` for a total `1 <= d <= MAX_FREQ`, exact for `a < 2^32`: `a · RECIPROCALS[d] /
+/// 2^64` is at most `a / 2^64 < 2^-32` above `a / d`, while a quotient that is not whole lies at
+/// least `1/d > 2^-32` below the next integer.
+#[inline(always)]
+fn div_total(a: u32, d: u32) -> u32 {
+    if d == 1 {
+        a
+    } else {
+        ((u128::from(a) * u128::from(RECIPROCALS[d as usize])) >> 64) as u32
+    }
+}
+
 /// Why a symbol could not be decoded.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ArithError {
@@ -228,8 +252,8 @@ impl ArithDecoder {
     /// come in. The third case (underflow) goes one bit at a time, as written.
     #[inline(always)]
     fn narrow(&mut self, length: u32, total: u32, cum_s: u32, cum_s1: u32, r: &mut BitReader<'_>) {
-        self.high = self.low + (length * cum_s) / total - 1;
-        self.low += (length * cum_s1) / total;
+        self.high = self.low + div_total(length * cum_s, total) - 1;
+        self.low += div_total(length * cum_s1, total);
         loop {
             // low, high < 2^16: the number of leading bits they share, 0..=16.
             let k = (self.low ^ self.high)
@@ -516,6 +540,20 @@ mod tests {
         assert_eq!(r.pos(), run_bits, "rewind lands just after the run");
         assert_eq!(r.read_bits(7), 0b101_0101);
         (bytes, run_bits)
+    }
+
+    #[test]
+    fn reciprocal_division_is_exact() {
+        let mut seed = 9;
+        for d in (1..=MAX_FREQ).step_by(7).chain([1, 2, 3, 16383]) {
+            for a in [0, 1, d - 1, d, d + 1, (1 << 30) - 1, u32::MAX] {
+                assert_eq!(div_total(a, d), a / d, "{a} / {d}");
+            }
+            for _ in 0..50 {
+                let a = (lcg(&mut seed) as u32) >> 2;
+                assert_eq!(div_total(a, d), a / d, "{a} / {d}");
+            }
+        }
     }
 
     #[test]
