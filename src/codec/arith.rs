@@ -71,6 +71,23 @@ impl Model {
     /// frequent symbol: adapted models are peaked (P residuals cluster around zero), so it
     /// is short; it is bounded by the model size.
     #[inline]
+    fn find_scaled(&self, x: u32, length: u32) -> usize {
+        // cum[k] > c, with c = floor(x / length), is cum[k]·length > x: no division.
+        let mut s = self.mode;
+        if self.cum[s] * length > x {
+            while self.cum[s + 1] * length > x {
+                s += 1;
+            }
+        } else {
+            while self.cum[s] * length <= x {
+                s -= 1;
+            }
+        }
+        s
+    }
+
+    /// [`Self::find`] for `c`, as the standard states it (kept for the tests).
+    #[cfg(test)]
     fn find(&self, c: u32) -> usize {
         let mut s = self.mode;
         if self.cum[s] > c {
@@ -207,8 +224,17 @@ impl ArithDecoder {
         r: &mut BitReader<'_>,
     ) -> Result<usize, ArithError> {
         let total = model.total();
-        let (length, c) = self.target(total)?;
-        let s = model.find(c);
+        if self.code < self.low || self.code > self.high {
+            return Err(ArithError::OutOfInterval);
+        }
+        let length = self.high - self.low + 1;
+        // c = floor(x / length) is the standard's scaled code value; the search compares with
+        // x directly, which takes the division off the critical path.
+        let x = (self.code - self.low + 1) * total - 1;
+        if x >= total * length {
+            return Err(ArithError::OutOfInterval);
+        }
+        let s = model.find_scaled(x, length);
         let cum_s = model.cum[s];
         let cum_s1 = model.cum[s + 1];
         self.narrow(length, total, cum_s, cum_s1, r);
@@ -512,6 +538,11 @@ mod tests {
                     k += 1;
                 }
                 assert_eq!(a.find(c), k - 1);
+                // The division-free search agrees for every interval length and code value
+                // that give this c.
+                let length = 1 + (lcg(&mut seed) as u32) % 65536;
+                let x = c * length + (lcg(&mut seed) as u32) % length;
+                assert_eq!(a.find_scaled(x, length), k - 1);
             }
         }
     }
