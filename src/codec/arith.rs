@@ -23,13 +23,14 @@ pub const ZEROMAX: u32 = 22;
 /// Bits the decoder rewinds at the end of a run (§3.4).
 pub const REWIND: u64 = 14;
 
-/// An adaptive frequency model over `n` symbols (symbol `s` stands for value `s + min`), with
+/// An adaptive frequency model over `n` symbols (symbol `s` stands for value `s + min`), kept as
 /// the standard's descending cumulative table `cum` (§3.2: `cum[0]` is the total, `cum[n] = 0`,
-/// symbol `s` owns `[cum[s+1], cum[s])`).
+/// symbol `s` owns `[cum[s+1], cum[s])`, so its frequency is `cum[s] − cum[s+1]`). Counts never
+/// exceed `MAX_FREQ = 16383`, so they are stored as `u16`: a model of the typical size stays
+/// within a few cache lines, which matters because every parameter has its own.
 #[derive(Debug, Clone)]
 pub struct Model {
-    freq: Vec<u32>,
-    cum: Vec<u32>,
+    cum: Vec<u16>,
     /// The most frequent symbol so far, where the symbol search starts.
     mode: usize,
 }
@@ -39,63 +40,52 @@ impl Model {
     pub fn new(n: usize) -> Self {
         assert!((1..=MAX_FREQ as usize).contains(&n), "model size {n}");
         Model {
-            freq: vec![1; n],
-            cum: (0..=n).map(|j| (n - j) as u32).collect(),
+            cum: (0..=n).map(|j| (n - j) as u16).collect(),
             mode: n / 2,
         }
     }
 
     /// Number of symbols.
     pub fn len(&self) -> usize {
-        self.freq.len()
+        self.cum.len() - 1
     }
 
     pub fn is_empty(&self) -> bool {
-        self.freq.is_empty()
+        self.len() == 0
     }
 
     /// `cum[0]`, the total count.
     #[inline]
     pub fn total(&self) -> u32 {
-        self.cum[0]
+        u32::from(self.cum[0])
     }
 
     /// `cum[s]`.
     #[inline]
     pub fn cum(&self, s: usize) -> u32 {
-        self.cum[s]
+        u32::from(self.cum[s])
     }
 
-    /// The symbol `s` with `cum[s+1] <= c < cum[s]`, for `c < total` (what the standard's
-    /// `k = 1; while cum[k] > c: k += 1` finds, as `k - 1`). The search starts at the most
-    /// frequent symbol: adapted models are peaked (P residuals cluster around zero), so it
-    /// is short; it is bounded by the model size.
+    /// `freq[s] = cum[s] − cum[s+1]`.
+    #[inline]
+    pub fn freq(&self, s: usize) -> u32 {
+        self.cum(s) - self.cum(s + 1)
+    }
+
+    /// The symbol `s` with `cum[s+1] <= c < cum[s]` where `c = floor(x / length)` (what the
+    /// standard's `k = 1; while cum[k] > c: k += 1` finds, as `k - 1`), without dividing:
+    /// `cum[k] > c` is `cum[k]·length > x`. The search starts at the most frequent symbol:
+    /// adapted models are peaked (P residuals cluster around zero), so it is short; it is
+    /// bounded by the model size.
     #[inline]
     fn find_scaled(&self, x: u32, length: u32) -> usize {
-        // cum[k] > c, with c = floor(x / length), is cum[k]·length > x: no division.
         let mut s = self.mode;
-        if self.cum[s] * length > x {
-            while self.cum[s + 1] * length > x {
+        if self.cum(s) * length > x {
+            while self.cum(s + 1) * length > x {
                 s += 1;
             }
         } else {
-            while self.cum[s] * length <= x {
-                s -= 1;
-            }
-        }
-        s
-    }
-
-    /// [`Self::find`] for `c`, as the standard states it (kept for the tests).
-    #[cfg(test)]
-    fn find(&self, c: u32) -> usize {
-        let mut s = self.mode;
-        if self.cum[s] > c {
-            while self.cum[s + 1] > c {
-                s += 1;
-            }
-        } else {
-            while self.cum[s] <= c {
+            while self.cum(s) * length <= x {
                 s -= 1;
             }
         }
@@ -105,20 +95,22 @@ impl Model {
     /// The adaptation after coding `s` (§3.3): halve at `MAX_FREQ`, then count `s`.
     #[inline]
     pub fn update(&mut self, s: usize) {
-        if self.cum[0] == MAX_FREQ {
-            let mut c = 0;
-            for i in (0..self.freq.len()).rev() {
-                self.freq[i] = self.freq[i].div_ceil(2);
-                c += self.freq[i];
+        if self.cum[0] == MAX_FREQ as u16 {
+            // freq[i] = (freq[i] + 1) / 2 from the top down, cum rebuilt as it goes.
+            let mut above_old = 0u16;
+            let mut c = 0u16;
+            for i in (0..self.len()).rev() {
+                let old = self.cum[i];
+                c += (old - above_old).div_ceil(2);
+                above_old = old;
                 self.cum[i] = c;
             }
         }
-        self.freq[s] += 1;
         // cum[0..=s] += 1: a contiguous run the compiler vectorises.
         for c in &mut self.cum[..=s] {
             *c += 1;
         }
-        if self.freq[s] > self.freq[self.mode] {
+        if self.freq(s) > self.freq(self.mode) {
             self.mode = s;
         }
     }
@@ -235,8 +227,8 @@ impl ArithDecoder {
             return Err(ArithError::OutOfInterval);
         }
         let s = model.find_scaled(x, length);
-        let cum_s = model.cum[s];
-        let cum_s1 = model.cum[s + 1];
+        let cum_s = model.cum(s);
+        let cum_s1 = model.cum(s + 1);
         self.narrow(length, total, cum_s, cum_s1, r);
         if adapt {
             model.update(s);
@@ -394,8 +386,8 @@ impl ArithEncoder {
     #[inline]
     pub fn encode(&mut self, w: &mut BitWriter, model: &mut Model, s: usize, adapt: bool) {
         let total = model.total();
-        let cum_s = model.cum[s];
-        let cum_s1 = model.cum[s + 1];
+        let cum_s = model.cum(s);
+        let cum_s1 = model.cum(s + 1);
         self.narrow(w, total, cum_s, cum_s1);
         if adapt {
             model.update(s);
@@ -529,6 +521,9 @@ mod tests {
                 if step % 997 == 0 {
                     for k in 0..=n {
                         assert_eq!(a.cum(k), b.cum[k], "n={n} k={k} step={step}");
+                        if k < n {
+                            assert_eq!(a.freq(k), b.freq[k]);
+                        }
                     }
                 }
                 // The search agrees with the standard's `while cum[k] > c` scan.
@@ -537,7 +532,6 @@ mod tests {
                 while b.cum[k] > c {
                     k += 1;
                 }
-                assert_eq!(a.find(c), k - 1);
                 // The division-free search agrees for every interval length and code value
                 // that give this c.
                 let length = 1 + (lcg(&mut seed) as u32) % 65536;

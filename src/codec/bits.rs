@@ -110,12 +110,19 @@ impl<'a> BitReader<'a> {
     pub fn peek_bits(&self, n: u32) -> u32 {
         debug_assert!((1..=25).contains(&n));
         let byte = (self.pos >> 3) as usize;
-        let mut word = [0u8; 4];
-        if let Some(rest) = self.data.get(byte..) {
-            let take = rest.len().min(4);
-            word[..take].copy_from_slice(&rest[..take]);
-        }
-        let w = u32::from_be_bytes(word);
+        let w = match self.data.get(byte..byte + 4) {
+            // One unaligned load: the common case, away from the end of the data.
+            Some(four) => u32::from_be_bytes([four[0], four[1], four[2], four[3]]),
+            None => {
+                let mut word = [0u8; 4];
+                if let Some(rest) = self.data.get(byte..) {
+                    for (w, b) in word.iter_mut().zip(rest) {
+                        *w = *b;
+                    }
+                }
+                u32::from_be_bytes(word)
+            }
+        };
         (w << (self.pos & 7)) >> (32 - n)
     }
 
