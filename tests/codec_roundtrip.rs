@@ -319,3 +319,40 @@ proptest! {
         assert_close(&a, &b, q, q, opts.bap_steps, "random");
     }
 }
+
+/// Valid files whose planes, bit-packed one after another, would put `00 00 01` at a byte
+/// boundary between planes (found by the `fba` fuzz target): the encoder must separate those
+/// planes with a plane start code, and the stream must decode whole.
+#[test]
+fn start_code_emulation_between_planes_is_avoided() {
+    let dir = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds");
+    let mut checked = 0;
+    for sub in ["fap", "bap"] {
+        for e in std::fs::read_dir(dir.join(sub)).unwrap() {
+            let p = e.unwrap().path();
+            if !p
+                .file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("encodes-")
+            {
+                continue;
+            }
+            let a = fbaview::load::load_file(&p).unwrap().animation;
+            let r = codec::encode(&a, &EncodeOptions::default())
+                .unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+            let d = codec::decode(&r.bytes, DecodeOptions::default());
+            assert!(d.error.is_none(), "{}: {:?}", p.display(), d.error);
+            assert!(d.warnings.is_empty(), "{}: {:?}", p.display(), d.warnings);
+            assert_eq!(d.planes.len(), r.planes, "{}", p.display());
+            // At least one plane start code was needed.
+            assert!(
+                r.bytes[4..].windows(4).any(|w| w == [0, 0, 1, 0xBB]),
+                "{}",
+                p.display()
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 3);
+}

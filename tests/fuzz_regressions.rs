@@ -3,7 +3,7 @@
 //! the reader must return a positioned syntax error or an animation that survives the write /
 //! re-read round trip exactly, and must never panic.
 //!
-//! A file's target is its name up to the first `-`: `fap-…`, `bap-…` or `epf-…`.
+//! A file's target is its name up to the first `-`: `fap-…`, `bap-…`, `epf-…` or `fba-…`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -35,6 +35,11 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
             "fap" => Some((checks::FAP_NAME, checks::check_fap(data).map(drop))),
             "bap" => Some((checks::BAP_NAME, checks::check_bap(data).map(drop))),
             "epf" => Some((checks::EPF_NAME, checks::check_epf(data).map(drop))),
+            // A bitstream error is an outcome like any other: it has no line and column.
+            "fba" => Some((checks::FBA_NAME, {
+                let _ = checks::check_fba(data);
+                Ok(())
+            })),
             _ => None,
         })) {
             Ok(Some(r)) => r,
@@ -102,7 +107,10 @@ fn every_saved_input_reads_or_fails_with_a_position_and_never_panics() {
 
 /// The hand-made inputs and what each must give: `None` for a valid animation, else the
 /// `line:col` of the error and a word of its message.
-const EXPECTED: &[(&str, Option<(u64, u64, &str)>)] = &[
+/// `(line, column, a word of the message)` of an expected error.
+type ErrorAt = (u64, u64, &'static str);
+
+const EXPECTED: &[(&str, Option<ErrorAt>)] = &[
     ("fap-binary-nul", Some((2, 3, "binary data"))),
     ("fap-huge-value", None),
     ("fap-huge-frame-number", Some((3, 1, "frame number"))),
@@ -125,6 +133,10 @@ const EXPECTED: &[(&str, Option<(u64, u64, &str)>)] = &[
         Some((2, 7, "type 2 exists only for FAPs")),
     ),
     ("epf-frr-typo-at-end", None),
+    ("bap-169-value-order", None),
+    ("fap-negative-zero", None),
+    ("fap-nbsp-in-name", None),
+    ("bap-unicode-blanks-in-name", None),
 ];
 
 #[test]
@@ -175,4 +187,58 @@ fn shared_samples_survive_the_fuzz_checks() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n\n"));
     eprintln!("{n} samples checked");
+}
+
+/// In a 169-entry (old Greta C++) `.bap`, each value belongs to the BAP its mask entry maps to,
+/// although the mapping is not in ascending order (old 48 is BAP 125, old 98 is BAP 51).
+#[test]
+fn old169_values_follow_their_mask_entries() {
+    let data = std::fs::read(data_dir().join("bap-169-value-order")).unwrap();
+    let loaded = fbaview::formats::bap::read_bap(&data[..], "old.bap").unwrap();
+    let frame = loaded.value.frame(0);
+    // The file sets old BAP 48 to 111 and old BAP 98 to 222.
+    assert_eq!((frame.bap(125), frame.bap(51)), (111.0, 222.0));
+}
+
+/// Header lines just under the reader's line limit whose written form is longer: the writer
+/// turns each invalid UTF-8 byte of the name (read as U+FFFD) into three bytes, and writes the
+/// frame rate `1e-300` as 302 digits. What is written must read back (or the writer must
+/// refuse it as unwritable). Found by the `fap` target with `-max_len=2000000`.
+#[test]
+fn written_header_lines_stay_within_the_line_limit() {
+    use fbaview::formats::lex::MAX_LINE_LEN;
+    let mask: Vec<u8> = (0..68)
+        .map(|i| if i == 2 { "1" } else { "0" })
+        .collect::<Vec<_>>()
+        .join(" ")
+        .into_bytes();
+    let with_header = |header: Vec<u8>| {
+        assert!(
+            header.len() <= MAX_LINE_LEN,
+            "the input itself must be readable"
+        );
+        let mut v = header;
+        v.push(b'\n');
+        v.extend_from_slice(&mask);
+        v.extend_from_slice(b"\n0 5\n");
+        v
+    };
+    let invalid_utf8 = with_header(
+        [
+            &b"2.1 "[..],
+            &vec![b'n'; MAX_LINE_LEN - 24],
+            &[0xff; 10],
+            b" 25 1",
+        ]
+        .concat(),
+    );
+    let tiny_fps =
+        with_header([&b"2.1 "[..], &vec![b'n'; MAX_LINE_LEN - 20], b" 1e-300 1"].concat());
+    let mut failures = Vec::new();
+    for (what, input) in [("invalid UTF-8", invalid_utf8), ("fps 1e-300", tiny_fps)] {
+        if let Err(why) = replay("fap", &input) {
+            failures.push(format!("{what}: {}", &why[..why.len().min(300)]));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

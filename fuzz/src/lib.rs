@@ -2,14 +2,15 @@
 //! file with `#[path]`), so that a saved crash input is replayed through exactly the same logic
 //! without libFuzzer.
 //!
-//! Each `check_*` function reads the input; on `Ok` it exercises the model and checks the
-//! round trip (write, re-read, compare; and that writing the re-read value gives the same
-//! bytes). It panics only when an invariant is broken; a reader error is returned, never a
-//! panic.
+//! Each `check_*` function reads the input (twice: whole, and through a small buffer, which must
+//! agree); on `Ok` it exercises the model and the reports and checks the round trip (write,
+//! re-read, compare; from the second write on the bytes must be a fixpoint). It panics only when
+//! an invariant is broken; a reader error is returned, never a panic.
 
 use fbaview::anim::{Animation, BapAngleUnit};
+use fbaview::codec;
 use fbaview::formats::{self, Loaded, bap, epf, fap};
-use fbaview::load::LoadedFile;
+use fbaview::load::{self, LoadError, LoadOptions, LoadedFile};
 use fbaview::report::{self, FrameRange};
 
 /// At most this many frames are sampled with `Animation::frame` per input.
@@ -20,10 +21,12 @@ const FRAMES_TO_SAMPLE: u64 = 8;
 pub const FAP_NAME: &str = "fuzz.fap";
 pub const BAP_NAME: &str = "fuzz.bap";
 pub const EPF_NAME: &str = "fuzz.epf";
+pub const FBA_NAME: &str = "fuzz.fba";
 
 /// Reads `data` as `.fap`; on success exercises the model and checks the `.fap` round trip.
 pub fn check_fap(data: &[u8]) -> Result<Loaded<Animation>, formats::Error> {
-    let loaded = fap::read_fap(data, FAP_NAME)?;
+    let small = fap::read_fap(small_buffer(data), FAP_NAME);
+    let loaded = same_result("fap", fap::read_fap(data, FAP_NAME), small)?;
     exercise(&loaded, FAP_NAME);
     if loaded.value.face.is_some() {
         round_trip(
@@ -38,7 +41,8 @@ pub fn check_fap(data: &[u8]) -> Result<Loaded<Animation>, formats::Error> {
 
 /// Reads `data` as `.bap`; on success exercises the model and checks the `.bap` round trip.
 pub fn check_bap(data: &[u8]) -> Result<Loaded<Animation>, formats::Error> {
-    let loaded = bap::read_bap(data, BAP_NAME)?;
+    let small = bap::read_bap(small_buffer(data), BAP_NAME);
+    let loaded = same_result("bap", bap::read_bap(data, BAP_NAME), small)?;
     exercise(&loaded, BAP_NAME);
     if loaded.value.body.is_some() {
         round_trip(
@@ -53,7 +57,8 @@ pub fn check_bap(data: &[u8]) -> Result<Loaded<Animation>, formats::Error> {
 
 /// Reads `data` as `.epf`; on success checks the `.epf` round trip.
 pub fn check_epf(data: &[u8]) -> Result<Loaded<epf::EncoderParams>, formats::Error> {
-    let loaded = epf::read_epf(data, EPF_NAME)?;
+    let small = epf::read_epf(small_buffer(data), EPF_NAME);
+    let loaded = same_result("epf", epf::read_epf(data, EPF_NAME), small)?;
     let params = &loaded.value;
     let mut out = Vec::new();
     epf::write_epf(params, &mut out).expect("writing .epf to a Vec cannot fail");
@@ -76,6 +81,104 @@ pub fn check_epf(data: &[u8]) -> Result<Loaded<epf::EncoderParams>, formats::Err
     Ok(loaded)
 }
 
+/// Decodes `data` as an `.fba` stream (through `load::load_fba`, as the CLI does); whatever was
+/// decoded (all of it, or the planes before an error) is exercised, must export to `.fap` /
+/// `.bap` and read back equal (as `convert` would write it), and must re-encode without the
+/// encoder's self-check failing. Returns the bitstream error, if any.
+pub fn check_fba(data: &[u8]) -> Option<String> {
+    let opts = LoadOptions::default();
+    let (lf, error) = match load::load_fba(data, std::path::Path::new(FBA_NAME), &opts) {
+        Ok(lf) => (lf, None),
+        Err(LoadError::Bitstream { partial, error, .. }) => (*partial, Some(error.to_string())),
+        Err(e) => panic!("load_fba gave an error other than a bitstream error: {e}"),
+    };
+    exercise_file(&lf);
+    let anim = &lf.animation;
+    if anim.face.is_some() {
+        round_trip(
+            &anim_part(anim, true),
+            "fap",
+            |a, w| fap::write_fap(a, w),
+            |d| fap::read_fap(d, "decoded.fap"),
+        );
+    }
+    if anim.body.is_some() {
+        round_trip(
+            &anim_part(anim, false),
+            "bap",
+            |a, w| bap::write_bap(a, w),
+            |d| bap::read_bap(d, "decoded.bap"),
+        );
+    }
+    match codec::encode(anim, &codec::EncodeOptions::default()) {
+        Ok(report) => {
+            let again = codec::decode(&report.bytes, codec::DecodeOptions::default());
+            if let Some(e) = again.error {
+                panic!("the re-encoded stream does not decode: {e}");
+            }
+        }
+        // `FBAVIEW_FUZZ_IGNORE_VERIFY=1` looks past encoder self-check failures (a known open
+        // bug) to find other ones; the regression test never sets it.
+        Err(e @ codec::encode::EncodeError::Verify(_))
+            if std::env::var_os("FBAVIEW_FUZZ_IGNORE_VERIFY").is_none() =>
+        {
+            panic!("re-encoding: {e}")
+        }
+        Err(_) => {}
+    }
+    error
+}
+
+/// The face or the body track of `anim` alone: what `.fap` / `.bap` export writes, to compare
+/// with what reads back.
+fn anim_part(anim: &Animation, face: bool) -> Animation {
+    Animation {
+        name: anim.name.clone(),
+        face: if face { anim.face.clone() } else { None },
+        body: if face { None } else { anim.body.clone() },
+    }
+}
+
+/// The input behind a reader with a small buffer (1 to 13 bytes, chosen by the input), so that
+/// lines span several reads: the line reader's copying path, which a `&[u8]` (one buffer holding
+/// everything) only takes for a last line without a newline.
+fn small_buffer(data: &[u8]) -> std::io::BufReader<&[u8]> {
+    std::io::BufReader::with_capacity(1 + data.len() % 13, data)
+}
+
+/// The reader must give the same result however its input is buffered: the same value, source
+/// facts and warnings, or the same error.
+fn same_result<T: PartialEq + std::fmt::Debug>(
+    ext: &str,
+    whole: Result<Loaded<T>, formats::Error>,
+    small: Result<Loaded<T>, formats::Error>,
+) -> Result<Loaded<T>, formats::Error> {
+    match (&whole, &small) {
+        (Ok(a), Ok(b)) => {
+            assert!(
+                a.value == b.value,
+                ".{ext}: the value depends on the buffering"
+            );
+            assert_eq!(
+                a.source, b.source,
+                ".{ext}: the source info depends on the buffering"
+            );
+            assert_eq!(
+                a.warnings, b.warnings,
+                ".{ext}: the warnings depend on the buffering"
+            );
+        }
+        (Err(a), Err(b)) => assert_eq!(
+            a.to_string(),
+            b.to_string(),
+            ".{ext}: the error depends on the buffering"
+        ),
+        (Ok(_), Err(e)) => panic!(".{ext}: read whole it is valid, with a small buffer: {e}"),
+        (Err(e), Ok(_)) => panic!(".{ext}: with a small buffer it is valid, read whole: {e}"),
+    }
+    whole
+}
+
 /// Write `anim`, read it back, and compare: the animations must be equal and writing the re-read
 /// animation must give the same bytes.
 fn round_trip(
@@ -85,8 +188,12 @@ fn round_trip(
     read: impl Fn(&[u8]) -> Result<Loaded<Animation>, formats::Error>,
 ) {
     let mut out = Vec::new();
-    if let Err(e) = write(anim, &mut out) {
-        panic!("writing .{ext} to a Vec failed: {e}");
+    match write(anim, &mut out) {
+        Ok(()) => {}
+        // A writer may refuse what it cannot write so that it reads back (say, a name that
+        // would make the header line longer than the reader accepts).
+        Err(formats::Error::Unwritable { .. }) => return,
+        Err(e) => panic!("writing .{ext} to a Vec failed: {e}"),
     }
     let again = match read(&out) {
         Ok(l) => l.value,
@@ -104,14 +211,46 @@ fn round_trip(
             String::from_utf8_lossy(&out[..out.len().min(4000)])
         );
     }
+    // The written form is a fixpoint from the second write on. (Not from the first: a value read
+    // as -0.0, e.g. from `-0.0`, is written `-0` and read back as +0.0 by the integer path, so
+    // the second write says `0`. The values compare equal, so the animations are equal.)
     let mut out2 = Vec::new();
     if let Err(e) = write(&again, &mut out2) {
         panic!("writing the re-read .{ext} failed: {e}");
     }
+    let again2 = match read(&out2) {
+        Ok(l) => l.value,
+        Err(e) => panic!("the second written .{ext} does not read back: {e}"),
+    };
     assert!(
-        out == out2,
-        "writing the re-read .{ext} gave different bytes"
+        again == again2,
+        "the second .{ext} round trip changed the animation"
     );
+    let mut out3 = Vec::new();
+    if let Err(e) = write(&again2, &mut out3) {
+        panic!("writing the .{ext} a third time failed: {e}");
+    }
+    if out2 != out3 {
+        let (a, b) = first_difference(&out2, &out3);
+        panic!("the second and third .{ext} writes differ:\n  second: {a}\n  third:  {b}");
+    }
+}
+
+/// The first line that differs between two outputs, from each (lossy, shortened).
+fn first_difference(a: &[u8], b: &[u8]) -> (String, String) {
+    let show = |l: Option<&[u8]>| {
+        l.map_or("(end)".to_string(), |l| {
+            String::from_utf8_lossy(&l[..l.len().min(300)]).into_owned()
+        })
+    };
+    let (mut la, mut lb) = (a.split(|&c| c == b'\n'), b.split(|&c| c == b'\n'));
+    loop {
+        match (la.next(), lb.next()) {
+            (None, None) => return ("(same)".into(), "(same)".into()),
+            (x, y) if x != y => return (show(x), show(y)),
+            _ => {}
+        }
+    }
 }
 
 /// A short description of an animation for failure messages (the full `Debug` of a large
@@ -142,10 +281,22 @@ fn describe(a: &Animation) -> String {
 /// Calls the model and the reports on a loaded animation (nothing is checked but that they do
 /// not panic, and a few cheap consistency rules).
 fn exercise(loaded: &Loaded<Animation>, file: &str) {
-    let anim = &loaded.value;
-    let n = anim.frame_count();
+    let fps = loaded.value.fps();
+    assert!(fps > 0.0 && fps.is_finite(), "a text reader gave fps {fps}");
+    exercise_file(&LoadedFile {
+        path: file.into(),
+        animation: loaded.value.clone(),
+        source: loaded.source.clone(),
+        warnings: loaded.warnings.clone(),
+        stream: None,
+    });
+}
+
+/// [`exercise`] for any loaded file.
+fn exercise_file(lf: &LoadedFile) {
+    let anim = &lf.animation;
     let fps = anim.fps();
-    assert!(fps > 0.0 && fps.is_finite(), "fps {fps}");
+    let n = anim.frame_count();
     let duration = anim.duration();
     assert!(duration >= 0.0, "duration {duration}");
     let mut frames: Vec<u64> = (0..n.min(FRAMES_TO_SAMPLE / 2)).collect();
@@ -176,14 +327,8 @@ fn exercise(loaded: &Loaded<Animation>, file: &str) {
     ] {
         let _ = anim.sample(t);
     }
-    let lf = LoadedFile {
-        path: file.into(),
-        animation: anim.clone(),
-        source: loaded.source.clone(),
-        warnings: loaded.warnings.clone(),
-    };
     for unit in [BapAngleUnit::Rad1e5, BapAngleUnit::PiRad1e5] {
-        let info = report::file_info(&lf, unit);
+        let info = report::file_info(lf, unit);
         let _ = info.to_text();
         serde_json::to_string(&info).expect("FileInfo serialises");
     }
@@ -195,7 +340,7 @@ fn exercise(loaded: &Loaded<Animation>, file: &str) {
     serde_json::to_string(&json).expect("dump serialises");
     let mut text = Vec::new();
     report::dump_text(anim, range, &mut text).expect("dump_text to a Vec");
-    for w in &loaded.warnings {
+    for w in &lf.warnings {
         let _ = w.to_string();
     }
 }

@@ -259,6 +259,48 @@ impl BitWriter {
         }
     }
 
+    /// Appends the bits another writer holds.
+    pub fn append(&mut self, other: &BitWriter) {
+        for &b in &other.bytes {
+            self.put_bits(u32::from(b), 8);
+        }
+        if other.nbits > 0 {
+            self.put_bits(other.acc as u32, other.nbits);
+        }
+    }
+
+    /// Whether a decoder that has just read everything written so far and then looks for a
+    /// start code (MPEG-4 `nextbits_bytealigned()`, as [`BitReader::nextbits_bytealigned_32`])
+    /// would find the prefix `00 00 01`, when `next` follows and then, if `next` runs short,
+    /// the stream's trailer (`next_start_code()` stuffing and `trailer_code`).
+    pub fn start_code_follows<'a>(
+        &self,
+        next: impl IntoIterator<Item = &'a BitWriter>,
+        trailer_code: u32,
+    ) -> bool {
+        // Only the partial last byte and the next 48 bits matter.
+        let mut probe = BitWriter {
+            bytes: Vec::with_capacity(8),
+            acc: self.acc,
+            nbits: self.nbits,
+        };
+        let start = u64::from(self.nbits);
+        for w in next {
+            if probe.len_bits() >= start + 48 {
+                break;
+            }
+            probe.append(w);
+        }
+        if probe.len_bits() < start + 48 {
+            probe.next_start_code();
+            probe.put_bits(trailer_code, 32);
+        }
+        let bytes = probe.into_bytes();
+        let mut r = BitReader::new(&bytes);
+        r.seek(start);
+        r.nextbits_bytealigned_32().is_some_and(|c| c >> 8 == 1)
+    }
+
     /// The written bytes; a partial last byte is padded with zeros.
     pub fn into_bytes(mut self) -> Vec<u8> {
         if self.nbits > 0 {
@@ -327,6 +369,34 @@ mod tests {
         r.read_bits(3);
         assert!(!r.next_start_code(), "1 then 0s is not stuffing");
         assert_eq!(r.pos(), 8);
+    }
+
+    #[test]
+    fn start_code_emulation_is_seen_as_the_decoder_sees_it() {
+        let mut w = BitWriter::new();
+        w.put_bits(0b101, 3);
+        // The next plane begins with 28 zeros then a 1: at the next byte boundary (after 5 of
+        // those zeros) the decoder would read 00 00 01.
+        let mut next = BitWriter::new();
+        next.put_bits(0, 28);
+        next.put_bits(1, 1);
+        next.put_bits(0xAB, 8);
+        assert!(w.start_code_follows([&next], VISUAL_OBJECT_SEQUENCE_END_CODE));
+        let mut harmless = BitWriter::new();
+        harmless.put_bits(0, 20);
+        harmless.put_bits(0xFFFF, 16);
+        assert!(!w.start_code_follows([&harmless], VISUAL_OBJECT_SEQUENCE_END_CODE));
+        // Short planes: the window runs into the following ones, then into the trailer.
+        let mut a = BitWriter::new();
+        a.put_bits(0, 14);
+        let mut b = BitWriter::new();
+        b.put_bits(0, 14);
+        b.put_bits(1, 1);
+        assert!(w.start_code_follows([&a, &b], VISUAL_OBJECT_SEQUENCE_END_CODE));
+        assert!(!w.start_code_follows([&b], VISUAL_OBJECT_SEQUENCE_END_CODE));
+        let mut appended = w.clone();
+        appended.append(&next);
+        assert_eq!(appended.len_bits(), 3 + 37);
     }
 
     #[test]

@@ -497,7 +497,15 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
                         d.r.read_bits(32);
                         continue;
                     }
-                    _ => return Ok(()),
+                    bits::VISUAL_OBJECT_SEQUENCE_END_CODE => return Ok(()),
+                    other => {
+                        warnings.push(format!(
+                            "the object ends after plane {} at start code {other:#010x}, not at \
+                             the end code 0x000001b1; what follows is not read",
+                            planes.len().saturating_sub(1)
+                        ));
+                        return Ok(());
+                    }
                 }
             }
             d.plane = planes.len();

@@ -499,6 +499,9 @@ impl CodeChooser {
 }
 
 struct Writer {
+    /// The bits of each plane written so far.
+    planes: Vec<BitWriter>,
+    /// The plane being written.
     w: BitWriter,
     aa: ArithEncoder,
     fap_groups: Vec<Vec<usize>>,
@@ -510,7 +513,8 @@ struct Writer {
 
 impl Writer {
     fn new() -> Self {
-        let mut wr = Writer {
+        Writer {
+            planes: Vec::new(),
             w: BitWriter::new(),
             aa: ArithEncoder::new(),
             fap_groups: PartKind::Fap.groups(),
@@ -518,13 +522,16 @@ impl Writer {
             face: PartState::new(PartKind::Fap),
             high: HighLevelState::default(),
             body: PartState::new(PartKind::Bap),
-        };
-        wr.w.put_bits(bits::FBA_OBJECT_START_CODE, 32);
-        wr
+        }
     }
 
-    /// Writes one plane: header, temporal header, then the parts.
+    /// Writes one plane, header, temporal header, then the parts, as a bit string of its own.
     fn plane(&mut self, p: &Plane) {
+        self.write_plane(p);
+        self.planes.push(std::mem::take(&mut self.w));
+    }
+
+    fn write_plane(&mut self, p: &Plane) {
         let w = &mut self.w;
         w.put_bit(u32::from(p.is_intra));
         let mask = u32::from(p.face.is_some()) | (u32::from(p.body.is_some()) << 1);
@@ -569,11 +576,26 @@ impl Writer {
         }
     }
 
-    /// Stuffing and the end code; the bytes.
-    fn finish(mut self) -> Vec<u8> {
-        self.w.next_start_code();
-        self.w.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
-        self.w.into_bytes()
+    /// The stream: the object start code, the planes, stuffing and the end code. The planes
+    /// are bit-packed one after another; where the bits at the byte boundary after a plane
+    /// would read as a start-code prefix (fixed-length fields after a run that ends in zeros
+    /// can form `00 00 01`), the next plane is preceded by stuffing and a plane start code
+    /// (`0x1BB`, §2.2), so that a decoder never stops or resynchronises there.
+    fn finish(self) -> Vec<u8> {
+        let mut out = BitWriter::new();
+        out.put_bits(bits::FBA_OBJECT_START_CODE, 32);
+        for (k, plane) in self.planes.iter().enumerate() {
+            if k > 0
+                && out.start_code_follows(&self.planes[k..], bits::VISUAL_OBJECT_SEQUENCE_END_CODE)
+            {
+                out.next_start_code();
+                out.put_bits(bits::FBA_OBJECT_PLANE_START_CODE, 32);
+            }
+            out.append(plane);
+        }
+        out.next_start_code();
+        out.put_bits(bits::VISUAL_OBJECT_SEQUENCE_END_CODE, 32);
+        out.into_bytes()
     }
 
     fn part_header(&mut self, kind: PartKind, plan: &PartPlan) {

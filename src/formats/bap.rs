@@ -10,7 +10,7 @@ use std::path::Path;
 
 use super::lex::Token;
 use super::text_track::{self, MaskLayout, TrackFormat, read_number};
-use super::write::{expect_kind, uses_beyond, write_atomically, write_track};
+use super::write::{expect_kind, uses_beyond, write_text_track, write_text_track_file};
 use super::{Error, Loaded, Pos, SyntaxError, Warnings};
 use crate::anim::{Animation, Track, TrackKind};
 use crate::standard::bap::{OLD169_TO_BAP, bap};
@@ -146,15 +146,12 @@ fn body_track<'a>(anim: &'a Animation, file: &str) -> Result<&'a Track, Error> {
 pub fn write_bap(anim: &Animation, w: &mut dyn Write) -> Result<(), Error> {
     let track = body_track(anim, "<bap>")?;
     let (version, len) = write_layout(track);
-    write_track(w, version, &anim.name, track, len).map_err(|source| Error::Io {
-        file: "<bap>".into(),
-        source,
-    })
+    write_text_track(w, "<bap>", version, &anim.name, track, len)
 }
 
 /// Writes a `.bap` file atomically (temporary file, then rename).
 pub fn write_bap_file(anim: &Animation, path: &Path) -> Result<(), Error> {
     let track = body_track(anim, &path.display().to_string())?;
     let (version, len) = write_layout(track);
-    write_atomically(path, |w| write_track(w, version, &anim.name, track, len))
+    write_text_track_file(path, version, &anim.name, track, len)
 }

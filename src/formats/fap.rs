@@ -10,7 +10,7 @@ use std::path::Path;
 
 use super::lex::Token;
 use super::text_track::{self, MaskLayout, TrackFormat, read_number};
-use super::write::{expect_kind, write_atomically, write_track};
+use super::write::{expect_kind, write_text_track, write_text_track_file};
 use super::{Error, Loaded, Pos, SyntaxError, Warnings};
 use crate::anim::{Animation, TrackKind};
 use crate::standard::NUM_FAPS;
@@ -157,18 +157,13 @@ fn face_track<'a>(anim: &'a Animation, file: &str) -> Result<&'a crate::anim::Tr
 /// Writes the face track as a version 2.1 `.fap` with 68-entry masks.
 pub fn write_fap(anim: &Animation, w: &mut dyn Write) -> Result<(), Error> {
     let track = face_track(anim, "<fap>")?;
-    write_track(w, WRITE_VERSION, &anim.name, track, NUM_FAPS).map_err(|source| Error::Io {
-        file: "<fap>".into(),
-        source,
-    })
+    write_text_track(w, "<fap>", WRITE_VERSION, &anim.name, track, NUM_FAPS)
 }
 
 /// Writes a `.fap` file atomically (temporary file, then rename).
 pub fn write_fap_file(anim: &Animation, path: &Path) -> Result<(), Error> {
     let track = face_track(anim, &path.display().to_string())?;
-    write_atomically(path, |w| {
-        write_track(w, WRITE_VERSION, &anim.name, track, NUM_FAPS)
-    })
+    write_text_track_file(path, WRITE_VERSION, &anim.name, track, NUM_FAPS)
 }
 
 /// The file stem of a path-like name, used as the sequence name of a header-less file.

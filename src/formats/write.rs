@@ -65,23 +65,35 @@ pub(crate) fn header_name(name: &str) -> String {
     }
 }
 
-/// Writes `version name fps frames`, then per frame a mask line of `mask_len` entries (entry i
-/// is parameter index i) and a line with the frame number and the values.
+/// The header line `version name fps frames`, or why it cannot be written: the reader refuses
+/// lines over [`MAX_LINE_LEN`](super::lex::MAX_LINE_LEN) bytes, and a name can grow when written
+/// (an invalid UTF-8 byte read as U+FFFD takes three). The rate is written in the shorter of its
+/// plain and exponent forms, both of which read back exactly.
+pub(crate) fn header_line(version: &str, name: &str, track: &Track) -> Result<String, String> {
+    let plain = track.fps().to_string();
+    let exp = format!("{:e}", track.fps());
+    let fps = if exp.len() < plain.len() { exp } else { plain };
+    let line = format!("{version} {} {fps} {}", header_name(name), track.len());
+    if line.len() > super::lex::MAX_LINE_LEN {
+        return Err(format!(
+            "the header line would be {} bytes, over the {}-byte line limit of the format's readers",
+            line.len(),
+            super::lex::MAX_LINE_LEN
+        ));
+    }
+    Ok(line)
+}
+
+/// Writes the header line (from [`header_line`]), then per frame a mask line of `mask_len`
+/// entries (entry i is parameter index i) and a line with the frame number and the values.
 pub(crate) fn write_track(
     w: &mut dyn Write,
-    version: &str,
-    name: &str,
+    header: &str,
     track: &Track,
     mask_len: usize,
 ) -> io::Result<()> {
     debug_assert!(mask_len >= track.kind().params().min(mask_len));
-    writeln!(
-        w,
-        "{version} {} {} {}",
-        header_name(name),
-        track.fps(),
-        track.len()
-    )?;
+    writeln!(w, "{header}")?;
     let mut mask_line = Vec::with_capacity(mask_len * 2);
     let mut last_mask = None;
     let mut value_line = String::with_capacity(4096);
@@ -102,12 +114,49 @@ pub(crate) fn write_track(
         use std::fmt::Write as _;
         let _ = write!(value_line, "{}", f.number);
         for v in f.values {
-            let _ = write!(value_line, " {v}");
+            // + 0.0 turns -0.0 into 0.0: `-0` would read back as +0 anyway, and this keeps the
+            // output a fixed point of read-then-write.
+            let _ = write!(value_line, " {}", v + 0.0);
         }
         value_line.push('\n');
         w.write_all(value_line.as_bytes())?;
     }
     Ok(())
+}
+
+/// Writes a track as a text file body to `w` (`file` names the target in errors): the header is
+/// checked first, so an unwritable animation writes nothing.
+pub(crate) fn write_text_track(
+    w: &mut dyn Write,
+    file: &str,
+    version: &str,
+    name: &str,
+    track: &Track,
+    mask_len: usize,
+) -> Result<(), Error> {
+    let header = header_line(version, name, track).map_err(|reason| Error::Unwritable {
+        file: file.to_string(),
+        reason,
+    })?;
+    write_track(w, &header, track, mask_len).map_err(|source| Error::Io {
+        file: file.to_string(),
+        source,
+    })
+}
+
+/// [`write_text_track`] to a file, atomically (temporary file, then rename).
+pub(crate) fn write_text_track_file(
+    path: &Path,
+    version: &str,
+    name: &str,
+    track: &Track,
+    mask_len: usize,
+) -> Result<(), Error> {
+    let header = header_line(version, name, track).map_err(|reason| Error::Unwritable {
+        file: path.display().to_string(),
+        reason,
+    })?;
+    write_atomically(path, |w| write_track(w, &header, track, mask_len))
 }
 
 /// True when the track sets a parameter at or beyond index `n`.
