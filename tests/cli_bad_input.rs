@@ -1,8 +1,10 @@
 //! Malformed inputs through the real binary: exit code 2, one line on stderr naming
 //! file:line:column and what was expected, never a panic.
 
+mod common;
+
+use common::run;
 use std::path::Path;
-use std::process::Command;
 
 const MASK68: &str = "0 0 1 1 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0";
 
@@ -196,18 +198,6 @@ fn cases() -> Vec<Case> {
             &["bmt.epf:4:5:", "BAP mask type 0, 1 or 3"],
         ),
     ]
-}
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_fbaview"))
-        .args(args)
-        .output()
-        .expect("run fbaview");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 #[test]

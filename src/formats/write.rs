@@ -69,17 +69,26 @@ pub(crate) fn header_name(name: &str) -> String {
 /// lines over [`MAX_LINE_LEN`](super::lex::MAX_LINE_LEN) bytes, and a name can grow when written
 /// (an invalid UTF-8 byte read as U+FFFD takes three). The rate is written in the shorter of its
 /// plain and exponent forms, both of which read back exactly.
-pub(crate) fn header_line(version: &str, name: &str, track: &Track) -> Result<String, String> {
+pub(crate) fn header_line(
+    file: &str,
+    version: &str,
+    name: &str,
+    track: &Track,
+) -> Result<String, Error> {
     let plain = track.fps().to_string();
     let exp = format!("{:e}", track.fps());
     let fps = if exp.len() < plain.len() { exp } else { plain };
     let line = format!("{version} {} {fps} {}", header_name(name), track.len());
     if line.len() > super::lex::MAX_LINE_LEN {
-        return Err(format!(
-            "the header line would be {} bytes, over the {}-byte line limit of the format's readers",
-            line.len(),
-            super::lex::MAX_LINE_LEN
-        ));
+        return Err(Error::Unwritable {
+            file: file.to_string(),
+            reason: format!(
+                "the header line would be {} bytes, over the {}-byte line limit of the format's \
+                 readers",
+                line.len(),
+                super::lex::MAX_LINE_LEN
+            ),
+        });
     }
     Ok(line)
 }
@@ -134,10 +143,7 @@ pub(crate) fn write_text_track(
     track: &Track,
     mask_len: usize,
 ) -> Result<(), Error> {
-    let header = header_line(version, name, track).map_err(|reason| Error::Unwritable {
-        file: file.to_string(),
-        reason,
-    })?;
+    let header = header_line(file, version, name, track)?;
     write_track(w, &header, track, mask_len).map_err(|source| Error::Io {
         file: file.to_string(),
         source,
@@ -152,10 +158,7 @@ pub(crate) fn write_text_track_file(
     track: &Track,
     mask_len: usize,
 ) -> Result<(), Error> {
-    let header = header_line(version, name, track).map_err(|reason| Error::Unwritable {
-        file: path.display().to_string(),
-        reason,
-    })?;
+    let header = header_line(&path.display().to_string(), version, name, track)?;
     write_atomically(path, |w| write_track(w, &header, track, mask_len))
 }
 

@@ -33,3 +33,16 @@ pub fn load(name: &str) -> LoadedFile {
     let p = sample(name);
     load_file(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
 }
+
+/// Runs the real binary; (exit code, stdout, stderr).
+pub fn run(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fbaview"))
+        .args(args)
+        .output()
+        .expect("run fbaview");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
