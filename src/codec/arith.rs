@@ -2,8 +2,8 @@
 //! Annex E style 16-bit coder with adaptive frequency models, the FBA stuffing rule (a `1` after
 //! 22 zeros) and the 14-bit rewind at the end of each run.
 //!
-//! Models are the standard's frequency and descending cumulative tables exactly; the symbol
-//! search starts at the most frequent symbol instead of the top, which finds the same symbol.
+//! Models are the standard's descending cumulative table exactly; the symbol search is a binary
+//! search instead of the standard's linear scan from the top, which finds the same symbol.
 //!
 //! All interval arithmetic fits `u32`: an interval length is at most `TOP + 1 = 2^16` and a
 //! total count at most `MAX_FREQ = 16383 < 2^14` (models have at most 3721 symbols, and the
@@ -31,8 +31,6 @@ pub const REWIND: u64 = 14;
 #[derive(Debug, Clone)]
 pub struct Model {
     cum: Vec<u16>,
-    /// The most frequent symbol so far, where the symbol search starts.
-    mode: usize,
 }
 
 impl Model {
@@ -41,7 +39,6 @@ impl Model {
         assert!((1..=MAX_FREQ as usize).contains(&n), "model size {n}");
         Model {
             cum: (0..=n).map(|j| (n - j) as u16).collect(),
-            mode: n / 2,
         }
     }
 
@@ -74,22 +71,26 @@ impl Model {
 
     /// The symbol `s` with `cum[s+1] <= c < cum[s]` where `c = floor(x / length)` (what the
     /// standard's `k = 1; while cum[k] > c: k += 1` finds, as `k - 1`), without dividing:
-    /// `cum[k] > c` is `cum[k]·length > x`. The search starts at the most frequent symbol:
-    /// adapted models are peaked (P residuals cluster around zero), so it is short; it is
-    /// bounded by the model size.
+    /// `cum[k] > c` is `cum[k]·length > x`. A binary search with conditional moves: the symbols
+    /// are as unpredictable as the data, so a search without data-dependent branches is faster
+    /// than walking, even from the most frequent symbol.
     #[inline]
     fn find_scaled(&self, x: u32, length: u32) -> usize {
-        let mut s = self.mode;
-        if self.cum(s) * length > x {
-            while self.cum(s + 1) * length > x {
-                s += 1;
-            }
-        } else {
-            while self.cum(s) * length <= x {
-                s -= 1;
-            }
+        // Binary search for the last k with cum[k]·length > x, branch-free: P(0) holds
+        // (x < total·length) and P(n) does not (cum[n] = 0).
+        let mut lo = 0usize;
+        let mut size = self.cum.len();
+        while size > 1 {
+            let half = size / 2;
+            let mid = lo + half;
+            lo = if u32::from(self.cum[mid]) * length > x {
+                mid
+            } else {
+                lo
+            };
+            size -= half;
         }
-        s
+        lo
     }
 
     /// The adaptation after coding `s` (§3.3): halve at `MAX_FREQ`, then count `s`.
@@ -109,9 +110,6 @@ impl Model {
         // cum[0..=s] += 1: a contiguous run the compiler vectorises.
         for c in &mut self.cum[..=s] {
             *c += 1;
-        }
-        if self.freq(s) > self.freq(self.mode) {
-            self.mode = s;
         }
     }
 }
