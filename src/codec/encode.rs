@@ -254,6 +254,8 @@ struct Sim {
     kind: PartKind,
     quant: u8,
     steps: BapSteps,
+    /// Whether plans carry the reconstructed values (for the encoder's final check).
+    keep_recon: bool,
     /// Dequantisation step per parameter for `quant` (and the quantiser they were made for).
     step_of: Vec<i64>,
     step_quant: Option<u8>,
@@ -264,11 +266,12 @@ struct Sim {
 }
 
 impl Sim {
-    fn new(kind: PartKind, quant: u8, steps: BapSteps) -> Self {
+    fn new(kind: PartKind, quant: u8, steps: BapSteps, keep_recon: bool) -> Self {
         Sim {
             kind,
             quant,
             steps,
+            keep_recon,
             step_of: vec![0; kind.params()],
             step_quant: None,
             mask: None,
@@ -404,7 +407,11 @@ impl Sim {
             levels,
             viseme,
             expression,
-            recon: self.prev.clone(),
+            recon: if self.keep_recon {
+                self.prev.clone()
+            } else {
+                Vec::new()
+            },
             viseme_recon: self.viseme,
             expression_recon: self.expression,
             codes: Vec::new(),
@@ -769,6 +776,7 @@ fn for_each_plane_auto(
     opts: &EncodeOptions,
     rate: FrameRate,
     forced: Option<&[bool]>,
+    keep_recon: bool,
     f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
 ) -> Result<(), EncodeError> {
     let face_t = anim.face.as_ref().filter(|t| !t.is_empty());
@@ -784,8 +792,8 @@ fn for_each_plane_auto(
         }
     };
     let (mut fi, mut bi) = (0usize, 0usize);
-    let mut face_sim = Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps);
-    let mut body_sim = Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps);
+    let mut face_sim = Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps, keep_recon);
+    let mut body_sim = Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps, keep_recon);
     let mut since_intra = 0u32;
     let mut k = 0usize;
     let mut n = 0u32;
@@ -908,20 +916,21 @@ fn for_each_plane_epf(
     anim: &Animation,
     epf: &EncoderParams,
     opts: &EncodeOptions,
+    keep_recon: bool,
     f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
 ) -> Result<(), EncodeError> {
     let err = |plane: usize, message: String| EncodeError::Epf { plane, message };
     let mut parts = [
         EpfPart {
             kind: PartKind::Fap,
-            sim: Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps),
+            sim: Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps, keep_recon),
             mask: None,
             codes: (0..68).map(|i| PartKind::Fap.default_codes(i)).collect(),
             given: [false; 4],
         },
         EpfPart {
             kind: PartKind::Bap,
-            sim: Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps),
+            sim: Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps, keep_recon),
             mask: None,
             codes: (0..296).map(|i| PartKind::Bap.default_codes(i)).collect(),
             given: [false; 4],
@@ -1171,8 +1180,12 @@ fn encode_planned(
     let run = |forced: Option<&[bool]>, f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>| match (
         epf, auto_rate,
     ) {
-        (Some(e), _) => for_each_plane_epf(anim, e, opts, f),
-        (None, Some(rate)) => for_each_plane_auto(anim, opts, rate, forced, f),
+        // The reconstruction is kept only in the writing pass (`forced` is given there), and
+        // only for the check.
+        (Some(e), _) => for_each_plane_epf(anim, e, opts, forced.is_some() && opts.verify, f),
+        (None, Some(rate)) => {
+            for_each_plane_auto(anim, opts, rate, forced, forced.is_some() && opts.verify, f)
+        }
         (None, None) => unreachable!("a rate without an EPF"),
     };
 
