@@ -119,7 +119,9 @@ proptest! {
         // Planes before the first flipped bit decode as before.
         let first = flips.iter().map(|f| (f % (b.len() * 8)) as u64).min().unwrap();
         for (p, q) in d.planes.iter().zip(&reference.planes) {
-            if p.bit_offset + p.bits < first {
+            // (Judged by the unflipped plane: a flip inside it may make the flipped decode end
+            // early, before the flip.)
+            if q.bit_offset + q.bits < first {
                 prop_assert_eq!(p, q);
             }
         }

@@ -270,28 +270,30 @@ impl ArithDecoder {
     fn narrow(&mut self, length: u32, total: u32, cum_s: u32, cum_s1: u32, r: &mut BitReader<'_>) {
         self.high = self.low + div_total(length * cum_s, total) - 1;
         self.low += div_total(length * cum_s1, total);
-        loop {
-            // low, high < 2^16: the number of leading bits they share, 0..=16.
-            let k = (self.low ^ self.high)
-                .leading_zeros()
-                .saturating_sub(16)
-                .min(16);
-            if k > 0 {
-                let bits = self.next_bits(k, r);
-                self.low = (self.low << k) & 0xFFFF;
-                self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
-                self.code = ((self.code << k) | bits) & 0xFFFF;
-            }
-            if self.low >= Q1 && self.high < Q3 {
-                self.code = self.code.wrapping_sub(Q1);
-                self.low -= Q1;
-                self.high -= Q1;
-                self.low <<= 1;
-                self.high = (self.high << 1) | 1;
-                self.code = (self.code.wrapping_shl(1) | self.next_bit(r)) & 0x1_FFFF;
-                continue;
-            }
-            break;
+        // low, high < 2^16: the number of leading bits they share, 0..=16 (the first two
+        // cases of the loop, any number of times in a row).
+        let k = (self.low ^ self.high)
+            .leading_zeros()
+            .saturating_sub(16)
+            .min(16);
+        if k > 0 {
+            let bits = self.next_bits(k, r);
+            self.low = (self.low << k) & 0xFFFF;
+            self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
+            self.code = ((self.code << k) | bits) & 0xFFFF;
+        }
+        // Now low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
+        // keeps bit 15: it repeats while low has a 1 and high a 0 there, and cannot bring the
+        // first two back.
+        let m = (((self.low & !self.high) & 0x7FFF) << 17)
+            .leading_ones()
+            .min(15);
+        if m > 0 {
+            let bits = self.next_bits(m, r);
+            let keep = |x: u32| (x & 0x8000) | ((x << m) & 0x7FFF);
+            self.low = keep(self.low);
+            self.high = keep(self.high) | ((1 << m) - 1);
+            self.code = keep(self.code) | bits;
         }
     }
 
@@ -408,27 +410,28 @@ impl ArithEncoder {
         let length = self.high - self.low + 1;
         self.high = self.low + (length * cum_s) / total - 1;
         self.low += (length * cum_s1) / total;
-        loop {
-            let k = (self.low ^ self.high)
-                .leading_zeros()
-                .saturating_sub(16)
-                .min(16);
-            if k > 0 {
-                let bits = self.low >> (16 - k);
-                self.emit(w, bits >> (k - 1));
-                if k > 1 {
-                    self.put_bits(w, bits & ((1 << (k - 1)) - 1), k - 1);
-                }
-                self.low = (self.low << k) & 0xFFFF;
-                self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
+        let k = (self.low ^ self.high)
+            .leading_zeros()
+            .saturating_sub(16)
+            .min(16);
+        if k > 0 {
+            let bits = self.low >> (16 - k);
+            self.emit(w, bits >> (k - 1));
+            if k > 1 {
+                self.put_bits(w, bits & ((1 << (k - 1)) - 1), k - 1);
             }
-            if self.low >= Q1 && self.high < Q3 {
-                self.pending += 1;
-                self.low = (self.low - Q1) << 1;
-                self.high = ((self.high - Q1) << 1) | 1;
-                continue;
-            }
-            break;
+            self.low = (self.low << k) & 0xFFFF;
+            self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
+        }
+        // The underflow case, as in the decoder: bit 14 goes, bit 15 stays, one pending bit each.
+        let m = (((self.low & !self.high) & 0x7FFF) << 17)
+            .leading_ones()
+            .min(15);
+        if m > 0 {
+            self.pending += m;
+            let keep = |x: u32| (x & 0x8000) | ((x << m) & 0x7FFF);
+            self.low = keep(self.low);
+            self.high = keep(self.high) | ((1 << m) - 1);
         }
     }
 
