@@ -276,25 +276,27 @@ impl ArithDecoder {
             .leading_zeros()
             .saturating_sub(16)
             .min(16);
-        if k > 0 {
-            let bits = self.next_bits(k, r);
-            self.low = (self.low << k) & 0xFFFF;
-            self.high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
-            self.code = ((self.code << k) | bits) & 0xFFFF;
-        }
-        // Now low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
+        let low = (self.low << k) & 0xFFFF;
+        let high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
+        // Then low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
         // keeps bit 15: it repeats while low has a 1 and high a 0 there, and cannot bring the
-        // first two back.
-        let m = (((self.low & !self.high) & 0x7FFF) << 17)
-            .leading_ones()
-            .min(15);
-        if m > 0 {
-            let bits = self.next_bits(m, r);
-            let keep = |x: u32| (x & 0x8000) | ((x << m) & 0x7FFF);
-            self.low = keep(self.low);
-            self.high = keep(self.high) | ((1 << m) - 1);
-            self.code = keep(self.code) | bits;
+        // first two back. Neither count depends on the code bits, so all k + m come in at once.
+        let m = (((low & !high) & 0x7FFF) << 17).leading_ones().min(15);
+        let keep = |x: u32| (x & 0x8000) | ((x << m) & 0x7FFF);
+        self.low = keep(low);
+        self.high = keep(high) | ((1 << m) - 1);
+        let n = k + m;
+        if n == 0 {
+            return;
         }
+        let bits = if n <= 16 {
+            self.next_bits(n, r)
+        } else {
+            let a = self.next_bits(k, r);
+            (a << m) | self.next_bits(m, r)
+        };
+        let code = ((self.code << k) | (bits >> m)) & 0xFFFF;
+        self.code = keep(code) | (bits & ((1 << m) - 1));
     }
 
     /// `k` (1..=16) logical bits, MSB first: at once when no stuffing bit can fall among them
