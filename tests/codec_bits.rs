@@ -341,3 +341,19 @@ mod epf {
         }
     }
 }
+
+#[test]
+fn a_frame_rate_of_zero_is_ignored_with_a_warning() {
+    // frame_rate 0, seconds 0: the track keeps the default 30 fps (found by fuzzing: a track
+    // with 0 fps could not be written as text).
+    let s = hex32(0x0000_01BA) + &empty_i_plane("1 00000000 0000 0 0 0");
+    let d = decode(&finish(s));
+    assert!(d.error.is_none(), "{:?}", d.error);
+    assert_eq!(d.frame_rate, None);
+    assert_eq!(d.animation.fps(), 30.0);
+    assert!(
+        d.warnings[0].contains("frame rate 0 sent"),
+        "{:?}",
+        d.warnings
+    );
+}

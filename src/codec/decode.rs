@@ -527,7 +527,16 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
                 return Err(d.err_at(d.r.len_bits(), ErrorKind::Truncated));
             }
             // The plane is complete: record it.
-            if let Some(r) = rate {
+            if let Some(r) = rate.filter(|r| {
+                let usable = r.fps() > 0.0;
+                if !usable {
+                    warnings.push(format!(
+                        "plane {}: frame rate 0 sent (frame_rate and seconds both 0); ignored",
+                        d.plane
+                    ));
+                }
+                usable
+            }) {
                 let f = r.fps();
                 match fps {
                     None => fps = Some(f),

@@ -75,6 +75,12 @@ pub(crate) fn header_line(
     name: &str,
     track: &Track,
 ) -> Result<String, Error> {
+    if !track.fps().is_finite() || track.fps() <= 0.0 {
+        return Err(Error::Unwritable {
+            file: file.to_string(),
+            reason: format!("frame rate {} fps (a file's must be positive)", track.fps()),
+        });
+    }
     let plain = track.fps().to_string();
     let exp = format!("{:e}", track.fps());
     let fps = if exp.len() < plain.len() { exp } else { plain };
