@@ -158,7 +158,7 @@ impl<R: BufRead> LineReader<R> {
                 Ok([]) => return Ok(None),
                 Ok(c) => break memchr::memchr(b'\n', c),
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                Err(e) => return Err(self.io_error(e)),
+                Err(e) => return Err(io_error(&self.file, e)),
             }
         };
         if let Some(i) = newline
@@ -167,12 +167,7 @@ impl<R: BufRead> LineReader<R> {
             // Same buffer again: nothing was consumed since the `fill_buf` above.
             let chunk = match self.reader.fill_buf() {
                 Ok(c) => c,
-                Err(e) => {
-                    return Err(Error::Io {
-                        file: self.file.clone(),
-                        source: e,
-                    });
-                }
+                Err(e) => return Err(io_error(&self.file, e)),
             };
             self.pending = i + 1;
             let mut bytes = &chunk[..i];
@@ -194,12 +189,7 @@ impl<R: BufRead> LineReader<R> {
             let chunk = match self.reader.fill_buf() {
                 Ok(c) => c,
                 Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-                Err(e) => {
-                    return Err(Error::Io {
-                        file: self.file.clone(),
-                        source: e,
-                    });
-                }
+                Err(e) => return Err(io_error(&self.file, e)),
             };
             if chunk.is_empty() {
                 if self.buf.is_empty() {
@@ -236,13 +226,6 @@ impl<R: BufRead> LineReader<R> {
         check_text(&self.file, self.number, &self.buf)
     }
 
-    fn io_error(&self, source: std::io::Error) -> Error {
-        Error::Io {
-            file: self.file.clone(),
-            source,
-        }
-    }
-
     /// The next line that is neither blank nor a comment.
     pub fn next_content_line(&mut self) -> Result<Option<Line<'_>>, Error> {
         loop {
@@ -268,12 +251,7 @@ impl<R: BufRead> LineReader<R> {
         // In place: still the reader's current buffer, nothing consumed since.
         let chunk = match self.reader.fill_buf() {
             Ok(c) => c,
-            Err(e) => {
-                return Err(Error::Io {
-                    file: self.file.clone(),
-                    source: e,
-                });
-            }
+            Err(e) => return Err(io_error(&self.file, e)),
         };
         let mut bytes = &chunk[..self.pending - 1];
         if let [rest @ .., b'\r'] = bytes {
@@ -283,6 +261,15 @@ impl<R: BufRead> LineReader<R> {
             number: self.number,
             bytes,
         })
+    }
+}
+
+/// An I/O error reading `file`. A free function, so that it borrows only the file name while the
+/// reader's buffer is borrowed.
+fn io_error(file: &str, source: std::io::Error) -> Error {
+    Error::Io {
+        file: file.to_string(),
+        source,
     }
 }
 
