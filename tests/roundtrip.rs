@@ -49,12 +49,10 @@ fn every_sample_round_trips_exactly() {
     }
 }
 
-#[test]
-fn bap_writer_picks_version_by_extension_use() {
+/// A one-frame body animation setting one BAP (index `i`) to `v`, and its `.bap` text.
+fn one_bap(i: usize, v: f32) -> (Animation, String) {
     let mut b = TrackBuilder::new(TrackKind::Body, 25.0);
-    let mut m = ParamMask::EMPTY;
-    m.set(38, true);
-    b.push(0, m, &[1000.0]).unwrap();
+    b.push(0, ParamMask::from_indices(&[i]), &[v]).unwrap();
     let a = Animation {
         name: "x".into(),
         face: None,
@@ -62,22 +60,16 @@ fn bap_writer_picks_version_by_extension_use() {
     };
     let mut out = Vec::new();
     bap::write_bap(&a, &mut out).unwrap();
-    let text = String::from_utf8(out).unwrap();
+    (a, String::from_utf8(out).unwrap())
+}
+
+#[test]
+fn bap_writer_picks_version_by_extension_use() {
+    let (_, text) = one_bap(38, 1000.0);
     assert!(text.starts_with("3.1 x 25 1\n"));
     assert_eq!(text.lines().nth(1).unwrap().split(' ').count(), 186);
 
-    let mut b = TrackBuilder::new(TrackKind::Body, 25.0);
-    let mut m = ParamMask::EMPTY;
-    m.set(200, true);
-    b.push(0, m, &[5.0]).unwrap();
-    let a = Animation {
-        name: "x".into(),
-        face: None,
-        body: Some(b.finish()),
-    };
-    let mut out = Vec::new();
-    bap::write_bap(&a, &mut out).unwrap();
-    let text = String::from_utf8(out).unwrap();
+    let (a, text) = one_bap(200, 5.0);
     assert!(text.starts_with("3.2 x 25 1\n"));
     assert_eq!(text.lines().nth(1).unwrap().split(' ').count(), 296);
     assert_eq!(rewrite(&a), a);
