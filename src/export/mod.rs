@@ -2,6 +2,7 @@
 //! motion).
 
 pub mod bvh;
+pub mod glb;
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
