@@ -11,6 +11,7 @@ pub mod codec;
 pub mod export;
 pub mod formats;
 pub mod load;
+pub mod render;
 pub mod report;
 pub mod standard;
 

@@ -1,0 +1,195 @@
+//! Instance, adapter and device: one [`Gpu`] per process, headless or for a window surface.
+//!
+//! Adapter choice (graphics-stack.md §3): every backend stays enabled (never only Vulkan), the
+//! adapters are ordered Vulkan first (lavapipe on a machine without a GPU), then Metal, DX12
+//! and GL, and within a backend real GPUs before software ones. The first adapter that opens a
+//! device wins, so a broken Vulkan driver falls back to GL by itself. `WGPU_BACKEND` restricts
+//! the backends and `WGPU_ADAPTER_NAME` (a case-insensitive substring) picks an adapter by name.
+
+use std::fmt::Write as _;
+
+use super::RenderError;
+
+/// An open device and queue, with the instance and adapter they came from.
+///
+/// Cheap to clone (wgpu handles are reference counted), so several renderers and tests can share
+/// one: opening a device on lavapipe costs 30–300 ms.
+#[derive(Clone, Debug)]
+pub struct Gpu {
+    instance: wgpu::Instance,
+    adapter: wgpu::Adapter,
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    info: wgpu::AdapterInfo,
+}
+
+/// The instance descriptor the renderer uses: all backends (or `WGPU_BACKEND`), debug flags
+/// from the build configuration and `WGPU_DEBUG`/`WGPU_VALIDATION`, no display handle.
+///
+/// A windowed caller adds its display handle (`.with_display_handle(..)`, needed by GL/EGL),
+/// builds the instance, creates its surface and passes both to [`Gpu::new`].
+pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+    desc.backends = wgpu::Backends::all().with_env();
+    desc.flags = wgpu::InstanceFlags::from_build_config().with_env();
+    desc
+}
+
+impl Gpu {
+    /// Opens a device for offscreen rendering (no window, no display needed).
+    pub fn headless() -> Result<Self, RenderError> {
+        Self::new(wgpu::Instance::new(instance_descriptor()), None)
+    }
+
+    /// Opens a device on `instance`; with `compatible_surface`, only adapters that can present
+    /// to it are considered.
+    pub fn new(
+        instance: wgpu::Instance,
+        compatible_surface: Option<&wgpu::Surface<'_>>,
+    ) -> Result<Self, RenderError> {
+        let backends = instance_descriptor().backends;
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+        if let Some(surface) = compatible_surface {
+            adapters.retain(|a| a.is_surface_supported(surface));
+        }
+        if let Ok(wanted) = std::env::var("WGPU_ADAPTER_NAME") {
+            let wanted = wanted.to_lowercase();
+            adapters.retain(|a| a.get_info().name.to_lowercase().contains(&wanted));
+        }
+        if adapters.is_empty() {
+            return Err(RenderError::NoAdapter {
+                backends: format!("{backends:?}"),
+            });
+        }
+        adapters.sort_by_key(|a| {
+            let info = a.get_info();
+            preference(info.backend, info.device_type)
+        });
+
+        let mut tried = Vec::new();
+        for adapter in adapters {
+            let info = adapter.get_info();
+            let desc = wgpu::DeviceDescriptor {
+                label: Some("fbaview"),
+                required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                    .using_resolution(adapter.limits())
+                    .using_alignment(adapter.limits()),
+                ..Default::default()
+            };
+            match pollster::block_on(adapter.request_device(&desc)) {
+                Ok((device, queue)) => {
+                    return Ok(Self {
+                        instance,
+                        adapter,
+                        device,
+                        queue,
+                        info,
+                    });
+                }
+                Err(e) => tried.push(format!("{} ({:?}): {e}", info.name, info.backend)),
+            }
+        }
+        Err(RenderError::NoDevice { tried })
+    }
+
+    /// The instance (to create further surfaces).
+    pub fn instance(&self) -> &wgpu::Instance {
+        &self.instance
+    }
+
+    /// The adapter the device was opened on.
+    pub fn adapter(&self) -> &wgpu::Adapter {
+        &self.adapter
+    }
+
+    /// The device.
+    pub fn device(&self) -> &wgpu::Device {
+        &self.device
+    }
+
+    /// The device's queue.
+    pub fn queue(&self) -> &wgpu::Queue {
+        &self.queue
+    }
+
+    /// Name, backend, driver of the adapter.
+    pub fn info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// The adapter's name, e.g. `llvmpipe (LLVM 15.0.6, 256 bits)`.
+    pub fn adapter_name(&self) -> &str {
+        &self.info.name
+    }
+
+    /// One line for logs and test output: name, backend, device type and driver, e.g.
+    /// `llvmpipe (LLVM 15.0.6, 256 bits), Vulkan, Cpu, llvmpipe Mesa 22.3.6 (LLVM 15.0.6)`.
+    pub fn describe(&self) -> String {
+        let i = &self.info;
+        let mut s = format!("{}, {:?}, {:?}", i.name, i.backend, i.device_type);
+        if !i.driver.is_empty() || !i.driver_info.is_empty() {
+            let _ = write!(s, ", {} {}", i.driver, i.driver_info);
+        }
+        s.trim_end().to_owned()
+    }
+
+    /// Runs `f` inside error scopes and turns anything wgpu reports (validation, out of memory,
+    /// internal) into [`RenderError::Gpu`] instead of wgpu's default panic.
+    pub(crate) fn scoped<T>(
+        &self,
+        during: &'static str,
+        f: impl FnOnce() -> T,
+    ) -> Result<T, RenderError> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        // Scopes pop innermost first.
+        let errors = [validation.pop(), internal.pop(), oom.pop()].map(pollster::block_on);
+        match errors.into_iter().flatten().next() {
+            Some(source) => Err(RenderError::Gpu { during, source }),
+            None => Ok(value),
+        }
+    }
+}
+
+/// Sort key: lower is preferred. Backend first (Vulkan, Metal, DX12, GL), then device type.
+fn preference(backend: wgpu::Backend, device_type: wgpu::DeviceType) -> (u8, u8) {
+    let backend = match backend {
+        wgpu::Backend::Vulkan => 0,
+        wgpu::Backend::Metal => 1,
+        wgpu::Backend::Dx12 => 2,
+        wgpu::Backend::Gl => 3,
+        _ => 4,
+    };
+    let device = match device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Cpu => 3,
+        wgpu::DeviceType::Other => 4,
+    };
+    (backend, device)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use wgpu::{Backend, DeviceType};
+
+    #[test]
+    fn vulkan_software_beats_gl_hardware() {
+        assert!(
+            preference(Backend::Vulkan, DeviceType::Cpu)
+                < preference(Backend::Gl, DeviceType::DiscreteGpu)
+        );
+    }
+
+    #[test]
+    fn real_gpu_beats_software_on_one_backend() {
+        assert!(
+            preference(Backend::Vulkan, DeviceType::IntegratedGpu)
+                < preference(Backend::Vulkan, DeviceType::Cpu)
+        );
+    }
+}

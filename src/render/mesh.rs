@@ -1,0 +1,323 @@
+//! Skinned triangle meshes: the data a caller uploads once, its GPU buffers and the pipeline
+//! that draws it (`shaders/mesh.wgsl`).
+
+use std::ops::Range;
+
+use bytemuck::{Pod, Zeroable};
+
+use super::RenderError;
+use super::globals::MAX_JOINTS;
+use super::pipeline::{self, Depth, PipelineSpec};
+
+/// A mesh to upload: one vertex set shared by several primitives (materials).
+///
+/// Positions and normals are in bind space (metres). `joints`/`weights` give up to four
+/// influences per vertex, indexing the frame's skinning palette; both empty means a rigid mesh
+/// drawn as given. Weights need not sum to one exactly (they are renormalised); a vertex whose
+/// weights are all zero is rigid.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshData {
+    /// Bind-space positions.
+    pub positions: Vec<[f32; 3]>,
+    /// Bind-space normals, one per position (need not be unit length).
+    pub normals: Vec<[f32; 3]>,
+    /// Joint indices per vertex (empty for a rigid mesh).
+    pub joints: Vec<[u16; 4]>,
+    /// Joint weights per vertex (empty for a rigid mesh).
+    pub weights: Vec<[f32; 4]>,
+    /// The triangle lists drawn from the vertex set.
+    pub primitives: Vec<Primitive>,
+}
+
+/// One material's triangles of a [`MeshData`].
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Primitive {
+    /// Triangle list: three vertex indices per triangle, counter-clockwise seen from outside.
+    pub indices: Vec<u32>,
+    /// Linear RGBA base colour (glTF `baseColorFactor`); alpha is ignored, meshes are opaque.
+    pub base_color: [f32; 4],
+}
+
+/// Names an uploaded mesh in [`FrameInput`](super::FrameInput).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MeshId(pub(crate) u32);
+
+/// The vertex layout of buffer 0 (`VertexIn` locations 0–3 in `mesh.wgsl`).
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Vertex {
+    position: [f32; 3],
+    normal: [f32; 3],
+    joints: [u16; 4],
+    weights: [f32; 4],
+}
+
+impl MeshData {
+    /// Checks that the mesh can be drawn: attribute lengths agree, indices are in range,
+    /// joint indices fit the palette. Returns the highest joint index with a non-zero weight.
+    pub fn validate(&self) -> Result<Option<u32>, RenderError> {
+        let n = self.positions.len();
+        let bad = |msg: String| Err(RenderError::InvalidMesh(msg));
+        if n == 0 {
+            return bad("no vertices".into());
+        }
+        if u32::try_from(n).is_err() {
+            return bad(format!("{n} vertices do not fit 32-bit indices"));
+        }
+        if self.normals.len() != n {
+            return bad(format!("{} normals for {n} positions", self.normals.len()));
+        }
+        if self.joints.len() != self.weights.len()
+            || !(self.joints.is_empty() || self.joints.len() == n)
+        {
+            return bad(format!(
+                "{} joint sets and {} weight sets for {n} positions (both must be 0 or {n})",
+                self.joints.len(),
+                self.weights.len()
+            ));
+        }
+        for (p, prim) in self.primitives.iter().enumerate() {
+            if prim.indices.len() % 3 != 0 {
+                return bad(format!(
+                    "primitive {p}: {} indices is not a whole number of triangles",
+                    prim.indices.len()
+                ));
+            }
+            if let Some(i) = prim.indices.iter().find(|&&i| i as usize >= n) {
+                return bad(format!("primitive {p}: index {i} but only {n} vertices"));
+            }
+        }
+        let mut max_joint = None;
+        for (v, (j, w)) in self.joints.iter().zip(&self.weights).enumerate() {
+            if w.iter().any(|x| !x.is_finite() || *x < 0.0) {
+                return bad(format!("vertex {v}: weights {w:?} must be finite and >= 0"));
+            }
+            for (&joint, &weight) in j.iter().zip(w) {
+                if weight > 0.0 {
+                    if usize::from(joint) >= MAX_JOINTS {
+                        return bad(format!(
+                            "vertex {v}: joint {joint} (at most {} joints)",
+                            MAX_JOINTS
+                        ));
+                    }
+                    max_joint = max_joint.max(Some(u32::from(joint)));
+                }
+            }
+        }
+        Ok(max_joint)
+    }
+
+    fn vertices(&self) -> Vec<Vertex> {
+        let rigid = ([0u16; 4], [0.0f32; 4]);
+        (0..self.positions.len())
+            .map(|i| {
+                let (joints, weights) = match (self.joints.get(i), self.weights.get(i)) {
+                    (Some(&j), Some(&w)) => (j, w),
+                    _ => rigid,
+                };
+                Vertex {
+                    position: self.positions[i],
+                    normal: self.normals[i],
+                    joints,
+                    weights,
+                }
+            })
+            .collect()
+    }
+}
+
+/// One primitive on the GPU: its range in the mesh's index buffer and its material.
+struct GpuPrimitive {
+    indices: Range<u32>,
+    material: wgpu::BindGroup,
+}
+
+/// An uploaded mesh.
+pub(crate) struct GpuMesh {
+    vertices: wgpu::Buffer,
+    /// Per-vertex offsets (buffer 1), rewritten on frames that have them.
+    offsets: wgpu::Buffer,
+    /// Whether `offsets` may hold non-zero values (then a frame without offsets clears it).
+    offsets_dirty: bool,
+    indices: Option<wgpu::Buffer>,
+    primitives: Vec<GpuPrimitive>,
+    vertex_count: usize,
+    max_joint: Option<u32>,
+}
+
+impl GpuMesh {
+    /// Number of vertices (and of offsets a frame must give).
+    pub(crate) fn vertex_count(&self) -> usize {
+        self.vertex_count
+    }
+
+    /// The highest joint index the mesh uses, `None` for a rigid mesh.
+    pub(crate) fn max_joint(&self) -> Option<u32> {
+        self.max_joint
+    }
+
+    /// Writes this frame's offsets, or clears them if the last frame left some.
+    pub(crate) fn write_offsets(
+        &mut self,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        offsets: Option<&[[f32; 3]]>,
+    ) {
+        match offsets {
+            Some(o) => {
+                queue.write_buffer(&self.offsets, 0, bytemuck::cast_slice(o));
+                self.offsets_dirty = true;
+            }
+            None if self.offsets_dirty => {
+                encoder.clear_buffer(&self.offsets, 0, None);
+                self.offsets_dirty = false;
+            }
+            None => {}
+        }
+    }
+}
+
+/// The mesh pipeline and the material layout.
+pub(crate) struct MeshPipeline {
+    pipeline: wgpu::RenderPipeline,
+    material_layout: wgpu::BindGroupLayout,
+}
+
+impl MeshPipeline {
+    pub(crate) fn new(
+        device: &wgpu::Device,
+        globals: &wgpu::BindGroupLayout,
+        color_format: wgpu::TextureFormat,
+    ) -> Self {
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("material"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(16),
+                },
+                count: None,
+            }],
+        });
+        let layout = pipeline::layout(device, "mesh", &[globals, &material_layout]);
+        let module =
+            pipeline::shader_module(device, "mesh.wgsl", include_str!("../../shaders/mesh.wgsl"));
+        let vertex = wgpu::VertexBufferLayout {
+            array_stride: size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![
+                0 => Float32x3, 1 => Float32x3, 2 => Uint16x4, 3 => Float32x4
+            ],
+        };
+        let offset = wgpu::VertexBufferLayout {
+            array_stride: size_of::<[f32; 3]>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![4 => Float32x3],
+        };
+        let pipeline = pipeline::create(
+            device,
+            &PipelineSpec {
+                label: "mesh",
+                layout: &layout,
+                module: &module,
+                buffers: &[Some(vertex), Some(offset)],
+                color_format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+                depth: Depth::TestWrite,
+                alpha_to_coverage: false,
+            },
+        );
+        Self {
+            pipeline,
+            material_layout,
+        }
+    }
+
+    /// Uploads a mesh (the caller has validated it; `max_joint` is what validation returned).
+    pub(crate) fn upload(
+        &self,
+        device: &wgpu::Device,
+        data: &MeshData,
+        max_joint: Option<u32>,
+    ) -> GpuMesh {
+        use wgpu::util::DeviceExt as _;
+        let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh vertices"),
+            contents: bytemuck::cast_slice(&data.vertices()),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let offsets = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("mesh offsets"),
+            size: (data.positions.len() * size_of::<[f32; 3]>()) as u64,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let all_indices: Vec<u32> = data
+            .primitives
+            .iter()
+            .flat_map(|p| p.indices.iter().copied())
+            .collect();
+        let indices = (!all_indices.is_empty()).then(|| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mesh indices"),
+                contents: bytemuck::cast_slice(&all_indices),
+                usage: wgpu::BufferUsages::INDEX,
+            })
+        });
+        let mut start = 0u32;
+        let primitives = data
+            .primitives
+            .iter()
+            .map(|p| {
+                let end = start + p.indices.len() as u32;
+                let material = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("material"),
+                    contents: bytemuck::cast_slice(&p.base_color),
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let material = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("material"),
+                    layout: &self.material_layout,
+                    entries: &[wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: material.as_entire_binding(),
+                    }],
+                });
+                let prim = GpuPrimitive {
+                    indices: start..end,
+                    material,
+                };
+                start = end;
+                prim
+            })
+            .collect();
+        GpuMesh {
+            vertices,
+            offsets,
+            offsets_dirty: false,
+            indices,
+            primitives,
+            vertex_count: data.positions.len(),
+            max_joint,
+        }
+    }
+
+    /// Draws `mesh` (group 0 is already bound).
+    pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, mesh: &GpuMesh) {
+        let Some(indices) = &mesh.indices else {
+            return;
+        };
+        pass.set_pipeline(&self.pipeline);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_vertex_buffer(1, mesh.offsets.slice(..));
+        pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
+        for p in mesh.primitives.iter().filter(|p| !p.indices.is_empty()) {
+            pass.set_bind_group(1, &p.material, &[]);
+            pass.draw_indexed(p.indices.clone(), 0, 0..1);
+        }
+    }
+}

@@ -1,0 +1,178 @@
+//! The target-independent renderer: pipelines, uploaded meshes and per-frame buffers, recording
+//! one frame into multisampled [`Targets`] resolved into any view of the same format. The
+//! offscreen renderer reads that view back; a window resolves into its surface texture.
+
+use std::collections::HashSet;
+
+use super::frame::FrameInput;
+use super::globals::{Globals, MAX_JOINTS};
+use super::grid::Grid;
+use super::lines::Lines;
+use super::mesh::{GpuMesh, MeshData, MeshId, MeshPipeline};
+use super::points::Points;
+use super::targets::Targets;
+use super::{Gpu, RenderError};
+
+/// Pipelines, meshes and frame buffers for one colour format.
+pub struct SceneRenderer {
+    gpu: Gpu,
+    color_format: wgpu::TextureFormat,
+    globals: Globals,
+    mesh_pipeline: MeshPipeline,
+    grid: Grid,
+    lines: Lines,
+    points: Points,
+    meshes: Vec<GpuMesh>,
+}
+
+impl SceneRenderer {
+    /// Creates every pipeline for colour targets of `color_format` (use an `*Srgb` format:
+    /// shading is computed in linear light).
+    pub fn new(gpu: &Gpu, color_format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        let device = gpu.device();
+        gpu.scoped("creating the pipelines", || {
+            let globals = Globals::new(device);
+            let layout = globals.layout();
+            Self {
+                gpu: gpu.clone(),
+                color_format,
+                mesh_pipeline: MeshPipeline::new(device, layout, color_format),
+                grid: Grid::new(device, layout, color_format),
+                lines: Lines::new(device, layout, color_format),
+                points: Points::new(device, layout, color_format),
+                globals,
+                meshes: Vec::new(),
+            }
+        })
+    }
+
+    /// The device this renderer draws with.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    /// The colour format the pipelines were built for.
+    pub fn color_format(&self) -> wgpu::TextureFormat {
+        self.color_format
+    }
+
+    /// Validates and uploads a mesh; it stays on the GPU as long as the renderer.
+    pub fn upload_mesh(&mut self, data: &MeshData) -> Result<MeshId, RenderError> {
+        let max_joint = data.validate()?;
+        let id = u32::try_from(self.meshes.len())
+            .map(MeshId)
+            .map_err(|_| RenderError::InvalidMesh("too many meshes".into()))?;
+        let mesh = self.gpu.scoped("uploading a mesh", || {
+            self.mesh_pipeline
+                .upload(self.gpu.device(), data, max_joint)
+        })?;
+        self.meshes.push(mesh);
+        Ok(id)
+    }
+
+    /// Number of vertices of an uploaded mesh.
+    pub fn vertex_count(&self, mesh: MeshId) -> Option<usize> {
+        self.meshes.get(mesh.0 as usize).map(GpuMesh::vertex_count)
+    }
+
+    /// Checks a frame against the uploaded meshes before any GPU work.
+    pub fn check(&self, frame: &FrameInput<'_>) -> Result<(), RenderError> {
+        let palette = frame.joint_matrices.len();
+        if palette > MAX_JOINTS {
+            return Err(RenderError::TooManyJoints {
+                count: palette,
+                max: MAX_JOINTS,
+            });
+        }
+        let mut seen = HashSet::with_capacity(frame.meshes.len());
+        for instance in frame.meshes {
+            let id = instance.mesh;
+            let mesh = self
+                .meshes
+                .get(id.0 as usize)
+                .ok_or(RenderError::UnknownMesh(id))?;
+            if !seen.insert(id) {
+                return Err(RenderError::DuplicateMesh(id));
+            }
+            if let Some(offsets) = instance.offsets
+                && offsets.len() != mesh.vertex_count()
+            {
+                return Err(RenderError::OffsetsLength {
+                    mesh: id,
+                    expected: mesh.vertex_count(),
+                    got: offsets.len(),
+                });
+            }
+            if let Some(joint) = mesh.max_joint()
+                && joint as usize >= palette
+            {
+                return Err(RenderError::MissingJoint {
+                    mesh: id,
+                    joint,
+                    palette,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Checks `frame`, writes its buffers and records its render pass into `encoder`: clear to
+    /// the background, meshes, grid, lines, points, resolved into `resolve` (a view of
+    /// [`Self::color_format`] and the size of `targets`).
+    pub fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        resolve: &wgpu::TextureView,
+        frame: &FrameInput<'_>,
+    ) -> Result<(), RenderError> {
+        self.check(frame)?;
+        let (device, queue) = (self.gpu.device(), self.gpu.queue());
+        self.globals.write(queue, frame, targets.size());
+        self.lines.write(device, queue, frame.lines);
+        self.points.write(device, queue, frame.points);
+        for instance in frame.meshes {
+            // `check` has looked every id up.
+            if let Some(mesh) = self.meshes.get_mut(instance.mesh.0 as usize) {
+                mesh.write_offsets(queue, encoder, instance.offsets);
+            }
+        }
+
+        let [r, g, b] = frame.background.map(f64::from);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: targets.color(),
+                depth_slice: None,
+                resolve_target: Some(resolve),
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    store: wgpu::StoreOp::Discard,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: targets.depth(),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, self.globals.bind_group(), &[]);
+        for instance in frame.meshes {
+            if let Some(mesh) = self.meshes.get(instance.mesh.0 as usize) {
+                self.mesh_pipeline.draw(&mut pass, mesh);
+            }
+        }
+        if frame.grid {
+            self.grid.draw(&mut pass);
+        }
+        self.lines.draw(&mut pass, frame.overlay_depth);
+        self.points.draw(&mut pass, frame.overlay_depth);
+        Ok(())
+    }
+}
