@@ -15,7 +15,7 @@ pub enum RenderError {
          lavapipe (Debian: mesa-vulkan-drivers libvulkan1) or Mesa's EGL/GL"
     )]
     NoAdapter {
-        /// The backends that were enabled, e.g. `VULKAN | GL`.
+        /// The backends that were enabled, e.g. `vulkan, gl`.
         backends: String,
     },
     /// Adapters exist, but none could open a device.

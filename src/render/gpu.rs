@@ -6,8 +6,6 @@
 //! device wins, so a broken Vulkan driver falls back to GL by itself. `WGPU_BACKEND` restricts
 //! the backends and `WGPU_ADAPTER_NAME` (a case-insensitive substring) picks an adapter by name.
 
-use std::fmt::Write as _;
-
 use super::RenderError;
 
 /// An open device and queue, with the instance and adapter they came from.
@@ -58,7 +56,7 @@ impl Gpu {
         }
         if adapters.is_empty() {
             return Err(RenderError::NoAdapter {
-                backends: format!("{backends:?}"),
+                backends: backend_names(backends),
             });
         }
         adapters.sort_by_key(|a| {
@@ -126,11 +124,16 @@ impl Gpu {
     /// `llvmpipe (LLVM 15.0.6, 256 bits), Vulkan, Cpu, llvmpipe Mesa 22.3.6 (LLVM 15.0.6)`.
     pub fn describe(&self) -> String {
         let i = &self.info;
-        let mut s = format!("{}, {:?}, {:?}", i.name, i.backend, i.device_type);
-        if !i.driver.is_empty() || !i.driver_info.is_empty() {
-            let _ = write!(s, ", {} {}", i.driver, i.driver_info);
+        let mut parts = vec![
+            i.name.clone(),
+            format!("{:?}", i.backend),
+            format!("{:?}", i.device_type),
+        ];
+        let driver = format!("{} {}", i.driver, i.driver_info);
+        if !driver.trim().is_empty() {
+            parts.push(driver.trim().to_owned());
         }
-        s.trim_end().to_owned()
+        parts.join(", ")
     }
 
     /// Runs `f` inside error scopes and turns anything wgpu reports (validation, out of memory,
@@ -151,6 +154,16 @@ impl Gpu {
             None => Ok(value),
         }
     }
+}
+
+/// `vulkan, gl, ...` for the backends in `set`.
+fn backend_names(set: wgpu::Backends) -> String {
+    let names: Vec<&str> = wgpu::Backend::ALL
+        .iter()
+        .filter(|&&b| set.contains(b.into()))
+        .map(|b| b.to_str())
+        .collect();
+    names.join(", ")
 }
 
 /// Sort key: lower is preferred. Backend first (Vulkan, Metal, DX12, GL), then device type.
@@ -182,6 +195,14 @@ mod tests {
         assert!(
             preference(Backend::Vulkan, DeviceType::Cpu)
                 < preference(Backend::Gl, DeviceType::DiscreteGpu)
+        );
+    }
+
+    #[test]
+    fn backend_names_are_listed() {
+        assert_eq!(
+            backend_names(wgpu::Backends::VULKAN | wgpu::Backends::GL),
+            "vulkan, gl"
         );
     }
 
