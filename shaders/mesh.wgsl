@@ -52,17 +52,14 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
+// Triangles are single-sided (counter-clockwise seen from outside; back faces are culled).
 @fragment
-fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let base = material.base_color.rgb;
     if globals.options.x > 0.5 {
         return vec4<f32>(base, 1.0);
     }
-    // Two-sided: back faces are lit with the flipped normal.
-    var n = in.normal * inverseSqrt(max(dot(in.normal, in.normal), 1e-12));
-    if !front {
-        n = -n;
-    }
+    let n = in.normal * inverseSqrt(max(dot(in.normal, in.normal), 1e-12));
     let v = normalize(globals.eye.xyz - in.world);
     let ambient = mix(globals.ground.rgb, globals.sky.rgb, n.y * 0.5 + 0.5);
     let key_l = globals.key_dir.xyz;

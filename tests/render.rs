@@ -707,6 +707,38 @@ fn srgb_mid_grey_reads_back_as_expected() {
     assert!(empty.pixels().all(|p| p.0 == [bg[0], bg[1], bg[2], 255]));
 }
 
+#[test]
+fn triangles_are_single_sided() {
+    let mut r = renderer(64, 48);
+    let quad = MeshData {
+        positions: vec![
+            [-5.0, -5.0, 0.0],
+            [5.0, -5.0, 0.0],
+            [5.0, 5.0, 0.0],
+            [-5.0, 5.0, 0.0],
+        ],
+        normals: vec![[0.0, 0.0, 1.0]; 4],
+        primitives: vec![Primitive {
+            indices: vec![0, 1, 2, 0, 2, 3],
+            base_color: [1.0; 4],
+        }],
+        ..Default::default()
+    };
+    let mesh = r.upload_mesh(&quad).expect("upload");
+    let instance = [MeshInstance::new(mesh)];
+    let front = Camera::look_at(Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, Vec3::Y);
+    let back = Camera::look_at(Vec3::new(0.0, 0.0, -2.0), Vec3::ZERO, Vec3::Y);
+    let seen = r
+        .render(&unlit_frame(front, &instance, &[]))
+        .expect("render");
+    let behind = r
+        .render(&unlit_frame(back, &instance, &[]))
+        .expect("render");
+    assert!(seen.pixels().all(|p| p.0 == [255; 4]));
+    let bg = background_srgb();
+    assert!(behind.pixels().all(|p| p.0 == [bg[0], bg[1], bg[2], 255]));
+}
+
 // ---------------------------------------------------------------------------------------------
 // Errors
 

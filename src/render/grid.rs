@@ -29,6 +29,7 @@ impl Grid {
                 write_mask: wgpu::ColorWrites::COLOR,
                 depth: Depth::TestOnly,
                 alpha_to_coverage: false,
+                cull: None,
             },
         );
         Self { pipeline }

@@ -33,6 +33,7 @@ pub struct MeshData {
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Primitive {
     /// Triangle list: three vertex indices per triangle, counter-clockwise seen from outside.
+    /// Triangles are single-sided (glTF's default): their back faces are not drawn.
     pub indices: Vec<u32>,
     /// Linear RGBA base colour (glTF `baseColorFactor`); alpha is ignored, meshes are opaque.
     pub base_color: [f32; 4],
@@ -74,6 +75,12 @@ impl MeshData {
                 "{} joint sets and {} weight sets for {n} positions (both must be 0 or {n})",
                 self.joints.len(),
                 self.weights.len()
+            ));
+        }
+        let total: usize = self.primitives.iter().map(|p| p.indices.len()).sum();
+        if u32::try_from(total).is_err() {
+            return bad(format!(
+                "{total} indices in all do not fit one index buffer"
             ));
         }
         for (p, prim) in self.primitives.iter().enumerate() {
@@ -229,6 +236,7 @@ impl MeshPipeline {
                 write_mask: wgpu::ColorWrites::ALL,
                 depth: Depth::TestWrite,
                 alpha_to_coverage: false,
+                cull: Some(wgpu::Face::Back),
             },
         );
         Self {

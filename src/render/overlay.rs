@@ -38,6 +38,7 @@ impl OverlayPipelines {
                     write_mask: wgpu::ColorWrites::COLOR,
                     depth,
                     alpha_to_coverage: true,
+                    cull: None,
                 },
             )
         };

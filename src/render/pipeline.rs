@@ -45,10 +45,13 @@ pub(crate) struct PipelineSpec<'a> {
     pub write_mask: wgpu::ColorWrites,
     pub depth: Depth,
     pub alpha_to_coverage: bool,
+    /// `Some(Back)` for meshes (single-sided, as glTF's default; halves the triangles lavapipe
+    /// rasterises), `None` for the camera-facing overlay quads and the grid.
+    pub cull: Option<wgpu::Face>,
 }
 
-/// Builds a triangle-list pipeline with entry points `vs_main`/`fs_main`, no culling (meshes
-/// are lit two-sided, overlays are camera-facing quads) and [`SAMPLE_COUNT`] samples.
+/// Builds a triangle-list pipeline with entry points `vs_main`/`fs_main`, counter-clockwise
+/// front faces and [`SAMPLE_COUNT`] samples.
 pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::RenderPipeline {
     let (write, compare) = match spec.depth {
         Depth::TestWrite => (true, wgpu::CompareFunction::LessEqual),
@@ -67,7 +70,7 @@ pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::Re
         primitive: wgpu::PrimitiveState {
             topology: wgpu::PrimitiveTopology::TriangleList,
             front_face: wgpu::FrontFace::Ccw,
-            cull_mode: None,
+            cull_mode: spec.cull,
             ..Default::default()
         },
         depth_stencil: Some(wgpu::DepthStencilState {
