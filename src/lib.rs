@@ -6,13 +6,18 @@
 //! and `dump` print.
 
 pub mod anim;
+pub mod avatar;
 pub mod body;
+pub mod character;
 pub mod codec;
 pub mod export;
+pub mod face;
 pub mod formats;
 pub mod load;
 pub mod render;
+pub mod render_job;
 pub mod report;
+pub mod stage;
 pub mod standard;
 
 /// The bundled demo animation (authored for fbaview; see `assets/README.md`).

@@ -8,7 +8,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use fbaview::anim::{Animation, BapAngleUnit};
+use fbaview::avatar::Avatar;
 use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
+use fbaview::character::Character;
 use fbaview::codec::{self, BapSteps, EncodeOptions};
 use fbaview::formats::{self, TextFormat};
 use fbaview::load::{self, FileType, LoadError, LoadOptions, LoadedFile};
@@ -27,7 +29,7 @@ enum Command {
     /// Summarise files: format, version, name, fps, frames, parameters ever set, value ranges,
     /// notes and warnings.
     Info {
-        /// Files to describe (.fap, .bap, .fba, .epf).
+        /// Files to describe (.fap, .bap, .fba, .epf; .glb/.gltf models).
         #[arg(required = true)]
         files: Vec<PathBuf>,
         /// Print JSON instead of text.
@@ -56,8 +58,8 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba, .epf or .bvh (the body
-    /// posed on the Annex 5 skeleton) out.
+    /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba, .epf, .bvh (the body
+    /// posed on the Annex 5 skeleton) or .glb (the animation baked onto the avatar) out.
     Convert {
         /// Input files: one .fap and/or one .bap, or one .fba (or one .epf to normalise it).
         #[arg(required = true)]
@@ -86,6 +88,60 @@ enum Command {
         /// Unit of rotational BAP values for .bvh output: 1e-5rad (default) or pi-1e-5rad.
         #[arg(long)]
         bap_angle_unit: Option<BapAngleUnit>,
+        /// The avatar for .glb output (default: the embedded one).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
+    /// Render frames of the animated avatar offscreen to a PNG, a PNG sequence or a video.
+    /// With no file, the neutral avatar.
+    Render {
+        /// Animation files: one .fap and/or one .bap, or one .fba.
+        files: Vec<PathBuf>,
+        /// One frame of the animation's frame grid.
+        #[arg(long, conflicts_with_all = ["time", "frames", "all"])]
+        frame: Option<u64>,
+        /// The frame in effect at this time (seconds).
+        #[arg(long, conflicts_with_all = ["frames", "all"])]
+        time: Option<f64>,
+        /// Frames A..B (both included), A.., ..B or N.
+        #[arg(long, conflicts_with = "all")]
+        frames: Option<FrameRange>,
+        /// Every frame.
+        #[arg(long)]
+        all: bool,
+        /// out.png, a sequence 'frames/f_{frame:04}.png', or a video (.mp4 .mkv .webm .mov .gif,
+        /// through ffmpeg).
+        #[arg(short, long)]
+        output: String,
+        /// Image size WxH.
+        #[arg(long, default_value = "640x480")]
+        size: Size,
+        /// Camera: front, side, three-quarter, face or follow.
+        #[arg(long, value_enum, default_value = "front")]
+        camera: fbaview::stage::CameraPreset,
+        /// Overlays: any of skeleton,joints,feature-points,grid (or none).
+        #[arg(long, default_value = "grid")]
+        overlays: String,
+        /// The avatar (default: the embedded one).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// BAP sign convention: visage or greta.
+        #[arg(long, default_value = "visage")]
+        bap_signs: SignPreset,
+        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
+        #[arg(long, default_value = "1e-5rad")]
+        bap_angle_unit: BapAngleUnit,
+        /// BAP step table for .fba streams: experiment or standard.
+        #[arg(long, default_value = "experiment")]
+        bap_steps: BapSteps,
+        /// Compare the (last) frame with this image; exit 1 and write <output>.diff.png when
+        /// they differ.
+        #[arg(long)]
+        reference: Option<PathBuf>,
+        /// Largest fraction of pixels (0-1) that may differ from the reference by more than 2
+        /// levels.
+        #[arg(long, default_value_t = 0.0005)]
+        reference_threshold: f64,
     },
     /// Print the posed skeleton of one frame: world position (metres) and rotation (quaternion)
     /// of every joint. With no file, the neutral pose.
@@ -107,7 +163,11 @@ enum Command {
         /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
         #[arg(long, default_value = "experiment")]
         bap_steps: BapSteps,
-        /// Print JSON: {"frame":n,"joints":{"l_elbow":{"p":[x,y,z],"q":[x,y,z,w]},..}}.
+        /// The model whose feature points are reported (default: the embedded avatar).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// Print JSON: {"frame":n,"joints":{"l_elbow":{"p":[x,y,z],"q":[x,y,z,w]},..},
+        /// "feature_points":{"2.1":[x,y,z],..}}.
         #[arg(long)]
         json: bool,
     },
@@ -184,6 +244,18 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }) => {
             let opts = LoadOptions { bap_steps };
             for f in &files {
+                if is_model(f) {
+                    let avatar = Avatar::from_path(f).map_err(|e| bad_input(e.to_string()))?;
+                    let info = report::avatar_info(&avatar);
+                    if json {
+                        println_json(
+                            &serde_json::to_value(&info).map_err(|e| internal(e.into()))?,
+                        )?;
+                    } else {
+                        print_out(&info.to_text())?;
+                    }
+                    continue;
+                }
                 if TextFormat::from_path(f) == Some(TextFormat::Epf) {
                     let (text, value) = epf_info(f)?;
                     if json {
@@ -246,6 +318,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             epf,
             bap_signs,
             bap_angle_unit,
+            model,
         }) => {
             let enc = EncodeOptions {
                 fap_quant,
@@ -254,6 +327,23 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 bap_steps,
                 verify: true,
             };
+            if is_model(&output) {
+                let pose = PoseOptions {
+                    signs: bap_signs.unwrap_or_default(),
+                    angle_unit: bap_angle_unit.unwrap_or_default(),
+                };
+                return convert_gltf(
+                    &inputs,
+                    &output,
+                    bap_steps,
+                    epf.as_deref(),
+                    model.as_deref(),
+                    pose,
+                );
+            }
+            if model.is_some() {
+                return Err(bad_input("--model applies only to .glb output".into()));
+            }
             if is_bvh(&output) {
                 let pose = PoseOptions {
                     signs: bap_signs.unwrap_or_default(),
@@ -263,11 +353,46 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             if bap_signs.is_some() || bap_angle_unit.is_some() {
                 return Err(bad_input(
-                    "--bap-signs and --bap-angle-unit apply only to .bvh output".into(),
+                    "--bap-signs and --bap-angle-unit apply only to .bvh and .glb output".into(),
                 ));
             }
             convert(&inputs, &output, &enc, epf.as_deref())
         }
+        Some(Command::Render {
+            files,
+            frame,
+            time,
+            frames,
+            all,
+            output,
+            size,
+            camera,
+            overlays,
+            model,
+            bap_signs,
+            bap_angle_unit,
+            bap_steps,
+            reference,
+            reference_threshold,
+        }) => render(RenderArgs {
+            files,
+            frame,
+            time,
+            frames,
+            all,
+            output,
+            size,
+            camera,
+            overlays,
+            model,
+            pose: PoseOptions {
+                signs: bap_signs,
+                angle_unit: bap_angle_unit,
+            },
+            bap_steps,
+            reference,
+            reference_threshold,
+        }),
         Some(Command::Pose {
             files,
             frame,
@@ -275,9 +400,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             bap_signs,
             bap_angle_unit,
             bap_steps,
+            model,
             json,
         }) => pose(
             &files,
+            model.as_deref(),
             frame,
             loa,
             PoseOptions {
@@ -290,10 +417,201 @@ fn run(cli: Cli) -> Result<(), Failure> {
     }
 }
 
+/// `--size WxH`.
+#[derive(Debug, Clone, Copy)]
+struct Size(u32, u32);
+
+impl std::str::FromStr for Size {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not a size (expected WxH, e.g. 640x480, each 16-8192)");
+        let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+        let w: u32 = w.trim().parse().map_err(|_| bad())?;
+        let h: u32 = h.trim().parse().map_err(|_| bad())?;
+        if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+            return Err(bad());
+        }
+        Ok(Size(w, h))
+    }
+}
+
+struct RenderArgs {
+    files: Vec<PathBuf>,
+    frame: Option<u64>,
+    time: Option<f64>,
+    frames: Option<FrameRange>,
+    all: bool,
+    output: String,
+    size: Size,
+    camera: fbaview::stage::CameraPreset,
+    overlays: String,
+    model: Option<PathBuf>,
+    pose: PoseOptions,
+    bap_steps: BapSteps,
+    reference: Option<PathBuf>,
+    reference_threshold: f64,
+}
+
+/// `render`: frames to PNG, sequence or video; `--reference` compares the last frame.
+fn render(a: RenderArgs) -> Result<(), Failure> {
+    use fbaview::export::images::OutputKind;
+    use fbaview::render_job::{View, render_to};
+    let overlays = fbaview::stage::Overlays::parse(&a.overlays).map_err(bad_input)?;
+    let output = OutputKind::of(&a.output).map_err(|e| bad_input(e.to_string()))?;
+    if !(0.0..=1.0).contains(&a.reference_threshold) {
+        return Err(bad_input(
+            "--reference-threshold is a fraction between 0 and 1".into(),
+        ));
+    }
+    let character = load_character(a.model.as_deref(), a.pose)?;
+    let anim = if a.files.is_empty() {
+        None
+    } else {
+        Some(load_animation(
+            &a.files,
+            &LoadOptions {
+                bap_steps: a.bap_steps,
+            },
+        )?)
+    };
+    let count = anim.as_ref().map_or(1, |x| x.frame_count());
+    let past_end = |n: u64| {
+        bad_input(format!(
+            "frame {n} is past the end (the animation has {count} frames, 0..{})",
+            count.saturating_sub(1)
+        ))
+    };
+    let frames: Vec<u64> = match (&anim, a.frame, a.time, a.frames, a.all) {
+        (None, ..) => vec![0],
+        (Some(_), Some(n), ..) => {
+            if n >= count {
+                return Err(past_end(n));
+            }
+            vec![n]
+        }
+        (Some(x), None, Some(t), ..) => {
+            if !(t.is_finite() && t >= 0.0) {
+                return Err(bad_input(format!("--time {t} is not a time in seconds")));
+            }
+            let n = (t * x.fps() + 1e-9).floor() as u64;
+            if n >= count {
+                return Err(past_end(n));
+            }
+            vec![n]
+        }
+        (Some(_), None, None, Some(r), _) => {
+            let last = r.last.unwrap_or(count.saturating_sub(1));
+            if r.first >= count || last >= count {
+                return Err(past_end(r.first.max(last)));
+            }
+            (r.first..=last).collect()
+        }
+        (Some(_), None, None, None, true) => (0..count).collect(),
+        (Some(_), None, None, None, false) => vec![0],
+    };
+    let view = View {
+        camera: a.camera,
+        overlays,
+    };
+    let bar = if frames.len() > 1 {
+        let b = indicatif::ProgressBar::new(frames.len() as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} rendering [{bar:40}] {pos}/{len} frames, {per_sec}, eta {eta}",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
+        );
+        Some(b)
+    } else {
+        None
+    };
+    let last = render_to(
+        &character,
+        anim.as_ref(),
+        &frames,
+        (a.size.0, a.size.1),
+        view,
+        &output,
+        |_| {
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+        },
+    )
+    .map_err(|e| Failure {
+        bad_input: e.is_bad_input(),
+        error: e.into(),
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(reference) = &a.reference {
+        let expected = image::open(reference)
+            .map_err(|e| bad_input(format!("{}: {e}", reference.display())))?
+            .to_rgba8();
+        let tolerance = fbaview::render::Tolerance {
+            max_differing_fraction: a.reference_threshold,
+            ..Default::default()
+        };
+        let cmp = fbaview::render::compare(&last, &expected, tolerance)
+            .map_err(|e| internal(anyhow::anyhow!("{}: {e}", reference.display())))?;
+        if !cmp.passed() {
+            let diff = format!("{}.diff.png", a.output);
+            fbaview::render::write_diff(&cmp, Path::new(&diff))
+                .map_err(|e| internal(anyhow::anyhow!("{diff}: {e}")))?;
+            return Err(internal(anyhow::anyhow!(
+                "the render differs from {}: {} (diff: {diff})",
+                reference.display(),
+                cmp.summary()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A glTF model (`.glb`, `.gltf`).
+fn is_model(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
+}
+
 fn is_bvh(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
+}
+
+/// `convert IN... -o OUT.glb`: the animation baked onto the avatar (`export::gltf`).
+fn convert_gltf(
+    inputs: &[PathBuf],
+    output: &Path,
+    bap_steps: BapSteps,
+    epf: Option<&Path>,
+    model: Option<&Path>,
+    pose: PoseOptions,
+) -> Result<(), Failure> {
+    if epf.is_some() {
+        return Err(bad_input("--epf applies only to .fba output".into()));
+    }
+    let anim = load_animation(inputs, &LoadOptions { bap_steps })?;
+    let character = load_character(model, pose)?;
+    fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(|e| Failure {
+        bad_input: e.is_bad_input(),
+        error: e.into(),
+    })
+}
+
+/// The avatar of `--model`, or the embedded one.
+fn load_character(model: Option<&Path>, pose: PoseOptions) -> Result<Character, Failure> {
+    match model {
+        Some(m) => Ok(Character::new(
+            Avatar::from_path(m).map_err(|e| bad_input(e.to_string()))?,
+            pose,
+        )),
+        None => Character::default_avatar(pose).map_err(|e| internal(e.into())),
+    }
 }
 
 /// `convert IN... -o OUT.bvh`: the body posed on the full skeleton, one BVH frame per frame.
@@ -318,6 +636,7 @@ fn convert_bvh(
 /// `pose`: one frame's joint positions and rotations, as JSON or a table.
 fn pose(
     files: &[PathBuf],
+    model: Option<&Path>,
     frame: u64,
     loa: u8,
     opts: PoseOptions,
@@ -326,6 +645,8 @@ fn pose(
 ) -> Result<(), Failure> {
     let skeleton = Skeleton::loa(loa).map_err(|e| bad_input(e.to_string()))?;
     let rig = PoseRig::new(skeleton, opts);
+    let character = load_character(model, opts)?;
+    let mut frame_values = Animation::default().frame(0);
     let baps = if files.is_empty() {
         [0.0; fbaview::standard::NUM_BAPS]
     } else {
@@ -337,9 +658,18 @@ fn pose(
                 count.saturating_sub(1)
             )));
         }
-        anim.frame(frame).baps
+        frame_values = anim.frame(frame);
+        frame_values.baps
     };
     let p = rig.pose(&baps);
+    let mut posed = character.new_posed();
+    character.pose_into(&frame_values, &mut posed);
+    let upm = character.avatar.units_per_metre;
+    let fps: Vec<(String, [f32; 3])> = character
+        .feature_point_positions(&posed)
+        .into_iter()
+        .map(|(l, v)| (l, (v / upm).to_array()))
+        .collect();
     let joints = rig.skeleton().joints();
     // Rounded to 1e-6 (a micrometre; a millionth for quaternions), -0 written as 0.
     let r = |v: f32| {
@@ -358,7 +688,11 @@ fn pose(
                 }),
             );
         }
-        println_json(&serde_json::json!({ "frame": frame, "joints": map }))
+        let mut fmap = serde_json::Map::new();
+        for (l, v) in &fps {
+            fmap.insert(l.clone(), serde_json::json!(v.map(r)));
+        }
+        println_json(&serde_json::json!({ "frame": frame, "joints": map, "feature_points": fmap }))
     } else {
         let mut text = format!(
             "frame {frame}: {} joints (LOA {loa}), BAP signs {}, angle unit {}\n{:<20} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9} {:>9}\n",
@@ -385,6 +719,16 @@ fn pose(
                 r(q.z),
                 r(q.w)
             ));
+        }
+        if !fps.is_empty() {
+            text.push_str(&format!(
+                "feature points of {} (m)\n",
+                character.avatar.source
+            ));
+            for (l, v) in &fps {
+                let [x, y, z] = v.map(r);
+                text.push_str(&format!("{l:<20} {x:>9.4} {y:>9.4} {z:>9.4}\n"));
+            }
         }
         print_out(&text)
     }

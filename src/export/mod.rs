@@ -3,6 +3,8 @@
 
 pub mod bvh;
 pub mod glb;
+pub mod gltf;
+pub mod images;
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]

@@ -1,9 +1,11 @@
 //! What `fbaview info` and `fbaview dump` report, computed from loaded files. Plain data with
 //! `serde` serialisation; the CLI decides how to print it.
 
+mod avatar;
 mod dump;
 mod info;
 
+pub use avatar::{AvatarInfo, MeshInfo, avatar_info};
 pub use dump::{FrameRange, dump_json, dump_text};
 pub use info::{FileInfo, ParamStats, TrackInfo, file_info};
 

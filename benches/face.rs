@@ -1,0 +1,52 @@
+//! Deforming the face for one frame (`face::FaceRig::deform`): FAP values to vertex offsets and
+//! the jaw/eye/head motions, on the default avatar.
+//!
+//! `cargo bench --bench face`. Target (issue #5): ≤ 0.3 ms for one frame of Xface's
+//! `xface_anger.fap` (the sample with the most FAPs moving at once). The frame measured is the
+//! one with the most non-zero FAPs. Also measured: the full pose of that frame (face + body
+//! palette) and the CPU skinning of the body mesh, for reference.
+
+use std::hint::black_box;
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use fbaview::body::PoseOptions;
+use fbaview::character::Character;
+
+fn face(c: &mut Criterion) {
+    let ch = Character::default_avatar(PoseOptions::default()).expect("default avatar");
+    let rig = ch.face.as_ref().expect("face binding");
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap");
+    let anim = fbaview::load::load_file(&path)
+        .expect("xface_anger.fap")
+        .animation;
+    let busiest = (0..anim.frame_count())
+        .map(|i| anim.frame(i))
+        .max_by_key(|f| f.faps.iter().filter(|v| **v != 0.0).count())
+        .expect("frames");
+    let mut deform = rig.new_deform();
+    let mut g = c.benchmark_group("face");
+    g.bench_function("deform_xface_anger_busiest_frame", |b| {
+        b.iter(|| {
+            rig.deform(
+                black_box(&busiest.faps),
+                &busiest.viseme,
+                &busiest.expression,
+                &mut deform,
+            )
+        })
+    });
+    let mut posed = ch.new_posed();
+    g.bench_function("pose_face_and_body", |b| {
+        b.iter(|| ch.pose_into(black_box(&busiest), &mut posed))
+    });
+    let mut buf = Vec::new();
+    ch.pose_into(&busiest, &mut posed);
+    g.bench_function("cpu_skin_body_mesh", |b| {
+        b.iter(|| ch.skin_mesh(black_box(&posed), 0, &mut buf))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, face);
+criterion_main!(benches);

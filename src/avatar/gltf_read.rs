@@ -1,0 +1,625 @@
+//! glTF 2.0 to [`Avatar`]: node world transforms, the joint palette, meshes skinned once into
+//! their rest pose, morph targets, and the `extras.mpeg4` face binding (`docs/AVATAR.md`).
+//!
+//! Every mesh ends up in world space in the rest pose; a vertex is then posed by
+//! `S_k · v` with the palette matrices of [`super::AvatarRig`]. Skinned meshes use the glTF rule
+//! (the mesh node's own transform is ignored, `v_rest = Σ w_i · W(joint_i) · IBM_i · v`);
+//! rigid meshes are placed by their node's world transform and follow the nearest joint above
+//! them (or never move). Only `JOINTS_0`/`WEIGHTS_0` are read: four influences per vertex.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::Path;
+
+use glam::{Mat3, Mat4, Vec3};
+use gltf::mesh::Mode;
+
+use super::names::{BindKind, RigNaming};
+use super::{
+    Avatar, AvatarError, AvatarMesh, FaceBinding, FpVertex, ModelJoint, MorphTarget, Primitive,
+};
+
+/// Four palette indices and weights.
+type Influences = ([u16; 4], [f32; 4]);
+
+/// Reads a `.glb` or `.gltf`; `dir` resolves external buffer files.
+pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Avatar, AvatarError> {
+    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| AvatarError::Gltf {
+        file: source.to_string(),
+        detail: e.to_string(),
+    })?;
+    let invalid = |detail: String| AvatarError::Invalid {
+        file: source.to_string(),
+        detail,
+    };
+    let buffers = load_buffers(&gltf, source, dir)?;
+    let get = |b: gltf::Buffer<'_>| buffers.get(b.index()).map(|d| d.as_slice());
+
+    // Node tree: parents and world transforms, in depth-first order of the scene.
+    let doc = &gltf.document;
+    let n_nodes = doc.nodes().len();
+    let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
+    for node in doc.nodes() {
+        for c in node.children() {
+            parent[c.index()] = Some(node.index());
+        }
+    }
+    let roots: Vec<gltf::Node<'_>> = match doc.default_scene().or_else(|| doc.scenes().next()) {
+        Some(s) => s.nodes().collect(),
+        None => doc
+            .nodes()
+            .filter(|n| parent[n.index()].is_none())
+            .collect(),
+    };
+    let mut world = vec![Mat4::IDENTITY; n_nodes];
+    let mut order = Vec::with_capacity(n_nodes);
+    let mut seen = vec![false; n_nodes];
+    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = roots
+        .into_iter()
+        .rev()
+        .map(|n| (n, Mat4::IDENTITY))
+        .collect();
+    while let Some((node, up)) = stack.pop() {
+        let i = node.index();
+        if std::mem::replace(&mut seen[i], true) {
+            return Err(invalid(format!("node {i} appears twice in the scene tree")));
+        }
+        let w = up * Mat4::from_cols_array_2d(&node.transform().matrix());
+        world[i] = w;
+        order.push(i);
+        let kids: Vec<_> = node.children().collect();
+        for c in kids.into_iter().rev() {
+            stack.push((c, w));
+        }
+    }
+
+    // The joint palette: every node some skin uses, in scene order (parents first).
+    let mut is_joint = vec![false; n_nodes];
+    for skin in doc.skins() {
+        for j in skin.joints() {
+            is_joint[j.index()] = true;
+        }
+    }
+    let palette_nodes: Vec<usize> = order.iter().copied().filter(|&i| is_joint[i]).collect();
+    let mut palette_of = vec![None; n_nodes];
+    for (k, &i) in palette_nodes.iter().enumerate() {
+        palette_of[i] = Some(k);
+    }
+    let nearest_joint = |mut i: usize| -> Option<usize> {
+        loop {
+            if let Some(k) = palette_of[i] {
+                return Some(k);
+            }
+            i = parent[i]?;
+        }
+    };
+    let node_name = |i: usize| -> String {
+        doc.nodes()
+            .nth(i)
+            .and_then(|n| n.name().map(str::to_string))
+            .unwrap_or_else(|| format!("node{i}"))
+    };
+    let names: Vec<String> = palette_nodes.iter().map(|&i| node_name(i)).collect();
+    let naming = RigNaming::detect(names.iter().map(String::as_str));
+    let joints: Vec<ModelJoint> = palette_nodes
+        .iter()
+        .zip(&names)
+        .map(|(&i, name)| {
+            let (_, rot, pos) = world[i].to_scale_rotation_translation();
+            let (hanim, bind) = match RigNaming::HAnim.map(name) {
+                Some(h) => (Some(h), BindKind::Direct),
+                None => match naming.map(name) {
+                    Some(h) => (Some(h), BindKind::Mapped(naming)),
+                    None => (None, BindKind::Unbound),
+                },
+            };
+            ModelJoint {
+                name: name.clone(),
+                parent: parent[i].and_then(nearest_joint),
+                rest_position: pos,
+                rest_rotation: rot.normalize(),
+                hanim,
+                bind,
+            }
+        })
+        .collect();
+    let static_joint = joints.len() as u16;
+
+    // Meshes.
+    let mut meshes = Vec::new();
+    let mut face_json: Option<(usize, serde_json::Value)> = None;
+    let mut eyes_mesh = None;
+    for &ni in &order {
+        let Some(node) = doc.nodes().nth(ni) else {
+            continue;
+        };
+        let Some(mesh) = node.mesh() else { continue };
+        let skin = node.skin();
+        // Skin matrices at rest, by skin joint index, and the skin → palette map.
+        let (skin_mats, skin_palette): (Vec<Mat4>, Vec<u16>) = match &skin {
+            Some(s) => {
+                let ibms: Vec<Mat4> = match s.reader(get).read_inverse_bind_matrices() {
+                    Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+                    None => vec![Mat4::IDENTITY; s.joints().len()],
+                };
+                if ibms.len() < s.joints().len() {
+                    return Err(invalid(format!(
+                        "skin {} has {} inverse bind matrices for {} joints",
+                        s.index(),
+                        ibms.len(),
+                        s.joints().len()
+                    )));
+                }
+                s.joints()
+                    .zip(&ibms)
+                    .map(|(j, ibm)| {
+                        let k = palette_of[j.index()].unwrap_or(0) as u16;
+                        (world[j.index()] * *ibm, k)
+                    })
+                    .unzip()
+            }
+            None => (Vec::new(), Vec::new()),
+        };
+        let rigid_joint = nearest_joint(ni).map_or(static_joint, |k| k as u16);
+        let name = mesh
+            .name()
+            .map(str::to_string)
+            .unwrap_or_else(|| node_name(ni));
+        let mut out = AvatarMesh {
+            name,
+            positions: Vec::new(),
+            normals: Vec::new(),
+            joints: Vec::new(),
+            weights: Vec::new(),
+            primitives: Vec::new(),
+            morph_targets: Vec::new(),
+        };
+        let target_names = target_names(mesh.extras());
+        let n_targets = mesh
+            .primitives()
+            .map(|p| p.morph_targets().len())
+            .min()
+            .unwrap_or(0);
+        let all_same_targets = mesh
+            .primitives()
+            .all(|p| p.morph_targets().len() == n_targets);
+        let mut targets: Vec<MorphTarget> = if all_same_targets {
+            (0..n_targets)
+                .map(|t| MorphTarget {
+                    name: target_names
+                        .get(t)
+                        .cloned()
+                        .unwrap_or_else(|| format!("target{t}")),
+                    deltas: Vec::new(),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        // Primitives sharing one POSITION accessor share their vertices.
+        let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
+        for prim in mesh.primitives() {
+            if prim.mode() != Mode::Triangles {
+                continue; // points and lines are not part of a character's surface
+            }
+            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
+                continue;
+            };
+            let reader = prim.reader(get);
+            let base = match base_of_accessor.get(&pos_acc.index()) {
+                Some(&b) => b,
+                None => {
+                    let base = out.positions.len() as u32;
+                    base_of_accessor.insert(pos_acc.index(), base);
+                    let local: Vec<Vec3> = reader
+                        .read_positions()
+                        .ok_or_else(|| {
+                            invalid(format!("mesh {}: unreadable POSITION", mesh.index()))
+                        })?
+                        .map(Vec3::from_array)
+                        .collect();
+                    let n = local.len();
+                    let normals: Option<Vec<Vec3>> = reader
+                        .read_normals()
+                        .map(|it| it.map(Vec3::from_array).collect())
+                        .filter(|v: &Vec<Vec3>| v.len() == n);
+                    let (jw, mats): (Vec<Influences>, Vec<Mat4>) =
+                        match (&skin, reader.read_joints(0), reader.read_weights(0)) {
+                            (Some(_), Some(j), Some(w)) => {
+                                let j: Vec<[u16; 4]> = j.into_u16().collect();
+                                let w: Vec<[f32; 4]> = w.into_f32().collect();
+                                if j.len() != n || w.len() != n {
+                                    return Err(invalid(format!(
+                                        "mesh {}: JOINTS_0/WEIGHTS_0 count differs from POSITION",
+                                        mesh.index()
+                                    )));
+                                }
+                                let mut jw = Vec::with_capacity(n);
+                                let mut mats = Vec::with_capacity(n);
+                                for (js, ws) in j.iter().zip(&w) {
+                                    let (pj, pw, m) = skin_vertex(
+                                        js,
+                                        ws,
+                                        &skin_mats,
+                                        &skin_palette,
+                                        static_joint,
+                                    )
+                                    .ok_or_else(|| {
+                                        invalid(format!(
+                                            "mesh {}: a joint index is outside the skin",
+                                            mesh.index()
+                                        ))
+                                    })?;
+                                    jw.push((pj, pw));
+                                    mats.push(m);
+                                }
+                                (jw, mats)
+                            }
+                            _ => (
+                                vec![([rigid_joint, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]); n],
+                                vec![world[ni]; n],
+                            ),
+                        };
+                    for (i, p) in local.iter().enumerate() {
+                        let m = mats[i];
+                        out.positions.push(m.transform_point3(*p));
+                        if let Some(ns) = &normals {
+                            let nm = Mat3::from_mat4(m).inverse().transpose();
+                            out.normals.push((nm * ns[i]).normalize_or_zero());
+                        }
+                        out.joints.push(jw[i].0);
+                        out.weights.push(jw[i].1);
+                    }
+                    if normals.is_none() {
+                        out.normals.resize(out.positions.len(), Vec3::ZERO);
+                    }
+                    if !targets.is_empty() {
+                        for (t, mt) in reader.read_morph_targets().enumerate() {
+                            let Some(tt) = targets.get_mut(t) else { break };
+                            if let Some(d) = mt.0 {
+                                for (i, d) in d.enumerate().take(n) {
+                                    let d = Mat3::from_mat4(mats[i]) * Vec3::from_array(d);
+                                    if d.length_squared() > 0.0 {
+                                        tt.deltas.push((base + i as u32, d));
+                                    }
+                                }
+                            }
+                        }
+                    }
+                    base
+                }
+            };
+            let count = (out.positions.len() as u32).saturating_sub(base);
+            let indices: Vec<u32> = match reader.read_indices() {
+                Some(ix) => ix.into_u32().collect(),
+                None => (0..count).collect(),
+            };
+            if let Some(bad) = indices.iter().find(|&&i| i >= count) {
+                return Err(invalid(format!(
+                    "mesh {} primitive {}: index {bad} outside its {count} vertices",
+                    mesh.index(),
+                    prim.index()
+                )));
+            }
+            let whole = indices.len() / 3 * 3;
+            out.primitives.push(Primitive {
+                indices: indices[..whole].iter().map(|i| i + base).collect(),
+                base_color: prim.material().pbr_metallic_roughness().base_color_factor(),
+            });
+        }
+        if out.positions.is_empty() {
+            continue;
+        }
+        if out.normals.contains(&Vec3::ZERO) {
+            fill_missing_normals(&mut out);
+        }
+        out.morph_targets = targets;
+        let mi = meshes.len();
+        if let Some(m) = extras_value(mesh.extras()).and_then(|v| v.get("mpeg4").cloned()) {
+            face_json.get_or_insert((mi, m));
+        }
+        if out.name == "eyes" {
+            eyes_mesh.get_or_insert(mi);
+        }
+        meshes.push(out);
+    }
+    if meshes.is_empty() {
+        return Err(invalid("no triangle mesh in the scene".into()));
+    }
+
+    let face = match face_json {
+        Some((mi, v)) => Some(face_binding(mi, &v, eyes_mesh, &meshes).map_err(invalid)?),
+        None => None,
+    };
+    let mut avatar = Avatar {
+        source: source.to_string(),
+        joints,
+        meshes,
+        face,
+        units_per_metre: 1.0,
+        naming,
+    };
+    avatar.units_per_metre = units_per_metre(&avatar);
+    Ok(avatar)
+}
+
+/// One vertex's four influences: palette indices, normalised weights, and the blended rest
+/// skin matrix. `None` when an index is outside the skin.
+fn skin_vertex(
+    js: &[u16; 4],
+    ws: &[f32; 4],
+    mats: &[Mat4],
+    palette: &[u16],
+    static_joint: u16,
+) -> Option<([u16; 4], [f32; 4], Mat4)> {
+    let sum: f32 = ws.iter().filter(|w| w.is_finite() && **w > 0.0).sum();
+    if sum <= 0.0 {
+        return Some((
+            [static_joint, 0, 0, 0],
+            [1.0, 0.0, 0.0, 0.0],
+            Mat4::IDENTITY,
+        ));
+    }
+    let mut pj = [0u16; 4];
+    let mut pw = [0f32; 4];
+    let mut m = Mat4::ZERO;
+    for c in 0..4 {
+        let w = if ws[c].is_finite() && ws[c] > 0.0 {
+            ws[c] / sum
+        } else {
+            0.0
+        };
+        let j = usize::from(js[c]);
+        if w > 0.0 {
+            m += *mats.get(j)? * w;
+            pj[c] = *palette.get(j)?;
+        }
+        pw[c] = w;
+    }
+    Some((pj, pw, m))
+}
+
+/// Area-weighted vertex normals where the file gave none.
+fn fill_missing_normals(m: &mut AvatarMesh) {
+    let mut acc = vec![Vec3::ZERO; m.positions.len()];
+    for p in &m.primitives {
+        for t in p.indices.chunks_exact(3) {
+            let [a, b, c] = [t[0], t[1], t[2]].map(|i| i as usize);
+            let n = (m.positions[b] - m.positions[a]).cross(m.positions[c] - m.positions[a]);
+            acc[a] += n;
+            acc[b] += n;
+            acc[c] += n;
+        }
+    }
+    for (n, a) in m.normals.iter_mut().zip(acc) {
+        if *n == Vec3::ZERO {
+            *n = a.normalize_or(Vec3::Y);
+        }
+    }
+}
+
+/// Buffer bytes: the GLB BIN chunk, `data:` URIs (base64) or files beside the model.
+fn load_buffers(
+    gltf: &gltf::Gltf,
+    source: &str,
+    dir: Option<&Path>,
+) -> Result<Vec<Vec<u8>>, AvatarError> {
+    let mut out = Vec::new();
+    for b in gltf.document.buffers() {
+        let data = match b.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| AvatarError::Invalid {
+                file: source.to_string(),
+                detail: "buffer 0 refers to a missing GLB BIN chunk".into(),
+            })?,
+            gltf::buffer::Source::Uri(uri) => {
+                if let Some(rest) = uri.strip_prefix("data:") {
+                    let b64 = rest.split_once(";base64,").map(|(_, d)| d).ok_or_else(|| {
+                        AvatarError::Unsupported {
+                            file: source.to_string(),
+                            detail: "a data: URI that is not base64".into(),
+                        }
+                    })?;
+                    base64_decode(b64).ok_or_else(|| AvatarError::Invalid {
+                        file: source.to_string(),
+                        detail: "a data: URI with invalid base64".into(),
+                    })?
+                } else {
+                    let Some(dir) = dir else {
+                        return Err(AvatarError::Unsupported {
+                            file: source.to_string(),
+                            detail: format!("external buffer {uri:?} (load the model from a file)"),
+                        });
+                    };
+                    let path = dir.join(percent_decode(uri));
+                    std::fs::read(&path).map_err(|e| AvatarError::Io {
+                        file: path.display().to_string(),
+                        source: e,
+                    })?
+                }
+            }
+        };
+        if data.len() < b.length() {
+            return Err(AvatarError::Invalid {
+                file: source.to_string(),
+                detail: format!(
+                    "buffer {} holds {} bytes, the file declares {}",
+                    b.index(),
+                    data.len(),
+                    b.length()
+                ),
+            });
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Standard base64 (RFC 4648), padding optional.
+fn base64_decode(s: &str) -> Option<Vec<u8>> {
+    let val = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' | b'-' => 62,
+            b'/' | b'_' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let bytes: Vec<u8> = s.bytes().filter(|c| !c.is_ascii_whitespace()).collect();
+    let body = bytes
+        .strip_suffix(b"==")
+        .or_else(|| bytes.strip_suffix(b"="));
+    let body = body.unwrap_or(&bytes);
+    let mut out = Vec::with_capacity(body.len() * 3 / 4);
+    for chunk in body.chunks(4) {
+        let mut acc = 0u32;
+        for &c in chunk {
+            acc = acc << 6 | val(c)?;
+        }
+        match chunk.len() {
+            4 => out.extend_from_slice(&[(acc >> 16) as u8, (acc >> 8) as u8, acc as u8]),
+            3 => out.extend_from_slice(&[(acc >> 10) as u8, (acc >> 2) as u8]),
+            2 => out.push((acc >> 4) as u8),
+            _ => return None,
+        }
+    }
+    Some(out)
+}
+
+/// `%20` and friends in relative URIs.
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        let hex = |c: u8| (c as char).to_digit(16);
+        if b[i] == b'%'
+            && i + 2 < b.len()
+            && let (Some(h), Some(l)) = (hex(b[i + 1]), hex(b[i + 2]))
+        {
+            out.push((h * 16 + l) as u8);
+            i += 3;
+            continue;
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+fn extras_value(extras: &gltf::json::Extras) -> Option<serde_json::Value> {
+    extras
+        .as_ref()
+        .and_then(|raw| serde_json::from_str(raw.get()).ok())
+}
+
+/// `mesh.extras.targetNames` (the common convention for naming morph targets).
+fn target_names(extras: &gltf::json::Extras) -> Vec<String> {
+    extras_value(extras)
+        .and_then(|v| v.get("targetNames").cloned())
+        .and_then(|v| serde_json::from_value(v).ok())
+        .unwrap_or_default()
+}
+
+/// `extras.mpeg4` of `docs/AVATAR.md`, checked against the meshes.
+fn face_binding(
+    mesh: usize,
+    v: &serde_json::Value,
+    eyes_mesh: Option<usize>,
+    meshes: &[AvatarMesh],
+) -> Result<FaceBinding, String> {
+    let n = meshes[mesh].positions.len() as u64;
+    let index = |x: &serde_json::Value, what: &str, limit: u64| -> Result<u32, String> {
+        x.as_u64()
+            .filter(|&i| i < limit)
+            .map(|i| i as u32)
+            .ok_or_else(|| format!("extras.mpeg4: {what}: {x} is not a vertex of the mesh"))
+    };
+    // A feature point is a vertex index of the face mesh, or {"mesh": name, "vertex": i} for
+    // points on another mesh (the tongue, the eyes).
+    let mut feature_points = BTreeMap::new();
+    if let Some(fps) = v.get("feature_points").and_then(|f| f.as_object()) {
+        for (label, x) in fps {
+            if crate::standard::feature_points::feature_point(label).is_none() {
+                return Err(format!("extras.mpeg4: unknown feature point {label:?}"));
+            }
+            let (m, vx) = match x.get("mesh").and_then(|m| m.as_str()) {
+                Some(name) => {
+                    let m = meshes.iter().position(|k| k.name == name).ok_or_else(|| {
+                        format!("extras.mpeg4: feature point {label}: no mesh named {name:?}")
+                    })?;
+                    (m, x.get("vertex").unwrap_or(&serde_json::Value::Null))
+                }
+                None => (mesh, x),
+            };
+            let limit = meshes[m].positions.len() as u64;
+            let vertex = index(vx, label, limit)?;
+            feature_points.insert(label.clone(), FpVertex { mesh: m, vertex });
+        }
+    }
+    let mut regions = BTreeMap::new();
+    if let Some(rs) = v.get("face_regions").and_then(|f| f.as_object()) {
+        for (name, list) in rs {
+            let list = list
+                .as_array()
+                .ok_or_else(|| format!("extras.mpeg4: face_regions.{name} is not a list"))?;
+            let ix = list
+                .iter()
+                .map(|x| index(x, name, n))
+                .collect::<Result<Vec<_>, _>>()?;
+            regions.insert(name.clone(), ix);
+        }
+    }
+    let mut pupils: [Vec<u32>; 2] = Default::default();
+    if let (Some(e), Some(em)) = (v.get("eyes"), eyes_mesh) {
+        let ne = meshes[em].positions.len() as u64;
+        for (side, key) in ["l_pupil_vertices", "r_pupil_vertices"].iter().enumerate() {
+            if let Some(list) = e.get(*key).and_then(|l| l.as_array()) {
+                pupils[side] = list
+                    .iter()
+                    .map(|x| index(x, key, ne))
+                    .collect::<Result<Vec<_>, _>>()?;
+            }
+        }
+    }
+    Ok(FaceBinding {
+        mesh,
+        feature_points,
+        regions,
+        eyes_mesh,
+        pupils,
+    })
+}
+
+/// Model units per metre from the rest-pose height, assuming a person 1–2.5 m tall: the power of
+/// ten that brings the height closest to 1.75 m.
+fn units_per_metre(a: &Avatar) -> f32 {
+    let (lo, hi) = a.bounds();
+    let h = hi.y - lo.y;
+    if !(h.is_finite() && h > 0.0) {
+        return 1.0;
+    }
+    let e = (h / 1.75).log10().round().clamp(-3.0, 3.0);
+    10f32.powf(e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn base64_round_values() {
+        assert_eq!(base64_decode("TWFu").unwrap(), b"Man");
+        assert_eq!(base64_decode("TWE=").unwrap(), b"Ma");
+        assert_eq!(base64_decode("TQ==").unwrap(), b"M");
+        assert!(base64_decode("T").is_none());
+        assert!(base64_decode("@@@@").is_none());
+    }
+
+    #[test]
+    fn percent_decoding() {
+        assert_eq!(percent_decode("a%20b.bin"), "a b.bin");
+        assert_eq!(percent_decode("plain.bin"), "plain.bin");
+        assert_eq!(percent_decode("bad%2"), "bad%2");
+    }
+}

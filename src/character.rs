@@ -1,0 +1,117 @@
+//! A [`Character`]: an avatar with its body rig and face rig, posed from animation frames. This is
+//! the glue every consumer shares (the `pose` and `render` commands, the viewer, the tests): a
+//! [`Frame`] in, joint palette and vertex offsets out.
+
+use glam::Vec3;
+
+use crate::anim::Frame;
+use crate::avatar::rig::AvatarPose;
+use crate::avatar::skin::{skin_point, skin_positions};
+use crate::avatar::{Avatar, AvatarError, AvatarRig, FpVertex};
+use crate::body::PoseOptions;
+use crate::face::{FaceDeform, FaceError, FaceRig};
+
+/// An avatar ready to play frames.
+#[derive(Debug, Clone)]
+pub struct Character {
+    /// The model.
+    pub avatar: Avatar,
+    /// Its joints bound to the MPEG-4 skeleton.
+    pub rig: AvatarRig,
+    /// Its face, when the model binds the feature points.
+    pub face: Result<FaceRig, FaceError>,
+}
+
+/// One posed frame.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Posed {
+    /// Body and face joints.
+    pub pose: AvatarPose,
+    /// Face offsets and joint motions.
+    pub deform: FaceDeform,
+}
+
+impl Character {
+    /// Binds `avatar` with the given BAP reading options.
+    pub fn new(avatar: Avatar, options: PoseOptions) -> Character {
+        let rig = AvatarRig::new(&avatar, options);
+        let face = FaceRig::new(&avatar);
+        Character { avatar, rig, face }
+    }
+
+    /// The embedded default avatar.
+    pub fn default_avatar(options: PoseOptions) -> Result<Character, AvatarError> {
+        Ok(Self::new(Avatar::default_avatar()?, options))
+    }
+
+    /// Buffers for [`Character::pose_into`] (the neutral pose).
+    pub fn new_posed(&self) -> Posed {
+        let deform = match &self.face {
+            Ok(f) => f.new_deform(),
+            Err(_) => FaceDeform {
+                offsets: vec![Vec::new(); self.avatar.meshes.len()],
+                joints: Default::default(),
+                faps: [0.0; crate::standard::NUM_FAPS],
+            },
+        };
+        let pose = self
+            .rig
+            .pose(&[0.0; crate::standard::NUM_BAPS], &deform.joints);
+        Posed { pose, deform }
+    }
+
+    /// Poses one frame: face first (its joint motions feed the body rig), then the body.
+    pub fn pose_into(&self, frame: &Frame, out: &mut Posed) {
+        if let Ok(f) = &self.face {
+            f.deform(
+                &frame.faps,
+                &frame.viseme,
+                &frame.expression,
+                &mut out.deform,
+            );
+        }
+        self.rig
+            .pose_into(&frame.baps, &out.deform.joints, &mut out.pose);
+    }
+
+    /// Posed vertex positions of mesh `m` (CPU skinning, the renderer's reference).
+    pub fn skin_mesh(&self, posed: &Posed, m: usize, out: &mut Vec<Vec3>) {
+        let offsets = posed.deform.offsets.get(m).filter(|o| !o.is_empty());
+        skin_positions(
+            &self.avatar.meshes[m],
+            &posed.pose.palette,
+            offsets.map(|o| o.as_slice()),
+            out,
+        );
+    }
+
+    /// Posed world position of one vertex.
+    pub fn vertex_position(&self, posed: &Posed, v: FpVertex) -> Vec3 {
+        let mesh = &self.avatar.meshes[v.mesh];
+        let i = v.vertex as usize;
+        let off = posed
+            .deform
+            .offsets
+            .get(v.mesh)
+            .and_then(|o| o.get(i))
+            .copied()
+            .unwrap_or(Vec3::ZERO);
+        skin_point(
+            mesh.positions[i] + off,
+            &mesh.joints[i],
+            &mesh.weights[i],
+            &posed.pose.palette,
+        )
+    }
+
+    /// Posed world positions of every bound feature point, by label (model units).
+    pub fn feature_point_positions(&self, posed: &Posed) -> Vec<(String, Vec3)> {
+        let Some(b) = &self.avatar.face else {
+            return Vec::new();
+        };
+        b.feature_points
+            .iter()
+            .map(|(l, v)| (l.clone(), self.vertex_position(posed, *v)))
+            .collect()
+    }
+}

@@ -1,0 +1,620 @@
+//! [`FaceRig`]: what each low-level FAP moves on one avatar, and the per-frame deformation
+//! (`body-and-face.md` §3, §4.3, §4.6).
+//!
+//! * Translation FAPs move their feature point by `value × FAPU` along the signed axis of
+//!   Annex 1 (`standard::fap`), exactly: the point's own weight is 1. The surrounding skin
+//!   follows with a raised-cosine weight `½(1 + cos(π d / R))` (d: rest distance to the point,
+//!   R: the zone radius of the point's region, a fraction of the model's FAPU distances), over the
+//!   vertices the face regions allow ([`super::regions`]).
+//! * The jaw (FAPs 3, 14, 15 on point 2.1) is a rigid motion of what is skinned to
+//!   `temporomandibular`: a rotation about the jaw pivot that opens the mouth, plus the
+//!   translation that puts 2.1 exactly where the FAPs say. Lower-lip FAPs then add to the
+//!   jaw-driven lip (§3).
+//! * Eyeball FAPs 23–26 rotate the eyes about their centres (yaw + = gaze to the face's left for
+//!   both eyes, pitch + = down); 27–28 push them along +Z (ES); 29–30 scale the pupil rims
+//!   (IRISD, on the pupil diameter).
+//! * Head FAPs 48–50 rotate the head on top of the skullbase BAPs (§3): `Rz · Ry · Rx`.
+//! * Eyelids: the lid vertices translate with their FAPs and are kept on the eyeball's surface
+//!   so that top + bottom = 1024 IRISD closes the eye without the lid sinking into the eye.
+//! * Tongue roll (47) turns the tongue's sides about its midline.
+
+use std::collections::BTreeMap;
+
+use glam::{EulerRot, Mat4, Quat, Vec3};
+
+use super::FaceError;
+use super::fapu::Fapu0;
+use super::highlevel;
+use super::regions::{FpRegion, confined, excluded, fp_region};
+use crate::anim::{Expression, Viseme};
+use crate::avatar::{Avatar, FaceJoints, FpVertex};
+use crate::standard::NUM_FAPS;
+use crate::standard::fap::{FAPS, FapMotion};
+use crate::standard::{Axis, SignedAxis};
+
+/// What one FAP drives.
+#[derive(Debug, Clone, PartialEq)]
+enum Channel {
+    /// Not bound on this model (its feature point is missing), or high-level.
+    None,
+    /// Offsets `value × step × w` on the zone's vertices of `mesh`.
+    Zone {
+        mesh: usize,
+        step: Vec3,
+        zone: Vec<(u32, f32)>,
+    },
+    /// Displacement of point 2.1 per unit value.
+    Jaw(Vec3),
+    /// Eye rotation: side and axis (radians per unit value along the axis).
+    EyeRotate(usize, Vec3),
+    /// Eye thrust along +Z per unit value.
+    EyeThrust(usize, f32),
+    /// Pupil diameter change per unit value.
+    Pupil(usize, f32),
+    /// Head rotation axis (radians per unit).
+    Head(Vec3),
+    /// Tongue roll, radians per unit.
+    TongueRoll(f32),
+}
+
+/// The jaw of this model.
+#[derive(Debug, Clone, PartialEq)]
+struct JawRig {
+    /// Rest position of 2.1.
+    chin: Vec3,
+    /// The pivot (temporomandibular joint centre).
+    pivot: Vec3,
+    /// Skin weight of the chin vertex on the jaw joint: the jaw's motion is scaled by 1/w so
+    /// that 2.1 itself moves by exactly the FAP displacement.
+    chin_weight: f32,
+}
+
+/// One eye: centre and the pupil rim.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct EyeRig {
+    centre: Vec3,
+    radius: f32,
+    pupil_centre: Vec3,
+    pupil_radius: f32,
+}
+
+/// The tongue: mesh, vertices, midline.
+#[derive(Debug, Clone, PartialEq)]
+struct TongueRig {
+    mesh: usize,
+    /// Vertices off the midline: (vertex, signed distance from the midline in x, rest position).
+    sides: Vec<(u32, f32, Vec3)>,
+    /// A point on the midline axis (the roll axis is +Z through it).
+    axis_point: Vec3,
+}
+
+/// A face bound to one avatar.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceRig {
+    fapu: Fapu0,
+    channels: Vec<Channel>,
+    /// Rest positions of the bound feature points.
+    points: BTreeMap<String, (FpVertex, Vec3)>,
+    jaw: Option<JawRig>,
+    eyes: [Option<EyeRig>; 2],
+    eyes_mesh: Option<usize>,
+    /// Pupil rim vertices of the eyes mesh and their rest offset from the pupil centre in the
+    /// eye's xy plane.
+    pupils: [Vec<(u32, Vec3)>; 2],
+    tongue: Option<TongueRig>,
+    /// Eyelid vertices of the body mesh with their rest positions, per eye, kept outside the
+    /// eyeball.
+    lids: [Vec<(u32, Vec3)>; 2],
+    body_mesh: usize,
+    mesh_sizes: Vec<usize>,
+}
+
+/// One frame of face deformation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceDeform {
+    /// Per avatar mesh: one rest-frame offset per vertex, or empty when the face moves nothing
+    /// of that mesh.
+    pub offsets: Vec<Vec<Vec3>>,
+    /// Jaw, eye and head motions for [`crate::avatar::AvatarRig::pose_into`].
+    pub joints: FaceJoints,
+    /// The low-level FAP values applied (visemes and expressions expanded), FAP n at `[n-1]`.
+    pub faps: [f32; NUM_FAPS],
+}
+
+fn axis_vec(a: SignedAxis) -> Vec3 {
+    let v = match a.axis {
+        Axis::X => Vec3::X,
+        Axis::Y => Vec3::Y,
+        Axis::Z => Vec3::Z,
+    };
+    v * f32::from(a.sign)
+}
+
+impl FaceRig {
+    /// Binds the face of `avatar` (its `extras.mpeg4` binding, `docs/AVATAR.md`).
+    pub fn new(avatar: &Avatar) -> Result<FaceRig, FaceError> {
+        let binding = avatar.face.as_ref().ok_or(FaceError::NoBinding)?;
+        let body = binding.mesh;
+        let pos = |v: &FpVertex| avatar.meshes[v.mesh].positions[v.vertex as usize];
+        let points: BTreeMap<String, (FpVertex, Vec3)> = binding
+            .feature_points
+            .iter()
+            .map(|(l, v)| (l.clone(), (*v, pos(v))))
+            .collect();
+        let rest: BTreeMap<String, Vec3> =
+            points.iter().map(|(l, (_, p))| (l.clone(), *p)).collect();
+        let fapu = Fapu0::measure(&rest)?;
+
+        // Vertex → region names, for the zone rules.
+        let n_body = avatar.meshes[body].positions.len();
+        let mut in_region: BTreeMap<&str, Vec<bool>> = BTreeMap::new();
+        for (name, list) in &binding.regions {
+            let mut m = vec![false; n_body];
+            for &v in list {
+                m[v as usize] = true;
+            }
+            in_region.insert(name.as_str(), m);
+        }
+
+        // The jaw.
+        let jaw_joint = avatar.joint_for("temporomandibular");
+        let jaw = points.get("2.1").and_then(|(fpv, chin)| {
+            let k = jaw_joint? as u16;
+            let m = &avatar.meshes[fpv.mesh];
+            let (j, w) = (
+                m.joints[fpv.vertex as usize],
+                m.weights[fpv.vertex as usize],
+            );
+            let chin_weight: f32 = (0..4).filter(|&c| j[c] == k).map(|c| w[c]).sum();
+            (chin_weight >= 0.2).then(|| JawRig {
+                chin: *chin,
+                pivot: avatar.joints[k as usize].rest_position,
+                chin_weight,
+            })
+        });
+
+        // Eyes.
+        let eyes_mesh = binding.eyes_mesh;
+        let mut eyes: [Option<EyeRig>; 2] = [None, None];
+        for (side, name) in ["l_eyeball_joint", "r_eyeball_joint"].iter().enumerate() {
+            let Some(k) = avatar.joint_for(name) else {
+                continue;
+            };
+            let centre = avatar.joints[k].rest_position;
+            let mut rig = EyeRig {
+                centre,
+                ..EyeRig::default()
+            };
+            if let Some(em) = eyes_mesh {
+                let m = &avatar.meshes[em];
+                let mine: Vec<Vec3> = m
+                    .positions
+                    .iter()
+                    .zip(&m.joints)
+                    .filter(|(_, j)| j[0] == k as u16)
+                    .map(|(p, _)| *p)
+                    .collect();
+                rig.radius = mine.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
+                let pupil: Vec<Vec3> = binding.pupils[side]
+                    .iter()
+                    .map(|&v| m.positions[v as usize])
+                    .collect();
+                if !pupil.is_empty() {
+                    let c = pupil.iter().copied().sum::<Vec3>() / pupil.len() as f32;
+                    rig.pupil_centre = c;
+                    rig.pupil_radius = pupil
+                        .iter()
+                        .map(|p| (*p - c).truncate().length())
+                        .sum::<f32>()
+                        / pupil.len() as f32;
+                }
+            }
+            eyes[side] = Some(rig);
+        }
+
+        // Eyelid vertices to keep on the eyeball.
+        let lids = [
+            ("l_upper_eyelid", "l_lower_eyelid"),
+            ("r_upper_eyelid", "r_lower_eyelid"),
+        ]
+        .map(|(a, b)| {
+            let mut v: Vec<u32> = [a, b]
+                .iter()
+                .filter_map(|r| binding.regions.get(*r))
+                .flatten()
+                .copied()
+                .collect();
+            v.sort_unstable();
+            v.dedup();
+            let ps = &avatar.meshes[body].positions;
+            v.into_iter().map(|i| (i, ps[i as usize])).collect()
+        });
+        let pupils = [0, 1].map(|side| match (eyes_mesh, &eyes[side]) {
+            (Some(em), Some(e)) => binding.pupils[side]
+                .iter()
+                .map(|&v| {
+                    let p = avatar.meshes[em].positions[v as usize];
+                    (v, (p - e.pupil_centre) * Vec3::new(1.0, 1.0, 0.0))
+                })
+                .collect(),
+            _ => Vec::new(),
+        });
+
+        // The tongue: the mesh of 6.1 if it is not the body.
+        let tongue = points.get("6.1").and_then(|(fpv, tip)| {
+            if fpv.mesh == body {
+                return None;
+            }
+            let m = &avatar.meshes[fpv.mesh];
+            let mid_x = tip.x;
+            let (lo, hi) = m.positions.iter().fold(
+                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+                |(l, h), p| (l.min(*p), h.max(*p)),
+            );
+            let sides = m
+                .positions
+                .iter()
+                .enumerate()
+                .map(|(i, p)| (i as u32, p.x - mid_x, *p))
+                .filter(|(_, dx, _)| dx.abs() > 1e-6)
+                .collect();
+            Some(TongueRig {
+                mesh: fpv.mesh,
+                sides,
+                axis_point: Vec3::new(mid_x, (lo.y + hi.y) * 0.5, 0.0),
+            })
+        });
+
+        let mut rig = FaceRig {
+            fapu,
+            channels: Vec::with_capacity(NUM_FAPS),
+            points,
+            jaw,
+            eyes,
+            eyes_mesh,
+            pupils,
+            tongue,
+            lids,
+            body_mesh: body,
+            mesh_sizes: avatar.meshes.iter().map(|m| m.positions.len()).collect(),
+        };
+        for def in FAPS.iter() {
+            let ch = rig.channel(def, avatar, &in_region);
+            rig.channels.push(ch);
+        }
+        Ok(rig)
+    }
+
+    /// The FAPU distances of this model.
+    pub fn fapu(&self) -> Fapu0 {
+        self.fapu
+    }
+
+    /// Labels of the bound feature points.
+    pub fn feature_points(&self) -> impl Iterator<Item = &str> {
+        self.points.keys().map(String::as_str)
+    }
+
+    /// The vertex and rest position of a feature point.
+    pub fn feature_point(&self, label: &str) -> Option<(FpVertex, Vec3)> {
+        self.points.get(label).copied()
+    }
+
+    /// Whether FAP `n` (1–68) moves anything on this model.
+    pub fn drives(&self, n: u8) -> bool {
+        match n {
+            1 | 2 => true,
+            _ => self
+                .channels
+                .get(usize::from(n).wrapping_sub(1))
+                .is_some_and(|c| *c != Channel::None),
+        }
+    }
+
+    fn channel(
+        &self,
+        def: &crate::standard::fap::FapDef,
+        avatar: &Avatar,
+        in_region: &BTreeMap<&str, Vec<bool>>,
+    ) -> Channel {
+        let unit = self.fapu.unit(def.units);
+        match (def.number, def.motion) {
+            (23 | 25, FapMotion::Rotate(a)) if self.eyes[0].is_some() => {
+                Channel::EyeRotate(0, axis_vec(a) * unit)
+            }
+            (24 | 26, FapMotion::Rotate(a)) if self.eyes[1].is_some() => {
+                Channel::EyeRotate(1, axis_vec(a) * unit)
+            }
+            (27, _) if self.eyes[0].is_some() => Channel::EyeThrust(0, unit),
+            (28, _) if self.eyes[1].is_some() => Channel::EyeThrust(1, unit),
+            (29, FapMotion::Dilate) if self.pupil_ok(0) => Channel::Pupil(0, unit),
+            (30, FapMotion::Dilate) if self.pupil_ok(1) => Channel::Pupil(1, unit),
+            (48..=50, FapMotion::Rotate(a)) if avatar.joint_for("skullbase").is_some() => {
+                Channel::Head(axis_vec(a) * unit)
+            }
+            (47, FapMotion::TongueRoll) if self.tongue.is_some() => Channel::TongueRoll(unit),
+            (3 | 14 | 15, FapMotion::Translate(a)) if self.jaw.is_some() => {
+                Channel::Jaw(axis_vec(a) * unit)
+            }
+            (_, FapMotion::Translate(a)) => {
+                let Some(label) = def.feature_point else {
+                    return Channel::None;
+                };
+                let Some((fpv, centre)) = self.points.get(label) else {
+                    return Channel::None;
+                };
+                let region = fp_region(label);
+                let zone = self.zone(avatar, *fpv, *centre, region, in_region);
+                Channel::Zone {
+                    mesh: fpv.mesh,
+                    step: axis_vec(a) * unit,
+                    zone,
+                }
+            }
+            _ => Channel::None,
+        }
+    }
+
+    fn pupil_ok(&self, side: usize) -> bool {
+        self.eyes_mesh.is_some()
+            && !self.pupils[side].is_empty()
+            && self.eyes[side]
+                .as_ref()
+                .is_some_and(|e| e.pupil_radius > 0.0)
+    }
+
+    /// Radius of the zone of influence around a point of `region`, model units.
+    fn radius(&self, region: FpRegion) -> f32 {
+        let f = self.fapu;
+        match region {
+            // The upper-lip zone stops short of the nose (9.15 sits about 0.6 MNS0 above 8.1).
+            FpRegion::UpperLip | FpRegion::LowerLip => 0.25 * f.mw,
+            FpRegion::LipCorner => 0.4 * f.mw,
+            FpRegion::Chin => 0.6 * f.mns,
+            FpRegion::UpperEyelid(_) | FpRegion::LowerEyelid(_) => 0.45 * f.es,
+            FpRegion::Eye(_) => 0.15 * f.es,
+            FpRegion::Eyebrow(_) => 0.3 * f.es,
+            FpRegion::Cheek(_) => 0.35 * f.es,
+            FpRegion::Nose => 0.35 * f.ens,
+            FpRegion::Ear(_) => 0.5 * f.es,
+            FpRegion::Tongue => 0.4 * f.mw,
+            FpRegion::Other => 0.2 * f.es,
+        }
+    }
+
+    /// The raised-cosine zone around a feature point.
+    fn zone(
+        &self,
+        avatar: &Avatar,
+        fpv: FpVertex,
+        centre: Vec3,
+        region: FpRegion,
+        in_region: &BTreeMap<&str, Vec<bool>>,
+    ) -> Vec<(u32, f32)> {
+        let r = self.radius(region);
+        let m = &avatar.meshes[fpv.mesh];
+        let on_body = fpv.mesh == self.body_mesh;
+        let confine = confined(region)
+            .and_then(|c| in_region.get(c))
+            .filter(|_| on_body);
+        let face = in_region.get("face").filter(|_| on_body);
+        let exclude: Vec<&Vec<bool>> = if on_body {
+            excluded(region)
+                .iter()
+                .filter_map(|n| in_region.get(n))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut zone = vec![(fpv.vertex, 1.0)];
+        for (i, p) in m.positions.iter().enumerate() {
+            if i as u32 == fpv.vertex {
+                continue;
+            }
+            let d = p.distance(centre);
+            if d >= r {
+                continue;
+            }
+            if confine.is_some_and(|c| !c[i])
+                || face.is_some_and(|f| !f[i])
+                || exclude.iter().any(|e| e[i])
+            {
+                continue;
+            }
+            let w = 0.5 * (1.0 + (std::f32::consts::PI * d / r).cos());
+            if w > 1e-4 {
+                zone.push((i as u32, w));
+            }
+        }
+        zone
+    }
+
+    /// The low-level FAP values of a frame: the viseme and expression presets
+    /// ([`highlevel`]) plus the low-level values on top.
+    pub fn effective_faps(
+        faps: &[f32; NUM_FAPS],
+        viseme: &Viseme,
+        expression: &Expression,
+    ) -> [f32; NUM_FAPS] {
+        let mut out = highlevel::expand(viseme, expression);
+        for (o, v) in out.iter_mut().zip(faps).skip(2) {
+            if v.is_finite() {
+                *o += *v;
+            }
+        }
+        out[0] = 0.0;
+        out[1] = 0.0;
+        out
+    }
+
+    /// A deformation buffer sized for this rig.
+    pub fn new_deform(&self) -> FaceDeform {
+        FaceDeform {
+            offsets: self.mesh_sizes.iter().map(|_| Vec::new()).collect(),
+            joints: FaceJoints::default(),
+            faps: [0.0; NUM_FAPS],
+        }
+    }
+
+    /// Deforms one frame: `faps` are the low-level values (FAP n at `[n-1]`; 1 and 2 ignored),
+    /// with `viseme` and `expression` expanded on top. Reuses `out`'s buffers.
+    pub fn deform(
+        &self,
+        faps: &[f32; NUM_FAPS],
+        viseme: &Viseme,
+        expression: &Expression,
+        out: &mut FaceDeform,
+    ) {
+        let values = Self::effective_faps(faps, viseme, expression);
+        self.deform_values(&values, out);
+    }
+
+    /// Deforms from low-level values only (FAP n at `[n-1]`).
+    pub fn deform_values(&self, values: &[f32; NUM_FAPS], out: &mut FaceDeform) {
+        out.faps = *values;
+        out.offsets.resize(self.mesh_sizes.len(), Vec::new());
+        for o in out.offsets.iter_mut() {
+            o.iter_mut().for_each(|v| *v = Vec3::ZERO);
+        }
+        let mut jaw_d = Vec3::ZERO;
+        let mut eye_rot = [Vec3::ZERO; 2];
+        let mut eye_thrust = [0f32; 2];
+        let mut pupil = [0f32; 2];
+        let mut head = Vec3::ZERO;
+        let mut roll = 0f32;
+        for (ch, &v) in self.channels.iter().zip(values.iter()) {
+            if v == 0.0 || !v.is_finite() {
+                continue;
+            }
+            match ch {
+                Channel::None => {}
+                Channel::Zone { mesh, step, zone } => {
+                    let buf = &mut out.offsets[*mesh];
+                    if buf.is_empty() {
+                        buf.resize(self.mesh_sizes[*mesh], Vec3::ZERO);
+                    }
+                    let d = *step * v;
+                    for &(i, w) in zone {
+                        buf[i as usize] += d * w;
+                    }
+                }
+                Channel::Jaw(step) => jaw_d += *step * v,
+                Channel::EyeRotate(s, a) => eye_rot[*s] += *a * v,
+                Channel::EyeThrust(s, u) => eye_thrust[*s] += u * v,
+                Channel::Pupil(s, u) => pupil[*s] += u * v,
+                Channel::Head(a) => head += *a * v,
+                Channel::TongueRoll(u) => roll += u * v,
+            }
+        }
+        self.keep_lids_on_eyes(out);
+        out.joints.jaw = self.jaw_motion(jaw_d);
+        for s in 0..2 {
+            out.joints.eyes[s] = self.eye_motion(s, eye_rot[s], eye_thrust[s]);
+            self.dilate(s, pupil[s], out);
+        }
+        // Rz · Ry · Rx, X applied first (as the BAPs, body::pose).
+        out.joints.head = Quat::from_euler(EulerRot::ZYX, head.z, head.y, head.x);
+        self.roll_tongue(roll, out);
+    }
+
+    /// Jaw: rotation about the pivot by the opening angle, then the translation that puts 2.1
+    /// at `chin + d / w` (so the skinned chin moves by `d`).
+    fn jaw_motion(&self, d: Vec3) -> Mat4 {
+        let Some(j) = &self.jaw else {
+            return Mat4::IDENTITY;
+        };
+        if d == Vec3::ZERO {
+            return Mat4::IDENTITY;
+        }
+        let target = j.chin + d / j.chin_weight;
+        let lever = j.chin - j.pivot;
+        // Opening (chin down) is a positive rotation about +X for a chin below and in front of
+        // the pivot; the angle is the arc the chin's downward motion spans on the lever.
+        let open = (-d.y / j.chin_weight).max(0.0);
+        let angle = (open / lever.length().max(1e-6)).min(0.6);
+        let r = Mat4::from_translation(j.pivot)
+            * Mat4::from_rotation_x(angle)
+            * Mat4::from_translation(-j.pivot);
+        let moved = r.transform_point3(j.chin);
+        Mat4::from_translation(target - moved) * r
+    }
+
+    fn eye_motion(&self, side: usize, rot: Vec3, thrust: f32) -> Mat4 {
+        let Some(e) = &self.eyes[side] else {
+            return Mat4::IDENTITY;
+        };
+        if rot == Vec3::ZERO && thrust == 0.0 {
+            return Mat4::IDENTITY;
+        }
+        // Yaw about Y then pitch about the turned X axis: gaze = Ry(yaw) · Rx(pitch) · +Z.
+        let q = Quat::from_rotation_y(rot.y)
+            * Quat::from_rotation_x(rot.x)
+            * Quat::from_rotation_z(rot.z);
+        Mat4::from_translation(e.centre + Vec3::Z * thrust)
+            * Mat4::from_quat(q)
+            * Mat4::from_translation(-e.centre)
+    }
+
+    /// Pupil rim vertices move radially (in the eye's xy plane) so that the pupil diameter
+    /// changes by `delta` model units.
+    fn dilate(&self, side: usize, delta: f32, out: &mut FaceDeform) {
+        let (Some(em), Some(e)) = (self.eyes_mesh, &self.eyes[side]) else {
+            return;
+        };
+        if delta == 0.0 || e.pupil_radius <= 0.0 {
+            return;
+        }
+        let scale = ((e.pupil_radius + 0.5 * delta) / e.pupil_radius).max(0.05) - 1.0;
+        let buf = &mut out.offsets[em];
+        if buf.is_empty() {
+            buf.resize(self.mesh_sizes[em], Vec3::ZERO);
+        }
+        for &(v, dir) in &self.pupils[side] {
+            buf[v as usize] += dir * scale;
+        }
+    }
+
+    fn keep_lids_on_eyes(&self, out: &mut FaceDeform) {
+        let body = &mut out.offsets[self.body_mesh];
+        if body.is_empty() {
+            return;
+        }
+        for (side, lids) in self.lids.iter().enumerate() {
+            let Some(e) = &self.eyes[side] else { continue };
+            if e.radius <= 0.0 {
+                continue;
+            }
+            let r = e.radius * 1.04;
+            for &(v, rest) in lids {
+                let off = body[v as usize];
+                if off == Vec3::ZERO {
+                    continue;
+                }
+                let p = rest + off;
+                let q = p - e.centre;
+                let inside = r * r - q.x * q.x - q.y * q.y;
+                if inside > 0.0 && q.z > 0.0 && q.z * q.z < inside {
+                    body[v as usize].z += inside.sqrt() - q.z;
+                }
+            }
+        }
+    }
+
+    fn roll_tongue(&self, angle: f32, out: &mut FaceDeform) {
+        let Some(t) = &self.tongue else { return };
+        if angle == 0.0 {
+            return;
+        }
+        let buf = &mut out.offsets[t.mesh];
+        if buf.is_empty() {
+            buf.resize(self.mesh_sizes[t.mesh], Vec3::ZERO);
+        }
+        for &(v, dx, p) in &t.sides {
+            let rel = p - t.axis_point;
+            let a = if dx > 0.0 { angle } else { -angle };
+            let (s, c) = a.sin_cos();
+            let rotated = Vec3::new(rel.x * c - rel.y * s, rel.x * s + rel.y * c, rel.z);
+            buf[v as usize] += rotated - rel;
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! `fbaview render`: frames of an animation on a character, rendered offscreen and written as a
+//! PNG, a PNG sequence or a video, every selected frame exactly once and in order.
+
+use glam::Vec3;
+use image::RgbaImage;
+
+use crate::anim::Animation;
+use crate::character::Character;
+use crate::export::images::{ImageExportError, OutputKind, VideoWriter, frame_path, write_png};
+use crate::render::{FrameInput, MeshId, MeshInstance, OffscreenRenderer, RenderError};
+use crate::stage::{self, CameraPreset, Overlays, StageFrame};
+
+/// Why a render failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderJobError {
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error(transparent)]
+    Output(#[from] ImageExportError),
+    #[error("{0}")]
+    Request(String),
+}
+
+impl RenderJobError {
+    /// True when the request is at fault (exit 2).
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            RenderJobError::Render(_) => false,
+            RenderJobError::Output(e) => e.is_bad_input(),
+            RenderJobError::Request(_) => true,
+        }
+    }
+}
+
+/// A character on the offscreen renderer.
+pub struct Renderer {
+    /// The GPU side.
+    pub gpu: OffscreenRenderer,
+    meshes: Vec<MeshId>,
+    frame: StageFrame,
+}
+
+/// How frames look.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct View {
+    /// Camera preset.
+    pub camera: CameraPreset,
+    /// Overlays.
+    pub overlays: Overlays,
+}
+
+impl Renderer {
+    /// Creates the device and uploads the character's meshes.
+    pub fn new(c: &Character, width: u32, height: u32) -> Result<Renderer, RenderError> {
+        let mut gpu = OffscreenRenderer::new(width, height)?;
+        let meshes = stage::mesh_data(&c.avatar)
+            .iter()
+            .map(|m| gpu.upload_mesh(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(Renderer {
+            gpu,
+            meshes,
+            frame: StageFrame::default(),
+        })
+    }
+
+    /// Renders one posed frame. `bounds` is what the whole-figure cameras frame.
+    pub fn render(
+        &mut self,
+        c: &Character,
+        posed: &crate::character::Posed,
+        view: View,
+        bounds: (Vec3, Vec3),
+    ) -> Result<RgbaImage, RenderError> {
+        self.frame.update(c, posed, view.overlays);
+        let camera = stage::camera(view.camera, c, posed, bounds, self.gpu.aspect());
+        let instances: Vec<MeshInstance<'_>> = self
+            .meshes
+            .iter()
+            .zip(&self.frame.offsets)
+            .map(|(&id, off)| {
+                if off.is_empty() {
+                    MeshInstance::new(id)
+                } else {
+                    MeshInstance::with_offsets(id, off)
+                }
+            })
+            .collect();
+        self.gpu.render(&FrameInput {
+            camera,
+            meshes: &instances,
+            joint_matrices: &self.frame.palette,
+            lines: &self.frame.lines,
+            points: &self.frame.points,
+            grid: view.overlays.grid,
+            ..FrameInput::default()
+        })
+    }
+}
+
+/// What the whole-figure cameras frame for `frames` of `anim`: the rest mesh and every posed
+/// joint grown by the flesh margin, so the camera does not move during a sequence.
+pub fn framing_bounds(c: &Character, anim: Option<&Animation>, frames: &[u64]) -> (Vec3, Vec3) {
+    let (mut lo, mut hi) = c.avatar.bounds();
+    if let Some(a) = anim {
+        let mut posed = c.new_posed();
+        let pad = stage::flesh(&c.avatar);
+        for &i in frames {
+            c.pose_into(&a.frame(i), &mut posed);
+            let (l, h) = stage::joint_bounds(&posed, pad);
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+    }
+    (lo, hi)
+}
+
+/// Renders `frames` of `anim` (or the neutral pose when `anim` is `None`) to `output`, calling
+/// `progress` after each frame. Returns the last image (for `--reference`).
+pub fn render_to(
+    c: &Character,
+    anim: Option<&Animation>,
+    frames: &[u64],
+    size: (u32, u32),
+    view: View,
+    output: &OutputKind,
+    mut progress: impl FnMut(u64),
+) -> Result<RgbaImage, RenderJobError> {
+    if frames.is_empty() {
+        return Err(RenderJobError::Request("no frames selected".into()));
+    }
+    if frames.len() > 1 && matches!(output, OutputKind::Png(_)) {
+        return Err(RenderJobError::Request(format!(
+            "{} frames need a pattern like 'frames/f_{{frame:04}}.png' or a video output, not one .png",
+            frames.len()
+        )));
+    }
+    let mut r = Renderer::new(c, size.0, size.1)?;
+    let bounds = framing_bounds(c, anim, frames);
+    let fps = anim.map_or(25.0, |a| a.fps());
+    let mut video = match output {
+        OutputKind::Video(p) => Some(VideoWriter::start(p, size.0, size.1, fps)?),
+        _ => None,
+    };
+    let mut posed = c.new_posed();
+    let mut last = None;
+    for &i in frames {
+        let frame = match anim {
+            Some(a) => a.frame(i),
+            None => Animation::default().frame(0),
+        };
+        c.pose_into(&frame, &mut posed);
+        let img = r.render(c, &posed, view, bounds)?;
+        match output {
+            OutputKind::Png(p) => write_png(p, &img)?,
+            OutputKind::Sequence(pat) => write_png(&frame_path(pat, i)?, &img)?,
+            OutputKind::Video(_) => {
+                if let Some(v) = video.as_mut() {
+                    v.push(&img)?;
+                }
+            }
+        }
+        progress(i);
+        last = Some(img);
+    }
+    if let Some(v) = video {
+        v.finish()?;
+    }
+    last.ok_or_else(|| RenderJobError::Request("no frames selected".into()))
+}
