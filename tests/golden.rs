@@ -1,0 +1,219 @@
+//! Golden images of the default avatar on lavapipe (320×240): neutral front and side, the six
+//! expressions (FAP 2), four visemes (FAP 1), single-BAP poses, and one frame of each real
+//! sample with motion, with and without overlays. `UPDATE_GOLDEN=1 cargo test --test golden`
+//! rewrites them; look at every one you commit (`target/golden-out/` holds the latest renders).
+
+mod common;
+
+use common::golden;
+use fbaview::anim::{Animation, Expression, Frame, Viseme};
+use fbaview::body::PoseOptions;
+use fbaview::character::Character;
+use fbaview::render_job::{Renderer, View};
+use fbaview::stage::{self, CameraPreset, Overlays};
+use fbaview::standard::bap::bap_by_name;
+
+const W: u32 = 320;
+const H: u32 = 240;
+
+struct Rig {
+    c: Character,
+    r: Renderer,
+}
+
+fn rig() -> Rig {
+    let c = Character::default_avatar(PoseOptions::default()).expect("default avatar");
+    let r = Renderer::new(&c, W, H).expect("a GPU adapter (scripts/test installs lavapipe)");
+    Rig { c, r }
+}
+
+fn neutral() -> Frame {
+    Animation::default().frame(0)
+}
+
+/// Renders a frame; the whole-figure cameras frame the rest mesh and the posed joints.
+fn shot(
+    rig: &mut Rig,
+    frame: &Frame,
+    camera: CameraPreset,
+    overlays: Overlays,
+) -> image::RgbaImage {
+    let mut posed = rig.c.new_posed();
+    rig.c.pose_into(frame, &mut posed);
+    let (lo, hi) = rig.c.avatar.bounds();
+    let (pl, ph) = stage::joint_bounds(&posed, stage::flesh(&rig.c.avatar));
+    rig.r
+        .render(
+            &rig.c,
+            &posed,
+            View { camera, overlays },
+            (lo.min(pl), hi.max(ph)),
+        )
+        .expect("render")
+}
+
+fn all_overlays() -> Overlays {
+    Overlays {
+        skeleton: true,
+        joints: true,
+        feature_points: true,
+        grid: true,
+    }
+}
+
+fn grid() -> Overlays {
+    Overlays {
+        grid: true,
+        ..Overlays::default()
+    }
+}
+
+fn finish(failures: Vec<String>) {
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn neutral_front_and_side() {
+    let mut r = rig();
+    let f = neutral();
+    let mut fail = Vec::new();
+    for (name, cam) in [
+        ("neutral_front", CameraPreset::Front),
+        ("neutral_side", CameraPreset::Side),
+        ("neutral_three_quarter", CameraPreset::ThreeQuarter),
+        ("neutral_face", CameraPreset::Face),
+    ] {
+        let img = shot(&mut r, &f, cam, grid());
+        fail.extend(golden::check(name, &img).err());
+    }
+    let img = shot(&mut r, &f, CameraPreset::Front, all_overlays());
+    fail.extend(golden::check("neutral_front_overlays", &img).err());
+    finish(fail);
+}
+
+#[test]
+fn expressions_and_visemes() {
+    let mut r = rig();
+    let mut fail = Vec::new();
+    for (n, name) in ["joy", "sadness", "anger", "fear", "disgust", "surprise"]
+        .iter()
+        .enumerate()
+    {
+        let mut f = neutral();
+        f.expression = Expression {
+            select1: n as u8 + 1,
+            intensity1: 63,
+            ..Expression::default()
+        };
+        let img = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
+        fail.extend(golden::check(&format!("expression_{name}"), &img).err());
+    }
+    for (n, name) in [(1u8, "pp"), (2, "ff"), (10, "aa"), (14, "ou")] {
+        let mut f = neutral();
+        f.viseme = Viseme {
+            select1: n,
+            select2: 0,
+            blend: 63,
+            def: false,
+        };
+        let img = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
+        fail.extend(golden::check(&format!("viseme_{name}"), &img).err());
+    }
+    finish(fail);
+}
+
+fn with_baps(values: &[(&str, f32)]) -> Frame {
+    let mut f = neutral();
+    for (name, v) in values {
+        let b = bap_by_name(name).unwrap_or_else(|| panic!("BAP {name}"));
+        f.baps[usize::from(b.number) - 1] = *v;
+    }
+    f
+}
+
+#[test]
+fn single_bap_poses() {
+    let mut r = rig();
+    let curl: Vec<(String, f32)> = ["index", "middle", "ring", "pinky"]
+        .iter()
+        .flat_map(|fng| (1..=3).map(move |k| (format!("r_{fng}{k}_flexion"), 120_000.0)))
+        .collect();
+    let curl: Vec<(&str, f32)> = curl.iter().map(|(n, v)| (n.as_str(), *v)).collect();
+    let poses: Vec<(&str, Frame, CameraPreset)> = vec![
+        (
+            "bap_r_shoulder_abduct_90",
+            with_baps(&[("r_shoulder_abduct", -157_080.0)]),
+            CameraPreset::Front,
+        ),
+        (
+            "bap_l_elbow_flexion_90",
+            with_baps(&[("l_elbow_flexion", 157_080.0)]),
+            CameraPreset::Side,
+        ),
+        (
+            "bap_r_knee_flexion_60",
+            with_baps(&[("r_knee_flexion", -104_720.0)]),
+            CameraPreset::Side,
+        ),
+        (
+            "bap_skullbase_tilt_20",
+            with_baps(&[("skullbase_tilt", 34_907.0)]),
+            CameraPreset::Side,
+        ),
+        (
+            "bap_vl1_torsion_30",
+            with_baps(&[("vl1_torsion", 52_360.0)]),
+            CameraPreset::Front,
+        ),
+        (
+            "bap_r_fingers_curled",
+            with_baps(&curl),
+            CameraPreset::ThreeQuarter,
+        ),
+    ];
+    let mut fail = Vec::new();
+    for (name, f, cam) in &poses {
+        let img = shot(&mut r, f, *cam, grid());
+        fail.extend(golden::check(name, &img).err());
+    }
+    finish(fail);
+}
+
+/// The frame of a sample with the most motion (largest sum of absolute values), a fixed choice.
+fn busiest(anim: &Animation) -> u64 {
+    (0..anim.frame_count())
+        .max_by(|&a, &b| {
+            let m = |i| {
+                let f = anim.frame(i);
+                f.faps
+                    .iter()
+                    .chain(f.baps.iter())
+                    .map(|v| v.abs() as f64)
+                    .sum::<f64>()
+            };
+            m(a).total_cmp(&m(b))
+        })
+        .unwrap_or(0)
+}
+
+#[test]
+fn one_frame_of_each_real_sample() {
+    let mut r = rig();
+    let mut fail = Vec::new();
+    for (file, cam) in [
+        ("xface_anger.fap", CameraPreset::Face),
+        ("greta_cpp_bari21_1.fap", CameraPreset::Face),
+        ("clap.bap", CameraPreset::Front),
+        ("hi.bap", CameraPreset::ThreeQuarter),
+    ] {
+        let anim = common::load(file).animation;
+        let i = busiest(&anim);
+        let f = anim.frame(i);
+        let stem = file.trim_end_matches(".fap").trim_end_matches(".bap");
+        let img = shot(&mut r, &f, cam, Overlays::default());
+        fail.extend(golden::check(&format!("sample_{stem}"), &img).err());
+        let img = shot(&mut r, &f, cam, all_overlays());
+        fail.extend(golden::check(&format!("sample_{stem}_overlays"), &img).err());
+    }
+    finish(fail);
+}
