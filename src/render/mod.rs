@@ -28,7 +28,7 @@
 //!
 //! Pieces: [`gpu`] (device), [`camera`], [`mesh`], [`lines`], [`points`], grid, [`targets`]
 //! (4× MSAA colour + depth), [`scene`] (all pipelines, target independent), [`readback`],
-//! [`offscreen`] (the facade) and [`compare`] (golden images).
+//! [`offscreen`] (the facade) and [`mod@compare`] (golden images).
 
 pub mod camera;
 pub mod compare;

@@ -28,6 +28,10 @@ pub struct SceneRenderer {
 impl SceneRenderer {
     /// Creates every pipeline for colour targets of `color_format` (use an `*Srgb` format:
     /// shading is computed in linear light).
+    ///
+    /// In a window whose surface is configured with a non-sRGB format (egui wants one), list
+    /// `format.add_srgb_suffix()` in the surface's `view_formats`, create the frame's view with
+    /// that format and pass it here and as `resolve` to [`Self::encode`].
     pub fn new(gpu: &Gpu, color_format: wgpu::TextureFormat) -> Result<Self, RenderError> {
         let device = gpu.device();
         gpu.scoped("creating the pipelines", || {
