@@ -97,7 +97,8 @@ fn group(label: &str) -> &'static str {
 /// Records a failed condition with its message (all FAPs are checked before failing).
 macro_rules! check {
     ($failures:expr, $ok:expr, $($msg:tt)+) => {
-        if !$ok {
+        let ok: bool = $ok;
+        if !ok {
             $failures.push(format!($($msg)+));
         }
     };
