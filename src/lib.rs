@@ -19,6 +19,7 @@ pub mod render_job;
 pub mod report;
 pub mod stage;
 pub mod standard;
+pub mod ui;
 
 /// The bundled demo animation (authored for fbaview; see `assets/README.md`).
 pub mod demo {

@@ -18,14 +18,27 @@ use fbaview::report::{self, FrameRange};
 
 /// A viewer and toolkit for MPEG-4 Face and Body Animation (.fap, .bap, .epf, .fba).
 #[derive(Parser, Debug)]
-#[command(name = "fbaview", version, about)]
+#[command(
+    name = "fbaview",
+    version,
+    about,
+    args_conflicts_with_subcommands = true
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
+    /// Animation files to open in the viewer (as `fbaview view FILES...`); with no files and no
+    /// command, the viewer plays the bundled demo.
+    files: Vec<PathBuf>,
 }
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Open the viewer: the avatar playing the files (same-named .fap + .bap, .fba; .wav and
+    /// .epf beside them are listed), or the bundled demo with no file. Keys: Space play/pause,
+    /// ←/→ one frame, ↑/↓ ten, Home/End, L loop, I/O play range, 1/3/F camera presets, R reset,
+    /// C follow, F3 frame times, F12 screenshot.
+    View(ViewArgs),
     /// Summarise files: format, version, name, fps, frames, parameters ever set, value ranges,
     /// notes and warnings.
     Info {
@@ -173,6 +186,34 @@ enum Command {
     },
 }
 
+/// `fbaview view` options.
+#[derive(clap::Args, Debug, Default)]
+struct ViewArgs {
+    /// Animation files (.fap, .bap, .fba; companions with the same base name are added).
+    files: Vec<PathBuf>,
+    /// Start playing.
+    #[arg(long)]
+    play: bool,
+    /// Start at this frame.
+    #[arg(long)]
+    frame: Option<u64>,
+    /// Overlays: any of skeleton,joints,feature-points,grid (or none).
+    #[arg(long)]
+    overlays: Option<String>,
+    /// Show the frame-time overlay (F3).
+    #[arg(long)]
+    stats: bool,
+    /// Window size WxH (logical pixels).
+    #[arg(long)]
+    size: Option<Size>,
+    /// Close after this many frames and print frame-time statistics (benchmarks, smoke tests).
+    #[arg(long)]
+    exit_after_frames: Option<u64>,
+    /// With --exit-after-frames: save a screenshot of the last frame here.
+    #[arg(long, requires = "exit_after_frames")]
+    screenshot: Option<PathBuf>,
+}
+
 /// A failure and whether the input is to blame.
 struct Failure {
     bad_input: bool,
@@ -212,6 +253,7 @@ fn internal(e: anyhow::Error) -> Failure {
 }
 
 fn main() -> ExitCode {
+    ensure_runtime_dir();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -229,13 +271,42 @@ fn main() -> ExitCode {
     }
 }
 
+/// Mesa's Vulkan driver probes Wayland through `XDG_RUNTIME_DIR` and prints two `error:` lines
+/// when it is unset (graphics-stack.md §0.2), which reads as if fbaview failed. When it is unset or
+/// not a directory, point it at a private directory of our own.
+fn ensure_runtime_dir() {
+    let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_dir());
+    if ok {
+        return;
+    }
+    let user = std::env::var("USER").unwrap_or_default();
+    let dir = std::env::temp_dir().join(format!("fbaview-runtime-{user}"));
+    let made = {
+        use std::os::unix::fs::DirBuilderExt;
+        std::fs::DirBuilder::new().mode(0o700).create(&dir).is_ok() || dir.is_dir()
+    };
+    if made {
+        // SAFETY: called first thing in `main`, before any thread exists, so no other thread can
+        // read or write the environment concurrently.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+    }
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        None => {
-            // Until the viewer exists: describe the bundled demo animation.
+        None if cli.files.is_empty() && !display_available() => {
+            // Nowhere to open a window: describe the bundled demo instead.
+            eprintln!(
+                "fbaview: no display (DISPLAY or WAYLAND_DISPLAY) to open the viewer on; the bundled demo:"
+            );
             let files = load::demo()?;
             print_info(&files, false, BapAngleUnit::default())
         }
+        None => view(ViewArgs {
+            files: cli.files,
+            ..ViewArgs::default()
+        }),
+        Some(Command::View(args)) => view(args),
         Some(Command::Info {
             files,
             json,
@@ -415,6 +486,53 @@ fn run(cli: Cli) -> Result<(), Failure> {
             json,
         ),
     }
+}
+
+/// Whether a window can be opened: a display server is named (Linux and the BSDs; elsewhere
+/// there always is one).
+fn display_available() -> bool {
+    if cfg!(any(
+        target_os = "linux",
+        target_os = "freebsd",
+        target_os = "openbsd",
+        target_os = "netbsd",
+        target_os = "dragonfly"
+    )) {
+        ["DISPLAY", "WAYLAND_DISPLAY"]
+            .iter()
+            .any(|v| std::env::var_os(v).is_some_and(|s| !s.is_empty()))
+    } else {
+        true
+    }
+}
+
+/// `view` (and bare files): check the files, then run the viewer until its window closes.
+fn view(a: ViewArgs) -> Result<(), Failure> {
+    for f in &a.files {
+        if !f.exists() {
+            return Err(bad_input(format!(
+                "{}: no such file (commands: view, info, dump, convert, render, pose; see --help)",
+                f.display()
+            )));
+        }
+    }
+    let overlays = a
+        .overlays
+        .as_deref()
+        .map(fbaview::stage::Overlays::parse)
+        .transpose()
+        .map_err(bad_input)?;
+    fbaview::ui::run(fbaview::ui::WindowOptions {
+        files: a.files,
+        size: a.size.map(|s| (s.0, s.1)),
+        play: a.play,
+        frame: a.frame,
+        overlays,
+        stats: a.stats,
+        exit_after_frames: a.exit_after_frames,
+        screenshot: a.screenshot,
+    })
+    .map_err(|e| internal(anyhow::anyhow!(e)))
 }
 
 /// `--size WxH`.

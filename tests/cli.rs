@@ -9,8 +9,18 @@ fn s(p: &std::path::Path) -> &str {
 }
 
 #[test]
-fn no_arguments_describes_the_bundled_demo() {
-    let (code, out, err) = run(&[]);
+fn no_arguments_without_a_display_describes_the_bundled_demo() {
+    // With a display, no arguments open the viewer (tests/ui_cli.rs); without one, `info`.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fbaview"))
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .output()
+        .expect("run fbaview");
+    let (code, out, err) = (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("assets/demo.fap"), "{out}");
     assert!(out.contains("assets/demo.bap"), "{out}");

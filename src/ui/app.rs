@@ -1,0 +1,451 @@
+//! [`App`]: the viewer's state (document, transport, lanes, camera, overlays, inspector,
+//! selection, messages) and the one place that lays out the panels. Drawing lives in the other
+//! files of `ui/`, each given the part of the state it shows; the state itself needs no window,
+//! so tests drive it through egui_kittest.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use egui::{Key, Modifiers};
+use glam::Vec3;
+
+use super::curves::Param;
+use super::lanes::{self, Lanes};
+use super::loading::{Document, Loader};
+use super::orbit::Orbit;
+use super::picking::Pick;
+use super::stats::FrameStats;
+use super::transport::Transport;
+use crate::anim::Frame;
+use crate::character::{Character, Posed};
+use crate::render::ViewDirection;
+use crate::stage::{self, Overlays};
+
+/// Camera presets of the toolbar and the keys 1, 3 and F.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CameraPreset {
+    /// The whole figure from the front.
+    Front,
+    /// The whole figure from its left.
+    Side,
+    /// A close-up of the face.
+    Face,
+}
+
+/// What the 3D view shows besides the avatar.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ViewOptions {
+    /// Skeleton, joints, feature points, grid.
+    pub overlays: Overlays,
+    /// Joint names and feature point labels beside the overlays.
+    pub labels: bool,
+    /// Lines from each feature point's neutral-face position to where the FAPs move it.
+    pub fap_vectors: bool,
+    /// Keep the camera on the figure as it moves.
+    pub follow: bool,
+}
+
+impl Default for ViewOptions {
+    fn default() -> Self {
+        ViewOptions {
+            overlays: Overlays {
+                grid: true,
+                ..Overlays::default()
+            },
+            labels: true,
+            fap_vectors: false,
+            follow: false,
+        }
+    }
+}
+
+/// The inspector's settings.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct InspectorState {
+    /// The side panel is shown.
+    pub open: bool,
+    /// List every parameter set so far, not only those the frame in effect sets.
+    pub show_all_set: bool,
+    /// Parameters drawn in the curve plot.
+    pub plotted: Vec<Param>,
+}
+
+/// The posed character at the playhead.
+pub struct Scene {
+    /// The avatar and its rigs.
+    pub character: Arc<Character>,
+    /// The pose of the frame at the playhead.
+    pub posed: Posed,
+    /// The same body with a neutral face (for FAP displacement vectors).
+    pub neutral_face: Posed,
+    /// What the whole-figure presets frame.
+    pub bounds: (Vec3, Vec3),
+}
+
+/// The viewer.
+pub struct App {
+    /// The animation shown.
+    pub doc: Arc<Document>,
+    /// Playhead and playback.
+    pub transport: Transport,
+    /// Per-track enable/solo/offset.
+    pub lanes: Lanes,
+    /// The frame in effect at the playhead (after the lanes).
+    pub frame: Frame,
+    /// The character, when one could be loaded.
+    pub scene: Option<Scene>,
+    /// The camera.
+    pub orbit: Orbit,
+    /// The preset last chosen (re-applied on reset).
+    pub preset: CameraPreset,
+    /// Overlays and camera behaviour.
+    pub view: ViewOptions,
+    /// Inspector settings.
+    pub inspector: InspectorState,
+    /// What the user picked in the 3D view.
+    pub selection: Option<Pick>,
+    /// The last load error (shown until dismissed or the next successful load).
+    pub error: Option<String>,
+    /// Frame-time statistics (F3).
+    pub stats: FrameStats,
+    /// Show the frame-time overlay.
+    pub show_stats: bool,
+    /// A screenshot was asked for (F12); the window takes it after drawing.
+    pub screenshot_requested: bool,
+    /// Where the last screenshot went, or why it failed.
+    pub notice: Option<String>,
+    /// The texture the window renders the 3D view into, and the view's size in points.
+    pub viewport: ViewportLink,
+    /// Where the timeline's time area was last laid out (tests drag on it).
+    pub timeline: Option<super::timeline::TimelineGeometry>,
+    /// What a drag on the timeline moves, while one is going on.
+    pub timeline_drag: Option<super::timeline::DragTarget>,
+    /// Sampled curves of the plotted parameters.
+    pub curves: super::curves::CurveCache,
+    loader: Loader,
+    posed_for: Option<(u64, Lanes, usize)>,
+    framed_for: Option<(usize, f32)>,
+}
+
+/// What the drawing and the window's 3D renderer share about the 3D view.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ViewportLink {
+    /// The texture showing the 3D view (set by the window; `None` in tests).
+    pub texture: Option<egui::TextureId>,
+    /// The view's rectangle in points, as last laid out.
+    pub rect: Option<egui::Rect>,
+    /// Pixels per point of the last layout.
+    pub pixels_per_point: f32,
+}
+
+impl App {
+    /// A viewer showing `doc` on `character` (none: the 3D view stays empty).
+    pub fn new(doc: Document, character: Option<Arc<Character>>) -> App {
+        let doc = Arc::new(doc);
+        let transport = Transport::new(doc.animation.frame_count(), doc.animation.fps());
+        let scene = character.map(|c| {
+            let posed = c.new_posed();
+            Scene {
+                neutral_face: posed.clone(),
+                posed,
+                bounds: c.avatar.bounds(),
+                character: c,
+            }
+        });
+        let mut app = App {
+            frame: Frame::neutral(0.0),
+            doc,
+            transport,
+            lanes: Lanes::default(),
+            scene,
+            orbit: Orbit::default(),
+            preset: CameraPreset::Front,
+            view: ViewOptions::default(),
+            inspector: InspectorState {
+                open: true,
+                ..InspectorState::default()
+            },
+            selection: None,
+            error: None,
+            stats: FrameStats::default(),
+            show_stats: false,
+            screenshot_requested: false,
+            notice: None,
+            viewport: ViewportLink::default(),
+            timeline: None,
+            timeline_drag: None,
+            curves: Default::default(),
+            loader: Loader::default(),
+            posed_for: None,
+            framed_for: None,
+        };
+        app.install_bounds();
+        app.update_frame();
+        app
+    }
+
+    /// The demo on the default avatar (the avatar left out when it cannot be loaded).
+    pub fn demo() -> App {
+        let character = Character::default_avatar(Default::default())
+            .ok()
+            .map(Arc::new);
+        let doc = Document::demo().unwrap_or_default();
+        App::new(doc, character)
+    }
+
+    /// Starts loading `paths` in the background.
+    pub fn open(&mut self, paths: Vec<PathBuf>) {
+        if !paths.is_empty() {
+            self.loader.request(paths);
+        }
+    }
+
+    /// Loads still running.
+    pub fn loading(&self) -> bool {
+        self.loader.pending() > 0
+    }
+
+    /// Waits for running loads and takes their results (tests, the smoke script).
+    pub fn wait_for_loads(&mut self, timeout: std::time::Duration) {
+        let results = self.loader.wait(timeout);
+        self.take_results(results);
+    }
+
+    fn take_results(&mut self, results: Vec<Result<Arc<Document>, String>>) {
+        for r in results {
+            match r {
+                Ok(doc) => self.install(doc),
+                Err(e) => self.error = Some(e),
+            }
+        }
+    }
+
+    /// Shows a new document: playhead to its start, lanes reset, the camera reframed.
+    pub fn install(&mut self, doc: Arc<Document>) {
+        self.transport
+            .reset_grid(doc.animation.frame_count(), doc.animation.fps());
+        self.doc = doc;
+        self.lanes = Lanes::default();
+        self.error = None;
+        self.posed_for = None;
+        self.framed_for = None;
+        self.inspector.plotted.clear();
+        self.install_bounds();
+        self.update_frame();
+    }
+
+    /// What the whole-figure presets frame: the rest mesh and the posed joints of up to 100
+    /// frames spread over the animation, so the camera stays put while it plays.
+    fn install_bounds(&mut self) {
+        let Some(s) = &mut self.scene else { return };
+        let c = &s.character;
+        let (mut lo, mut hi) = c.avatar.bounds();
+        let n = self.doc.animation.frame_count();
+        let step = n.div_ceil(100).max(1);
+        let mut posed = c.new_posed();
+        let pad = stage::flesh(&c.avatar);
+        for i in (0..n).step_by(step as usize) {
+            c.pose_into(&self.doc.animation.frame(i), &mut posed);
+            let (l, h) = stage::joint_bounds(&posed, pad);
+            lo = lo.min(l);
+            hi = hi.max(h);
+        }
+        s.bounds = (lo, hi);
+    }
+
+    /// Recomposes the frame at the playhead and poses the character when it changed.
+    pub fn update_frame(&mut self) {
+        let key = (
+            self.transport.frame(),
+            self.lanes,
+            Arc::as_ptr(&self.doc) as usize,
+        );
+        if self.posed_for == Some(key) {
+            return;
+        }
+        self.posed_for = Some(key);
+        self.frame = self.lanes.compose(&self.doc.animation, key.0);
+        if let Some(s) = &mut self.scene {
+            let before = stage::joint_bounds(&s.posed, 0.0);
+            s.character.pose_into(&self.frame, &mut s.posed);
+            if self.view.fap_vectors {
+                s.character
+                    .pose_into(&lanes::without_face(&self.frame), &mut s.neutral_face);
+            }
+            if self.view.follow {
+                let after = stage::joint_bounds(&s.posed, 0.0);
+                let centre = |b: (Vec3, Vec3)| (b.0 + b.1) * 0.5;
+                let d = centre(after) - centre(before);
+                if d.is_finite() {
+                    self.orbit.target += d;
+                }
+            }
+        }
+    }
+
+    /// Poses again on the next update (lanes or overlays changed).
+    pub fn refresh_pose(&mut self) {
+        self.posed_for = None;
+        self.update_frame();
+    }
+
+    /// Applies a camera preset for a view of `aspect`.
+    pub fn apply_preset(&mut self, preset: CameraPreset, aspect: f32) {
+        self.preset = preset;
+        let Some(s) = &self.scene else {
+            self.orbit = Orbit::default();
+            return;
+        };
+        let (lo, hi) = s.bounds;
+        self.orbit = match preset {
+            CameraPreset::Front => Orbit::framing(lo, hi, ViewDirection::Front, aspect),
+            CameraPreset::Side => Orbit::framing(lo, hi, ViewDirection::Side, aspect),
+            CameraPreset::Face => {
+                let (centre, radius) = stage::face_sphere(&s.character, &s.posed);
+                Orbit::from_camera(&crate::render::Camera::face(centre, radius, aspect))
+            }
+        };
+    }
+
+    /// Frames the figure once per document and view shape (the first layout, a new file).
+    pub(crate) fn frame_view_once(&mut self, aspect: f32) {
+        let key = (Arc::as_ptr(&self.doc) as usize, (aspect * 100.0).round());
+        if self.framed_for.map(|(d, _)| d) != Some(key.0) {
+            self.framed_for = Some(key);
+            self.apply_preset(self.preset, aspect);
+        }
+    }
+
+    /// The whole frame: input, playback, panels.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        let ctx = ui.ctx().clone();
+        let results = self.loader.poll();
+        self.take_results(results);
+        let dropped: Vec<PathBuf> = ctx.input(|i| {
+            i.raw
+                .dropped_files
+                .iter()
+                .map(|f| f.path().to_path_buf())
+                .filter(|p| !p.as_os_str().is_empty())
+                .collect()
+        });
+        self.open(dropped);
+        self.handle_keys(&ctx);
+        let dt = f64::from(ctx.input(|i| i.stable_dt));
+        self.transport.advance(dt);
+        self.update_frame();
+
+        egui::Panel::top("toolbar").show(ui, |ui| super::toolbar::show(ui, self));
+        egui::Panel::bottom("timeline")
+            .resizable(false)
+            .show(ui, |ui| {
+                super::transport_bar::show(ui, self);
+                super::timeline::show(ui, self);
+            });
+        if self.inspector.open {
+            egui::Panel::right("inspector")
+                .default_size(360.0)
+                .min_size(260.0)
+                .show(ui, |ui| super::inspector::show(ui, self));
+        }
+        egui::CentralPanel::no_frame().show(ui, |ui| super::viewport::show(ui, self));
+
+        if self.transport.playing {
+            ctx.request_repaint();
+        } else if self.loading() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// Blender's animation-player keys (unless a text field has the keyboard).
+    fn handle_keys(&mut self, ctx: &egui::Context) {
+        if ctx.egui_wants_keyboard_input() {
+            return;
+        }
+        let shift = Modifiers::SHIFT;
+        let ctrl_shift = Modifiers::CTRL | Modifiers::SHIFT;
+        let t = &mut self.transport;
+        ctx.input_mut(|i| {
+            if i.consume_key(ctrl_shift, Key::Space) {
+                t.reverse = true;
+                t.toggle_play();
+            }
+            if i.consume_key(Modifiers::NONE, Key::Space) {
+                if !t.playing {
+                    t.reverse = false;
+                }
+                t.toggle_play();
+            }
+            if i.consume_key(shift, Key::ArrowLeft) {
+                t.go_start();
+            }
+            if i.consume_key(shift, Key::ArrowRight) {
+                t.go_end();
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowLeft) {
+                t.step(-1);
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowRight) {
+                t.step(1);
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowUp) {
+                t.step(10);
+            }
+            if i.consume_key(Modifiers::NONE, Key::ArrowDown) {
+                t.step(-10);
+            }
+            if i.consume_key(Modifiers::NONE, Key::Home) {
+                t.go_start();
+            }
+            if i.consume_key(Modifiers::NONE, Key::End) {
+                t.go_end();
+            }
+            if i.consume_key(Modifiers::NONE, Key::L) {
+                t.looping = !t.looping;
+            }
+            if i.consume_key(Modifiers::NONE, Key::I) {
+                t.set_range_in(t.frame());
+            }
+            if i.consume_key(Modifiers::NONE, Key::O) {
+                t.set_range_out(t.frame());
+            }
+            if i.consume_key(Modifiers::ALT, Key::P) {
+                t.clear_range();
+            }
+        });
+        let (f12, f3, front, side, face, reset, follow) = ctx.input_mut(|i| {
+            (
+                i.consume_key(Modifiers::NONE, Key::F12),
+                i.consume_key(Modifiers::NONE, Key::F3),
+                i.consume_key(Modifiers::NONE, Key::Num1),
+                i.consume_key(Modifiers::NONE, Key::Num3),
+                i.consume_key(Modifiers::NONE, Key::F),
+                i.consume_key(Modifiers::NONE, Key::R),
+                i.consume_key(Modifiers::NONE, Key::C),
+            )
+        });
+        self.screenshot_requested |= f12;
+        self.show_stats ^= f3;
+        self.view.follow ^= follow;
+        let aspect = self.viewport_aspect();
+        for (on, preset) in [
+            (front, CameraPreset::Front),
+            (side, CameraPreset::Side),
+            (face, CameraPreset::Face),
+            (reset, self.preset),
+        ] {
+            if on {
+                self.apply_preset(preset, aspect);
+            }
+        }
+    }
+
+    /// Width / height of the 3D view as last laid out.
+    pub fn viewport_aspect(&self) -> f32 {
+        self.viewport
+            .rect
+            .map(|r| r.width() / r.height().max(1.0))
+            .filter(|a| a.is_finite() && *a > 0.0)
+            .unwrap_or(16.0 / 9.0)
+    }
+}

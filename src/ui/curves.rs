@@ -1,0 +1,157 @@
+//! Curve plots of chosen FAPs and BAPs over the whole animation (after the lanes' enable, solo
+//! and offset), with the playhead; clicking in the plot moves the playhead.
+
+use egui::Color32;
+use egui_plot::{Legend, Line, Plot, VLine};
+
+use super::app::App;
+use super::lanes::Lanes;
+use crate::anim::{Animation, Frame};
+use crate::standard;
+
+/// Samples per curve at most (long animations are decimated evenly).
+const MAX_SAMPLES: u64 = 2000;
+
+/// A plottable parameter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Param {
+    /// Low-level FAP 3–68.
+    Fap(u8),
+    /// BAP 1–296.
+    Bap(u16),
+}
+
+impl Param {
+    /// `FAP 3 open_jaw`.
+    pub fn label(self) -> String {
+        match self {
+            Param::Fap(n) => format!("FAP {n} {}", standard::fap::fap(n).map_or("?", |d| d.name)),
+            Param::Bap(n) => format!("BAP {n} {}", standard::bap::bap(n).map_or("?", |d| d.name)),
+        }
+    }
+
+    /// The value in file units in `frame`.
+    pub fn value(self, frame: &Frame) -> f32 {
+        match self {
+            Param::Fap(n) => frame.fap(usize::from(n)),
+            Param::Bap(n) => frame.bap(usize::from(n)),
+        }
+    }
+}
+
+/// Sampled curves for one document, lane setting and parameter list.
+#[derive(Debug, Clone, Default)]
+pub struct CurveCache {
+    key: Option<(usize, Lanes, Vec<Param>)>,
+    /// `(frame, value)` per plotted parameter.
+    pub series: Vec<Vec<[f64; 2]>>,
+}
+
+impl CurveCache {
+    /// Samples `params` over `anim` unless the cache already holds them.
+    pub fn update(&mut self, doc_id: usize, anim: &Animation, lanes: &Lanes, params: &[Param]) {
+        let key = (doc_id, *lanes, params.to_vec());
+        if self.key.as_ref() == Some(&key) {
+            return;
+        }
+        self.key = Some(key);
+        self.series = vec![Vec::new(); params.len()];
+        if params.is_empty() {
+            return;
+        }
+        let n = anim.frame_count();
+        let step = n.div_ceil(MAX_SAMPLES).max(1);
+        let mut i = 0;
+        while i < n {
+            let f = lanes.compose(anim, i);
+            for (s, p) in self.series.iter_mut().zip(params) {
+                s.push([i as f64, f64::from(p.value(&f))]);
+            }
+            i += step;
+        }
+    }
+}
+
+/// Colours of the curves, in order.
+const COLOURS: [Color32; 6] = [
+    Color32::from_rgb(240, 120, 60),
+    Color32::from_rgb(80, 170, 250),
+    Color32::from_rgb(120, 210, 100),
+    Color32::from_rgb(230, 90, 200),
+    Color32::from_rgb(240, 210, 70),
+    Color32::from_rgb(150, 150, 250),
+];
+
+/// Draws the plot of the chosen parameters.
+pub fn show(ui: &mut egui::Ui, app: &mut App) {
+    if app.inspector.plotted.is_empty() {
+        ui.weak("Tick the box beside a parameter to plot its curve.");
+        return;
+    }
+    let doc_id = std::sync::Arc::as_ptr(&app.doc) as usize;
+    app.curves.update(
+        doc_id,
+        &app.doc.animation,
+        &app.lanes,
+        &app.inspector.plotted,
+    );
+    let playhead = app.transport.position();
+    let last = app.transport.frame_count().saturating_sub(1) as f64;
+    let response = Plot::new("curves")
+        .height(180.0)
+        .legend(Legend::default())
+        .include_x(0.0)
+        .include_x(last)
+        .x_axis_label("frame")
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_scroll(false)
+        .allow_boxed_zoom(false)
+        .show(ui, |plot| {
+            for (k, (p, s)) in app
+                .inspector
+                .plotted
+                .iter()
+                .zip(&app.curves.series)
+                .enumerate()
+            {
+                plot.line(
+                    Line::new(p.label(), s.clone())
+                        .color(COLOURS[k % COLOURS.len()])
+                        .width(1.5),
+                );
+            }
+            plot.vline(
+                VLine::new("playhead", playhead)
+                    .color(Color32::from_rgb(230, 70, 60))
+                    .width(1.5),
+            );
+            plot.pointer_coordinate()
+        });
+    if response.response.clicked()
+        && let Some(p) = response.inner
+    {
+        app.transport.playing = false;
+        app.transport.seek(p.x);
+    }
+    if ui.small_button("Clear plot").clicked() {
+        app.inspector.plotted.clear();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn caches_and_samples_the_demo() {
+        let doc = super::super::loading::Document::demo().unwrap();
+        let mut c = CurveCache::default();
+        let params = [Param::Fap(3), Param::Bap(39)];
+        c.update(1, &doc.animation, &Lanes::default(), &params);
+        assert_eq!(c.series.len(), 2);
+        assert_eq!(c.series[0].len() as u64, doc.animation.frame_count());
+        assert!(c.series[0].iter().any(|p| p[1] != 0.0));
+        assert_eq!(Param::Fap(3).label(), "FAP 3 open_jaw");
+    }
+}

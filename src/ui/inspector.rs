@@ -1,0 +1,330 @@
+//! The inspector: the parameters in effect at the playhead (the FAPs and BAPs the frame's masks
+//! set, or every one set so far) with their values in file units and in millimetres or degrees,
+//! FAP 1 and 2 by name with their blend, the picked joint or feature point and its parameters,
+//! and the curve plot.
+
+use egui::RichText;
+
+use super::app::App;
+use super::curves::{self, Param};
+use super::picking::Pick;
+use crate::anim::Frame;
+use crate::standard::{self, bap::BapKind, fap::Fapu};
+
+/// Degrees per BAP unit (1e-5 rad).
+const DEG_PER_BAPU: f64 = 1e-5 * 180.0 / std::f64::consts::PI;
+
+/// One parameter row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The parameter.
+    pub param: Param,
+    /// Its name in the standard.
+    pub name: &'static str,
+    /// Value in file units.
+    pub value: f32,
+    /// The value in physical units (`"4.2 mm"`, `"-12.0°"`), when known.
+    pub physical: Option<String>,
+    /// Set by the record in effect (not only earlier).
+    pub active: bool,
+}
+
+/// Millimetres per model unit and the face's FAPU, what physical values need.
+#[derive(Debug, Clone, Copy)]
+pub struct Units {
+    /// Millimetres per model unit.
+    pub mm_per_unit: f32,
+    /// The face's neutral distances, when the model has a face.
+    pub fapu: Option<crate::face::Fapu0>,
+}
+
+/// The FAP rows of `frame`: active ones, or every one set so far with `all`; `only` limits them
+/// to those numbers.
+pub fn fap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u8]>) -> Vec<Row> {
+    let mask = if all {
+        &frame.fap_set
+    } else {
+        &frame.fap_active
+    };
+    mask.iter()
+        .filter(|&i| i >= 2)
+        .filter_map(|i| standard::fap::fap(i as u8 + 1))
+        .filter(|d| only.is_none_or(|o| o.contains(&d.number)))
+        .map(|d| {
+            let value = frame.fap(usize::from(d.number));
+            let physical = match d.units {
+                Fapu::Au => Some(format!("{:.2}°", f64::from(value) * DEG_PER_BAPU)),
+                Fapu::None => None,
+                u => units
+                    .fapu
+                    .map(|f| format!("{:.2} mm", value * f.unit(u) * units.mm_per_unit)),
+            };
+            Row {
+                param: Param::Fap(d.number),
+                name: d.name,
+                value,
+                physical,
+                active: frame.fap_active.get(usize::from(d.number) - 1),
+            }
+        })
+        .collect()
+}
+
+/// The BAP rows of `frame` (as [`fap_rows`]).
+pub fn bap_rows(frame: &Frame, all: bool, only: Option<&[u16]>) -> Vec<Row> {
+    let mask = if all {
+        &frame.bap_set
+    } else {
+        &frame.bap_active
+    };
+    mask.iter()
+        .filter_map(|i| standard::bap::bap(i as u16 + 1))
+        .filter(|d| only.is_none_or(|o| o.contains(&d.number)))
+        .map(|d| {
+            let value = frame.bap(usize::from(d.number));
+            let physical = match d.kind {
+                BapKind::Rotation => Some(format!("{:.2}°", f64::from(value) * DEG_PER_BAPU)),
+                BapKind::Translation => Some(format!("{value:.1} mm")),
+                BapKind::Extension => None,
+            };
+            Row {
+                param: Param::Bap(d.number),
+                name: d.name,
+                value,
+                physical,
+                active: frame.bap_active.get(usize::from(d.number) - 1),
+            }
+        })
+        .collect()
+}
+
+/// `"aa" 70 % + "oh" 30 %` for FAP 1, `None` when no face record set it.
+pub fn viseme_text(frame: &Frame) -> Option<String> {
+    if !frame.fap_set.get(0) {
+        return None;
+    }
+    let v = frame.viseme;
+    let name = |n: u8| standard::viseme::viseme(n).map_or("?", |d| d.name);
+    let w1 = f32::from(v.blend) / 63.0 * 100.0;
+    Some(format!(
+        "{} {:.0} % + {} {:.0} %  (blend {}/63)",
+        name(v.select1),
+        w1,
+        name(v.select2),
+        100.0 - w1,
+        v.blend
+    ))
+}
+
+/// `joy 63/63, surprise 10/63` for FAP 2.
+pub fn expression_text(frame: &Frame) -> Option<String> {
+    if !frame.fap_set.get(1) {
+        return None;
+    }
+    let e = frame.expression;
+    let name = |n: u8| standard::expression::expression(n).map_or("?", |d| d.name);
+    Some(format!(
+        "{} {}/63, {} {}/63",
+        name(e.select1),
+        e.intensity1,
+        name(e.select2),
+        e.intensity2
+    ))
+}
+
+/// Draws the inspector.
+pub fn show(ui: &mut egui::Ui, app: &mut App) {
+    let frame = &app.frame;
+    ui.heading("Inspector");
+    ui.label(format!(
+        "frame {}   face record {}   body record {}",
+        app.transport.frame(),
+        frame.face_frame.map_or("—".into(), |n| n.to_string()),
+        frame.body_frame.map_or("—".into(), |n| n.to_string()),
+    ));
+    ui.checkbox(
+        &mut app.inspector.show_all_set,
+        "Every parameter set so far",
+    )
+    .on_hover_text("Off: only those the frame in effect sets (its mask)");
+    egui::Grid::new("highlevel").num_columns(2).show(ui, |ui| {
+        ui.label("Viseme");
+        ui.label(viseme_text(frame).unwrap_or_else(|| "—".into()));
+        ui.end_row();
+        ui.label("Expression");
+        ui.label(expression_text(frame).unwrap_or_else(|| "—".into()));
+        ui.end_row();
+    });
+    let units = app.units();
+    let all = app.inspector.show_all_set;
+    let (faps, baps, title) = match &app.selection {
+        None => (
+            fap_rows(frame, units, all, None),
+            bap_rows(frame, all, None),
+            None,
+        ),
+        Some(pick) => {
+            let (f, b, t) = app.selection_params(pick);
+            (
+                fap_rows(frame, units, true, Some(&f)),
+                bap_rows(frame, true, Some(&b)),
+                Some(t),
+            )
+        }
+    };
+    if let Some(t) = title {
+        ui.horizontal(|ui| {
+            ui.label(RichText::new(format!("Selected: {t}")).strong());
+            if ui
+                .small_button("x")
+                .on_hover_text("Clear the selection")
+                .clicked()
+            {
+                app.selection = None;
+            }
+        });
+    }
+    ui.separator();
+    let plotted = &mut app.inspector.plotted;
+    egui::ScrollArea::vertical()
+        .max_height((ui.available_height() - 230.0).max(120.0))
+        .auto_shrink([false, false])
+        .show(ui, |ui| {
+            rows_ui(ui, "FAPs", &faps, plotted);
+            rows_ui(ui, "BAPs", &baps, plotted);
+        });
+    ui.separator();
+    curves::show(ui, app);
+}
+
+fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param>) {
+    ui.label(RichText::new(format!("{title} ({})", rows.len())).strong());
+    if rows.is_empty() {
+        ui.weak("none at this frame");
+        return;
+    }
+    egui::Grid::new(title)
+        .num_columns(5)
+        .striped(true)
+        .spacing([8.0, 2.0])
+        .show(ui, |ui| {
+            for r in rows {
+                let mut on = plotted.contains(&r.param);
+                if ui.checkbox(&mut on, "").on_hover_text("Plot").changed() {
+                    if on {
+                        plotted.push(r.param);
+                    } else {
+                        plotted.retain(|p| *p != r.param);
+                    }
+                }
+                let number = match r.param {
+                    Param::Fap(n) => u32::from(n),
+                    Param::Bap(n) => u32::from(n),
+                };
+                let text = |s: String| {
+                    let t = RichText::new(s).monospace();
+                    if r.active { t } else { t.weak() }
+                };
+                ui.label(text(format!("{number:>3}")));
+                ui.label(text(r.name.to_string()));
+                ui.label(text(format!("{:>8}", r.value)));
+                ui.label(text(r.physical.clone().unwrap_or_default()));
+                ui.end_row();
+            }
+        });
+}
+
+impl App {
+    /// What physical values need from the character.
+    pub fn units(&self) -> Units {
+        match &self.scene {
+            Some(s) => Units {
+                mm_per_unit: 1000.0 / s.character.avatar.units_per_metre,
+                fapu: s.character.face.as_ref().ok().map(|f| f.fapu()),
+            },
+            None => Units {
+                mm_per_unit: 1000.0,
+                fapu: None,
+            },
+        }
+    }
+
+    /// The FAPs and BAPs of a picked joint or feature point, and its title.
+    pub fn selection_params(&self, pick: &Pick) -> (Vec<u8>, Vec<u16>, String) {
+        match pick {
+            Pick::FeaturePoint(label) => {
+                let faps = standard::fap::FAPS
+                    .iter()
+                    .filter(|d| {
+                        d.feature_point == Some(label.as_str())
+                            || d.feature_point_2 == Some(label.as_str())
+                    })
+                    .map(|d| d.number)
+                    .collect();
+                let desc =
+                    standard::feature_points::feature_point(label).map_or("", |d| d.description);
+                (faps, Vec::new(), format!("feature point {label} {desc}"))
+            }
+            Pick::Joint(k) => {
+                let joint = self
+                    .scene
+                    .as_ref()
+                    .and_then(|s| s.character.avatar.joints.get(*k));
+                let hanim = joint.and_then(|j| j.hanim);
+                let baps = standard::bap::BAPS
+                    .iter()
+                    .filter(|d| hanim.is_some() && d.joint == hanim)
+                    .map(|d| d.number)
+                    .collect();
+                let name = joint.map_or("?".to_string(), |j| j.name.clone());
+                let title = match hanim {
+                    Some(h) if h != name => format!("joint {name} ({h})"),
+                    _ => format!("joint {name}"),
+                };
+                (Vec::new(), baps, title)
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::anim::{ParamMask, TrackBuilder, TrackKind};
+
+    #[test]
+    fn rows_carry_units_and_names() {
+        let mut face = TrackBuilder::new(TrackKind::Face, 25.0);
+        face.push(
+            0,
+            ParamMask::from_indices(&[0, 2, 47]),
+            &[10.0, 3.0, 63.0, 0.0, 512.0, 100_000.0],
+        )
+        .unwrap();
+        let mut body = TrackBuilder::new(TrackKind::Body, 25.0);
+        body.push(0, ParamMask::from_indices(&[38, 181]), &[157_080.0, 25.0])
+            .unwrap();
+        let anim = crate::anim::Animation {
+            name: String::new(),
+            face: Some(face.finish()),
+            body: Some(body.finish()),
+        };
+        let f = anim.frame(0);
+        let units = Units {
+            mm_per_unit: 1000.0,
+            fapu: None,
+        };
+        let faps = fap_rows(&f, units, false, None);
+        assert_eq!(faps.len(), 2);
+        assert_eq!(faps[0].name, "open_jaw");
+        assert_eq!(faps[0].physical, None);
+        // FAP 48 head_pitch in AU.
+        assert_eq!(faps[1].physical.as_deref(), Some("57.30°"));
+        let baps = bap_rows(&f, false, None);
+        assert_eq!(baps[0].name, "r_elbow_flexion");
+        assert_eq!(baps[0].physical.as_deref(), Some("90.00°"));
+        assert_eq!(baps[1].physical.as_deref(), Some("25.0 mm"));
+        assert!(viseme_text(&f).unwrap().starts_with("aa 100 % + TH 0 %"));
+        assert_eq!(expression_text(&f), None);
+    }
+}

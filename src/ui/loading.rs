@@ -1,0 +1,293 @@
+//! Loading off the UI thread: the files a user names or drops (paired by base name:
+//! `x.fap` + `x.bap`, and `x.wav`, `x.epf` beside them), read and combined on a worker thread
+//! into a [`Document`]. A failed load reports its error and leaves the current document alone.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+
+use crate::anim::{Animation, Track};
+use crate::load::{self, LoadedFile};
+
+/// Extensions looked for beside a named file with the same base name.
+const COMPANIONS: [&str; 5] = ["fap", "bap", "fba", "wav", "epf"];
+
+/// A loaded animation and what the timeline shows about it.
+#[derive(Debug, Clone, Default)]
+pub struct Document {
+    /// What the title bar shows: the base name(s) of the files.
+    pub title: String,
+    /// The animation files it came from.
+    pub files: Vec<PathBuf>,
+    /// The combined animation.
+    pub animation: Animation,
+    /// Reader warnings (`file:line:col: warning: ...`).
+    pub warnings: Vec<String>,
+    /// Grid frames where the face track's mask changes (and its first frame).
+    pub face_markers: Vec<u64>,
+    /// Grid frames where the body track's mask changes (and its first frame).
+    pub body_markers: Vec<u64>,
+    /// Grid frames of the I-planes of an `.fba` stream.
+    pub i_planes: Vec<u64>,
+    /// A `.wav` beside the animation (shown; not played).
+    pub audio: Option<PathBuf>,
+    /// An `.epf` beside the animation (checked; shown).
+    pub epf: Option<PathBuf>,
+}
+
+impl Document {
+    /// Builds the document of loaded files; `None` paths (the demo) still get markers.
+    pub fn from_loaded(files: &[LoadedFile], title: String) -> Result<Document, String> {
+        let animation = load::combine(files).map_err(|e| e.to_string())?;
+        if animation.face.is_none() && animation.body.is_none() {
+            return Err("no animation in the files (expected a .fap, .bap or .fba)".into());
+        }
+        let fps = animation.fps();
+        let grid = |number: u32, track_fps: f64| -> u64 {
+            if track_fps == fps {
+                u64::from(number)
+            } else {
+                (f64::from(number) / track_fps * fps).floor() as u64
+            }
+        };
+        let markers = |t: Option<&Track>| -> Vec<u64> {
+            let Some(t) = t else { return Vec::new() };
+            let mut out = Vec::new();
+            let mut previous = None;
+            for r in t.frames() {
+                if previous != Some(*r.mask) {
+                    out.push(grid(r.number, t.fps()));
+                    previous = Some(*r.mask);
+                }
+            }
+            out.dedup();
+            out
+        };
+        let mut i_planes = Vec::new();
+        for f in files {
+            if let Some(s) = &f.stream {
+                let rate = s.frame_rate.unwrap_or(fps);
+                i_planes.extend(
+                    s.planes
+                        .iter()
+                        .filter(|p| p.is_intra)
+                        .map(|p| grid(p.frame_number, rate)),
+                );
+            }
+        }
+        i_planes.sort_unstable();
+        i_planes.dedup();
+        Ok(Document {
+            title,
+            files: files.iter().map(|f| f.path.clone()).collect(),
+            face_markers: markers(animation.face.as_ref()),
+            body_markers: markers(animation.body.as_ref()),
+            warnings: files
+                .iter()
+                .flat_map(|f| f.warnings.iter().map(ToString::to_string))
+                .collect(),
+            animation,
+            i_planes,
+            audio: None,
+            epf: None,
+        })
+    }
+
+    /// The bundled demo (`assets/demo.fap` + `assets/demo.bap`).
+    pub fn demo() -> Result<Document, String> {
+        let files = load::demo().map_err(|e| e.to_string())?;
+        Document::from_loaded(&files, "demo".into())
+    }
+
+    /// Reads `paths` (with their same-named companions) into a document.
+    pub fn load(paths: &[PathBuf]) -> Result<Document, String> {
+        let set = pair_files(paths);
+        let mut loaded = Vec::new();
+        let mut audio = None;
+        let mut epf = None;
+        for p in &set {
+            match extension(p).as_deref() {
+                Some("wav") => audio = Some(p.clone()),
+                Some("epf") => {
+                    crate::formats::epf::read_epf_file(p).map_err(|e| e.to_string())?;
+                    epf = Some(p.clone());
+                }
+                _ => loaded.push(load::load_file(p).map_err(|e| e.to_string())?),
+            }
+        }
+        let mut title: Vec<String> = set
+            .iter()
+            .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+            .collect();
+        title.dedup();
+        let mut doc = Document::from_loaded(&loaded, title.join(" + "))?;
+        doc.audio = audio;
+        doc.epf = epf;
+        Ok(doc)
+    }
+}
+
+fn extension(p: &Path) -> Option<String> {
+    p.extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+}
+
+/// The files to read for `paths`: each named file, then the existing `.fap`, `.bap`, `.wav` and
+/// `.epf` with the same base name beside it (an `.fba` already holds face and body: no `.fap`
+/// or `.bap` is added to it). Order kept, no duplicates.
+pub fn pair_files(paths: &[PathBuf]) -> Vec<PathBuf> {
+    let mut out: Vec<PathBuf> = Vec::new();
+    let push = |out: &mut Vec<PathBuf>, p: PathBuf| {
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    };
+    for p in paths {
+        push(&mut out, p.clone());
+    }
+    let has = |out: &[PathBuf], ext: &str| out.iter().any(|p| extension(p).as_deref() == Some(ext));
+    for p in paths {
+        for ext in COMPANIONS {
+            let c = p.with_extension(ext);
+            let animation = matches!(ext, "fap" | "bap" | "fba");
+            // One face and one body source only: do not pair a second one.
+            let taken = has(&out, ext)
+                || (animation && has(&out, "fba"))
+                || (ext == "fba" && (has(&out, "fap") || has(&out, "bap")));
+            if !taken && c != *p && c.is_file() {
+                push(&mut out, c);
+            }
+        }
+    }
+    out
+}
+
+/// A finished load: its request number and the document or the error to show.
+type Outcome = (u64, Result<Document, String>);
+
+/// Runs loads on worker threads and hands back the newest one that finished.
+pub struct Loader {
+    tx: Sender<Outcome>,
+    rx: Receiver<Outcome>,
+    requested: u64,
+    pending: u64,
+}
+
+impl Default for Loader {
+    fn default() -> Self {
+        let (tx, rx) = channel();
+        Loader {
+            tx,
+            rx,
+            requested: 0,
+            pending: 0,
+        }
+    }
+}
+
+impl Loader {
+    /// Starts loading `paths` on a worker thread.
+    pub fn request(&mut self, paths: Vec<PathBuf>) {
+        self.requested += 1;
+        self.pending += 1;
+        let id = self.requested;
+        let tx = self.tx.clone();
+        let spawned = std::thread::Builder::new()
+            .name("fbaview-load".into())
+            .spawn(move || {
+                let result = std::panic::catch_unwind(|| Document::load(&paths))
+                    .unwrap_or_else(|_| Err("internal error while loading".into()));
+                // The receiver lives as long as the app; a failed send means it is gone.
+                let _ = tx.send((id, result));
+            });
+        if let Err(e) = spawned {
+            let _ = self
+                .tx
+                .send((id, Err(format!("could not start loading: {e}"))));
+        }
+    }
+
+    /// Loads still running.
+    pub fn pending(&self) -> u64 {
+        self.pending
+    }
+
+    /// Finished loads since the last call, oldest first; results of loads that a newer request
+    /// superseded while running are dropped.
+    pub fn poll(&mut self) -> Vec<Result<Arc<Document>, String>> {
+        let mut out = Vec::new();
+        while let Ok((id, r)) = self.rx.try_recv() {
+            self.pending = self.pending.saturating_sub(1);
+            if id == self.requested || r.is_err() {
+                out.push(r.map(Arc::new));
+            }
+        }
+        out
+    }
+
+    /// Waits (at most `timeout`) until no load is running; for tests and the smoke script.
+    pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<Result<Arc<Document>, String>> {
+        let deadline = std::time::Instant::now() + timeout;
+        let mut out = self.poll();
+        while self.pending > 0 {
+            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            match self.rx.recv_timeout(left) {
+                Ok((id, r)) => {
+                    self.pending -= 1;
+                    if id == self.requested || r.is_err() {
+                        out.push(r.map(Arc::new));
+                    }
+                }
+                Err(_) => break,
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn demo_has_markers_on_both_tracks() {
+        let d = Document::demo().unwrap();
+        assert!(d.animation.frame_count() > 10);
+        assert_eq!(d.face_markers.first(), Some(&0));
+        assert!(!d.body_markers.is_empty());
+        assert!(d.i_planes.is_empty());
+    }
+
+    #[test]
+    fn pairs_by_base_name() {
+        let dir = tempfile::tempdir().unwrap();
+        for n in ["x.fap", "x.bap", "x.wav", "y.bap"] {
+            std::fs::write(dir.path().join(n), "").unwrap();
+        }
+        let got = pair_files(&[dir.path().join("x.fap")]);
+        let names: Vec<_> = got
+            .iter()
+            .map(|p| p.file_name().unwrap().to_str().unwrap().to_owned())
+            .collect();
+        assert_eq!(names, ["x.fap", "x.bap", "x.wav"]);
+        // A body file already named is not replaced by the same-named one.
+        let got = pair_files(&[dir.path().join("x.fap"), dir.path().join("y.bap")]);
+        assert_eq!(got.len(), 3, "{got:?}");
+    }
+
+    #[test]
+    fn a_bad_file_is_an_error_with_its_position() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("bad.fap");
+        std::fs::write(&p, "2.1 bad 25 3\n1 1 x\n").unwrap();
+        let e = Document::load(&[p]).unwrap_err();
+        assert!(e.contains("bad.fap"), "{e}");
+        let mut l = Loader::default();
+        l.request(vec![dir.path().join("missing.bap")]);
+        let r = l.wait(std::time::Duration::from_secs(10));
+        assert_eq!(r.len(), 1);
+        assert!(r[0].is_err());
+        assert_eq!(l.pending(), 0);
+    }
+}

@@ -1,0 +1,103 @@
+//! F12: the whole window (3D view and panels) drawn once more into an offscreen texture, read
+//! back and written as a PNG. Surfaces may not allow copies (GL: graphics-stack.md §3), so the
+//! screenshot never reads the swapchain.
+
+use std::path::{Path, PathBuf};
+
+use image::RgbaImage;
+
+use crate::render::readback::Readback;
+use crate::render::{Gpu, RenderError};
+
+/// Draws `jobs` (already uploaded by `update_buffers`) into a texture of `format` and `size`
+/// and reads it back as RGBA.
+pub fn capture(
+    gpu: &Gpu,
+    egui_renderer: &egui_wgpu::Renderer,
+    jobs: &[egui::ClippedPrimitive],
+    screen: &egui_wgpu::ScreenDescriptor,
+    format: wgpu::TextureFormat,
+) -> Result<RgbaImage, RenderError> {
+    let [width, height] = screen.size_in_pixels;
+    let device = gpu.device();
+    let texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("screenshot"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let readback = Readback::new(device, width, height);
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("screenshot"),
+    });
+    {
+        let mut pass = encoder
+            .begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("screenshot"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            })
+            .forget_lifetime();
+        egui_renderer.render(&mut pass, jobs, screen);
+    }
+    readback.encode_copy(&mut encoder, &texture);
+    gpu.queue().submit([encoder.finish()]);
+    let mut image = RgbaImage::new(width, height);
+    readback.read_into(device, &mut image)?;
+    if matches!(
+        format,
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+    ) {
+        for p in image.pixels_mut() {
+            p.0.swap(0, 2);
+        }
+    }
+    for p in image.pixels_mut() {
+        p.0[3] = 255;
+    }
+    Ok(image)
+}
+
+/// `fbaview-YYYYMMDD-HHMMSS-N.png`-like name in `dir`: seconds since the epoch and a counter,
+/// never an existing file.
+pub fn next_path(dir: &Path) -> PathBuf {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    (0u32..)
+        .map(|n| dir.join(format!("fbaview-{secs}-{n}.png")))
+        .find(|p| !p.exists())
+        .unwrap_or_else(|| dir.join("fbaview.png"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn next_path_skips_existing_files() {
+        let d = tempfile::tempdir().unwrap();
+        let a = next_path(d.path());
+        std::fs::write(&a, b"x").unwrap();
+        let b = next_path(d.path());
+        assert_ne!(a, b);
+        assert_eq!(b.extension().unwrap(), "png");
+    }
+}

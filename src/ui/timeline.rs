@@ -1,0 +1,404 @@
+//! The timeline across the full width: a ruler in frames and seconds, the play range, the
+//! playhead (drag anywhere on the ruler or the lanes to scrub; scrubbing pauses), and one lane
+//! per track with enable, solo and offset, its extent, markers where the mask changes and, for
+//! `.fba` streams, the I-planes.
+
+use egui::{Align2, Color32, FontId, Rect, Sense, Stroke, StrokeKind, pos2, vec2};
+
+use super::app::App;
+use super::lanes::LaneKind;
+
+/// Width of the lane headers on the left.
+pub const HEADER_WIDTH: f32 = 230.0;
+/// Height of the ruler.
+const RULER_HEIGHT: f32 = 24.0;
+/// Height of one lane.
+const LANE_HEIGHT: f32 = 24.0;
+
+const PLAYHEAD: Color32 = Color32::from_rgb(230, 70, 60);
+const RANGE_EDGE: Color32 = Color32::from_rgb(90, 170, 250);
+const FACE: Color32 = Color32::from_rgb(70, 150, 140);
+const BODY: Color32 = Color32::from_rgb(150, 110, 190);
+const MASK_MARK: Color32 = Color32::from_rgb(230, 230, 230);
+const I_PLANE: Color32 = Color32::from_rgb(250, 200, 60);
+
+/// Where the timeline's time area was last laid out: frame `0` at `left`, the last frame's end
+/// at `right`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimelineGeometry {
+    /// The time area (ruler and lanes), in points.
+    pub area: Rect,
+    /// Frames shown (the whole grid).
+    pub frames: u64,
+}
+
+impl TimelineGeometry {
+    /// The x of frame position `f` (frames, fractional).
+    pub fn x_of(&self, f: f64) -> f32 {
+        self.area.left() + (f / self.frames.max(1) as f64) as f32 * self.area.width()
+    }
+
+    /// The frame position (fractional) at `x`, clamped to the grid.
+    pub fn frame_at(&self, x: f32) -> f64 {
+        let u = ((x - self.area.left()) / self.area.width().max(1.0)).clamp(0.0, 1.0);
+        (f64::from(u) * self.frames.max(1) as f64).min(self.frames.saturating_sub(1) as f64)
+    }
+}
+
+/// What a drag on the time area moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DragTarget {
+    /// The playhead (scrubbing).
+    Playhead,
+    /// The first frame of the play range.
+    RangeIn,
+    /// The last frame of the play range.
+    RangeOut,
+}
+
+/// Draws the lanes and the ruler, and handles scrubbing.
+pub fn show(ui: &mut egui::Ui, app: &mut App) {
+    let lanes: Vec<LaneKind> = LaneKind::ALL
+        .into_iter()
+        .filter(|k| match k {
+            LaneKind::Face => app.doc.animation.face.is_some(),
+            LaneKind::Body => app.doc.animation.body.is_some(),
+        })
+        .collect();
+    let rows = lanes.len() + usize::from(app.doc.audio.is_some());
+    let width = ui.available_width();
+    let height = RULER_HEIGHT + rows as f32 * LANE_HEIGHT + 4.0;
+    let (outer, _) = ui.allocate_exact_size(vec2(width, height), Sense::hover());
+    let area = Rect::from_min_max(
+        pos2(outer.left() + HEADER_WIDTH, outer.top()),
+        pos2(outer.right() - 8.0, outer.bottom()),
+    );
+    let geo = TimelineGeometry {
+        area,
+        frames: app.transport.frame_count(),
+    };
+    app.timeline = Some(geo);
+
+    // Lane headers: real widgets in the left column.
+    for (row, kind) in lanes.iter().enumerate() {
+        let top = outer.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
+        let rect = Rect::from_min_size(
+            pos2(outer.left(), top),
+            vec2(HEADER_WIDTH - 6.0, LANE_HEIGHT),
+        );
+        let mut header = ui.new_child(
+            egui::UiBuilder::new()
+                .max_rect(rect)
+                .layout(egui::Layout::left_to_right(egui::Align::Center)),
+        );
+        lane_header(&mut header, app, *kind);
+    }
+    if let Some(audio) = &app.doc.audio {
+        let top = outer.top() + RULER_HEIGHT + lanes.len() as f32 * LANE_HEIGHT;
+        let rect = Rect::from_min_size(
+            pos2(outer.left(), top),
+            vec2(HEADER_WIDTH - 6.0, LANE_HEIGHT),
+        );
+        let name = audio
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        ui.painter().text(
+            rect.left_center() + vec2(4.0, 0.0),
+            Align2::LEFT_CENTER,
+            format!("Audio: {name} (not played)"),
+            FontId::proportional(12.0),
+            ui.visuals().weak_text_color(),
+        );
+    }
+
+    let response = ui
+        .interact(
+            area,
+            ui.scope_id().with("timeline-area"),
+            Sense::click_and_drag(),
+        )
+        .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "Timeline"));
+    handle_drag(ui, app, &response, geo);
+
+    let painter = ui.painter_at(outer);
+    paint_ruler(&painter, ui, app, geo);
+    for (row, kind) in lanes.iter().enumerate() {
+        let top = area.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
+        let strip = Rect::from_min_max(
+            pos2(area.left(), top + 2.0),
+            pos2(area.right(), top + LANE_HEIGHT - 2.0),
+        );
+        paint_lane(&painter, app, *kind, strip, geo);
+    }
+    // The play range: everything outside it dimmed.
+    let (lo, hi) = app.transport.range();
+    let dim = Color32::from_black_alpha(110);
+    let (x_in, x_out) = (geo.x_of(lo as f64), geo.x_of(hi as f64 + 1.0));
+    if x_in > area.left() {
+        painter.rect_filled(
+            Rect::from_min_max(area.left_top(), pos2(x_in, area.bottom())),
+            0.0,
+            dim,
+        );
+    }
+    if x_out < area.right() {
+        painter.rect_filled(
+            Rect::from_min_max(pos2(x_out, area.top()), area.right_bottom()),
+            0.0,
+            dim,
+        );
+    }
+    for x in [x_in, x_out] {
+        painter.line_segment(
+            [pos2(x, area.top()), pos2(x, area.top() + RULER_HEIGHT)],
+            Stroke::new(2.0, RANGE_EDGE),
+        );
+    }
+    // The playhead.
+    let x = geo.x_of(app.transport.position());
+    painter.line_segment(
+        [pos2(x, area.top()), pos2(x, area.bottom())],
+        Stroke::new(2.0, PLAYHEAD),
+    );
+    let head = [
+        pos2(x - 6.0, area.top()),
+        pos2(x + 6.0, area.top()),
+        pos2(x, area.top() + 8.0),
+    ];
+    painter.add(egui::Shape::convex_polygon(
+        head.to_vec(),
+        PLAYHEAD,
+        Stroke::NONE,
+    ));
+}
+
+fn lane_header(ui: &mut egui::Ui, app: &mut App, kind: LaneKind) {
+    let lane = app.lanes.get_mut(kind);
+    let before = *lane;
+    ui.checkbox(&mut lane.enabled, "")
+        .on_hover_text("Enable this track");
+    ui.label(kind.title());
+    ui.toggle_value(&mut lane.solo, "S")
+        .on_hover_text("Solo: play only the soloed tracks");
+    ui.add(
+        egui::DragValue::new(&mut lane.offset)
+            .range(-100_000..=100_000)
+            .suffix(" f"),
+    )
+    .on_hover_text("Offset in frames (positive: later)");
+    if *lane != before {
+        app.refresh_pose();
+    }
+}
+
+fn handle_drag(ui: &egui::Ui, app: &mut App, r: &egui::Response, geo: TimelineGeometry) {
+    let Some(pos) = r.interact_pointer_pos() else {
+        if !r.dragged() {
+            app.timeline_drag = None;
+        }
+        return;
+    };
+    if r.drag_started()
+        || r.clicked()
+        || (r.is_pointer_button_down_on() && app.timeline_drag.is_none())
+    {
+        // On the ruler, near a range edge: move that edge; anywhere else: scrub.
+        let (lo, hi) = app.transport.range();
+        let on_ruler = pos.y < geo.area.top() + RULER_HEIGHT;
+        let near = |f: f64| (geo.x_of(f) - pos.x).abs() <= 5.0;
+        let target = if on_ruler && near(lo as f64) && lo != 0 {
+            DragTarget::RangeIn
+        } else if on_ruler && near(hi as f64 + 1.0) && hi + 1 != geo.frames {
+            DragTarget::RangeOut
+        } else {
+            DragTarget::Playhead
+        };
+        app.timeline_drag = Some(target);
+    }
+    let f = geo.frame_at(pos.x);
+    match app.timeline_drag {
+        Some(DragTarget::Playhead) => {
+            app.transport.playing = false;
+            app.transport.seek(f);
+        }
+        Some(DragTarget::RangeIn) => app.transport.set_range_in(f.round() as u64),
+        Some(DragTarget::RangeOut) => app
+            .transport
+            .set_range_out((f.round() as u64).saturating_sub(1)),
+        None => {}
+    }
+    if r.drag_stopped() || (!r.dragged() && !r.is_pointer_button_down_on()) {
+        app.timeline_drag = None;
+    }
+    ui.ctx().request_repaint();
+}
+
+/// Tick spacing: the smallest of 1, 2, 5, 10, 25, 50, 100, … frames that leaves `min_px`.
+fn tick_step(px_per_frame: f32, min_px: f32) -> u64 {
+    let mut base = 1u64;
+    loop {
+        for m in [1, 2, 5] {
+            let s = base * m;
+            if s as f32 * px_per_frame >= min_px {
+                return s;
+            }
+        }
+        base *= 10;
+        if base > 1_000_000_000 {
+            return base;
+        }
+    }
+}
+
+fn paint_ruler(painter: &egui::Painter, ui: &egui::Ui, app: &App, geo: TimelineGeometry) {
+    let area = geo.area;
+    let ruler = Rect::from_min_size(area.left_top(), vec2(area.width(), RULER_HEIGHT));
+    painter.rect_filled(ruler, 2.0, ui.visuals().extreme_bg_color);
+    let fps = app.transport.fps();
+    let ppf = area.width() / geo.frames.max(1) as f32;
+    let major = tick_step(ppf, 80.0);
+    let minor = tick_step(ppf, 8.0).min(major);
+    let text = ui.visuals().text_color();
+    let weak = ui.visuals().weak_text_color();
+    let mut f = 0;
+    while f <= geo.frames {
+        let x = geo.x_of(f as f64);
+        let is_major = f % major == 0;
+        let h = if is_major { 10.0 } else { 4.0 };
+        painter.line_segment(
+            [pos2(x, ruler.bottom() - h), pos2(x, ruler.bottom())],
+            Stroke::new(1.0, if is_major { text } else { weak }),
+        );
+        if is_major && x + 40.0 < area.right() + 20.0 {
+            painter.text(
+                pos2(x + 3.0, ruler.top() + 1.0),
+                Align2::LEFT_TOP,
+                format!("{f}  {:.2}s", f as f64 / fps),
+                FontId::monospace(10.0),
+                text,
+            );
+        }
+        f += minor;
+    }
+    let x = geo.x_of(app.transport.position());
+    let label = format!("{}", app.transport.frame());
+    let galley = painter.layout_no_wrap(label, FontId::monospace(11.0), Color32::WHITE);
+    let r = Rect::from_min_size(
+        pos2(x + 7.0, ruler.top() + 10.0),
+        galley.size() + vec2(6.0, 0.0),
+    );
+    let r = r.translate(vec2((area.right() - r.right()).min(0.0), 0.0));
+    painter.rect_filled(r, 2.0, PLAYHEAD);
+    painter.galley(r.min + vec2(3.0, 0.0), galley, Color32::WHITE);
+}
+
+fn paint_lane(
+    painter: &egui::Painter,
+    app: &App,
+    kind: LaneKind,
+    strip: Rect,
+    geo: TimelineGeometry,
+) {
+    let anim = &app.doc.animation;
+    let (track, markers, colour) = match kind {
+        LaneKind::Face => (anim.face.as_ref(), &app.doc.face_markers, FACE),
+        LaneKind::Body => (anim.body.as_ref(), &app.doc.body_markers, BODY),
+    };
+    let Some(track) = track else { return };
+    let audible = app.lanes.audible(kind);
+    let offset = app.lanes.get(kind).offset as f64;
+    let fps = anim.fps();
+    let (start, end) = match track.number_range() {
+        Some((a, b)) => {
+            let scale = fps / track.fps();
+            (
+                f64::from(a) * scale + offset,
+                f64::from(b + 1) * scale + offset,
+            )
+        }
+        None => (offset, offset),
+    };
+    let colour = if audible {
+        colour
+    } else {
+        colour.gamma_multiply(0.3)
+    };
+    let x0 = geo.x_of(start).max(strip.left());
+    let x1 = geo.x_of(end).min(strip.right());
+    painter.rect_stroke(
+        strip,
+        2.0,
+        Stroke::new(1.0, Color32::from_gray(60)),
+        StrokeKind::Inside,
+    );
+    if x1 > x0 {
+        painter.rect_filled(
+            Rect::from_min_max(pos2(x0, strip.top()), pos2(x1, strip.bottom())),
+            2.0,
+            colour.gamma_multiply(0.55),
+        );
+    }
+    // One mark per pixel column at most.
+    let mut last_px = i64::MIN;
+    for &m in markers {
+        let x = geo.x_of(m as f64 + offset);
+        if x < strip.left() || x > strip.right() || x.round() as i64 == last_px {
+            continue;
+        }
+        last_px = x.round() as i64;
+        painter.line_segment(
+            [pos2(x, strip.top() + 3.0), pos2(x, strip.bottom() - 3.0)],
+            Stroke::new(
+                1.0,
+                MASK_MARK.gamma_multiply(if audible { 0.8 } else { 0.3 }),
+            ),
+        );
+    }
+    let mut last_px = i64::MIN;
+    for &p in &app.doc.i_planes {
+        let x = geo.x_of(p as f64 + offset);
+        if x < strip.left() || x > strip.right() || x.round() as i64 == last_px {
+            continue;
+        }
+        last_px = x.round() as i64;
+        let c = pos2(x, strip.bottom() - 4.0);
+        let d = [
+            c + vec2(0.0, -4.0),
+            c + vec2(4.0, 0.0),
+            c + vec2(0.0, 4.0),
+            c + vec2(-4.0, 0.0),
+        ];
+        painter.add(egui::Shape::convex_polygon(
+            d.to_vec(),
+            I_PLANE,
+            Stroke::NONE,
+        ));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tick_steps_are_round_numbers() {
+        assert_eq!(tick_step(10.0, 8.0), 1);
+        assert_eq!(tick_step(1.0, 80.0), 100);
+        assert_eq!(tick_step(0.3, 80.0), 500);
+        assert_eq!(tick_step(0.0, 80.0), 10_000_000_000);
+    }
+
+    #[test]
+    fn geometry_maps_frames_and_back() {
+        let g = TimelineGeometry {
+            area: Rect::from_min_size(pos2(100.0, 0.0), vec2(1000.0, 50.0)),
+            frames: 100,
+        };
+        assert_eq!(g.x_of(50.0), 600.0);
+        assert_eq!(g.frame_at(600.0), 50.0);
+        assert_eq!(g.frame_at(-5.0), 0.0);
+        assert_eq!(g.frame_at(5000.0), 99.0);
+    }
+}

@@ -1,0 +1,55 @@
+//! The toolbar above the 3D view: the document, camera presets, overlay switches, panels.
+
+use super::app::{App, CameraPreset};
+
+/// Draws the toolbar.
+pub fn show(ui: &mut egui::Ui, app: &mut App) {
+    ui.horizontal_wrapped(|ui| {
+        ui.strong(format!("fbaview — {}", app.doc.title));
+        if app.loading() {
+            ui.spinner();
+            ui.label("loading…");
+        }
+        ui.separator();
+        let aspect = app.viewport_aspect();
+        for (label, preset, key) in [
+            ("Front", CameraPreset::Front, "1"),
+            ("Side", CameraPreset::Side, "3"),
+            ("Face", CameraPreset::Face, "F"),
+        ] {
+            if ui
+                .selectable_label(app.preset == preset, label)
+                .on_hover_text(format!("Camera preset ({key})"))
+                .clicked()
+            {
+                app.apply_preset(preset, aspect);
+            }
+        }
+        if ui
+            .button("Reset")
+            .on_hover_text("Reset the camera (R)")
+            .clicked()
+        {
+            app.apply_preset(app.preset, aspect);
+        }
+        ui.checkbox(&mut app.view.follow, "Follow")
+            .on_hover_text("Keep the camera on the figure (C)");
+        ui.separator();
+        let o = &mut app.view.overlays;
+        ui.checkbox(&mut o.skeleton, "Skeleton");
+        ui.checkbox(&mut o.joints, "Joints");
+        ui.checkbox(&mut o.feature_points, "Feature points");
+        let vectors = ui
+            .checkbox(&mut app.view.fap_vectors, "FAP vectors")
+            .on_hover_text("From each feature point's neutral position to where the FAPs move it");
+        if vectors.changed() {
+            app.refresh_pose();
+        }
+        ui.checkbox(&mut app.view.labels, "Labels");
+        ui.checkbox(&mut app.view.overlays.grid, "Grid");
+        ui.separator();
+        ui.toggle_value(&mut app.inspector.open, "Inspector");
+        ui.toggle_value(&mut app.show_stats, "Stats")
+            .on_hover_text("Frame times (F3)");
+    });
+}

@@ -1,0 +1,111 @@
+//! The transport row above the timeline: play/pause, direction, steps, loop, speed, mode,
+//! play range and the playhead read out in frames and seconds.
+
+use super::app::App;
+use super::transport::{PlayMode, SPEED_PRESETS, SPEED_RANGE};
+
+/// Draws the transport row.
+pub fn show(ui: &mut egui::Ui, app: &mut App) {
+    let t = &mut app.transport;
+    ui.horizontal(|ui| {
+        if ui
+            .button("|<<")
+            .on_hover_text("To the start of the play range (Home)")
+            .clicked()
+        {
+            t.go_start();
+        }
+        if ui
+            .button("<|")
+            .on_hover_text("Back one frame (Left)")
+            .clicked()
+        {
+            t.step(-1);
+        }
+        let label = if t.playing { "Pause" } else { "Play" };
+        if ui
+            .add(egui::Button::new(label).min_size(egui::vec2(56.0, 0.0)))
+            .on_hover_text("Play or pause (Space; Ctrl+Shift+Space plays backwards)")
+            .clicked()
+        {
+            t.toggle_play();
+        }
+        if ui
+            .button("|>")
+            .on_hover_text("Forward one frame (Right)")
+            .clicked()
+        {
+            t.step(1);
+        }
+        if ui
+            .button(">>|")
+            .on_hover_text("To the end of the play range (End)")
+            .clicked()
+        {
+            t.go_end();
+        }
+        ui.toggle_value(&mut t.reverse, "Reverse")
+            .on_hover_text("Play backwards");
+        ui.toggle_value(&mut t.looping, "Loop")
+            .on_hover_text("Loop (L)");
+        ui.separator();
+
+        let mut speed = t.speed();
+        egui::ComboBox::new("speed", "Speed")
+            .width(64.0)
+            .selected_text(format!("{speed:.2}×"))
+            .show_ui(ui, |ui| {
+                for p in SPEED_PRESETS {
+                    ui.selectable_value(&mut speed, p, format!("{p}×"));
+                }
+            });
+        ui.add(
+            egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+                .logarithmic(true)
+                .show_value(false),
+        )
+        .on_hover_text("Playback speed");
+        t.set_speed(speed);
+        egui::ComboBox::new("mode", "Mode")
+            .width(96.0)
+            .selected_text(match t.mode {
+                PlayMode::RealTime => "Real time",
+                PlayMode::EveryFrame => "Every frame",
+            })
+            .show_ui(ui, |ui| {
+                ui.selectable_value(&mut t.mode, PlayMode::RealTime, "Real time")
+                    .on_hover_text("Follow the clock, skipping frames when drawing is slow");
+                ui.selectable_value(&mut t.mode, PlayMode::EveryFrame, "Every frame")
+                    .on_hover_text("Show every frame once, whatever the clock says");
+            });
+        ui.separator();
+
+        let last = t.frame_count() - 1;
+        let (mut lo, mut hi) = t.range();
+        ui.label("In");
+        let in_changed = ui
+            .add(egui::DragValue::new(&mut lo).range(0..=last))
+            .on_hover_text("First frame of the play range (I sets it at the playhead)")
+            .changed();
+        ui.label("Out");
+        let out_changed = ui
+            .add(egui::DragValue::new(&mut hi).range(0..=last))
+            .on_hover_text("Last frame of the play range (O sets it at the playhead)")
+            .changed();
+        if in_changed {
+            t.set_range_in(lo);
+        }
+        if out_changed {
+            t.set_range_out(hi);
+        }
+        ui.separator();
+        ui.monospace(format!(
+            "{:>5} / {}  {:.3} s / {:.3} s  {} fps",
+            t.frame(),
+            last,
+            t.time(),
+            t.frame_count() as f64 / t.fps(),
+            t.fps()
+        ));
+    });
+}

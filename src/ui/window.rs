@@ -1,0 +1,383 @@
+//! The window: a winit 0.30 [`ApplicationHandler`] driving egui-winit for input and egui-wgpu
+//! for drawing, with the 3D view rendered by [`ViewportRenderer`] into a texture first
+//! (graphics-stack.md §4.1). Everything the viewer knows lives in [`App`]; this file only moves
+//! events in and pixels out.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use winit::application::ApplicationHandler;
+use winit::event::WindowEvent;
+use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
+use winit::window::{Window, WindowId};
+
+use super::app::App;
+use super::render3d::ViewportRenderer;
+use super::screenshot;
+use crate::render::{Gpu, gpu::instance_descriptor};
+
+/// How the viewer starts.
+#[derive(Debug, Clone, Default)]
+pub struct ViewOptions {
+    /// Files to open (the bundled demo when empty).
+    pub files: Vec<PathBuf>,
+    /// Window size in logical pixels.
+    pub size: Option<(u32, u32)>,
+    /// Start playing.
+    pub play: bool,
+    /// Start at this frame.
+    pub frame: Option<u64>,
+    /// Overlays to switch on (`render --overlays` syntax).
+    pub overlays: Option<crate::stage::Overlays>,
+    /// Show the frame-time overlay.
+    pub stats: bool,
+    /// Close after this many frames, printing the frame-time statistics.
+    pub exit_after_frames: Option<u64>,
+    /// Write a screenshot here when closing after `exit_after_frames`.
+    pub screenshot: Option<PathBuf>,
+}
+
+/// Opens the viewer window and runs until it is closed.
+pub fn run(options: ViewOptions) -> Result<(), String> {
+    let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
+    let mut app = App::demo();
+    if !options.files.is_empty() {
+        app.open(options.files.clone());
+        // Start on the files rather than flashing the demo: wait briefly for the load.
+        app.wait_for_loads(Duration::from_secs(20));
+    }
+    if let Some(o) = options.overlays {
+        app.view.overlays = o;
+    }
+    if let Some(f) = options.frame {
+        app.transport.seek(f as f64);
+    }
+    app.show_stats = options.stats;
+    app.transport.playing = options.play;
+    let mut handler = Handler {
+        options,
+        app,
+        window: None,
+        error: None,
+        frames: 0,
+        last_start: None,
+    };
+    event_loop
+        .run_app(&mut handler)
+        .map_err(|e| format!("the event loop failed: {e}"))?;
+    match handler.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+struct Handler {
+    options: ViewOptions,
+    app: App,
+    window: Option<WindowState>,
+    error: Option<String>,
+    frames: u64,
+    last_start: Option<Instant>,
+}
+
+struct WindowState {
+    window: Arc<Window>,
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    gpu: Gpu,
+    egui_state: egui_winit::State,
+    egui_renderer: egui_wgpu::Renderer,
+    viewport: ViewportRenderer,
+}
+
+impl WindowState {
+    fn new(event_loop: &ActiveEventLoop, app: &App, size: (u32, u32)) -> Result<Self, String> {
+        let attrs = Window::default_attributes()
+            .with_title("fbaview")
+            .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1));
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .map_err(|e| format!("cannot create the window: {e}"))?,
+        );
+        let desc =
+            instance_descriptor().with_display_handle(Box::new(event_loop.owned_display_handle()));
+        let instance = wgpu::Instance::new(desc);
+        let surface = instance
+            .create_surface(window.clone())
+            .map_err(|e| format!("cannot draw into the window: {e}"))?;
+        let gpu = Gpu::new(instance, Some(&surface)).map_err(|e| e.to_string())?;
+        let caps = surface.get_capabilities(gpu.adapter());
+        let format = caps
+            .formats
+            .iter()
+            .copied()
+            .find(|f| !f.is_srgb())
+            .or_else(|| caps.formats.first().copied())
+            .ok_or("the window surface offers no format")?;
+        let inner = window.inner_size();
+        let config = wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            format,
+            width: inner.width.max(1),
+            height: inner.height.max(1),
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps
+                .alpha_modes
+                .first()
+                .copied()
+                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+            view_formats: vec![],
+            color_space: wgpu::SurfaceColorSpace::Auto,
+        };
+        surface.configure(gpu.device(), &config);
+        let ctx = egui::Context::default();
+        let egui_state = egui_winit::State::new(
+            ctx,
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            Some(gpu.device().limits().max_texture_dimension_2d as usize),
+        );
+        let egui_renderer =
+            egui_wgpu::Renderer::new(gpu.device(), format, egui_wgpu::RendererOptions::default());
+        let character = app.scene.as_ref().map(|s| s.character.as_ref());
+        let viewport = ViewportRenderer::new(&gpu, character).map_err(|e| e.to_string())?;
+        eprintln!("fbaview: drawing with {}", gpu.describe());
+        Ok(WindowState {
+            window,
+            surface,
+            config,
+            gpu,
+            egui_state,
+            egui_renderer,
+            viewport,
+        })
+    }
+
+    fn resize(&mut self, width: u32, height: u32) {
+        if width > 0 && height > 0 {
+            self.config.width = width;
+            self.config.height = height;
+            self.surface.configure(self.gpu.device(), &self.config);
+        }
+    }
+
+    /// Lays out, renders and presents one frame; returns how long until the next one is
+    /// needed (`None`: only on input) and the screenshot if one was asked for.
+    fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, String> {
+        let raw = self.egui_state.take_egui_input(&self.window);
+        let ctx = self.egui_state.egui_ctx().clone();
+        let out = ctx.run_ui(raw, |ui| app.ui(ui));
+        self.egui_state
+            .handle_platform_output(&self.window, out.platform_output);
+        let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        let screen = egui_wgpu::ScreenDescriptor {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point: out.pixels_per_point,
+        };
+        let repaint = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay);
+        let mut textures = out.textures_delta;
+        let (device, queue) = (self.gpu.device().clone(), self.gpu.queue().clone());
+
+        let frame = match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            _ => {
+                self.surface.configure(&device, &self.config);
+                // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
+                for (id, deltas) in textures.set.drain() {
+                    for d in &deltas {
+                        self.egui_renderer.update_texture(&device, &queue, id, d);
+                    }
+                }
+                for id in textures.free.drain() {
+                    self.egui_renderer.free_texture(&id);
+                }
+                return Ok(FrameOutcome {
+                    repaint: Some(Duration::ZERO),
+                    screenshot: None,
+                });
+            }
+        };
+        let view = frame
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("window frame"),
+        });
+        for (id, deltas) in textures.set.drain() {
+            for d in &deltas {
+                self.egui_renderer.update_texture(&device, &queue, id, d);
+            }
+        }
+        if let Err(e) = self
+            .viewport
+            .render(app, &mut encoder, &mut self.egui_renderer)
+        {
+            app.error = Some(format!("3D view: {e}"));
+        }
+        let extra =
+            self.egui_renderer
+                .update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
+        {
+            let mut pass = encoder
+                .begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("egui"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    ..Default::default()
+                })
+                .forget_lifetime();
+            self.egui_renderer.render(&mut pass, &jobs, &screen);
+        }
+        queue.submit(extra.into_iter().chain([encoder.finish()]));
+        let shot = screenshot.then(|| {
+            screenshot::capture(
+                &self.gpu,
+                &self.egui_renderer,
+                &jobs,
+                &screen,
+                self.config.format,
+            )
+        });
+        for id in textures.free.drain() {
+            self.egui_renderer.free_texture(&id);
+        }
+        self.window.pre_present_notify();
+        queue.present(frame);
+        Ok(FrameOutcome {
+            repaint,
+            screenshot: shot,
+        })
+    }
+}
+
+struct FrameOutcome {
+    repaint: Option<Duration>,
+    screenshot: Option<Result<image::RgbaImage, crate::render::RenderError>>,
+}
+
+impl Handler {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: String) {
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let Some(w) = &mut self.window else { return };
+        let start = Instant::now();
+        let last = self
+            .options
+            .exit_after_frames
+            .is_some_and(|n| self.frames + 1 >= n);
+        let wanted = std::mem::take(&mut self.app.screenshot_requested);
+        let shot = wanted || (last && self.options.screenshot.is_some());
+        let outcome = match w.frame(&mut self.app, shot) {
+            Ok(o) => o,
+            Err(e) => return self.fail(event_loop, e),
+        };
+        let work = start.elapsed();
+        if let Some(prev) = self.last_start {
+            self.app.stats.record(start - prev, work);
+        }
+        self.last_start = Some(start);
+        self.frames += 1;
+        if self.frames == 1 {
+            let s = w.window.inner_size();
+            eprintln!("fbaview: first frame presented ({}x{})", s.width, s.height);
+        }
+        if let Some(result) = outcome.screenshot {
+            let path = match (&self.options.screenshot, last && !wanted) {
+                (Some(p), true) => p.clone(),
+                _ => screenshot::next_path(std::path::Path::new(".")),
+            };
+            self.app.notice = Some(
+                match result.map_err(|e| e.to_string()).and_then(|img| {
+                    img.save(&path)
+                        .map_err(|e| format!("{}: {e}", path.display()))
+                }) {
+                    Ok(()) => {
+                        eprintln!("fbaview: screenshot {}", path.display());
+                        format!("Screenshot: {}", path.display())
+                    }
+                    Err(e) => format!("Screenshot failed: {e}"),
+                },
+            );
+        }
+        if last {
+            let i = self.app.stats.interval();
+            let k = self.app.stats.work();
+            eprintln!(
+                "fbaview: {} frames; frame interval mean {:.2} ms, p95 {:.2} ms, max {:.2} ms; UI work mean {:.2} ms, p95 {:.2} ms, max {:.2} ms",
+                self.frames, i.mean, i.p95, i.max, k.mean, k.p95, k.max
+            );
+            event_loop.exit();
+            return;
+        }
+        match outcome.repaint {
+            Some(d) if d.is_zero() || self.options.exit_after_frames.is_some() => {
+                w.window.request_redraw();
+            }
+            Some(d) if d < Duration::from_secs(3600) => {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + d));
+            }
+            _ => {}
+        }
+    }
+}
+
+impl ApplicationHandler for Handler {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        let size = self.options.size.unwrap_or((1280, 720));
+        match WindowState::new(event_loop, &self.app, size) {
+            Ok(w) => {
+                w.window.request_redraw();
+                self.window = Some(w);
+            }
+            Err(e) => self.fail(event_loop, e),
+        }
+    }
+
+    fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let Some(w) = &mut self.window else { return };
+        let response = w.egui_state.on_window_event(&w.window, &event);
+        match event {
+            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::Resized(s) => {
+                w.resize(s.width, s.height);
+                w.window.request_redraw();
+            }
+            WindowEvent::RedrawRequested => self.redraw(event_loop),
+            _ => {
+                if response.repaint {
+                    w.window.request_redraw();
+                }
+            }
+        }
+    }
+
+    fn new_events(&mut self, _event_loop: &ActiveEventLoop, cause: winit::event::StartCause) {
+        if let winit::event::StartCause::ResumeTimeReached { .. } = cause
+            && let Some(w) = &self.window
+        {
+            w.window.request_redraw();
+        }
+    }
+}

@@ -1,0 +1,202 @@
+//! The viewer's UI through egui_kittest (egui-wgpu on lavapipe, `RendererOptions::PREDICTABLE`):
+//! keys, scrubbing, loading errors, and snapshot images of the timeline and the inspector
+//! (`tests/snapshots/*.png`; `UPDATE_SNAPSHOTS=1` rewrites them).
+
+use std::sync::{Arc, OnceLock};
+use std::time::Duration;
+
+use egui::{Key, pos2, vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+use fbaview::character::Character;
+use fbaview::ui::curves::Param;
+use fbaview::ui::{App, Document, inspector, timeline, transport_bar};
+
+/// One character for every test in this process (loading the avatar takes a while).
+fn character() -> Arc<Character> {
+    static C: OnceLock<Arc<Character>> = OnceLock::new();
+    C.get_or_init(|| Arc::new(Character::default_avatar(Default::default()).expect("avatar")))
+        .clone()
+}
+
+fn demo_app() -> App {
+    App::new(Document::demo().expect("demo"), Some(character()))
+}
+
+fn window(app: App) -> Harness<'static, App> {
+    Harness::builder()
+        .with_size(vec2(1280.0, 720.0))
+        .build_ui_state(|ui, app: &mut App| app.ui(ui), app)
+}
+
+#[test]
+fn space_starts_and_stops_playback() {
+    let mut h = window(demo_app());
+    assert!(!h.state().transport.playing);
+    h.key_press(Key::Space);
+    h.run_steps(3);
+    assert!(h.state().transport.playing);
+    let before = h.state().transport.position();
+    h.run_steps(5);
+    assert!(
+        h.state().transport.position() > before,
+        "the playhead moves while playing"
+    );
+    h.key_press(Key::Space);
+    h.run_steps(1);
+    assert!(!h.state().transport.playing);
+    // The button says what Space does.
+    h.get_by_label("Play").click();
+    h.run_steps(1);
+    assert!(h.state().transport.playing);
+}
+
+#[test]
+fn arrows_home_end_step_frames() {
+    let mut h = window(demo_app());
+    let last = h.state().transport.frame_count() - 1;
+    let mut press = |k: Key| {
+        h.key_press(k);
+        h.run_steps(1);
+        h.state().transport.frame()
+    };
+    assert_eq!(press(Key::ArrowRight), 1);
+    assert_eq!(press(Key::ArrowRight), 2);
+    assert_eq!(press(Key::ArrowLeft), 1);
+    assert_eq!(press(Key::ArrowUp), 11);
+    assert_eq!(press(Key::ArrowDown), 1);
+    assert_eq!(press(Key::End), last);
+    assert_eq!(press(Key::Home), 0);
+    assert_eq!(press(Key::ArrowLeft), 0);
+    let looping = h.state().transport.looping;
+    h.key_press(Key::L);
+    h.run_steps(1);
+    assert_eq!(h.state().transport.looping, !looping);
+}
+
+#[test]
+fn the_inspector_follows_the_playhead() {
+    let mut h = window(demo_app());
+    h.key_press(Key::ArrowUp);
+    h.run_steps(1);
+    assert_eq!(h.state().frame, {
+        let app = h.state();
+        app.lanes.compose(&app.doc.animation, 10)
+    });
+    assert!(h.query_by_label_contains("frame 10").is_some());
+}
+
+#[test]
+fn dragging_the_playhead_changes_the_frame_and_pauses() {
+    let mut h = window(demo_app());
+    h.key_press(Key::Space);
+    h.run_steps(2);
+    assert!(h.state().transport.playing);
+    let geo = h.state().timeline.expect("timeline laid out");
+    let y = geo.area.top() + 40.0;
+    let start = pos2(geo.x_of(10.5), y);
+    let end = pos2(geo.x_of(40.5), y);
+    h.hover_at(start);
+    h.run_steps(1);
+    h.drag_at(start);
+    h.run_steps(1);
+    assert!(!h.state().transport.playing, "scrubbing pauses");
+    for k in 1..=4 {
+        let t = k as f32 / 4.0;
+        h.hover_at(start + (end - start) * t);
+        h.run_steps(1);
+    }
+    assert_eq!(h.state().transport.frame(), 40);
+    // Sub-frame exact.
+    assert!((h.state().transport.position() - 40.5).abs() < 0.05);
+    h.drop_at(end);
+    h.run_steps(2);
+    assert!(!h.state().transport.playing, "play resumes only when asked");
+    assert_eq!(h.state().transport.frame(), 40);
+}
+
+#[test]
+fn a_malformed_file_shows_its_error_and_keeps_the_animation() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.fap");
+    std::fs::write(&bad, "2.1 broken 25 2\n1 1 1\nnot a number\n").unwrap();
+    let mut h = window(demo_app());
+    h.key_press(Key::ArrowUp);
+    h.run_steps(1);
+    let frames = h.state().transport.frame_count();
+    h.state_mut().open(vec![bad]);
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(2);
+    let app = h.state();
+    let e = app.error.as_deref().expect("an error is shown");
+    assert!(e.contains("broken.fap:"), "{e}");
+    assert_eq!(app.doc.title, "demo");
+    assert_eq!(app.transport.frame_count(), frames);
+    assert_eq!(app.transport.frame(), 10, "the playhead stays");
+    assert!(h.query_by_label_contains("Could not open").is_some());
+    h.get_by_label("Dismiss").click();
+    h.run_steps(1);
+    assert!(h.state().error.is_none());
+}
+
+#[test]
+fn a_good_file_replaces_the_demo() {
+    let dir = tempfile::tempdir().unwrap();
+    let fap = dir.path().join("nod.fap");
+    // Two frames: open_jaw 0, then 500.
+    let mask = |on: &[usize]| {
+        (1..=68)
+            .map(|n| if on.contains(&n) { "1" } else { "0" })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    std::fs::write(
+        &fap,
+        format!("2.1 nod 25 2\n{}\n0 0\n{}\n1 500\n", mask(&[3]), mask(&[3])),
+    )
+    .unwrap();
+    let mut h = window(demo_app());
+    h.state_mut().open(vec![fap]);
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(1);
+    let app = h.state();
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert_eq!(app.doc.title, "nod");
+    assert_eq!(app.transport.frame_count(), 2);
+}
+
+/// The timeline and transport bar alone, at a fixed frame with a play range.
+#[test]
+fn timeline_snapshot() {
+    let mut app = demo_app();
+    app.transport.seek(30.0);
+    app.transport.set_range_in(12);
+    app.transport.set_range_out(80);
+    app.lanes.body.offset = 5;
+    let mut h = Harness::builder()
+        .with_size(vec2(1280.0, 110.0))
+        .build_ui_state(
+            |ui, app: &mut App| {
+                transport_bar::show(ui, app);
+                timeline::show(ui, app);
+            },
+            app,
+        );
+    h.run_steps(2);
+    h.snapshot("timeline");
+}
+
+/// The inspector alone, at a frame of the demo with two curves plotted.
+#[test]
+fn inspector_snapshot() {
+    let mut app = demo_app();
+    app.transport.seek(40.0);
+    app.update_frame();
+    app.inspector.plotted = vec![Param::Fap(3), Param::Bap(39)];
+    let mut h = Harness::builder()
+        .with_size(vec2(380.0, 700.0))
+        .build_ui_state(|ui, app: &mut App| inspector::show(ui, app), app);
+    h.run_steps(2);
+    h.snapshot("inspector");
+}
