@@ -9,6 +9,7 @@
 //!
 //! Golden images live in `tests/golden/`; on a mismatch the rendered image and
 //! `<name>.diff.png` are written to `target/golden-out/`. `UPDATE_GOLDEN=1` rewrites them.
+//! Every image the tests render is also kept in `target/render-tests/` to look at.
 
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
@@ -293,13 +294,14 @@ fn near(a: [u8; 3], b: [u8; 3], tol: u8) -> bool {
     (0..3).all(|c| a[c].abs_diff(b[c]) <= tol)
 }
 
-/// Every image a test renders is kept in `target/golden-out/` to look at.
+/// Every image a test renders is kept in `target/render-tests/` to look at.
 fn save_for_inspection(name: &str, image: &RgbaImage) {
-    let dir = out_dir();
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/render-tests");
     let _ = std::fs::create_dir_all(&dir);
     let _ = image.save(dir.join(format!("{name}.png")));
 }
 
+/// Where a failing golden test leaves the rendered image and its diff.
 fn out_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-out")
 }
@@ -933,7 +935,7 @@ fn golden_lit_arm() {
     let mut r = renderer(320, 240);
     let mesh = r.upload_mesh(&arm(true)).expect("upload");
     let image = golden_scene(&mut r, mesh, 50.0);
-    save_for_inspection("arm_lit_rendered", &image);
+    save_for_inspection("arm_lit", &image);
     check_golden("arm_lit", &image);
 
     // The tolerance is tight enough to see a quarter of a degree at the elbow.
