@@ -74,9 +74,17 @@ impl TrackKind {
         }
     }
 
-    /// Number of values a frame with `mask` carries.
+    /// Number of values a frame with `mask` carries: one per parameter, FAPs 1 and 2 more
+    /// (the sum of [`Self::slot_width`] over the mask).
     pub fn values_for(self, mask: &ParamMask) -> usize {
-        mask.iter().map(|i| self.slot_width(i)).sum()
+        match self {
+            TrackKind::Face => {
+                mask.count()
+                    + (VISEME_SLOTS - 1) * usize::from(mask.get(0))
+                    + (EXPRESSION_SLOTS - 1) * usize::from(mask.get(1))
+            }
+            TrackKind::Body => mask.count(),
+        }
     }
 }
 
@@ -308,6 +316,8 @@ pub struct TrackBuilder {
     masks: Vec<ParamMask>,
     mask_ids: HashMap<ParamMask, u32>,
     values: Vec<f32>,
+    /// The parameters of the kind: a mask may set no others.
+    params: ParamMask,
 }
 
 impl TrackBuilder {
@@ -319,6 +329,7 @@ impl TrackBuilder {
             masks: Vec::new(),
             mask_ids: HashMap::new(),
             values: Vec::new(),
+            params: ParamMask::first_n(kind.params()),
         }
     }
 
@@ -358,7 +369,10 @@ impl TrackBuilder {
         {
             return Err(TrackError::NotIncreasing { number, previous });
         }
-        if let Some(index) = mask.iter().find(|&i| i >= self.kind.params()) {
+        // Word by word first; the index is looked for only when there is one.
+        if mask.union(&self.params) != self.params
+            && let Some(index) = mask.iter().find(|&i| i >= self.kind.params())
+        {
             return Err(TrackError::MaskRange {
                 index,
                 params: self.kind.params(),
