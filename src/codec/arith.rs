@@ -28,27 +28,49 @@ pub const REWIND: u64 = 14;
 /// symbol `s` owns `[cum[s+1], cum[s])`, so its frequency is `cum[s] − cum[s+1]`). Counts never
 /// exceed `MAX_FREQ = 16383`, so they are stored as `u16`: a model of the typical size stays
 /// within a few cache lines, which matters because every parameter has its own.
+///
+/// The table is followed by zeros up to a power of two of at least [`WINDOW`] entries, so that
+/// the symbol search always ends in a whole window and the update works in whole chunks. The
+/// padding is never counted (`cum[k] = 0` for `k >= n` stays 0).
 #[derive(Debug, Clone)]
 pub struct Model {
     cum: Vec<u16>,
+    n: usize,
 }
+
+/// Entries the symbol search counts through at the end, after halving steps down to it.
+const WINDOW: usize = 64;
 
 impl Model {
     /// A uniform model of `n` symbols (§3.2: every frequency 1). `n` must be 1..=MAX_FREQ.
     pub fn new(n: usize) -> Self {
+        let mut m = Model {
+            cum: Vec::new(),
+            n: 0,
+        };
+        m.reset(n);
+        m
+    }
+
+    /// Makes this a uniform model of `n` symbols again, reusing its memory.
+    pub fn reset(&mut self, n: usize) {
         assert!((1..=MAX_FREQ as usize).contains(&n), "model size {n}");
-        Model {
-            cum: (0..=n).map(|j| (n - j) as u16).collect(),
+        let len = (n + 1).next_power_of_two().max(WINDOW);
+        self.cum.clear();
+        self.cum.resize(len, 0);
+        for (j, c) in self.cum[..=n].iter_mut().enumerate() {
+            *c = (n - j) as u16;
         }
+        self.n = n;
     }
 
     /// Number of symbols.
     pub fn len(&self) -> usize {
-        self.cum.len() - 1
+        self.n
     }
 
     pub fn is_empty(&self) -> bool {
-        self.len() == 0
+        self.n == 0
     }
 
     /// `cum[0]`, the total count.
@@ -69,73 +91,92 @@ impl Model {
         self.cum(s) - self.cum(s + 1)
     }
 
-    /// The symbol `s` with `cum[s+1] <= c < cum[s]` where `c = floor(x / length)` (what the
-    /// standard's `k = 1; while cum[k] > c: k += 1` finds, as `k - 1`), without dividing:
-    /// `cum[k] > c` is `cum[k]·length > x`. A binary search with conditional moves: the symbols
-    /// are as unpredictable as the data, so a search without data-dependent branches is faster
-    /// than walking, even from the most frequent symbol.
-    #[inline]
-    fn find_scaled(&self, x: u32, length: u32) -> usize {
-        // Binary search for the last k with cum[k]·length > x, branch-free: P(0) holds
-        // (x < total·length) and P(n) does not (cum[n] = 0).
+    /// The symbol `s` with `cum[s+1] <= c < cum[s]` (what the standard's `k = 1; while cum[k] > c:
+    /// k += 1` finds, as `k - 1`): the number of `k` with `cum[k] > c`, less one, since `cum`
+    /// descends. Halving steps (conditional moves) narrow it down to a window of [`WINDOW`]
+    /// entries, which are then counted all at once: the search's latency is what limits the
+    /// decoder (every symbol depends on the one before), and the count has the shortest.
+    /// `c < total`, so `cum[0] > c`.
+    #[inline(always)]
+    fn find(&self, c: u32) -> usize {
+        let cum = &self.cum[..];
+        // Counts are at most MAX_FREQ < 2^15 and c < total: comparing as i16 is exact, and is
+        // what SSE2 compares.
+        let c = c as i16;
         let mut lo = 0usize;
-        let mut size = self.cum.len();
-        while size > 1 {
-            let half = size / 2;
-            let mid = lo + half;
-            lo = if u32::from(self.cum[mid]) * length > x {
-                mid
-            } else {
-                lo
-            };
-            size -= half;
+        let mut half = cum.len() / 2;
+        while half >= WINDOW {
+            // lo + half < len (a power of two): the mask is a no-op the compiler can see.
+            let mid = (lo + half) & (cum.len() - 1);
+            lo = std::hint::select_unpredictable(cum[mid] as i16 > c, mid, lo);
+            half /= 2;
         }
-        lo
+        // cum[lo] > c, and cum[lo + WINDOW] <= c (or lo + WINDOW is the end).
+        let window = cum[lo..]
+            .first_chunk::<WINDOW>()
+            .expect("the table is a whole number of windows");
+        let above = window
+            .iter()
+            .fold(0u16, |n, &v| n + u16::from(v as i16 > c));
+        lo + usize::from(above) - 1
     }
 
     /// The adaptation after coding `s` (§3.3): halve at `MAX_FREQ`, then count `s`.
-    #[inline]
+    #[inline(always)]
     pub fn update(&mut self, s: usize) {
         if self.cum[0] == MAX_FREQ as u16 {
-            // freq[i] = (freq[i] + 1) / 2 from the top down, cum rebuilt as it goes.
-            let mut above_old = 0u16;
-            let mut c = 0u16;
-            for i in (0..self.len()).rev() {
-                let old = self.cum[i];
-                c += (old - above_old).div_ceil(2);
-                above_old = old;
-                self.cum[i] = c;
+            self.halve();
+        }
+        // cum[0..=s] += 1, in whole windows: those below s + 1 entirely, then the one holding
+        // s + 1 with a mask (it exists: s + 1 <= n < the padded length, a multiple of WINDOW).
+        let full = (s + 1) / WINDOW;
+        let rem = ((s + 1) % WINDOW) as i16;
+        let (head, tail) = self.cum.split_at_mut(full * WINDOW);
+        for window in head.chunks_exact_mut(WINDOW) {
+            for c in window {
+                *c += 1;
             }
         }
-        // cum[0..=s] += 1: a contiguous run the compiler vectorises.
-        for c in &mut self.cum[..=s] {
-            *c += 1;
+        if let Some(last) = tail.first_chunk_mut::<WINDOW>() {
+            for (l, c) in last.iter_mut().enumerate() {
+                *c += u16::from((l as i16) < rem);
+            }
+        }
+    }
+
+    /// freq[i] = (freq[i] + 1) / 2 from the top down, cum rebuilt as it goes.
+    #[cold]
+    fn halve(&mut self) {
+        let mut above_old = 0u16;
+        let mut c = 0u16;
+        for i in (0..self.n).rev() {
+            let old = self.cum[i];
+            c += (old - above_old).div_ceil(2);
+            above_old = old;
+            self.cum[i] = c;
         }
     }
 }
 
-/// `RECIPROCALS[d] = floor((2^64 - 1) / d) + 1` for every possible total `d` (2..=MAX_FREQ;
-/// entries 0 and 1 unused), so that dividing by a model's total is a multiplication.
+/// `RECIPROCALS[d] = ceil(2^63 / d)` for every possible total `d` (1..=MAX_FREQ; entry 0
+/// unused), so that dividing by a model's total is a multiplication.
 static RECIPROCALS: [u64; MAX_FREQ as usize + 1] = {
     let mut t = [0u64; MAX_FREQ as usize + 1];
-    let mut d = 2;
+    let mut d = 1;
     while d <= MAX_FREQ as usize {
-        t[d] = u64::MAX / d as u64 + 1;
+        t[d] = (1u64 << 63).div_ceil(d as u64);
         d += 1;
     }
     t
 };
 
-/// `floor(a / d)` for a total `1 <= d <= MAX_FREQ`, exact for `a < 2^32`: `a · RECIPROCALS[d] /
-/// 2^64` is at most `a / 2^64 < 2^-32` above `a / d`, while a quotient that is not whole lies at
-/// least `1/d > 2^-32` below the next integer.
+/// `floor(a / d)` for a total `1 <= d <= MAX_FREQ`, exact for `a < 2^32`: with
+/// `RECIPROCALS[d] = (2^63 + e) / d`, `0 <= e < d`, `a · RECIPROCALS[d] / 2^63` is `a / d` plus
+/// `a·e / (d·2^63) < 2^46 / (d·2^63)`, less than the `1/d` by which a quotient that is not whole
+/// lies below the next integer.
 #[inline(always)]
 fn div_total(a: u32, d: u32) -> u32 {
-    if d == 1 {
-        a
-    } else {
-        ((u128::from(a) * u128::from(RECIPROCALS[d as usize])) >> 64) as u32
-    }
+    ((u128::from(a) * u128::from(RECIPROCALS[d as usize])) >> 63) as u32
 }
 
 /// Why a symbol could not be decoded.
@@ -147,20 +188,295 @@ pub enum ArithError {
     Truncated,
 }
 
+/// The 64 bits of `data` from byte `at` on, big-endian; zeros past the end.
+#[inline]
+fn load_be(data: &[u8], at: usize) -> u64 {
+    match data.get(at..).and_then(|rest| rest.first_chunk::<8>()) {
+        Some(eight) => u64::from_be_bytes(*eight),
+        None => {
+            let mut word = [0u8; 8];
+            if let Some(rest) = data.get(at..) {
+                word[..rest.len()].copy_from_slice(rest);
+            }
+            u64::from_be_bytes(word)
+        }
+    }
+}
+
 /// The decoder state of one run (§3.4), keeping the raw bit positions needed for an exact
 /// rewind past stuffing bits (§3.6).
+///
+/// A run reads its bits through a 64-bit view of the data of its own, and leaves the
+/// [`BitReader`] alone until [`Self::end`] moves it to just after the run. Bits are taken from
+/// the view in one go as long as no stuffing bit can lie among them: `clear` counts the raw
+/// bits ahead for which that is known (no 22 zeros before any of them, and all in the view and
+/// in the data). Beyond it the view is set up again at the current position, and where that
+/// does not help, bits are taken one at a time with the stuffing rule, as the standard writes
+/// it.
+///
+/// What every symbol touches ([`Hot`]) is five words and `Copy`, so that the loops over a run's
+/// symbols ([`Self::decode_each`], [`Self::decode_uniform_each`]) keep it in registers: each
+/// symbol depends on the one before, and a round trip through memory would lengthen that chain.
 #[derive(Debug, Clone, Default)]
 pub struct ArithDecoder {
+    hot: Hot,
+    cold: Cold,
+}
+
+/// The interval, the code value and what is left of the view.
+///
+/// The code value is kept as its offset from `low`: the standard's `code_value - low`, which is
+/// all its symbol search and the interval test need. The renormalisation shifts low and the code
+/// value alike (both lose the top bit low and high share, and in the underflow case both lose
+/// Q1), so the offset just doubles and takes the incoming bit, while low and high keep their
+/// bit 15 there: the offset saves that step on the path from one symbol to the next.
+#[derive(Debug, Clone, Copy, Default)]
+struct Hot {
     low: u32,
     high: u32,
-    code: u32,
-    zerorun: u32,
+    offset: u32,
+    /// The raw bits of the view not taken yet, most significant first (zeros after the view).
+    bits: u64,
+    /// How many of them can be taken without the stuffing rule.
+    clear: u32,
+}
+
+/// What only setting up the view, the stuffing rule, the end of the data and the rewind need.
+#[derive(Debug, Clone, Default)]
+struct Cold {
     run_start: u64,
-    logical: u64,
     /// Logical indices of the bits that followed a removed stuffing bit.
     stuffed: Vec<u64>,
     /// Logical index of the first bit read past the end of the data.
     overrun_at: Option<u64>,
+    /// The view as it was set up: its raw position, its bits, its `clear`, and the zero run
+    /// that ended there (raw zeros since the last one or the start of the run).
+    view_pos: u64,
+    view_bits: u64,
+    view_clear: u32,
+    view_run: u32,
+}
+
+impl Hot {
+    /// `n` (0..=31) raw bits at once; the caller has checked `n <= clear`.
+    #[inline(always)]
+    fn take_clear(&mut self, n: u32) -> u32 {
+        // Two shifts, so that n = 0 gives 0.
+        let bits = ((self.bits >> 1) >> (63 - n)) as u32;
+        self.bits <<= n;
+        self.clear -= n;
+        bits
+    }
+
+    /// `n` (0..=31) logical bits, MSB first.
+    #[inline(always)]
+    fn take(&mut self, n: u32, r: &BitReader<'_>, cold: &mut Cold) -> u32 {
+        if n <= self.clear {
+            self.take_clear(n)
+        } else {
+            // By value, so that the state of a loop never has its address taken.
+            let (hot, bits) = take_slow(*self, n, r, cold);
+            *self = hot;
+            bits
+        }
+    }
+
+    /// `aa(model)` (see [`ArithDecoder::decode`]).
+    #[inline(always)]
+    fn decode(
+        &mut self,
+        model: &mut Model,
+        adapt: bool,
+        r: &BitReader<'_>,
+        cold: &mut Cold,
+    ) -> Result<usize, ArithError> {
+        let total = model.total();
+        // code in [low, high] (else the stream is corrupt), in one comparison: the offset is
+        // code - low modulo 2^32.
+        let offset = self.offset;
+        let length = self.high - self.low + 1;
+        if offset >= length {
+            return Err(ArithError::OutOfInterval);
+        }
+        // The standard's scaled code value, (offset + 1)·total − 1 over length, below total
+        // since offset < length.
+        let c = (offset * total + (total - 1)) / length;
+        let s = model.find(c);
+        let cum_s = model.cum(s);
+        let cum_s1 = model.cum(s + 1);
+        self.narrow(length, total, cum_s, cum_s1, r, cold);
+        if adapt {
+            model.update(s);
+        }
+        Ok(s)
+    }
+
+    /// `aa()` with a fresh uniform model of `n` symbols (see
+    /// [`ArithDecoder::decode_uniform`]).
+    #[inline(always)]
+    fn decode_uniform(
+        &mut self,
+        n: usize,
+        r: &BitReader<'_>,
+        cold: &mut Cold,
+    ) -> Result<usize, ArithError> {
+        let total = n as u32;
+        let offset = self.offset;
+        let length = self.high - self.low + 1;
+        if offset >= length {
+            return Err(ArithError::OutOfInterval);
+        }
+        // c < total, as in `decode`. cum[k] = n - k: the symbol s with cum[s+1] <= c < cum[s]
+        // is n - 1 - c.
+        let c = (offset * total + (total - 1)) / length;
+        let s = (total - 1 - c) as usize;
+        let cum_s = total - s as u32;
+        self.narrow(length, total, cum_s, cum_s - 1, r, cold);
+        Ok(s)
+    }
+
+    /// Narrows the interval to `[cum_s1, cum_s) / total` and renormalises (§3.4). The shifts
+    /// of the standard's loop for which low and high share their top bit (its first two cases)
+    /// are done together: all the leading bits they share go out at once, and as many code bits
+    /// come in. The third case (underflow) is batched the same way.
+    #[inline(always)]
+    fn narrow(
+        &mut self,
+        length: u32,
+        total: u32,
+        cum_s: u32,
+        cum_s1: u32,
+        r: &BitReader<'_>,
+        cold: &mut Cold,
+    ) {
+        let below = div_total(length * cum_s1, total);
+        let high = self.low + div_total(length * cum_s, total) - 1;
+        let low = self.low + below;
+        // low <= high < 2^16: k, the number of leading bits they share (0..=16), goes out by
+        // the loop's first two cases, any number of times in a row.
+        let k = (((low ^ high) << 16) | 0x8000).leading_zeros();
+        // Then low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
+        // keeps bit 15: it repeats m times while low has a 1 and high a 0 there, and cannot
+        // bring the first two back. (Bits 15 and up of low·2^k & !high·2^k are 0, so the count
+        // stops by bit 16 of the shifted value at 15.)
+        let under = (low << k) & !(high << k);
+        let m = (!(under << 17)).leading_zeros();
+        // Neither count depends on the code bits, so all k + m of them come in at once. With
+        // v' = v·2^(k+m) plus the incoming bits, the result keeps bit 15 + m of v' as its bit
+        // 15 (the bit the underflow case keeps) and v''s low 15 bits. The offset from low just
+        // shifts (see `Hot`), and stays below the new length.
+        let n = k + m;
+        let keep = |v: u64| (((v >> m) & 0x8000) | (v & 0x7FFF)) as u32;
+        let bits = self.take(n, r, cold);
+        self.low = keep(u64::from(low) << n);
+        self.high = keep((u64::from(high) << n) | ((1u64 << n) - 1));
+        self.offset = (self.offset.wrapping_sub(below) << n) | bits;
+    }
+}
+
+/// [`Hot::take`] past `clear`: the view set up again at the current position, and bit by bit
+/// where that does not help.
+#[inline(never)]
+fn take_slow(mut hot: Hot, n: u32, r: &BitReader<'_>, cold: &mut Cold) -> (Hot, u32) {
+    let (mut pos, mut run) = cold.position(&hot);
+    cold.view(r, pos, run, &mut hot);
+    if n <= hot.clear {
+        let bits = hot.take_clear(n);
+        return (hot, bits);
+    }
+    let mut v = 0;
+    for _ in 0..n {
+        v = (v << 1) | cold.next_bit(r, &mut pos, &mut run);
+    }
+    cold.view(r, pos, run, &mut hot);
+    (hot, v)
+}
+
+impl Cold {
+    /// The raw position of the next bit and the zero run that ends there.
+    fn position(&self, hot: &Hot) -> (u64, u32) {
+        let taken = self.view_clear - hot.clear;
+        let pos = self.view_pos + u64::from(taken);
+        let run = if taken == 0 {
+            self.view_run
+        } else {
+            match self.view_bits >> (64 - taken) {
+                0 => self.view_run + taken,
+                last => last.trailing_zeros(),
+            }
+        };
+        (pos, run)
+    }
+
+    /// Logical bits (stuffing removed) taken before raw position `pos` since the start of the
+    /// run.
+    fn logical(&self, pos: u64) -> u64 {
+        pos - self.run_start - self.stuffed.len() as u64
+    }
+
+    /// Sets the view up at raw position `pos`, where a zero run of `run` ends.
+    fn view(&mut self, r: &BitReader<'_>, pos: u64, run: u32, hot: &mut Hot) {
+        let bits = load_be(r.data(), (pos >> 3) as usize) << (pos & 7);
+        let avail = 64 - (pos & 7) as u32;
+        // The first position ahead with 22 or more zeros before it: inside the view (22 zeros
+        // at i..i+22 make i + 22 one; the zeros after the view can only make it later than
+        // `avail`) ...
+        let z = !bits;
+        let r2 = z & (z << 1);
+        let r4 = r2 & (r2 << 2);
+        let r8 = r4 & (r4 << 4);
+        let r16 = r8 & (r8 << 8);
+        let r22 = r16 & (r4 << 16) & (r2 << 20);
+        let in_view = if r22 == 0 {
+            u32::MAX
+        } else {
+            r22.leading_zeros() + ZEROMAX
+        };
+        // ... or where the zero run, continued by the view's leading zeros, reaches 22.
+        let from_run = if run >= ZEROMAX {
+            0
+        } else if bits.leading_zeros() >= ZEROMAX - run {
+            ZEROMAX - run
+        } else {
+            u32::MAX
+        };
+        let to_end = r.len_bits().saturating_sub(pos).min(64) as u32;
+        let clear = in_view.min(from_run).min(avail).min(to_end);
+        self.view_pos = pos;
+        self.view_bits = bits;
+        self.view_clear = clear;
+        self.view_run = run;
+        hot.bits = bits;
+        hot.clear = clear;
+    }
+
+    /// One logical bit at raw position `pos` after a zero run of `run`, both moved on: removes
+    /// a stuffed `1` after 22 zeros. A `0` where a stuffed `1` belongs is taken as data: it can
+    /// only occur in the look-ahead past the run's end (§3.6), which the rewind discards.
+    fn next_bit(&mut self, r: &BitReader<'_>, pos: &mut u64, run: &mut u32) -> u32 {
+        let raw_bit = |pos: &mut u64| {
+            let p = *pos;
+            *pos += 1;
+            r.data()
+                .get((p >> 3) as usize)
+                .map_or(0, |&b| u32::from(b >> (7 - (p & 7) as u32)) & 1)
+        };
+        let logical = self.logical(*pos);
+        let mut b = raw_bit(pos);
+        if *run == ZEROMAX && b == 1 {
+            self.stuffed.push(logical);
+            b = raw_bit(pos);
+            *run = u32::from(b == 0);
+        } else if b == 0 {
+            *run += 1;
+        } else {
+            *run = 0;
+        }
+        if self.overrun_at.is_none() && *pos > r.len_bits() {
+            self.overrun_at = Some(logical);
+        }
+        b
+    }
 }
 
 impl ArithDecoder {
@@ -168,41 +484,27 @@ impl ArithDecoder {
         Self::default()
     }
 
-    /// One logical bit: removes a stuffed `1` after 22 zeros. A `0` where a stuffed `1` belongs
-    /// is taken as data: it can only occur in the look-ahead past the run's end (§3.6), which
-    /// the rewind discards.
-    #[inline]
-    fn next_bit(&mut self, r: &mut BitReader<'_>) -> u32 {
-        let mut b = r.read_bit();
-        if self.zerorun == ZEROMAX && b == 1 {
-            self.stuffed.push(self.logical);
-            b = r.read_bit();
-            self.zerorun = u32::from(b == 0);
-        } else if b == 0 {
-            self.zerorun += 1;
-        } else {
-            self.zerorun = 0;
-        }
-        if self.overrun_at.is_none() && r.pos() > r.len_bits() {
-            self.overrun_at = Some(self.logical);
-        }
-        self.logical += 1;
-        b
+    /// The raw bit position (in the data) of the next bit of the run; where a symbol that
+    /// fails to decode starts (it takes no bits).
+    pub fn pos(&self) -> u64 {
+        self.cold.position(&self.hot).0
     }
 
     /// `aa_reset()`: starts a run, reading 16 bits.
     pub fn reset(&mut self, r: &mut BitReader<'_>) {
-        self.zerorun = 0;
-        self.low = 0;
-        self.high = TOP;
-        self.code = 0;
-        self.run_start = r.pos();
-        self.logical = 0;
-        self.stuffed.clear();
-        self.overrun_at = None;
-        for _ in 0..16 {
-            self.code = (self.code << 1) | self.next_bit(r);
-        }
+        let cold = &mut self.cold;
+        cold.run_start = r.pos();
+        cold.stuffed.clear();
+        cold.overrun_at = None;
+        let mut hot = Hot {
+            low: 0,
+            high: TOP,
+            ..Hot::default()
+        };
+        cold.view(r, r.pos(), 0, &mut hot);
+        // The code value's offset from low = 0.
+        hot.offset = hot.take(16, r, cold);
+        self.hot = hot;
     }
 
     /// `aa(model)`: decodes one symbol; adapts the model when `adapt` is set (P-models).
@@ -213,130 +515,94 @@ impl ArithDecoder {
         adapt: bool,
         r: &mut BitReader<'_>,
     ) -> Result<usize, ArithError> {
-        let total = model.total();
-        if self.code < self.low || self.code > self.high {
-            return Err(ArithError::OutOfInterval);
-        }
-        let length = self.high - self.low + 1;
-        // c = floor(x / length) is the standard's scaled code value; the search compares with
-        // x directly, which takes the division off the critical path.
-        let x = (self.code - self.low + 1) * total - 1;
-        if x >= total * length {
-            return Err(ArithError::OutOfInterval);
-        }
-        let s = model.find_scaled(x, length);
-        let cum_s = model.cum(s);
-        let cum_s1 = model.cum(s + 1);
-        self.narrow(length, total, cum_s, cum_s1, r);
-        if adapt {
-            model.update(s);
-        }
-        Ok(s)
+        self.hot.decode(model, adapt, r, &mut self.cold)
     }
 
     /// `aa()` with a fresh uniform model of `n` symbols (an I-frame model, used once): the same
     /// bits as [`Self::decode`] on `Model::new(n)`, without building the model.
     #[inline]
     pub fn decode_uniform(&mut self, n: usize, r: &mut BitReader<'_>) -> Result<usize, ArithError> {
-        let total = n as u32;
-        let (length, c) = self.target(total)?;
-        // cum[k] = n - k: the symbol s with cum[s+1] <= c < cum[s] is n - 1 - c.
-        let s = (total - 1 - c) as usize;
-        let cum_s = total - s as u32;
-        self.narrow(length, total, cum_s, cum_s - 1, r);
-        Ok(s)
+        self.hot.decode_uniform(n, r, &mut self.cold)
     }
 
-    /// The interval length and the scaled code value `c` of §3.4 for a model of `total`
-    /// counts: the symbol to decode is the one with `cum[s+1] <= c < cum[s]`.
+    /// [`Self::decode`] with adaptation for each item in turn, on the model `model` finds in
+    /// it, handing the symbol to `got`. Stops at the first error, [`Self::pos`] then being
+    /// where the failing symbol starts.
     #[inline(always)]
-    fn target(&self, total: u32) -> Result<(u32, u32), ArithError> {
-        if self.code < self.low || self.code > self.high {
-            return Err(ArithError::OutOfInterval);
-        }
-        let length = self.high - self.low + 1;
-        let c = ((self.code - self.low + 1) * total - 1) / length;
-        if c >= total {
-            return Err(ArithError::OutOfInterval);
-        }
-        Ok((length, c))
-    }
-
-    /// Narrows the interval to `[cum_s1, cum_s) / total` and renormalises (§3.4). The shifts
-    /// of the standard's loop for which low and high share their top bit (its first two cases)
-    /// are done together: all the leading bits they share go out at once, and as many code bits
-    /// come in. The third case (underflow) goes one bit at a time, as written.
-    #[inline(always)]
-    fn narrow(&mut self, length: u32, total: u32, cum_s: u32, cum_s1: u32, r: &mut BitReader<'_>) {
-        self.high = self.low + div_total(length * cum_s, total) - 1;
-        self.low += div_total(length * cum_s1, total);
-        // low, high < 2^16: the number of leading bits they share, 0..=16 (the first two
-        // cases of the loop, any number of times in a row).
-        let k = (self.low ^ self.high)
-            .leading_zeros()
-            .saturating_sub(16)
-            .min(16);
-        let low = (self.low << k) & 0xFFFF;
-        let high = ((self.high << k) | ((1 << k) - 1)) & 0xFFFF;
-        // Then low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
-        // keeps bit 15: it repeats while low has a 1 and high a 0 there, and cannot bring the
-        // first two back. Neither count depends on the code bits, so all k + m come in at once.
-        let m = (((low & !high) & 0x7FFF) << 17).leading_ones().min(15);
-        let keep = |x: u32| (x & 0x8000) | ((x << m) & 0x7FFF);
-        self.low = keep(low);
-        self.high = keep(high) | ((1 << m) - 1);
-        let n = k + m;
-        if n == 0 {
-            return;
-        }
-        let bits = if n <= 16 {
-            self.next_bits(n, r)
-        } else {
-            let a = self.next_bits(k, r);
-            (a << m) | self.next_bits(m, r)
-        };
-        let code = ((self.code << k) | (bits >> m)) & 0xFFFF;
-        self.code = keep(code) | (bits & ((1 << m) - 1));
-    }
-
-    /// `k` (1..=16) logical bits, MSB first: at once when no stuffing bit can fall among them
-    /// and they lie inside the data, else one at a time.
-    #[inline(always)]
-    fn next_bits(&mut self, k: u32, r: &mut BitReader<'_>) -> u32 {
-        if self.zerorun < ZEROMAX && r.pos() + u64::from(k) <= r.len_bits() {
-            let chunk = r.peek_bits(k);
-            // Zeros at the front of the chunk extend the current run; a stuffing bit could
-            // only be due before one of them (a one restarts the run, and k < 22).
-            let lead = (chunk << (32 - k)).leading_zeros().min(k - 1);
-            if self.zerorun + lead < ZEROMAX {
-                r.seek(r.pos() + u64::from(k));
-                self.zerorun = if chunk == 0 {
-                    self.zerorun + k
-                } else {
-                    chunk.trailing_zeros()
-                };
-                self.logical += u64::from(k);
-                return chunk;
+    pub fn decode_each<T>(
+        &mut self,
+        r: &BitReader<'_>,
+        items: &mut [T],
+        model: impl Fn(&mut T) -> &mut Model,
+        mut got: impl FnMut(&mut T, usize),
+    ) -> Result<(), ArithError> {
+        let mut hot = self.hot;
+        let mut result = Ok(());
+        for item in items {
+            match hot.decode(model(item), true, r, &mut self.cold) {
+                Ok(s) => got(item, s),
+                Err(e) => {
+                    result = Err(e);
+                    break;
+                }
             }
         }
-        let mut v = 0;
-        for _ in 0..k {
-            v = (v << 1) | self.next_bit(r);
+        self.hot = hot;
+        result
+    }
+
+    /// [`Self::decode_uniform`] for each item in turn, of the size `size` finds in it (see
+    /// [`Self::decode_each`]).
+    #[inline(always)]
+    pub fn decode_uniform_each<T>(
+        &mut self,
+        r: &BitReader<'_>,
+        items: &mut [T],
+        size: impl Fn(&T) -> usize,
+        mut got: impl FnMut(&mut T, usize),
+    ) -> Result<(), ArithError> {
+        let mut hot = self.hot;
+        let mut result = Ok(());
+        for item in items {
+            match hot.decode_uniform(size(item), r, &mut self.cold) {
+                Ok(s) => got(item, s),
+                Err(e) => {
+                    result = Err(e);
+                    break;
+                }
+            }
         }
-        v
+        self.hot = hot;
+        result
     }
 
     /// `aa_end()`: rewinds the reader to just after the run: 14 logical bits before the
     /// decoder's position, counted in raw bits (stuffing included). Fails when a bit of the run
     /// itself (not of the look-ahead) lay past the end of the data.
     pub fn end(&mut self, r: &mut BitReader<'_>) -> Result<(), ArithError> {
-        let keep = self.logical - REWIND;
-        if self.overrun_at.is_some_and(|i| i < keep) {
+        // The reader catches up with the run (its look-ahead included) first.
+        let pos = self.pos();
+        r.seek(pos);
+        if pos > r.len_bits() {
+            r.mark_read_past_end();
+        }
+        let cold = &self.cold;
+        let keep = cold.logical(pos) - REWIND;
+        if cold.overrun_at.is_some_and(|i| i < keep) {
             return Err(ArithError::Truncated);
         }
-        let stuffed_before = self.stuffed.iter().filter(|&&i| i < keep).count() as u64;
-        r.seek(self.run_start + keep + stuffed_before);
+        let stuffed_before = cold.stuffed.iter().filter(|&&i| i < keep).count() as u64;
+        r.seek(cold.run_start + keep + stuffed_before);
         Ok(())
+    }
+
+    /// One logical bit, as the slow path takes them (for the tests).
+    #[cfg(test)]
+    fn next_bit(&mut self, r: &BitReader<'_>) -> u32 {
+        let (mut pos, mut run) = self.cold.position(&self.hot);
+        let b = self.cold.next_bit(r, &mut pos, &mut run);
+        self.cold.view(r, pos, run, &mut self.hot);
+        b
     }
 }
 
@@ -535,11 +801,14 @@ mod tests {
                 while b.cum[k] > c {
                     k += 1;
                 }
-                // The division-free search agrees for every interval length and code value
-                // that give this c.
-                let length = 1 + (lcg(&mut seed) as u32) % 65536;
-                let x = c * length + (lcg(&mut seed) as u32) % length;
-                assert_eq!(a.find_scaled(x, length), k - 1);
+                assert_eq!(a.find(c), k - 1);
+                // Every c, for the small models (their edges included).
+                if n <= 121 && step % 101 == 0 {
+                    for c in 0..b.cum[0] {
+                        let k = (1..=n).find(|&k| b.cum[k] <= c).unwrap();
+                        assert_eq!(a.find(c), k - 1, "n={n} c={c}");
+                    }
+                }
             }
         }
     }
@@ -638,6 +907,78 @@ mod tests {
         }
     }
 
+    /// The run's bits as the standard reads them: one at a time through the reader, a zero
+    /// count, a stuffed `1` removed after exactly 22 zeros.
+    struct NaiveBits {
+        zerorun: u32,
+        logical: u64,
+        stuffed: Vec<u64>,
+        overrun_at: Option<u64>,
+    }
+
+    impl NaiveBits {
+        fn bit(&mut self, r: &mut BitReader<'_>) -> u32 {
+            let mut b = r.read_bit();
+            if self.zerorun == ZEROMAX && b == 1 {
+                self.stuffed.push(self.logical);
+                b = r.read_bit();
+                self.zerorun = u32::from(b == 0);
+            } else if b == 0 {
+                self.zerorun += 1;
+            } else {
+                self.zerorun = 0;
+            }
+            if self.overrun_at.is_none() && r.pos() > r.len_bits() {
+                self.overrun_at = Some(self.logical);
+            }
+            self.logical += 1;
+            b
+        }
+    }
+
+    #[test]
+    fn the_window_takes_the_bits_the_standard_reads() {
+        // Data with long zero runs (stuffing sites and 0s where a stuffed 1 belongs), runs
+        // starting at any bit, takes of 0..=31 bits, into the zeros past the end.
+        let mut seed = 17;
+        for trial in 0..3000 {
+            let len = 1 + (lcg(&mut seed) % 40) as usize;
+            let data: Vec<u8> = (0..len)
+                .map(|_| match lcg(&mut seed) % 4 {
+                    0 => lcg(&mut seed) as u8,
+                    1 => 1 << (lcg(&mut seed) % 8),
+                    _ => 0,
+                })
+                .collect();
+            let start = lcg(&mut seed) % (len as u64 * 8);
+            let mut naive_r = BitReader::new(&data);
+            naive_r.seek(start);
+            let mut naive = NaiveBits {
+                zerorun: 0,
+                logical: 0,
+                stuffed: Vec::new(),
+                overrun_at: None,
+            };
+            let r = BitReader::new(&data);
+            let mut cold = Cold {
+                run_start: start,
+                ..Cold::default()
+            };
+            let mut hot = Hot::default();
+            cold.view(&r, start, 0, &mut hot);
+            for _ in 0..(lcg(&mut seed) % 40) {
+                let n = (lcg(&mut seed) % 32) as u32;
+                let want = (0..n).fold(0, |v, _| (v << 1) | naive.bit(&mut naive_r));
+                assert_eq!(hot.take(n, &r, &mut cold), want, "trial {trial}");
+                let (pos, _) = cold.position(&hot);
+                assert_eq!(pos, naive_r.pos(), "trial {trial}");
+                assert_eq!(cold.logical(pos), naive.logical, "trial {trial}");
+                assert_eq!(cold.stuffed, naive.stuffed, "trial {trial}");
+                assert_eq!(cold.overrun_at, naive.overrun_at, "trial {trial}");
+            }
+        }
+    }
+
     /// The stuffing rule at the bit level: after exactly 22 zeros the encoder inserts a `1`
     /// before the next bit, never after 21.
     #[test]
@@ -662,11 +1003,11 @@ mod tests {
                 assert_eq!(raw[23], 0);
             }
             // The decoder removes it again.
-            let mut r = BitReader::new(&bytes);
+            let r = BitReader::new(&bytes);
             let mut dec = ArithDecoder::new();
-            let logical: Vec<u32> = (0..=zeros).map(|_| dec.next_bit(&mut r)).collect();
+            let logical: Vec<u32> = (0..=zeros).map(|_| dec.next_bit(&r)).collect();
             assert!(logical.iter().all(|&b| b == 0));
-            assert_eq!(r.pos(), bits);
+            assert_eq!(dec.pos(), bits);
         }
     }
 

@@ -32,6 +32,17 @@ impl<'a> BitReader<'a> {
         }
     }
 
+    /// The data read.
+    #[inline]
+    pub fn data(&self) -> &'a [u8] {
+        self.data
+    }
+
+    /// Records that bits past the end were read elsewhere (by an arithmetic run's own window).
+    pub fn mark_read_past_end(&mut self) {
+        self.past_end = true;
+    }
+
     /// True when a bit past the end has been read since the last [`Self::clear_past_end`],
     /// even if the position has since moved back (an arithmetic run's look-ahead).
     pub fn read_past_end(&self) -> bool {

@@ -35,8 +35,20 @@ struct Decoder<'a> {
     face: PartState,
     high: HighLevelState,
     body: PartState,
+    /// What the track records of each part hold, fixed at each I-plane.
+    face_layout: Layout,
+    body_layout: Layout,
     plane: usize,
     plane_start: u64,
+}
+
+/// The track record of a part as the last I-plane carrying it laid it out: the mask (for FAPs,
+/// with the mask-type-2 estimates) and, for each low-level parameter it sets in index order,
+/// the parameter whose value it takes (itself, or what an estimate copies).
+#[derive(Debug, Clone, Default)]
+struct Layout {
+    mask: ParamMask,
+    sources: Vec<usize>,
 }
 
 type Res<T> = Result<T, Error>;
@@ -90,19 +102,18 @@ impl Decoder<'_> {
     }
 
     fn aa(&mut self, model: &mut Model, adapt: bool) -> Res<i64> {
-        let pos = self.r.pos();
         match self.aa.decode(model, adapt, &mut self.r) {
             Ok(s) => Ok(s as i64),
-            Err(ArithError::OutOfInterval) => Err(self.err_at(pos, ErrorKind::Arith)),
+            // A failing symbol has taken no bits: the run's position is where it starts.
+            Err(ArithError::OutOfInterval) => Err(self.err_at(self.aa.pos(), ErrorKind::Arith)),
             Err(ArithError::Truncated) => Err(self.err(ErrorKind::Truncated)),
         }
     }
 
     fn aa_uniform(&mut self, n: usize) -> Res<i64> {
-        let pos = self.r.pos();
         match self.aa.decode_uniform(n, &mut self.r) {
             Ok(s) => Ok(s as i64),
-            Err(ArithError::OutOfInterval) => Err(self.err_at(pos, ErrorKind::Arith)),
+            Err(ArithError::OutOfInterval) => Err(self.err_at(self.aa.pos(), ErrorKind::Arith)),
             Err(ArithError::Truncated) => Err(self.err(ErrorKind::Truncated)),
         }
     }
@@ -166,7 +177,12 @@ impl Decoder<'_> {
             PartKind::Fap => self.fap_groups = groups,
             PartKind::Bap => self.bap_groups = groups,
         }
-        result
+        result?;
+        match kind {
+            PartKind::Fap => self.face_layout = self.face_layout(),
+            PartKind::Bap => self.body_layout = self.body_layout(),
+        }
+        Ok(())
     }
 
     fn part_header_inner(&mut self, kind: PartKind, groups: &[Vec<usize>]) -> Res<()> {
@@ -247,34 +263,39 @@ impl Decoder<'_> {
             plane,
             ..
         } = self;
-        let state = match kind {
+        let PartState { coded, prev, .. } = match kind {
             PartKind::Fap => face,
             PartKind::Bap => body,
         };
-        let fail = |pos: u64, e: ArithError| Error {
-            plane: *plane,
-            bit_offset: pos,
-            kind: match e {
-                ArithError::OutOfInterval => ErrorKind::Arith,
-                ArithError::Truncated => ErrorKind::Truncated,
-            },
-        };
         aa.reset(r);
-        for &i in &state.coded {
-            let pos = r.pos();
-            let step = state.steps[i];
-            if is_intra {
-                let range = state.i_ranges[i];
-                let sym = aa
-                    .decode_uniform(range.size(), r)
-                    .map_err(|e| fail(pos, e))? as i64;
-                state.prev[i] = dequant(sym + range.min, step);
-            } else {
-                let range = state.p_ranges[i];
-                let model = state.p_models[i].as_mut().expect("masked P-model");
-                let sym = aa.decode(model, true, r).map_err(|e| fail(pos, e))? as i64;
-                state.prev[i] = state.prev[i].saturating_add(dequant(sym + range.min, step));
-            }
+        let result = if is_intra {
+            aa.decode_uniform_each(
+                r,
+                coded,
+                |c| c.i_range.size(),
+                |c, sym| prev[c.index] = c.i_value(sym),
+            )
+        } else {
+            aa.decode_each(
+                r,
+                coded,
+                |c| &mut c.model,
+                |c, sym| {
+                    let v = &mut prev[c.index];
+                    *v = v.saturating_add(c.p_delta(sym));
+                },
+            )
+        };
+        if let Err(e) = result {
+            // A failing symbol has taken no bits: the run's position is where it starts.
+            return Err(Error {
+                plane: *plane,
+                bit_offset: aa.pos(),
+                kind: match e {
+                    ArithError::OutOfInterval => ErrorKind::Arith,
+                    ArithError::Truncated => ErrorKind::Truncated,
+                },
+            });
         }
         self.aa_end()
     }
@@ -367,25 +388,57 @@ impl Decoder<'_> {
         self.part_values(PartKind::Bap, is_intra)
     }
 
-    /// The face record of the plane just decoded: mask (with mask type 2 estimates) and values.
-    fn face_record(&self, values: &mut Vec<f32>) -> ParamMask {
-        let mut mask = ParamMask::EMPTY;
-        let mut faps = [0f32; 68];
+    /// The face record layout of the current I-plane: the mask with the mask-type-2 estimates
+    /// ([`interp::estimate`] run on the parameter indices, so that each value it copies names
+    /// its source).
+    fn face_layout(&self) -> Layout {
+        let mut layout = Layout::default();
+        let mut source = [0f32; 68];
         let mut set = [false; 68];
         for i in 2..68 {
             if self.face.mask[i] {
                 set[i] = true;
-                faps[i] = self.face.prev[i] as f32;
+                source[i] = i as f32;
             }
         }
-        interp::estimate(&self.fap_groups, &self.face.mask_types, &mut set, &mut faps);
+        interp::estimate(
+            &self.fap_groups,
+            &self.face.mask_types,
+            &mut set,
+            &mut source,
+        );
+        for (k, &on) in self.face.mask[..2].iter().enumerate() {
+            layout.mask.set(k, on);
+        }
+        for i in 2..68 {
+            if set[i] {
+                layout.mask.set(i, true);
+                layout.sources.push(source[i] as usize);
+            }
+        }
+        layout
+    }
+
+    /// The body record layout of the current I-plane.
+    fn body_layout(&self) -> Layout {
+        let mut layout = Layout::default();
+        for (i, &on) in self.body.mask.iter().enumerate() {
+            if on {
+                layout.mask.set(i, true);
+                layout.sources.push(i);
+            }
+        }
+        layout
+    }
+
+    /// The face record of the plane just decoded: mask (with mask type 2 estimates) and values.
+    fn face_record(&self, values: &mut Vec<f32>) -> ParamMask {
+        let layout = &self.face_layout;
         values.clear();
-        if self.face.mask[0] {
-            mask.set(0, true);
+        if layout.mask.get(0) {
             values.extend(viseme_slots(&self.high.viseme, self.high.viseme_def));
         }
-        if self.face.mask[1] {
-            mask.set(1, true);
+        if layout.mask.get(1) {
             let h = &self.high;
             values.extend(expression_slots(
                 &h.expression,
@@ -393,25 +446,16 @@ impl Decoder<'_> {
                 h.expression_def,
             ));
         }
-        for i in 2..68 {
-            if set[i] {
-                mask.set(i, true);
-                values.push(faps[i]);
-            }
-        }
-        mask
+        let prev = &self.face.prev;
+        values.extend(layout.sources.iter().map(|&i| prev[i] as f32));
+        layout.mask
     }
 
     fn body_record(&self, values: &mut Vec<f32>) -> ParamMask {
-        let mut mask = ParamMask::EMPTY;
+        let prev = &self.body.prev;
         values.clear();
-        for i in 0..self.body.mask.len() {
-            if self.body.mask[i] {
-                mask.set(i, true);
-                values.push(self.body.prev[i] as f32);
-            }
-        }
-        mask
+        values.extend(self.body_layout.sources.iter().map(|&i| prev[i] as f32));
+        self.body_layout.mask
     }
 }
 
@@ -448,6 +492,8 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
         face: PartState::new(PartKind::Fap),
         high: HighLevelState::default(),
         body: PartState::new(PartKind::Bap),
+        face_layout: Layout::default(),
+        body_layout: Layout::default(),
         plane: 0,
         plane_start: 0,
     };

@@ -672,16 +672,16 @@ impl Writer {
             PartKind::Fap => &mut self.face,
             PartKind::Bap => &mut self.body,
         };
-        for &i in &state.coded {
-            let l = plan.levels[i];
+        for c in &mut state.coded {
+            let l = plan.levels[c.index];
             if plan.is_intra {
-                let r = state.i_ranges[i];
+                let r = c.i_range;
                 self.aa
                     .encode_uniform(&mut self.w, r.size(), (l - r.min) as usize);
             } else {
-                let r = state.p_ranges[i];
-                let m = state.p_models[i].as_mut().expect("masked P-model");
-                self.aa.encode(&mut self.w, m, (l - r.min) as usize, true);
+                let r = c.p_range;
+                self.aa
+                    .encode(&mut self.w, &mut c.model, (l - r.min) as usize, true);
             }
         }
         self.aa.flush(&mut self.w);

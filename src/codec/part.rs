@@ -119,15 +119,43 @@ pub struct PartState {
     pub codes: Vec<[u8; 4]>,
     pub i_ranges: Vec<SymRange>,
     pub p_ranges: Vec<SymRange>,
-    /// P-models of the masked parameters, uniform again at every I-plane.
-    pub p_models: Vec<Option<Model>>,
     /// Reconstructed values by parameter index (the high-level FAPs are kept in
     /// [`HighLevelState`]).
     pub prev: Vec<i64>,
-    /// The masked parameters of the main run, in coding order (set at each I-plane).
-    pub coded: Vec<usize>,
+    /// The masked parameters of the main run, in coding order, with what coding them needs
+    /// (set at each I-plane).
+    pub coded: Vec<Coded>,
     /// Dequantisation step per parameter index for the current quantiser.
     pub steps: Vec<i64>,
+}
+
+/// One masked parameter of the main run: what coding its value needs, gathered at each
+/// I-plane so that the run reads one record per value.
+#[derive(Debug, Clone)]
+pub struct Coded {
+    /// Parameter index.
+    pub index: usize,
+    pub i_range: SymRange,
+    pub p_range: SymRange,
+    /// The dequantisation factor: the step, or 1 where the step is 0 (no scaling), so that
+    /// `dequant(level, step) == level * mul`.
+    pub mul: i64,
+    /// The P-model, uniform again at every I-plane.
+    pub model: Model,
+}
+
+impl Coded {
+    /// The value of an I-frame symbol (`dequant(sym + i_min, step)`).
+    #[inline(always)]
+    pub fn i_value(&self, sym: usize) -> i64 {
+        (sym as i64 + self.i_range.min) * self.mul
+    }
+
+    /// The difference a P-frame symbol makes (`dequant(sym + p_min, step)`).
+    #[inline(always)]
+    pub fn p_delta(&self, sym: usize) -> i64 {
+        (sym as i64 + self.p_range.min) * self.mul
+    }
 }
 
 impl PartState {
@@ -144,7 +172,6 @@ impl PartState {
             codes: (0..n).map(|i| kind.default_codes(i)).collect(),
             i_ranges: vec![SymRange { min: 0, max: 0 }; n],
             p_ranges: vec![SymRange { min: 0, max: 0 }; n],
-            p_models: vec![None; n],
             prev: vec![0; n],
             coded: Vec::new(),
             steps: vec![0; n],
@@ -156,16 +183,32 @@ impl PartState {
     /// I-plane).
     pub fn reset_models(&mut self, groups: &[Vec<usize>], bap_steps: BapSteps) {
         let d = self.kind.divisor(self.quant);
-        self.coded.clear();
+        // The models of the previous I-plane are reused (made uniform again) in order.
+        let mut old = std::mem::take(&mut self.coded).into_iter();
         for g in &groups[self.kind.first_coded_group()..] {
             for &i in g {
                 let c = self.codes[i];
-                self.i_ranges[i] = SymRange::from_codes(c[I_MIN], c[I_MAX], d);
-                self.p_ranges[i] = SymRange::from_codes(c[P_MIN], c[P_MAX], d);
-                self.steps[i] = self.kind.step(i, self.quant, bap_steps);
-                self.p_models[i] = self.mask[i].then(|| Model::new(self.p_ranges[i].size()));
+                let i_range = SymRange::from_codes(c[I_MIN], c[I_MAX], d);
+                let p_range = SymRange::from_codes(c[P_MIN], c[P_MAX], d);
+                let step = self.kind.step(i, self.quant, bap_steps);
+                self.i_ranges[i] = i_range;
+                self.p_ranges[i] = p_range;
+                self.steps[i] = step;
                 if self.mask[i] {
-                    self.coded.push(i);
+                    let model = match old.next() {
+                        Some(Coded { mut model, .. }) => {
+                            model.reset(p_range.size());
+                            model
+                        }
+                        None => Model::new(p_range.size()),
+                    };
+                    self.coded.push(Coded {
+                        index: i,
+                        i_range,
+                        p_range,
+                        mul: if step == 0 { 1 } else { step },
+                        model,
+                    });
                 }
             }
         }
