@@ -40,6 +40,11 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
                 let _ = checks::check_fba(data);
                 Ok(())
             })),
+            // A model error is an outcome too: glTF has no lines and columns.
+            "glb" => Some((checks::GLB_NAME, {
+                let _ = checks::check_glb(data);
+                Ok(())
+            })),
             _ => None,
         })) {
             Ok(Some(r)) => r,

@@ -344,3 +344,40 @@ fn exercise_file(lf: &LoadedFile) {
         let _ = w.to_string();
     }
 }
+
+/// The name the glTF reader is given.
+pub const GLB_NAME: &str = "fuzz.glb";
+
+/// Reads `data` as a glTF model; on success binds it, poses a neutral and a busy frame (body and
+/// face), skins every mesh and describes it as `info` does. Nothing may panic and every skinned
+/// position must be finite.
+pub fn check_glb(data: &[u8]) -> Result<(), fbaview::avatar::AvatarError> {
+    use fbaview::character::Character;
+    let avatar = fbaview::avatar::Avatar::from_glb(data, GLB_NAME)?;
+    let _ = report::avatar_info(&avatar);
+    let c = Character::new(avatar, Default::default());
+    let mut posed = c.new_posed();
+    let mut frame = Animation::default().frame(0);
+    let mut buf = Vec::new();
+    for pass in 0..2 {
+        if pass == 1 {
+            for (i, v) in frame.faps.iter_mut().enumerate().skip(2) {
+                *v = ((i as f32 * 37.0) % 400.0) - 200.0;
+            }
+            for (i, v) in frame.baps.iter_mut().enumerate().take(186) {
+                *v = ((i as f32 * 7919.0) % 60_000.0) - 30_000.0;
+            }
+        }
+        c.pose_into(&frame, &mut posed);
+        for m in 0..c.avatar.meshes.len() {
+            c.skin_mesh(&posed, m, &mut buf);
+            let finite_input = c.avatar.meshes[m].positions.iter().all(|p| p.is_finite());
+            assert!(
+                !finite_input || buf.iter().all(|p| p.is_finite()),
+                "a finite model skinned to a non-finite vertex"
+            );
+        }
+        let _ = c.feature_point_positions(&posed);
+    }
+    Ok(())
+}

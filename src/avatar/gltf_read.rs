@@ -23,6 +23,10 @@ type Influences = ([u16; 4], [f32; 4]);
 
 /// Reads a `.glb` or `.gltf`; `dir` resolves external buffer files.
 pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Avatar, AvatarError> {
+    precheck(bytes).map_err(|detail| AvatarError::Gltf {
+        file: source.to_string(),
+        detail,
+    })?;
     let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| AvatarError::Gltf {
         file: source.to_string(),
         detail: e.to_string(),
@@ -340,6 +344,67 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
     };
     avatar.units_per_metre = units_per_metre(&avatar);
     Ok(avatar)
+}
+
+/// Checks what the `gltf` crate's own validation indexes without checking (found by the `glb`
+/// fuzz target: gltf-json 1.4.1 panics on a primitive whose `POSITION` accessor does not exist):
+/// every primitive's attribute, index and morph-target accessors must exist. Anything else is
+/// left to `gltf::Gltf::from_slice`, which reports it.
+fn precheck(bytes: &[u8]) -> Result<(), String> {
+    let json: &[u8] = if bytes.starts_with(b"glTF") {
+        let word = |at: usize| {
+            bytes
+                .get(at..at + 4)
+                .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+        };
+        match (word(12), word(16)) {
+            (Some(len), Some(0x4E4F_534A)) => match bytes.get(20..20usize.saturating_add(len)) {
+                Some(j) => j,
+                None => return Ok(()), // a short file: gltf reports it
+            },
+            _ => return Ok(()),
+        }
+    } else {
+        bytes
+    };
+    let Ok(doc) = serde_json::from_slice::<serde_json::Value>(json) else {
+        return Ok(()); // not JSON: gltf reports it
+    };
+    let accessors = doc
+        .get("accessors")
+        .and_then(|a| a.as_array())
+        .map_or(0, Vec::len) as u64;
+    let meshes = doc.get("meshes").and_then(|m| m.as_array());
+    for (mi, mesh) in meshes.into_iter().flatten().enumerate() {
+        let prims = mesh.get("primitives").and_then(|p| p.as_array());
+        for (pi, prim) in prims.into_iter().flatten().enumerate() {
+            let mut refs: Vec<(&str, &serde_json::Value)> = Vec::new();
+            if let Some(a) = prim.get("attributes").and_then(|a| a.as_object()) {
+                refs.extend(a.iter().map(|(k, v)| (k.as_str(), v)));
+            }
+            if let Some(i) = prim.get("indices") {
+                refs.push(("indices", i));
+            }
+            for t in prim
+                .get("targets")
+                .and_then(|t| t.as_array())
+                .into_iter()
+                .flatten()
+            {
+                if let Some(o) = t.as_object() {
+                    refs.extend(o.iter().map(|(k, v)| (k.as_str(), v)));
+                }
+            }
+            for (what, v) in refs {
+                if v.as_u64().is_some_and(|i| i >= accessors) {
+                    return Err(format!(
+                        "mesh {mi} primitive {pi}: {what} refers to accessor {v}, but there are {accessors}"
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One vertex's four influences: palette indices, normalised weights, and the blended rest
