@@ -136,6 +136,9 @@ pub struct ViewportLink {
     pub rect: Option<egui::Rect>,
     /// Pixels per point of the last layout.
     pub pixels_per_point: f32,
+    /// The window copies the 3D view into the frame under the panels (egui draws nothing
+    /// there but labels).
+    pub drawn_behind: bool,
 }
 
 impl App {
@@ -335,8 +338,19 @@ impl App {
         self.transport.advance(dt);
         self.update_frame();
 
-        egui::Panel::top("toolbar").show(ui, |ui| super::toolbar::show(ui, self));
+        // Where the window clears to the panel colour, the panels leave their background to
+        // the clear: on a software rasteriser every egui pixel costs (docs/PERFORMANCE.md).
+        let frame = egui::Frame::side_top_panel(ui.style());
+        let frame = if self.viewport.drawn_behind {
+            frame.fill(egui::Color32::TRANSPARENT)
+        } else {
+            frame
+        };
+        egui::Panel::top("toolbar")
+            .frame(frame)
+            .show(ui, |ui| super::toolbar::show(ui, self));
         egui::Panel::bottom("timeline")
+            .frame(frame)
             .resizable(false)
             .show(ui, |ui| {
                 super::transport_bar::show(ui, self);
@@ -344,6 +358,7 @@ impl App {
             });
         if self.inspector.open {
             egui::Panel::right("inspector")
+                .frame(frame)
                 .default_size(360.0)
                 .min_size(260.0)
                 .show(ui, |ui| super::inspector::show(ui, self));

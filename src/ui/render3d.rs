@@ -1,48 +1,102 @@
-//! The 3D view rendered with the shared [`SceneRenderer`] into a texture that egui shows: an
-//! `Rgba8Unorm` texture written through an sRGB view (the renderer shades in linear light and
-//! encodes on write) and sampled by egui through its plain view (egui works in gamma space).
+//! The 3D view rendered with the shared [`SceneRenderer`] at the size it was laid out at, into
+//! a resolve texture of its own, and only again when what it shows changed. From there it goes
+//! onto the screen one of two ways:
+//!
+//! - [`Placement::Frame`]: copied into the window's frame at the view's position, under the
+//!   egui panels (egui draws nothing there but labels): no shading work for the biggest area of
+//!   the window, which matters on a software rasteriser.
+//! - [`Placement::Egui`]: copied into an `Rgba8Unorm` texture that egui shows as an image (where
+//!   the window cannot take copies, e.g. GL surfaces). egui works in gamma space and wants plain
+//!   `Rgba8Unorm`; the renderer shades in linear light into an sRGB target, and a copy between
+//!   the two keeps the sRGB-encoded bytes, which is what egui expects.
 
 use crate::character::Character;
 use crate::render::targets::Targets;
 use crate::render::{
     FrameInput, Gpu, LineSegment, MeshId, MeshInstance, Point, RenderError, SceneRenderer,
 };
-use crate::stage::{self, StageFrame};
+use crate::stage::{self, Overlays, StageFrame};
 
 use super::app::App;
+use super::lanes::Lanes;
+use super::picking::Pick;
 use super::viewport;
 
-/// What the renderer writes through.
-const WRITE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-/// What egui samples.
-const SAMPLE_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Where the 3D view ends up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// Copied into a frame texture of this (8-bit, non-sRGB) format.
+    Frame(wgpu::TextureFormat),
+    /// Shown by egui as an image.
+    Egui,
+}
+
+/// The sRGB twin of an 8-bit format (what the renderer writes through).
+fn srgb_of(format: wgpu::TextureFormat) -> Option<wgpu::TextureFormat> {
+    match format {
+        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb => {
+            Some(wgpu::TextureFormat::Bgra8UnormSrgb)
+        }
+        wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Rgba8UnormSrgb => {
+            Some(wgpu::TextureFormat::Rgba8UnormSrgb)
+        }
+        _ => None,
+    }
+}
+
+/// What a rendered image depends on: when it is unchanged, the last image is reused.
+#[derive(Debug, Clone, PartialEq)]
+struct Shown {
+    size: (u32, u32),
+    doc: usize,
+    frame: u64,
+    lanes: Lanes,
+    overlays: Overlays,
+    fap_vectors: bool,
+    camera: [f32; 6],
+    selection: Option<Pick>,
+}
 
 /// The attachments of one view size.
 struct Attachments {
     width: u32,
     height: u32,
     targets: Targets,
-    texture: wgpu::Texture,
-    write_view: wgpu::TextureView,
-    /// Kept with the texture it views (egui samples it).
-    _sample_view: wgpu::TextureView,
+    resolve: wgpu::Texture,
+    resolve_view: wgpu::TextureView,
+    /// [`Placement::Egui`]: the texture egui samples.
+    sampled: Option<wgpu::Texture>,
 }
 
 /// The 3D view's GPU side.
 pub struct ViewportRenderer {
     scene: SceneRenderer,
+    placement: Placement,
     meshes: Vec<MeshId>,
     stage: StageFrame,
     lines: Vec<LineSegment>,
     points: Vec<Point>,
     sized: Option<Attachments>,
     texture_id: Option<egui::TextureId>,
+    shown: Option<Shown>,
 }
 
 impl ViewportRenderer {
-    /// Pipelines on `gpu` and the character's meshes uploaded.
-    pub fn new(gpu: &Gpu, character: Option<&Character>) -> Result<Self, RenderError> {
-        let mut scene = SceneRenderer::new(gpu, WRITE_FORMAT)?;
+    /// Pipelines on `gpu` for `placement` (a frame format without an sRGB twin falls back to
+    /// egui) and the character's meshes uploaded.
+    pub fn new(
+        gpu: &Gpu,
+        character: Option<&Character>,
+        placement: Placement,
+    ) -> Result<Self, RenderError> {
+        let (placement, format) = match placement {
+            Placement::Frame(f) => match srgb_of(f) {
+                Some(s) => (placement, s),
+                None => (Placement::Egui, wgpu::TextureFormat::Rgba8UnormSrgb),
+            },
+            Placement::Egui => (placement, wgpu::TextureFormat::Rgba8UnormSrgb),
+        };
+        let mut scene = SceneRenderer::new(gpu, format)?;
         let meshes = match character {
             Some(c) => stage::mesh_data(&c.avatar)
                 .iter()
@@ -52,41 +106,109 @@ impl ViewportRenderer {
         };
         Ok(ViewportRenderer {
             scene,
+            placement,
             meshes,
             stage: StageFrame::default(),
             lines: Vec::new(),
             points: Vec::new(),
             sized: None,
             texture_id: None,
+            shown: None,
         })
     }
 
-    /// The texture the last frame went into (for screenshots of the 3D view alone).
-    pub fn texture(&self) -> Option<&wgpu::Texture> {
-        self.sized.as_ref().map(|s| &s.texture)
+    /// How the view reaches the screen.
+    pub fn placement(&self) -> Placement {
+        self.placement
     }
 
-    /// Records the 3D view of `app` into `encoder`, at the size the view was laid out at, and
-    /// points `app.viewport.texture` at it.
+    /// The view's rectangle in pixels of a `frame_size` frame, as last laid out (clamped).
+    fn pixel_rect(app: &App, frame_size: (u32, u32), max: u32) -> Option<(u32, u32, u32, u32)> {
+        let rect = app.viewport.rect?;
+        let ppp = app.viewport.pixels_per_point.max(0.1);
+        let x = ((rect.left() * ppp).round().max(0.0) as u32).min(frame_size.0.saturating_sub(1));
+        let y = ((rect.top() * ppp).round().max(0.0) as u32).min(frame_size.1.saturating_sub(1));
+        let w = ((rect.width() * ppp).round() as u32)
+            .min(frame_size.0 - x)
+            .clamp(1, max);
+        let h = ((rect.height() * ppp).round() as u32)
+            .min(frame_size.1 - y)
+            .clamp(1, max);
+        Some((x, y, w, h))
+    }
+
+    /// Records the 3D view of `app` (re-rendered only when it changed) and its copy: into
+    /// `frame` at the view's place ([`Placement::Frame`]), or into the texture egui shows
+    /// (`app.viewport.texture`).
     pub fn render(
         &mut self,
         app: &mut App,
         encoder: &mut wgpu::CommandEncoder,
         egui_renderer: &mut egui_wgpu::Renderer,
+        frame: Option<&wgpu::Texture>,
     ) -> Result<(), RenderError> {
-        let Some(rect) = app.viewport.rect else {
-            return Ok(());
-        };
-        let ppp = app.viewport.pixels_per_point.max(0.1);
+        let frame_size = frame.map_or((u32::MAX, u32::MAX), |f| (f.width(), f.height()));
         let max = self.scene.gpu().device().limits().max_texture_dimension_2d;
-        let width = ((rect.width() * ppp).round() as u32).clamp(1, max);
-        let height = ((rect.height() * ppp).round() as u32).clamp(1, max);
-        self.ensure_size(width, height, egui_renderer);
-        app.viewport.texture = self.texture_id;
-        let Some(sized) = &self.sized else {
+        let Some((x, y, width, height)) = Self::pixel_rect(app, frame_size, max) else {
             return Ok(());
         };
+        self.ensure_size(width, height, egui_renderer);
+        app.viewport.texture = match self.placement {
+            Placement::Egui => self.texture_id,
+            Placement::Frame(_) => None,
+        };
+        app.viewport.drawn_behind = matches!(self.placement, Placement::Frame(_));
+        let c = app.orbit.camera();
+        let shown = Shown {
+            size: (width, height),
+            doc: std::sync::Arc::as_ptr(&app.doc) as usize,
+            frame: app.transport.frame(),
+            lanes: app.lanes,
+            overlays: app.view.overlays,
+            fap_vectors: app.view.fap_vectors,
+            camera: [
+                c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z,
+            ],
+            selection: app.selection.clone(),
+        };
+        if self.shown.as_ref() != Some(&shown) {
+            self.encode_scene(app, encoder)?;
+            self.shown = Some(shown);
+        }
+        let Some(a) = &self.sized else {
+            return Ok(());
+        };
+        let extent = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        match (self.placement, frame, &a.sampled) {
+            (Placement::Frame(_), Some(frame), _) => {
+                let mut dst = frame.as_image_copy();
+                dst.origin = wgpu::Origin3d { x, y, z: 0 };
+                encoder.copy_texture_to_texture(a.resolve.as_image_copy(), dst, extent);
+            }
+            (Placement::Egui, _, Some(sampled)) => {
+                encoder.copy_texture_to_texture(
+                    a.resolve.as_image_copy(),
+                    sampled.as_image_copy(),
+                    extent,
+                );
+            }
+            _ => {}
+        }
+        Ok(())
+    }
 
+    fn encode_scene(
+        &mut self,
+        app: &App,
+        encoder: &mut wgpu::CommandEncoder,
+    ) -> Result<(), RenderError> {
+        let Some(a) = &self.sized else {
+            return Ok(());
+        };
         self.lines.clear();
         self.points.clear();
         if let Some(s) = &app.scene {
@@ -95,7 +217,8 @@ impl ViewportRenderer {
             self.points.extend_from_slice(&self.stage.points);
         }
         viewport::overlay_extras(app, &mut self.lines, &mut self.points);
-        let instances: Vec<MeshInstance<'_>> = if app.scene.is_some() {
+        let posed = app.scene.is_some();
+        let instances: Vec<MeshInstance<'_>> = if posed {
             self.meshes
                 .iter()
                 .zip(&self.stage.offsets)
@@ -110,21 +233,17 @@ impl ViewportRenderer {
         } else {
             Vec::new()
         };
-        let frame = FrameInput {
+        let input = FrameInput {
             camera: app.orbit.camera(),
             meshes: &instances,
-            joint_matrices: if app.scene.is_some() {
-                &self.stage.palette
-            } else {
-                &[]
-            },
+            joint_matrices: if posed { &self.stage.palette } else { &[] },
             lines: &self.lines,
             points: &self.points,
             grid: app.view.overlays.grid,
             ..FrameInput::default()
         };
         self.scene
-            .encode(encoder, &sized.targets, &sized.write_view, &frame)
+            .encode(encoder, &a.targets, &a.resolve_view, &input)
     }
 
     fn ensure_size(&mut self, width: u32, height: u32, egui_renderer: &mut egui_wgpu::Renderer) {
@@ -135,50 +254,61 @@ impl ViewportRenderer {
         {
             return;
         }
+        self.shown = None;
         let device = self.scene.gpu().device();
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("3d view"),
-            size: wgpu::Extent3d {
-                width,
-                height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: SAMPLE_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::TEXTURE_BINDING
-                | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[WRITE_FORMAT],
-        });
-        let write_view = texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(WRITE_FORMAT),
-            ..Default::default()
-        });
-        let sample_view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-        match self.texture_id {
-            Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
-                device,
-                &sample_view,
-                wgpu::FilterMode::Nearest,
-                id,
-            ),
-            None => {
-                self.texture_id = Some(egui_renderer.register_native_texture(
+        let format = self.scene.color_format();
+        let texture = |label, format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size: wgpu::Extent3d {
+                    width,
+                    height,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let resolve = texture(
+            "3d view",
+            format,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let sampled = (self.placement == Placement::Egui).then(|| {
+            let t = texture(
+                "3d view for egui",
+                wgpu::TextureFormat::Rgba8Unorm,
+                wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            );
+            let view = t.create_view(&wgpu::TextureViewDescriptor::default());
+            match self.texture_id {
+                Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
                     device,
-                    &sample_view,
+                    &view,
                     wgpu::FilterMode::Nearest,
-                ));
+                    id,
+                ),
+                None => {
+                    self.texture_id = Some(egui_renderer.register_native_texture(
+                        device,
+                        &view,
+                        wgpu::FilterMode::Nearest,
+                    ));
+                }
             }
-        }
+            t
+        });
         self.sized = Some(Attachments {
             width,
             height,
-            targets: Targets::new(device, WRITE_FORMAT, width, height),
-            texture,
-            write_view,
-            _sample_view: sample_view,
+            targets: Targets::new(device, format, width, height),
+            resolve_view: resolve.create_view(&wgpu::TextureViewDescriptor::default()),
+            resolve,
+            sampled,
         });
     }
 }

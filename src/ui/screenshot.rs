@@ -35,7 +35,6 @@ pub fn capture(
         view_formats: &[],
     });
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
-    let readback = Readback::new(device, width, height);
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("screenshot"),
     });
@@ -57,7 +56,23 @@ pub fn capture(
             .forget_lifetime();
         egui_renderer.render(&mut pass, jobs, screen);
     }
-    readback.encode_copy(&mut encoder, &texture);
+    gpu.queue().submit([encoder.finish()]);
+    read_texture(gpu, &texture, format)
+}
+
+/// Reads a submitted frame of `format` (8-bit RGBA or BGRA, `COPY_SRC`) back as RGBA.
+pub fn read_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    format: wgpu::TextureFormat,
+) -> Result<RgbaImage, RenderError> {
+    let device = gpu.device();
+    let (width, height) = (texture.width(), texture.height());
+    let readback = Readback::new(device, width, height);
+    let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("screenshot copy"),
+    });
+    readback.encode_copy(&mut encoder, texture);
     gpu.queue().submit([encoder.finish()]);
     let mut image = RgbaImage::new(width, height);
     readback.read_into(device, &mut image)?;

@@ -38,6 +38,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
             painter.image(tex, rect, uv, Color32::WHITE);
         }
+        None if app.viewport.drawn_behind => {}
         None => {
             painter.rect_filled(rect, 0.0, EMPTY);
         }

@@ -13,7 +13,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::app::App;
-use super::render3d::ViewportRenderer;
+use super::render3d::{Placement, ViewportRenderer};
 use super::screenshot;
 use crate::render::{Gpu, gpu::instance_descriptor};
 
@@ -89,6 +89,45 @@ struct WindowState {
     egui_state: egui_winit::State,
     egui_renderer: egui_wgpu::Renderer,
     viewport: ViewportRenderer,
+    /// Summed time of layout, surface acquire, 3D encode, submit + present.
+    phases: [Duration; 4],
+    /// The frame is drawn here and copied to the surface (when the surface allows copies).
+    offscreen: Option<Offscreen>,
+    copy_to_surface: bool,
+}
+
+/// The offscreen frame of one window size.
+struct Offscreen {
+    texture: wgpu::Texture,
+    view: wgpu::TextureView,
+    size: (u32, u32),
+}
+
+impl Offscreen {
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, size: (u32, u32)) -> Self {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("window frame"),
+            size: wgpu::Extent3d {
+                width: size.0,
+                height: size.1,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        Offscreen {
+            texture,
+            view,
+            size,
+        }
+    }
 }
 
 impl WindowState {
@@ -116,9 +155,16 @@ impl WindowState {
             .find(|f| !f.is_srgb())
             .or_else(|| caps.formats.first().copied())
             .ok_or("the window surface offers no format")?;
+        // Draw into an offscreen texture and copy it to the surface where the surface allows:
+        // software swapchain images can be slow to read back, and egui blends (reads) a lot.
+        let copy_to_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
         let inner = window.inner_size();
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage: if copy_to_surface {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            },
             format,
             width: inner.width.max(1),
             height: inner.height.max(1),
@@ -145,8 +191,22 @@ impl WindowState {
         let egui_renderer =
             egui_wgpu::Renderer::new(gpu.device(), format, egui_wgpu::RendererOptions::default());
         let character = app.scene.as_ref().map(|s| s.character.as_ref());
-        let viewport = ViewportRenderer::new(&gpu, character).map_err(|e| e.to_string())?;
-        eprintln!("fbaview: drawing with {}", gpu.describe());
+        let placement = if copy_to_surface {
+            Placement::Frame(format)
+        } else {
+            Placement::Egui
+        };
+        let viewport =
+            ViewportRenderer::new(&gpu, character, placement).map_err(|e| e.to_string())?;
+        eprintln!(
+            "fbaview: drawing with {} (surface {format:?}, {})",
+            gpu.describe(),
+            if copy_to_surface {
+                "copied from an offscreen frame"
+            } else {
+                "drawn directly"
+            }
+        );
         Ok(WindowState {
             window,
             surface,
@@ -155,6 +215,9 @@ impl WindowState {
             egui_state,
             egui_renderer,
             viewport,
+            phases: [Duration::ZERO; 4],
+            offscreen: None,
+            copy_to_surface,
         })
     }
 
@@ -169,9 +232,11 @@ impl WindowState {
     /// Lays out, renders and presents one frame; returns how long until the next one is
     /// needed (`None`: only on input) and the screenshot if one was asked for.
     fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, String> {
+        let t0 = Instant::now();
         let raw = self.egui_state.take_egui_input(&self.window);
         let ctx = self.egui_state.egui_ctx().clone();
         let out = ctx.run_ui(raw, |ui| app.ui(ui));
+        let t_ui = t0.elapsed();
         self.egui_state
             .handle_platform_output(&self.window, out.platform_output);
         let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
@@ -186,7 +251,10 @@ impl WindowState {
         let mut textures = out.textures_delta;
         let (device, queue) = (self.gpu.device().clone(), self.gpu.queue().clone());
 
-        let frame = match self.surface.get_current_texture() {
+        let t1 = Instant::now();
+        let acquired = self.surface.get_current_texture();
+        let t_acquire = t1.elapsed();
+        let frame = match acquired {
             wgpu::CurrentSurfaceTexture::Success(f)
             | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             _ => {
@@ -206,9 +274,15 @@ impl WindowState {
                 });
             }
         };
-        let view = frame
+        let size = (self.config.width, self.config.height);
+        if self.copy_to_surface && self.offscreen.as_ref().is_none_or(|o| o.size != size) {
+            self.offscreen = Some(Offscreen::new(&device, self.config.format, size));
+        }
+        let surface_view = frame
             .texture
             .create_view(&wgpu::TextureViewDescriptor::default());
+        let offscreen = self.offscreen.as_ref().filter(|_| self.copy_to_surface);
+        let view = offscreen.map_or(&surface_view, |o| &o.view);
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("window frame"),
         });
@@ -217,12 +291,40 @@ impl WindowState {
                 self.egui_renderer.update_texture(&device, &queue, id, d);
             }
         }
-        if let Err(e) = self
-            .viewport
-            .render(app, &mut encoder, &mut self.egui_renderer)
-        {
+        if offscreen.is_some() {
+            // Cleared to the panels' colour first (they leave their background to it), the 3D
+            // view copied in, then egui draws over both.
+            let [r, g, b, _] = ctx.global_style().visuals.panel_fill.to_array();
+            let c = |v: u8| f64::from(v) / 255.0;
+            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("clear"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: c(r),
+                            g: c(g),
+                            b: c(b),
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                ..Default::default()
+            });
+        }
+        let t2 = Instant::now();
+        if let Err(e) = self.viewport.render(
+            app,
+            &mut encoder,
+            &mut self.egui_renderer,
+            offscreen.map(|o| &o.texture),
+        ) {
             app.error = Some(format!("3D view: {e}"));
         }
+        let t_scene = t2.elapsed();
         let extra =
             self.egui_renderer
                 .update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
@@ -231,11 +333,15 @@ impl WindowState {
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
                     label: Some("egui"),
                     color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &view,
+                        view,
                         depth_slice: None,
                         resolve_target: None,
                         ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            load: if offscreen.is_some() {
+                                wgpu::LoadOp::Load
+                            } else {
+                                wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                            },
                             store: wgpu::StoreOp::Store,
                         },
                     })],
@@ -244,21 +350,38 @@ impl WindowState {
                 .forget_lifetime();
             self.egui_renderer.render(&mut pass, &jobs, &screen);
         }
+        if let Some(o) = offscreen {
+            encoder.copy_texture_to_texture(
+                o.texture.as_image_copy(),
+                frame.texture.as_image_copy(),
+                wgpu::Extent3d {
+                    width: size.0,
+                    height: size.1,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+        let t3 = Instant::now();
         queue.submit(extra.into_iter().chain([encoder.finish()]));
-        let shot = screenshot.then(|| {
-            screenshot::capture(
+        let shot = screenshot.then(|| match offscreen {
+            Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
+            None => screenshot::capture(
                 &self.gpu,
                 &self.egui_renderer,
                 &jobs,
                 &screen,
                 self.config.format,
-            )
+            ),
         });
         for id in textures.free.drain() {
             self.egui_renderer.free_texture(&id);
         }
         self.window.pre_present_notify();
         queue.present(frame);
+        let t_submit = t3.elapsed();
+        for (k, d) in [t_ui, t_acquire, t_scene, t_submit].into_iter().enumerate() {
+            self.phases[k] += d;
+        }
         Ok(FrameOutcome {
             repaint,
             screenshot: shot,
@@ -324,6 +447,15 @@ impl Handler {
             eprintln!(
                 "fbaview: {} frames; frame interval mean {:.2} ms, p95 {:.2} ms, max {:.2} ms; UI work mean {:.2} ms, p95 {:.2} ms, max {:.2} ms",
                 self.frames, i.mean, i.p95, i.max, k.mean, k.p95, k.max
+            );
+            let ms = |d: Duration| d.as_secs_f64() * 1e3 / self.frames.max(1) as f64;
+            let [a, b, c, d] = w.phases;
+            eprintln!(
+                "fbaview: per frame: layout {:.2} ms, acquire {:.2} ms, 3D encode {:.2} ms, submit+present {:.2} ms",
+                ms(a),
+                ms(b),
+                ms(c),
+                ms(d)
             );
             event_loop.exit();
             return;
