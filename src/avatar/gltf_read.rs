@@ -346,21 +346,30 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
     Ok(avatar)
 }
 
-/// Checks what the `gltf` crate's own validation indexes without checking (found by the `glb`
-/// fuzz target: gltf-json 1.4.1 panics on a primitive whose `POSITION` accessor does not exist):
-/// every primitive's attribute, index and morph-target accessors must exist. Anything else is
-/// left to `gltf::Gltf::from_slice`, which reports it.
+/// Checks what the `gltf` crate uses without checking (both found by the `glb` fuzz target): the
+/// GLB header's length (gltf 1.4.1 subtracts the header size from it unchecked), and every
+/// primitive's attribute, index and morph-target accessors (gltf-json 1.4.1 indexes the `POSITION`
+/// accessor during validation). Anything else is left to `gltf::Gltf::from_slice`, which
+/// reports it.
 fn precheck(bytes: &[u8]) -> Result<(), String> {
     let json: &[u8] = if bytes.starts_with(b"glTF") {
+        // The GLB header's total length (gltf 1.4.1 subtracts 12 from it unchecked).
         let word = |at: usize| {
             bytes
                 .get(at..at + 4)
                 .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
         };
+        let total = word(8).ok_or("a GLB header shorter than 12 bytes")?;
+        if total < 12 || total > bytes.len() {
+            return Err(format!(
+                "the GLB header declares {total} bytes, the file holds {}",
+                bytes.len()
+            ));
+        }
         match (word(12), word(16)) {
             (Some(len), Some(0x4E4F_534A)) => match bytes.get(20..20usize.saturating_add(len)) {
                 Some(j) => j,
-                None => return Ok(()), // a short file: gltf reports it
+                None => return Ok(()), // a short JSON chunk: gltf reports it
             },
             _ => return Ok(()),
         }
