@@ -98,27 +98,92 @@ impl Model {
     /// decoder (every symbol depends on the one before), and the count has the shortest.
     /// `c < total`, so `cum[0] > c`.
     #[inline(always)]
+    #[cfg(test)]
     fn find(&self, c: u32) -> usize {
+        self.find_scaled(c, c, 1)
+    }
+
+    /// [`Self::find`] for `c = floor(x / length)`: the first halving step compares
+    /// `cum[k]·length > x` (the same as `cum[k] > c`), so that it need not wait for the division.
+    #[inline(always)]
+    fn find_scaled(&self, c: u32, x: u32, length: u32) -> usize {
+        let lo = self.window_start(c, x, length);
+        let window = self.cum[lo..]
+            .first_chunk::<WINDOW>()
+            .expect("the table is a whole number of windows");
+        let c = c as i16;
+        let above = window
+            .iter()
+            .fold(0u16, |n, &v| n + u16::from(v as i16 > c));
+        lo + usize::from(above) - 1
+    }
+
+    /// The halving steps of [`Self::find_scaled`]: the start `lo` of the window with
+    /// `cum[lo] > c` and `cum[lo + WINDOW] <= c` (or `lo + WINDOW` the end).
+    #[inline(always)]
+    fn window_start(&self, c: u32, x: u32, length: u32) -> usize {
         let cum = &self.cum[..];
+        let mut half = cum.len() / 2;
+        if half < WINDOW {
+            return 0;
+        }
+        // The first step without c: cum[k] > c is cum[k]·length > x (cum[k] and c are whole,
+        // c = floor(x / length)), products below 2^30.
+        let mut lo = if u32::from(cum[half]) * length > x {
+            half
+        } else {
+            0
+        };
+        half /= 2;
         // Counts are at most MAX_FREQ < 2^15 and c < total: comparing as i16 is exact, and is
         // what SSE2 compares.
         let c = c as i16;
-        let mut lo = 0usize;
-        let mut half = cum.len() / 2;
         while half >= WINDOW {
             // lo + half < len (a power of two): the mask is a no-op the compiler can see.
             let mid = (lo + half) & (cum.len() - 1);
             lo = std::hint::select_unpredictable(cum[mid] as i16 > c, mid, lo);
             half /= 2;
         }
-        // cum[lo] > c, and cum[lo + WINDOW] <= c (or lo + WINDOW is the end).
-        let window = cum[lo..]
+        lo
+    }
+
+    /// [`Self::find`] then [`Self::update`] of the symbol `s` found, in one pass over the
+    /// window while no halving is due: the entries of the window above c are those of
+    /// `k <= s` (cum descends), which the update counts, as all entries before the window.
+    /// Returns `s`, `cum[s]` and `cum[s + 1]` as they were before the update.
+    #[inline(always)]
+    fn find_update(&mut self, c: u32, x: u32, length: u32) -> (usize, u32, u32) {
+        if self.cum[0] == MAX_FREQ as u16 {
+            let s = self.find_scaled(c, x, length);
+            let (cum_s, cum_s1) = (self.cum(s), self.cum(s + 1));
+            self.update(s);
+            return (s, cum_s, cum_s1);
+        }
+        let lo = self.window_start(c, x, length);
+        let (head, tail) = self.cum.split_at_mut(lo);
+        let window = tail
             .first_chunk::<WINDOW>()
             .expect("the table is a whole number of windows");
+        let c = c as i16;
         let above = window
             .iter()
             .fold(0u16, |n, &v| n + u16::from(v as i16 > c));
-        lo + usize::from(above) - 1
+        // s - lo; s + 1 <= n < the table's length.
+        let s = usize::from(above) - 1;
+        let (cum_s, cum_s1) = (u32::from(window[s]), u32::from(tail[s + 1]));
+        // The same comparisons again: the entries above c get their count.
+        let window = tail
+            .first_chunk_mut::<WINDOW>()
+            .expect("the table is a whole number of windows");
+        for v in window.iter_mut() {
+            *v += u16::from(*v as i16 > c);
+        }
+        for window in head.chunks_exact_mut(WINDOW) {
+            for v in window {
+                *v += 1;
+            }
+        }
+        (lo + s, cum_s, cum_s1)
     }
 
     /// The adaptation after coding `s` (§3.3): halve at `MAX_FREQ`, then count `s`.
@@ -170,13 +235,31 @@ static RECIPROCALS: [u64; MAX_FREQ as usize + 1] = {
     t
 };
 
-/// `floor(a / d)` for a total `1 <= d <= MAX_FREQ`, exact for `a < 2^32`: with
-/// `RECIPROCALS[d] = (2^63 + e) / d`, `0 <= e < d`, `a · RECIPROCALS[d] / 2^63` is `a / d` plus
-/// `a·e / (d·2^63) < 2^46 / (d·2^63)`, less than the `1/d` by which a quotient that is not whole
-/// lies below the next integer.
-#[inline(always)]
-fn div_total(a: u32, d: u32) -> u32 {
-    ((u128::from(a) * u128::from(RECIPROCALS[d as usize])) >> 63) as u32
+/// `floor(length · cum / total)` for the `cum <= total` of one model, by a multiplication once
+/// [`Self::new`] has scaled `length / total`: on the path from a symbol to the next that is one
+/// multiplication after the symbol's `cum` is known, instead of two.
+#[derive(Clone, Copy)]
+struct Scale(u64);
+
+impl Scale {
+    /// `length / total · 2^32`, rounded up by less than 2 (`1 <= total <= MAX_FREQ`,
+    /// `length <= 2^16`): with `RECIPROCALS[total] = (2^63 + e) / total`, `0 <= e < total`,
+    /// `(length · 2^32) · RECIPROCALS[total] / 2^63` is at most `length · 2^32 / 2^63 < 2^-14`
+    /// above `length · 2^32 / total`, so its floor is at most 1 below it, and adding 1 gives
+    /// `length · 2^32 / total + δ`, `0 <= δ < 2`.
+    #[inline(always)]
+    fn new(length: u32, total: u32) -> Self {
+        let a = u64::from(length) << 32;
+        Scale(((u128::from(a) * u128::from(RECIPROCALS[total as usize])) >> 63) as u64 + 1)
+    }
+
+    /// `floor(length · cum / total)`: `cum · scale / 2^32` is the quotient plus
+    /// `cum · δ / 2^32 < 2^15 / 2^32`, less than the `1 / total > 2^-14` by which a quotient
+    /// that is not whole lies below the next integer (`cum · scale < 2^16 · 2^32 + 2^15` fits).
+    #[inline(always)]
+    fn of(self, cum: u32) -> u32 {
+        ((u64::from(cum) * self.0) >> 32) as u32
+    }
 }
 
 /// Why a symbol could not be decoded.
@@ -300,14 +383,15 @@ impl Hot {
         }
         // The standard's scaled code value, (offset + 1)·total − 1 over length, below total
         // since offset < length.
-        let c = (offset * total + (total - 1)) / length;
-        let s = model.find(c);
-        let cum_s = model.cum(s);
-        let cum_s1 = model.cum(s + 1);
+        let x = offset * total + (total - 1);
+        let c = x / length;
+        let (s, cum_s, cum_s1) = if adapt {
+            model.find_update(c, x, length)
+        } else {
+            let s = model.find_scaled(c, x, length);
+            (s, model.cum(s), model.cum(s + 1))
+        };
         self.narrow(length, total, cum_s, cum_s1, r, cold);
-        if adapt {
-            model.update(s);
-        }
         Ok(s)
     }
 
@@ -349,29 +433,41 @@ impl Hot {
         r: &BitReader<'_>,
         cold: &mut Cold,
     ) {
-        let below = div_total(length * cum_s1, total);
-        let high = self.low + div_total(length * cum_s, total) - 1;
+        let scale = Scale::new(length, total);
+        let below = scale.of(cum_s1);
+        let high = self.low + scale.of(cum_s) - 1;
         let low = self.low + below;
-        // low <= high < 2^16: k, the number of leading bits they share (0..=16), goes out by
-        // the loop's first two cases, any number of times in a row.
-        let k = (((low ^ high) << 16) | 0x8000).leading_zeros();
-        // Then low < Q2 <= high. The third case (low >= Q1 and high < Q3) removes bit 14 and
-        // keeps bit 15: it repeats m times while low has a 1 and high a 0 there, and cannot
-        // bring the first two back. (Bits 15 and up of low·2^k & !high·2^k are 0, so the count
-        // stops by bit 16 of the shifted value at 15.)
-        let under = (low << k) & !(high << k);
-        let m = (!(under << 17)).leading_zeros();
-        // Neither count depends on the code bits, so all k + m of them come in at once. With
-        // v' = v·2^(k+m) plus the incoming bits, the result keeps bit 15 + m of v' as its bit
-        // 15 (the bit the underflow case keeps) and v''s low 15 bits. The offset from low just
-        // shifts (see `Hot`), and stays below the new length.
-        let n = k + m;
-        let keep = |v: u64| (((v >> m) & 0x8000) | (v & 0x7FFF)) as u32;
+        let n = shift_count(low, high);
+        // All n code bits come in at once. Low and high lose their top n bits but for bit 15,
+        // which the underflow case keeps: that is where the loop ends, with low < Q2 <= high, so
+        // it is 0 in low and 1 in high. Low takes in zeros, high ones; the offset from low just
+        // shifts and takes the code bits (see `Hot`).
         let bits = self.take(n, r, cold);
-        self.low = keep(u64::from(low) << n);
-        self.high = keep((u64::from(high) << n) | ((1u64 << n) - 1));
+        self.low = (low << n) & 0x7FFF;
+        self.high = (((((u64::from(high) + 1) << n) - 1) & 0x7FFF) | 0x8000) as u32;
         self.offset = (self.offset.wrapping_sub(below) << n) | bits;
     }
+}
+
+/// How many times the standard's renormalisation loop (§3.4) shifts `low <= high < 2^16`:
+/// first while they share their top bit (its first two cases), k times, k being their number
+/// of equal leading bits; then while low is 01… and high 10… there (the underflow case), m
+/// times, the number of positions right below the first differing one with low 1 and high 0.
+/// Both counts depend on low and high only, so the code bits of all k + m shifts can come in at
+/// once.
+///
+/// n = k + m in one leading-zero count: below the first differing bit p, `!low | high` is 0
+/// exactly where low is 1 and high 0, so with everything from p up cleared its leading zeros
+/// are k + 1 + m (the 16 − p positions from p up, then the run). Shifted one up with a 1 below,
+/// so that a run to bit 0 stops there and low == high (no p: everything cleared) gives 16.
+#[inline(always)]
+fn shift_count(low: u32, high: u32) -> u32 {
+    // p + 1, or 0 for low == high.
+    let p1 = 31 - (((low ^ high) << 1) | 1).leading_zeros();
+    let below_p = (1u32 << p1) - 1;
+    let z = (((!low | high) << 1) | 1) & below_p;
+    // A 17-bit count: z's 17 bits at the top of 32, and a 1 after them for z = 0 (17).
+    ((z << 15) | 0x4000).leading_zeros() - 1
 }
 
 /// [`Hot::take`] past `clear`: the view set up again at the current position, and bit by bit
@@ -676,8 +772,9 @@ impl ArithEncoder {
     #[inline(always)]
     fn narrow(&mut self, w: &mut BitWriter, total: u32, cum_s: u32, cum_s1: u32) {
         let length = self.high - self.low + 1;
-        self.high = self.low + (length * cum_s) / total - 1;
-        self.low += (length * cum_s1) / total;
+        let scale = Scale::new(length, total);
+        self.high = self.low + scale.of(cum_s) - 1;
+        self.low += scale.of(cum_s1);
         let k = (self.low ^ self.high)
             .leading_zeros()
             .saturating_sub(16)
@@ -813,6 +910,72 @@ mod tests {
         }
     }
 
+    #[test]
+    fn the_shift_count_is_the_standards_loop() {
+        // The loop of §3.4, one shift at a time.
+        let standard = |mut low: u32, mut high: u32| {
+            let mut n = 0;
+            loop {
+                if high < Q2 {
+                } else if low >= Q2 {
+                    low -= Q2;
+                    high -= Q2;
+                } else if low >= Q1 && high < Q3 {
+                    low -= Q1;
+                    high -= Q1;
+                } else {
+                    return n;
+                }
+                low *= 2;
+                high = 2 * high + 1;
+                n += 1;
+            }
+        };
+        // Every pair for some lows (checked for all 2^31 pairs once), random pairs for the rest.
+        let mut seed = 29;
+        for low in (0..65536u32)
+            .step_by(257)
+            .chain([0, 1, 16383, 16384, 32767, 32768, 65535])
+        {
+            for high in low..65536 {
+                assert_eq!(shift_count(low, high), standard(low, high), "{low} {high}");
+            }
+        }
+        for _ in 0..1_000_000 {
+            let a = (lcg(&mut seed) as u32) & 0xFFFF;
+            let b = (lcg(&mut seed) as u32) & 0xFFFF;
+            let (low, high) = (a.min(b), a.max(b));
+            assert_eq!(shift_count(low, high), standard(low, high), "{low} {high}");
+        }
+    }
+
+    #[test]
+    fn the_fused_search_and_update_equals_the_two() {
+        let mut seed = 23;
+        for n in [1usize, 2, 63, 64, 65, 121, 127, 128, 129, 700, 3721] {
+            let mut a = Model::new(n);
+            let mut b = Model::new(n);
+            for step in 0..30_000 {
+                let c = (lcg(&mut seed) as u32) % a.total();
+                // Skewed towards the middle, as P residuals are (so that halvings come).
+                let c = if step % 3 == 0 {
+                    c
+                } else {
+                    (c + a.total() / 2) / 2
+                };
+                let s = a.find(c);
+                // Every interval length and offset that give this c.
+                let length = 1 + (lcg(&mut seed) as u32) % 65536;
+                let x = c * length + (lcg(&mut seed) as u32) % length;
+                assert_eq!(a.find_scaled(c, x, length), s, "n={n} step={step}");
+                let want = (s, a.cum(s), a.cum(s + 1));
+                a.update(s);
+                assert_eq!(b.find_update(c, x, length), want, "n={n} step={step}");
+                assert_eq!(a.cum, b.cum, "n={n} step={step}");
+            }
+        }
+    }
+
     fn round_trip(symbols: &[(usize, usize)], adapt: bool) -> (Vec<u8>, u64) {
         // (model size, symbol) pairs coded in one run, followed by a fixed-length 7-bit field.
         let mut w = BitWriter::new();
@@ -840,15 +1003,29 @@ mod tests {
     }
 
     #[test]
-    fn reciprocal_division_is_exact() {
+    fn the_scaled_division_is_exact() {
         let mut seed = 9;
-        for d in (1..=MAX_FREQ).step_by(7).chain([1, 2, 3, 16383]) {
-            for a in [0, 1, d - 1, d, d + 1, (1 << 30) - 1, u32::MAX] {
-                assert_eq!(div_total(a, d), a / d, "{a} / {d}");
+        let lengths = [1, 2, 3, 16384, 16385, 32768, 65535, 65536];
+        for total in (1..=MAX_FREQ)
+            .step_by(7)
+            .chain([1, 2, 3, 4095, 4096, 16382, 16383])
+        {
+            let check = |length: u32, cum: u32| {
+                let want = (u64::from(length) * u64::from(cum) / u64::from(total)) as u32;
+                assert_eq!(
+                    Scale::new(length, total).of(cum),
+                    want,
+                    "{length}·{cum}/{total}"
+                );
+            };
+            for &length in &lengths {
+                for cum in [0, 1, total / 2, total - 1, total] {
+                    check(length, cum);
+                }
             }
-            for _ in 0..50 {
-                let a = (lcg(&mut seed) as u32) >> 2;
-                assert_eq!(div_total(a, d), a / d, "{a} / {d}");
+            for _ in 0..200 {
+                let length = 1 + (lcg(&mut seed) as u32) % 65536;
+                check(length, (lcg(&mut seed) as u32) % (total + 1));
             }
         }
     }

@@ -44,7 +44,8 @@ struct Decoder<'a> {
 
 /// The track record of a part as the last I-plane carrying it laid it out: the mask (for FAPs,
 /// with the mask-type-2 estimates) and, for each low-level parameter it sets in index order,
-/// the parameter whose value it takes (itself, or what an estimate copies).
+/// where in the coding order the parameter whose value it takes is (itself, or what an
+/// estimate copies).
 #[derive(Debug, Clone, Default)]
 struct Layout {
     mask: ParamMask,
@@ -263,7 +264,7 @@ impl Decoder<'_> {
             plane,
             ..
         } = self;
-        let PartState { coded, prev, .. } = match kind {
+        let PartState { coded, .. } = match kind {
             PartKind::Fap => face,
             PartKind::Bap => body,
         };
@@ -273,17 +274,14 @@ impl Decoder<'_> {
                 r,
                 coded,
                 |c| c.i_range.size(),
-                |c, sym| prev[c.index] = c.i_value(sym),
+                |c, sym| c.value = c.i_value(sym),
             )
         } else {
             aa.decode_each(
                 r,
                 coded,
                 |c| &mut c.model,
-                |c, sym| {
-                    let v = &mut prev[c.index];
-                    *v = v.saturating_add(c.p_delta(sym));
-                },
+                |c, sym| c.value = c.value.saturating_add(c.p_delta(sym)),
             )
         };
         if let Err(e) = result {
@@ -410,10 +408,11 @@ impl Decoder<'_> {
         for (k, &on) in self.face.mask[..2].iter().enumerate() {
             layout.mask.set(k, on);
         }
+        let at = coding_positions(&self.face.coded);
         for i in 2..68 {
             if set[i] {
                 layout.mask.set(i, true);
-                layout.sources.push(source[i] as usize);
+                layout.sources.push(at[source[i] as usize]);
             }
         }
         layout
@@ -422,10 +421,11 @@ impl Decoder<'_> {
     /// The body record layout of the current I-plane.
     fn body_layout(&self) -> Layout {
         let mut layout = Layout::default();
+        let at = coding_positions(&self.body.coded);
         for (i, &on) in self.body.mask.iter().enumerate() {
             if on {
                 layout.mask.set(i, true);
-                layout.sources.push(i);
+                layout.sources.push(at[i]);
             }
         }
         layout
@@ -446,17 +446,31 @@ impl Decoder<'_> {
                 h.expression_def,
             ));
         }
-        let prev = &self.face.prev;
-        values.extend(layout.sources.iter().map(|&i| prev[i] as f32));
+        let coded = &self.face.coded;
+        values.extend(layout.sources.iter().map(|&j| coded[j].value as f32));
         layout.mask
     }
 
     fn body_record(&self, values: &mut Vec<f32>) -> ParamMask {
-        let prev = &self.body.prev;
+        let coded = &self.body.coded;
         values.clear();
-        values.extend(self.body_layout.sources.iter().map(|&i| prev[i] as f32));
+        values.extend(
+            self.body_layout
+                .sources
+                .iter()
+                .map(|&j| coded[j].value as f32),
+        );
         self.body_layout.mask
     }
+}
+
+/// Where each parameter index is in the coding order (`usize::MAX` for those not coded).
+fn coding_positions(coded: &[super::part::Coded]) -> Vec<usize> {
+    let mut at = vec![usize::MAX; coded.iter().map(|c| c.index + 1).max().unwrap_or(0)];
+    for (j, c) in coded.iter().enumerate() {
+        at[c.index] = j;
+    }
+    at
 }
 
 /// Selects must lie in their ranges; blend and intensities in `0..=B * fap_quant` (the

@@ -119,11 +119,9 @@ pub struct PartState {
     pub codes: Vec<[u8; 4]>,
     pub i_ranges: Vec<SymRange>,
     pub p_ranges: Vec<SymRange>,
-    /// Reconstructed values by parameter index (the high-level FAPs are kept in
+    /// The masked parameters of the main run, in coding order, with what coding them needs and
+    /// their reconstructed values (set at each I-plane; the high-level FAPs are kept in
     /// [`HighLevelState`]).
-    pub prev: Vec<i64>,
-    /// The masked parameters of the main run, in coding order, with what coding them needs
-    /// (set at each I-plane).
     pub coded: Vec<Coded>,
     /// Dequantisation step per parameter index for the current quantiser.
     pub steps: Vec<i64>,
@@ -142,6 +140,8 @@ pub struct Coded {
     pub mul: i64,
     /// The P-model, uniform again at every I-plane.
     pub model: Model,
+    /// The reconstructed value (decoder).
+    pub value: i64,
 }
 
 impl Coded {
@@ -172,7 +172,6 @@ impl PartState {
             codes: (0..n).map(|i| kind.default_codes(i)).collect(),
             i_ranges: vec![SymRange { min: 0, max: 0 }; n],
             p_ranges: vec![SymRange { min: 0, max: 0 }; n],
-            prev: vec![0; n],
             coded: Vec::new(),
             steps: vec![0; n],
         }
@@ -208,6 +207,7 @@ impl PartState {
                         p_range,
                         mul: if step == 0 { 1 } else { step },
                         model,
+                        value: 0,
                     });
                 }
             }
