@@ -200,3 +200,87 @@ fn inspector_snapshot() {
     h.run_steps(2);
     h.snapshot("inspector");
 }
+
+#[test]
+fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
+    let mut h = window(demo_app());
+    h.run_steps(2);
+    let (rect, target) = {
+        let app = h.state();
+        let rect = app.viewport.rect.expect("3D view laid out");
+        let s = app.scene.as_ref().expect("character");
+        let k = s.character.avatar.joint_for("r_elbow").expect("r_elbow");
+        let cam = app.orbit.camera();
+        let vp = cam.view_proj(rect.width() / rect.height());
+        let clip = vp * s.posed.pose.positions[k].extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        let at = pos2(
+            rect.left() + (ndc.x + 1.0) * 0.5 * rect.width(),
+            rect.top() + (1.0 - ndc.y) * 0.5 * rect.height(),
+        );
+        (rect, (k, at))
+    };
+    assert!(rect.contains(target.1));
+    // The pick itself, timed on the real avatar.
+    let start = std::time::Instant::now();
+    let pick = fbaview::ui::viewport::pick_at(h.state(), target.1 - rect.min, rect.size());
+    let took = start.elapsed();
+    eprintln!("pick on the avatar: {took:?}");
+    assert!(took < Duration::from_millis(1), "{took:?}");
+    assert_eq!(pick, Some(fbaview::ui::picking::Pick::Joint(target.0)));
+    // Through the UI: a click (press and release without moving).
+    h.hover_at(target.1);
+    h.run_steps(1);
+    h.drag_at(target.1);
+    h.run_steps(1);
+    h.drop_at(target.1);
+    h.run_steps(2);
+    assert_eq!(
+        h.state().selection,
+        Some(fbaview::ui::picking::Pick::Joint(target.0))
+    );
+    assert!(h.query_by_label_contains("Selected: joint").is_some());
+    assert!(h.query_by_label("r_elbow_flexion").is_some());
+}
+
+#[test]
+fn f3_toggles_the_frame_times_and_f12_asks_for_a_screenshot() {
+    let mut h = window(demo_app());
+    h.key_press(Key::F3);
+    h.run_steps(1);
+    assert!(h.state().show_stats);
+    h.key_press(Key::F12);
+    h.run_steps(1);
+    assert!(h.state().screenshot_requested);
+    h.key_press(Key::F3);
+    h.run_steps(1);
+    assert!(!h.state().show_stats);
+}
+
+#[test]
+fn camera_presets_and_lanes_change_the_view_and_the_frame() {
+    let mut h = window(demo_app());
+    h.run_steps(1);
+    let front = h.state().orbit;
+    h.key_press(Key::Num3);
+    h.run_steps(1);
+    let side = h.state().orbit;
+    assert!(
+        (side.yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-3,
+        "{side:?}"
+    );
+    h.key_press(Key::F);
+    h.run_steps(1);
+    assert!(h.state().orbit.distance < front.distance / 2.0);
+    h.get_by_label("Front").click();
+    h.run_steps(1);
+    assert!((h.state().orbit.yaw).abs() < 1e-3);
+    // Disabling the body lane makes the frame's BAPs neutral.
+    h.key_press(Key::ArrowUp);
+    h.key_press(Key::ArrowUp);
+    h.run_steps(1);
+    assert!(h.state().frame.baps.iter().any(|&v| v != 0.0));
+    h.state_mut().lanes.body.enabled = false;
+    h.state_mut().refresh_pose();
+    assert!(h.state().frame.baps.iter().all(|&v| v == 0.0));
+}

@@ -185,9 +185,14 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         });
     }
     ui.separator();
+    let list_height = if app.inspector.plotted.is_empty() {
+        (ui.available_height() - 40.0).max(120.0)
+    } else {
+        (ui.available_height() - 230.0).max(120.0)
+    };
     let plotted = &mut app.inspector.plotted;
     egui::ScrollArea::vertical()
-        .max_height((ui.available_height() - 230.0).max(120.0))
+        .max_height(list_height)
         .auto_shrink([false, false])
         .show(ui, |ui| {
             rows_ui(ui, "FAPs", &faps, plotted);

@@ -194,18 +194,44 @@ pub fn overlay_extras(app: &App, lines: &mut Vec<LineSegment>, points: &mut Vec<
     }
 }
 
+/// Labels placed so far; a label that would overlap one is left out (a crowded hand or spine
+/// shows a few names, zooming in shows the rest).
+struct Placed(Vec<Rect>);
+
+impl Placed {
+    fn text(
+        &mut self,
+        painter: &egui::Painter,
+        at: Pos2,
+        anchor: Align2,
+        text: &str,
+        font: FontId,
+        colour: Color32,
+    ) {
+        let galley = painter.layout_no_wrap(text.to_owned(), font, colour);
+        let r = anchor.anchor_size(at, galley.size());
+        if self.0.iter().any(|p| p.intersects(r)) || !painter.clip_rect().contains_rect(r) {
+            return;
+        }
+        self.0.push(r);
+        painter.galley(r.min, galley, colour);
+    }
+}
+
 fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
     let Some(s) = &app.scene else { return };
     let vp = view_proj(app, rect.size());
     let font = FontId::proportional(11.0);
     let o = app.view.overlays;
+    let mut placed = Placed(Vec::new());
     if app.view.labels && (o.skeleton || o.joints) {
         for (k, j) in s.character.avatar.joints.iter().enumerate() {
             let (Some(h), Some(&p)) = (j.hanim, s.posed.pose.positions.get(k)) else {
                 continue;
             };
             if let Some(at) = to_screen(vp, p, rect) {
-                painter.text(
+                placed.text(
+                    painter,
                     at + vec2(5.0, -5.0),
                     Align2::LEFT_BOTTOM,
                     h,
@@ -218,11 +244,12 @@ fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
     if app.view.labels && o.feature_points {
         for (l, p) in s.character.feature_point_positions(&s.posed) {
             if let Some(at) = to_screen(vp, p, rect) {
-                painter.text(
+                placed.text(
+                    painter,
                     at + vec2(4.0, 0.0),
                     Align2::LEFT_CENTER,
-                    l,
-                    FontId::proportional(9.0),
+                    &l,
+                    FontId::proportional(10.0),
                     Color32::from_rgb(255, 130, 160),
                 );
             }
