@@ -284,3 +284,37 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     h.state_mut().refresh_pose();
     assert!(h.state().frame.baps.iter().all(|&v| v == 0.0));
 }
+
+/// A file dropped onto the window, as egui-winit hands it over.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
+#[test]
+fn dropping_a_file_opens_it_with_its_same_named_partner() {
+    let dir = tempfile::tempdir().unwrap();
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+    std::fs::copy(format!("{assets}/demo.fap"), dir.path().join("talk.fap")).unwrap();
+    std::fs::copy(format!("{assets}/demo.bap"), dir.path().join("talk.bap")).unwrap();
+    let mut h = window(demo_app());
+    h.input_mut()
+        .dropped_files
+        .push(Arc::new(Dropped(dir.path().join("talk.fap"))));
+    h.run_steps(1);
+    assert!(h.state().loading(), "loads off the UI thread");
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(1);
+    let app = h.state();
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert_eq!(app.doc.title, "talk");
+    assert!(app.doc.animation.face.is_some() && app.doc.animation.body.is_some());
+    assert_eq!(app.doc.files.len(), 2);
+}
