@@ -464,6 +464,36 @@ impl Decoder<'_> {
     }
 }
 
+/// Planes after which [`reserve`] makes room in the tracks.
+const RESERVE_AFTER: usize = 8;
+
+/// Reserves room in a track for the planes that the rest of the stream holds if they are
+/// like the first P-planes (9/8 of it, so that a stream that stays alike needs no growth: a track
+/// growing in steps of an eighth, as [`TrackBuilder`] does, would copy its values about nine
+/// times over while below the allocator's mmap threshold). At most 2^24 values (64 MiB, as the
+/// text readers) and 16 per byte of the stream left, so that odd first planes cannot make it
+/// take much more than the stream could fill; [`TrackBuilder::finish`] gives back what is not
+/// used.
+fn reserve(
+    track: &mut TrackBuilder,
+    planes: &[PlaneInfo],
+    bits_left: u64,
+    values_per_frame: usize,
+) {
+    let p_planes = planes.iter().filter(|p| !p.is_intra);
+    let (count, bits) = p_planes.fold((0u64, 0u64), |(n, b), p| (n + 1, b + p.bits));
+    let (count, bits) = if count == 0 {
+        (planes.len() as u64, planes.iter().map(|p| p.bits).sum())
+    } else {
+        (count, bits)
+    };
+    let frames = bits_left.saturating_mul(count) / bits.max(1);
+    let frames = usize::try_from(frames.saturating_add(frames / 8)).unwrap_or(usize::MAX);
+    let limit = (1usize << 24).min(usize::try_from(bits_left / 8 * 16).unwrap_or(usize::MAX));
+    let values = frames.saturating_mul(values_per_frame).min(limit);
+    track.reserve(values / values_per_frame.max(1), values_per_frame);
+}
+
 /// Where each parameter index is in the coding order (`usize::MAX` for those not coded).
 fn coding_positions(coded: &[super::part::Coded]) -> Vec<usize> {
     let mut at = vec![usize::MAX; coded.iter().map(|c| c.index + 1).max().unwrap_or(0)];
@@ -643,6 +673,18 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
                 bap_quant: (mask & 2 != 0).then_some(d.body.quant),
                 coding_type: 0,
             });
+            if planes.len() == RESERVE_AFTER {
+                let (face_values, body_values) = (
+                    TrackKind::Face.values_for(&d.face_layout.mask),
+                    TrackKind::Body.values_for(&d.body_layout.mask),
+                );
+                let left = d.r.len_bits().saturating_sub(d.r.pos());
+                for (track, values) in [(&mut face, face_values), (&mut body, body_values)] {
+                    if let Some(b) = track {
+                        reserve(b, &planes, left, values);
+                    }
+                }
+            }
             // The current plane's skip count pushes back the next plane (§2.2, as the
             // reference-derived decoder does).
             next_frame = next_frame + skip + 1;
