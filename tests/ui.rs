@@ -318,3 +318,54 @@ fn dropping_a_file_opens_it_with_its_same_named_partner() {
     assert!(app.doc.animation.face.is_some() && app.doc.animation.body.is_some());
     assert_eq!(app.doc.files.len(), 2);
 }
+
+/// A mono 16-bit 8 kHz WAV: a tone whose loudness swells and fades, like a spoken phrase.
+fn phrase_wav(seconds: f64) -> Vec<u8> {
+    let rate = 8000u32;
+    let n = (seconds * f64::from(rate)) as usize;
+    let mut data = Vec::with_capacity(n * 2);
+    for i in 0..n {
+        let t = i as f32 / rate as f32;
+        let loud = (t * 2.5 * std::f32::consts::PI).sin().abs() * 0.8;
+        let v = (t * 220.0 * std::f32::consts::TAU).sin() * loud;
+        data.extend_from_slice(&((v * 32767.0) as i16).to_le_bytes());
+    }
+    let mut out = b"RIFF".to_vec();
+    out.extend_from_slice(&(36 + data.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"WAVEfmt ");
+    for v in [16u32, 1 | (1 << 16), rate, rate * 2, 2 | (16 << 16)] {
+        out.extend_from_slice(&v.to_le_bytes());
+    }
+    out.extend_from_slice(b"data");
+    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    out.extend_from_slice(&data);
+    out
+}
+
+#[test]
+fn a_wav_beside_the_animation_shows_its_waveform() {
+    let dir = tempfile::tempdir().unwrap();
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+    std::fs::copy(format!("{assets}/demo.fap"), dir.path().join("talk.fap")).unwrap();
+    std::fs::copy(format!("{assets}/demo.bap"), dir.path().join("talk.bap")).unwrap();
+    std::fs::write(dir.path().join("talk.wav"), phrase_wav(2.0)).unwrap();
+    let mut app = demo_app();
+    app.open(vec![dir.path().join("talk.fap")]);
+    app.wait_for_loads(Duration::from_secs(20));
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.doc.audio.is_some());
+    let w = app.doc.waveform.clone().expect("read").expect("a waveform");
+    assert!((w.duration - 2.0).abs() < 1e-6);
+    app.transport.seek(20.0);
+    let mut h = Harness::builder()
+        .with_size(vec2(1280.0, 135.0))
+        .build_ui_state(
+            |ui, app: &mut App| {
+                transport_bar::show(ui, app);
+                timeline::show(ui, app);
+            },
+            app,
+        );
+    h.run_steps(2);
+    h.snapshot("timeline_audio");
+}

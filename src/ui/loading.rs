@@ -29,8 +29,10 @@ pub struct Document {
     pub body_markers: Vec<u64>,
     /// Grid frames of the I-planes of an `.fba` stream.
     pub i_planes: Vec<u64>,
-    /// A `.wav` beside the animation (shown; not played).
+    /// A `.wav` beside the animation (its waveform shown; not played).
     pub audio: Option<PathBuf>,
+    /// The `.wav`'s waveform, or why it could not be read.
+    pub waveform: Option<Result<super::wav::Waveform, String>>,
     /// An `.epf` beside the animation (checked; shown).
     pub epf: Option<PathBuf>,
 }
@@ -89,6 +91,7 @@ impl Document {
             animation,
             i_planes,
             audio: None,
+            waveform: None,
             epf: None,
         })
     }
@@ -121,6 +124,14 @@ impl Document {
             .collect();
         title.dedup();
         let mut doc = Document::from_loaded(&loaded, title.join(" + "))?;
+        doc.waveform = audio.as_ref().map(|p| {
+            std::fs::read(p)
+                .map_err(|e| format!("{}: {e}", p.display()))
+                .and_then(|b| super::wav::read(&b).map_err(|e| format!("{}: {e}", p.display())))
+        });
+        if let Some(Err(e)) = &doc.waveform {
+            doc.warnings.push(e.clone());
+        }
         doc.audio = audio;
         doc.epf = epf;
         Ok(doc)

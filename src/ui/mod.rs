@@ -10,7 +10,7 @@
 //! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
-//! into a texture), [`screenshot`] (F12), [`window`].
+//! into a texture), [`screenshot`] (F12), [`wav`] (the audio lane's waveform), [`window`].
 
 pub mod app;
 pub mod curves;
@@ -27,6 +27,7 @@ pub mod toolbar;
 pub mod transport;
 pub mod transport_bar;
 pub mod viewport;
+pub mod wav;
 pub mod window;
 
 pub use app::App;

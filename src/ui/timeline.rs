@@ -21,6 +21,7 @@ const FACE: Color32 = Color32::from_rgb(70, 150, 140);
 const BODY: Color32 = Color32::from_rgb(150, 110, 190);
 const MASK_MARK: Color32 = Color32::from_rgb(230, 230, 230);
 const I_PLANE: Color32 = Color32::from_rgb(250, 200, 60);
+const AUDIO: Color32 = Color32::from_rgb(120, 180, 240);
 
 /// Where the timeline's time area was last laid out: frame `0` at `left`, the last frame's end
 /// at `right`.
@@ -131,6 +132,14 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             pos2(area.right(), top + LANE_HEIGHT - 2.0),
         );
         paint_lane(&painter, app, *kind, strip, geo);
+    }
+    if app.doc.audio.is_some() {
+        let top = area.top() + RULER_HEIGHT + lanes.len() as f32 * LANE_HEIGHT;
+        let strip = Rect::from_min_max(
+            pos2(area.left(), top + 2.0),
+            pos2(area.right(), top + LANE_HEIGHT - 2.0),
+        );
+        paint_waveform(&painter, app, strip, geo);
     }
     // The play range: everything outside it dimmed.
     let (lo, hi) = app.transport.range();
@@ -375,6 +384,38 @@ fn paint_lane(
             I_PLANE,
             Stroke::NONE,
         ));
+    }
+}
+
+/// The `.wav`'s min/max envelope, placed by time on the frame grid.
+fn paint_waveform(painter: &egui::Painter, app: &App, strip: Rect, geo: TimelineGeometry) {
+    painter.rect_stroke(
+        strip,
+        2.0,
+        Stroke::new(1.0, Color32::from_gray(60)),
+        StrokeKind::Inside,
+    );
+    let Some(Ok(w)) = &app.doc.waveform else {
+        return;
+    };
+    let fps = app.transport.fps();
+    let n = w.peaks.len().max(1) as f64;
+    let mid = strip.center().y;
+    let half = strip.height() * 0.5;
+    let mut last_px = i64::MIN;
+    for (k, (lo, hi)) in w.peaks.iter().enumerate() {
+        let x = geo.x_of(k as f64 / n * w.duration * fps);
+        if x > strip.right() {
+            break;
+        }
+        if x.round() as i64 == last_px {
+            continue;
+        }
+        last_px = x.round() as i64;
+        painter.line_segment(
+            [pos2(x, mid - hi * half), pos2(x, mid - lo * half + 1.0)],
+            Stroke::new(1.0, AUDIO),
+        );
     }
 }
 
