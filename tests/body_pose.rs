@@ -719,7 +719,14 @@ fn cli_pose_json_and_text() {
     let (code, out, _) = run(&["pose", hi, "--frame", "3"]);
     assert_eq!(code, Some(0));
     assert!(out.starts_with("frame 3: 87 joints (LOA 3), BAP signs visage"));
-    assert_eq!(out.lines().count(), 89);
+    // 87 joints under two header lines, then the avatar's feature points under their own header.
+    let lines: Vec<&str> = out.lines().collect();
+    let fp_header = lines
+        .iter()
+        .position(|l| l.starts_with("feature points of default avatar"))
+        .expect("a feature point section");
+    assert_eq!(fp_header, 89);
+    assert!(lines[fp_header + 1..].iter().any(|l| l.starts_with("2.1 ")));
     // Bad input: exit 2.
     let (code, _, err) = run(&["pose", hi, "--frame", "49"]);
     assert_eq!(code, Some(2));
