@@ -474,12 +474,27 @@ fn shift_count(low: u32, high: u32) -> u32 {
 /// where that does not help.
 #[inline(never)]
 fn take_slow(mut hot: Hot, n: u32, r: &BitReader<'_>, cold: &mut Cold) -> (Hot, u32) {
-    let (mut pos, mut run) = cold.position(&hot);
+    let (pos, run) = cold.position(&hot);
     cold.view(r, pos, run, &mut hot);
     if n <= hot.clear {
         let bits = hot.take_clear(n);
         return (hot, bits);
     }
+    take_bitwise(hot, n, r, cold, pos, run)
+}
+
+/// [`take_slow`] where the view does not help (a stuffing bit may be due, or the data ends):
+/// bit by bit from `pos`, where a zero run of `run` ends.
+#[cold]
+#[inline(never)]
+fn take_bitwise(
+    mut hot: Hot,
+    n: u32,
+    r: &BitReader<'_>,
+    cold: &mut Cold,
+    mut pos: u64,
+    mut run: u32,
+) -> (Hot, u32) {
     let mut v = 0;
     for _ in 0..n {
         v = (v << 1) | cold.next_bit(r, &mut pos, &mut run);
