@@ -53,17 +53,16 @@ fn envelope(
     rate: u32,
     bits: u16,
 ) -> Result<Waveform, String> {
-    // 1 PCM, 3 IEEE float, 0xFFFE extensible (its sub-format is taken from the bit depth).
+    // 1 PCM, 3 IEEE float, 0xFFFE extensible (read as integer PCM of its bit depth).
     let float = match (format, bits) {
         (1 | 0xFFFE, 8 | 16 | 24 | 32) => false,
-        (3 | 0xFFFE, 32) => true,
+        (3, 32) => true,
         _ => {
             return Err(format!(
                 "unsupported WAV sample format {format} with {bits} bits"
             ));
         }
     };
-    let float = float || (format == 3);
     if channels == 0 || rate == 0 {
         return Err("a WAV file without channels or sample rate".into());
     }
