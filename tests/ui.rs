@@ -225,8 +225,9 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     let start = std::time::Instant::now();
     let pick = fbaview::ui::viewport::pick_at(h.state(), target.1 - rect.min, rect.size());
     let took = start.elapsed();
+    // Timed for the record only (no timing asserts in tests: the machine's load varies); the
+    // budget is measured in docs/PERFORMANCE.md.
     eprintln!("pick on the avatar: {took:?}");
-    assert!(took < Duration::from_millis(1), "{took:?}");
     assert_eq!(pick, Some(fbaview::ui::picking::Pick::Joint(target.0)));
     // Through the UI: a click (press and release without moving).
     h.hover_at(target.1);
@@ -368,4 +369,27 @@ fn a_wav_beside_the_animation_shows_its_waveform() {
         );
     h.run_steps(2);
     h.snapshot("timeline_audio");
+}
+
+#[test]
+fn an_fba_stream_marks_its_i_planes_and_a_real_sample_its_mask_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let demo = Document::demo().unwrap();
+    let report = fbaview::codec::encode(
+        &demo.animation,
+        &fbaview::codec::EncodeOptions {
+            intra_period: 25,
+            ..Default::default()
+        },
+    )
+    .expect("encode the demo");
+    let fba = dir.path().join("demo.fba");
+    std::fs::write(&fba, &report.bytes).unwrap();
+    let doc = Document::load(&[fba]).expect("decode");
+    assert!(doc.i_planes.len() >= 3, "{:?}", doc.i_planes);
+    assert_eq!(doc.i_planes[0], 0);
+    let sample = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/samples/greta_cpp_bari21_1.fap");
+    let doc = Document::load(&[sample]).expect("a real sample");
+    assert!(!doc.face_markers.is_empty());
 }
