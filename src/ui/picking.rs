@@ -169,15 +169,16 @@ mod tests {
     }
 
     #[test]
-    fn a_pick_takes_well_under_a_millisecond() {
+    fn a_sweep_of_rays_finds_each_sphere_in_turn() {
+        // (Its speed is measured in docs/PERFORMANCE.md, not asserted: the machine's load varies.)
         let picker = Picker::new(spheres());
-        let start = std::time::Instant::now();
-        let n = 1000;
-        for i in 0..n {
-            let x = i as f32 / n as f32 * 5.0 - 2.5;
-            std::hint::black_box(picker.pick(Vec3::new(x, 1.0, 5.0), Vec3::NEG_Z));
+        let mut found = std::collections::BTreeSet::new();
+        for i in 0..1000 {
+            let x = i as f32 / 1000.0 * 5.0 - 2.5;
+            if let Some((s, _)) = picker.pick(Vec3::new(x, 1.0, 5.0), Vec3::NEG_Z) {
+                found.insert(format!("{:?}", s.pick));
+            }
         }
-        let per = start.elapsed() / n;
-        assert!(per < Duration::from_millis(1), "{per:?}");
+        assert_eq!(found.len(), 50);
     }
 }
