@@ -14,10 +14,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
+use fbaview::render::targets::Targets;
 use fbaview::render::{
-    Camera, FrameInput, Gpu, LineSegment, MeshData, MeshId, MeshInstance, OffscreenRenderer,
-    OverlayDepth, Point, Primitive, RenderError, Shading, Tolerance, ViewDirection, compare,
-    linear_to_srgb, srgb, srgb_to_linear, write_diff,
+    Camera, FrameInput, Gpu, LineSegment, MeshData, MeshId, MeshInstance, OFFSCREEN_FORMAT,
+    OffscreenRenderer, OverlayDepth, Point, Primitive, RenderError, SceneRenderer, Shading,
+    Tolerance, ViewDirection, compare, linear_to_srgb, srgb, srgb_to_linear, write_diff,
 };
 use glam::{Mat4, Quat, Vec2, Vec3};
 use image::RgbaImage;
@@ -655,6 +656,88 @@ fn msaa_gives_intermediate_values_only_on_edges() {
     assert_eq!(quarters, [137, 188, 225]);
     let found = |q: u8| levels.iter().any(|&l| l.abs_diff(q) <= 1);
     assert!(quarters.iter().all(|&q| found(q)), "levels {levels:?}");
+}
+
+#[test]
+fn single_sampled_renders_the_same_silhouette_without_edge_blending() {
+    let (w, h) = (160u32, 120u32);
+    let mut r = OffscreenRenderer::with_samples(gpu(), w, h, 1).expect("1x renderer");
+    let mut m = arm(true);
+    for p in &mut m.primitives {
+        p.base_color = [1.0; 4];
+    }
+    let mesh = r.upload_mesh(&m).expect("upload");
+    let pal = palette(Mat4::IDENTITY, Quat::from_rotation_z(0.5));
+    let camera = arm_camera(r.aspect());
+    let instance = [MeshInstance::new(mesh)];
+    let dot = Vec3::new(0.5, 0.0, HALF);
+    let points = [Point {
+        position: dot,
+        color: srgb(0, 255, 0),
+        size: 10.0,
+    }];
+    let frame = FrameInput {
+        background: [0.0; 3],
+        points: &points,
+        ..unlit_frame(camera, &instance, &pal)
+    };
+    let image = r.render(&frame).expect("render");
+    save_for_inspection("single_sampled", &image);
+    // Without points: only the two colours, and the silhouette of the projection.
+    let plain = r
+        .render(&FrameInput {
+            points: &[],
+            ..frame
+        })
+        .expect("render");
+    assert!(plain.pixels().all(|p| p[0] == 0 || p[0] == 255));
+    let expected = raster_cpu(&camera, w, h, &skin_cpu(&m, &pal, None), &m);
+    assert_eq!(
+        coverage_errors(&expected, &covered(&plain, [0; 3]), w, h),
+        0
+    );
+    // The point is drawn (blended rather than through coverage).
+    let p = camera.project(dot, w, h).expect("visible");
+    assert!(near(px(&image, p), [0, 255, 0], 2), "{:?}", px(&image, p));
+}
+
+#[test]
+fn sample_counts_are_checked() {
+    assert!(matches!(
+        OffscreenRenderer::with_samples(gpu(), 32, 32, 2),
+        Err(RenderError::InvalidSampleCount(2))
+    ));
+    let mut scene = SceneRenderer::new(gpu(), OFFSCREEN_FORMAT).expect("scene");
+    assert_eq!(scene.samples(), fbaview::render::SAMPLE_COUNT);
+    let device = gpu().device();
+    let targets = Targets::with_samples(device, OFFSCREEN_FORMAT, 16, 16, 1);
+    let resolve = device
+        .create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d {
+                width: 16,
+                height: 16,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            view_formats: &[],
+        })
+        .create_view(&Default::default());
+    let mut encoder = device.create_command_encoder(&Default::default());
+    let err = scene
+        .encode(&mut encoder, &targets, &resolve, &FrameInput::default())
+        .expect_err("1x targets for a 4x renderer");
+    assert!(matches!(
+        err,
+        RenderError::SampleCountMismatch {
+            renderer: 4,
+            targets: 1
+        }
+    ));
 }
 
 #[test]

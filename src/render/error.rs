@@ -71,6 +71,17 @@ pub enum RenderError {
         /// [`MAX_JOINTS`](super::MAX_JOINTS).
         max: usize,
     },
+    /// A sample count other than 1 or 4.
+    #[error("{0} samples per pixel are not supported (1 or 4)")]
+    InvalidSampleCount(u32),
+    /// Attachments with another sample count than the renderer's pipelines.
+    #[error("the renderer draws with {renderer} samples per pixel, the targets have {targets}")]
+    SampleCountMismatch {
+        /// The renderer's sample count.
+        renderer: u32,
+        /// The attachments' sample count.
+        targets: u32,
+    },
     /// wgpu reported an error (validation, out of memory or internal) during an operation.
     #[error("GPU error while {during}: {source}")]
     Gpu {

@@ -1,7 +1,7 @@
 //! The ground grid at y = 0 (`shaders/grid.wgsl`): a quad generated in the vertex shader, sized
 //! and faded from the camera (see `globals.rs`), blended over what is behind it.
 
-use super::pipeline::{self, Depth, PipelineSpec};
+use super::pipeline::{self, Depth, PipelineSpec, TargetFormat};
 
 /// The grid pipeline (it has no buffers of its own).
 pub(crate) struct Grid {
@@ -12,7 +12,7 @@ impl Grid {
     pub(crate) fn new(
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
-        color_format: wgpu::TextureFormat,
+        target: TargetFormat,
     ) -> Self {
         let layout = pipeline::layout(device, "grid", &[globals]);
         let module =
@@ -24,7 +24,7 @@ impl Grid {
                 layout: &layout,
                 module: &module,
                 buffers: &[],
-                color_format,
+                target,
                 blend: Some(wgpu::BlendState::ALPHA_BLENDING),
                 write_mask: wgpu::ColorWrites::COLOR,
                 depth: Depth::TestOnly,

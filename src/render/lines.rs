@@ -7,6 +7,7 @@ use glam::Vec3;
 use super::frame::OverlayDepth;
 use super::instances::InstanceBuffer;
 use super::overlay::OverlayPipelines;
+use super::pipeline::TargetFormat;
 
 /// Width of a [`LineSegment::new`] in pixels.
 pub const DEFAULT_LINE_WIDTH: f32 = 2.0;
@@ -58,7 +59,7 @@ impl Lines {
     pub(crate) fn new(
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
-        color_format: wgpu::TextureFormat,
+        target: TargetFormat,
     ) -> Self {
         let layout = wgpu::VertexBufferLayout {
             array_stride: size_of::<LineInstance>() as u64,
@@ -69,14 +70,7 @@ impl Lines {
         };
         let source = include_str!("../../shaders/lines.wgsl");
         Self {
-            pipelines: OverlayPipelines::new(
-                device,
-                globals,
-                color_format,
-                "lines",
-                source,
-                layout,
-            ),
+            pipelines: OverlayPipelines::new(device, globals, target, "lines", source, layout),
             instances: InstanceBuffer::new(
                 device,
                 "line instances",

@@ -7,7 +7,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::RenderError;
 use super::globals::MAX_JOINTS;
-use super::pipeline::{self, Depth, PipelineSpec};
+use super::pipeline::{self, Depth, PipelineSpec, TargetFormat};
 
 /// A mesh to upload: one vertex set shared by several primitives (materials).
 ///
@@ -194,7 +194,7 @@ impl MeshPipeline {
     pub(crate) fn new(
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
-        color_format: wgpu::TextureFormat,
+        target: TargetFormat,
     ) -> Self {
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("material"),
@@ -231,7 +231,7 @@ impl MeshPipeline {
                 layout: &layout,
                 module: &module,
                 buffers: &[Some(vertex), Some(offset)],
-                color_format,
+                target,
                 blend: None,
                 write_mask: wgpu::ColorWrites::ALL,
                 depth: Depth::TestWrite,

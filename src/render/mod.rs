@@ -27,7 +27,7 @@
 //! ```
 //!
 //! Pieces: [`gpu`] (device), [`camera`], [`mesh`], [`lines`], [`points`], grid, [`targets`]
-//! (4× MSAA colour + depth), [`scene`] (all pipelines, target independent), [`readback`],
+//! (4× MSAA colour + depth; 1× on request), [`scene`] (all pipelines, target independent), [`readback`],
 //! [`offscreen`] (the facade) and [`mod@compare`] (golden images).
 
 pub mod camera;
@@ -59,6 +59,6 @@ pub use gpu::Gpu;
 pub use lines::LineSegment;
 pub use mesh::{MeshData, MeshId, Primitive};
 pub use offscreen::{OFFSCREEN_FORMAT, OffscreenRenderer};
-pub use pipeline::{DEPTH_FORMAT, SAMPLE_COUNT};
+pub use pipeline::{DEPTH_FORMAT, SAMPLE_COUNT, SUPPORTED_SAMPLE_COUNTS};
 pub use points::Point;
 pub use scene::SceneRenderer;

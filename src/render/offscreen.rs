@@ -5,6 +5,7 @@ use image::RgbaImage;
 
 use super::frame::FrameInput;
 use super::mesh::{MeshData, MeshId};
+use super::pipeline::SAMPLE_COUNT;
 use super::readback::Readback;
 use super::scene::SceneRenderer;
 use super::targets::Targets;
@@ -32,7 +33,7 @@ struct Attachments {
 }
 
 impl Attachments {
-    fn new(gpu: &Gpu, width: u32, height: u32) -> Result<Self, RenderError> {
+    fn new(gpu: &Gpu, width: u32, height: u32, samples: u32) -> Result<Self, RenderError> {
         let max = gpu.device().limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidSize { width, height, max });
@@ -54,7 +55,7 @@ impl Attachments {
                 view_formats: &[],
             });
             Self {
-                targets: Targets::new(device, OFFSCREEN_FORMAT, width, height),
+                targets: Targets::with_samples(device, OFFSCREEN_FORMAT, width, height, samples),
                 resolve_view: resolve.create_view(&wgpu::TextureViewDescriptor::default()),
                 resolve,
                 readback: Readback::new(device, width, height),
@@ -72,11 +73,19 @@ impl OffscreenRenderer {
 
     /// A renderer on an already open device (several renderers can share one).
     pub fn with_gpu(gpu: &Gpu, width: u32, height: u32) -> Result<Self, RenderError> {
-        let size = Attachments::new(gpu, width, height)?;
-        Ok(Self {
-            scene: SceneRenderer::new(gpu, OFFSCREEN_FORMAT)?,
-            size,
-        })
+        Self::with_samples(gpu, width, height, SAMPLE_COUNT)
+    }
+
+    /// [`Self::with_gpu`] with `samples` per pixel instead of [`SAMPLE_COUNT`] (1 or 4).
+    pub fn with_samples(
+        gpu: &Gpu,
+        width: u32,
+        height: u32,
+        samples: u32,
+    ) -> Result<Self, RenderError> {
+        let scene = SceneRenderer::with_samples(gpu, OFFSCREEN_FORMAT, samples)?;
+        let size = Attachments::new(gpu, width, height, samples)?;
+        Ok(Self { scene, size })
     }
 
     /// The device.
@@ -104,7 +113,7 @@ impl OffscreenRenderer {
     /// and pipelines stay).
     pub fn resize(&mut self, width: u32, height: u32) -> Result<(), RenderError> {
         if self.size() != (width, height) {
-            self.size = Attachments::new(self.scene.gpu(), width, height)?;
+            self.size = Attachments::new(self.scene.gpu(), width, height, self.scene.samples())?;
         }
         Ok(())
     }

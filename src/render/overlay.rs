@@ -1,8 +1,9 @@
 //! What the two overlay kinds (lines, points) share: a pair of pipelines, one drawn on top of
-//! everything and one depth-tested, both with alpha-to-coverage so overlays need no sorting.
+//! everything and one depth-tested, both with alpha-to-coverage so overlays need no sorting
+//! (single-sampled targets blend the alpha instead).
 
 use super::frame::OverlayDepth;
-use super::pipeline::{self, Depth, PipelineSpec};
+use super::pipeline::{self, Depth, PipelineSpec, TargetFormat};
 
 /// The on-top and the depth-tested variant of one overlay pipeline.
 pub(crate) struct OverlayPipelines {
@@ -16,7 +17,7 @@ impl OverlayPipelines {
     pub(crate) fn new(
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
-        color_format: wgpu::TextureFormat,
+        target: TargetFormat,
         label: &'static str,
         source: &str,
         instance: wgpu::VertexBufferLayout<'_>,
@@ -32,12 +33,13 @@ impl OverlayPipelines {
                     layout: &layout,
                     module: &module,
                     buffers: &buffers,
-                    color_format,
-                    blend: None,
+                    target,
+                    blend: (!target.alpha_to_coverage())
+                        .then_some(wgpu::BlendState::ALPHA_BLENDING),
                     // Coverage, not alpha, carries the transparency: keep the opaque alpha.
                     write_mask: wgpu::ColorWrites::COLOR,
                     depth,
-                    alpha_to_coverage: true,
+                    alpha_to_coverage: target.alpha_to_coverage(),
                     cull: None,
                 },
             )

@@ -1,8 +1,39 @@
 //! What every pipeline shares: sample count, depth format, shader assembly and one constructor
 //! for the render pipeline descriptor (wgpu 30 field names, graphics-stack.md §2.2).
 
-/// Samples per pixel of the colour and depth attachments (resolved before read-back).
+use super::RenderError;
+
+/// Samples per pixel of the colour and depth attachments by default (resolved before
+/// read-back). 1 is the other supported count: on lavapipe a 4× frame costs about 2.5 times the
+/// CPU of a 1× one, which a viewer may prefer while playing.
 pub const SAMPLE_COUNT: u32 = 4;
+
+/// The sample counts every WebGPU device supports for the renderer's formats.
+pub const SUPPORTED_SAMPLE_COUNTS: [u32; 2] = [1, 4];
+
+/// What the pipelines render into: colour format and samples per pixel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct TargetFormat {
+    pub color: wgpu::TextureFormat,
+    pub samples: u32,
+}
+
+impl TargetFormat {
+    /// Checks the sample count.
+    pub(crate) fn new(color: wgpu::TextureFormat, samples: u32) -> Result<Self, RenderError> {
+        if SUPPORTED_SAMPLE_COUNTS.contains(&samples) {
+            Ok(Self { color, samples })
+        } else {
+            Err(RenderError::InvalidSampleCount(samples))
+        }
+    }
+
+    /// Whether overlays can carry their alpha as coverage (needs more than one sample);
+    /// single-sampled, they blend instead.
+    pub(crate) fn alpha_to_coverage(&self) -> bool {
+        self.samples > 1
+    }
+}
 
 /// Format of the depth attachment.
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -39,7 +70,7 @@ pub(crate) struct PipelineSpec<'a> {
     pub layout: &'a wgpu::PipelineLayout,
     pub module: &'a wgpu::ShaderModule,
     pub buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
-    pub color_format: wgpu::TextureFormat,
+    pub target: TargetFormat,
     pub blend: Option<wgpu::BlendState>,
     /// `COLOR` for anything that must leave the (opaque) alpha of the background alone.
     pub write_mask: wgpu::ColorWrites,
@@ -50,8 +81,8 @@ pub(crate) struct PipelineSpec<'a> {
     pub cull: Option<wgpu::Face>,
 }
 
-/// Builds a triangle-list pipeline with entry points `vs_main`/`fs_main`, counter-clockwise
-/// front faces and [`SAMPLE_COUNT`] samples.
+/// Builds a triangle-list pipeline with entry points `vs_main`/`fs_main` and counter-clockwise
+/// front faces.
 pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::RenderPipeline {
     let (write, compare) = match spec.depth {
         Depth::TestWrite => (true, wgpu::CompareFunction::LessEqual),
@@ -81,7 +112,7 @@ pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::Re
             bias: Default::default(),
         }),
         multisample: wgpu::MultisampleState {
-            count: SAMPLE_COUNT,
+            count: spec.target.samples,
             mask: !0,
             alpha_to_coverage_enabled: spec.alpha_to_coverage,
         },
@@ -90,7 +121,7 @@ pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::Re
             entry_point: Some("fs_main"),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
-                format: spec.color_format,
+                format: spec.target.color,
                 blend: spec.blend,
                 write_mask: spec.write_mask,
             })],

@@ -7,6 +7,7 @@ use glam::Vec3;
 use super::frame::OverlayDepth;
 use super::instances::InstanceBuffer;
 use super::overlay::OverlayPipelines;
+use super::pipeline::TargetFormat;
 
 /// Diameter of a [`Point::new`] in pixels.
 pub const DEFAULT_POINT_SIZE: f32 = 6.0;
@@ -54,7 +55,7 @@ impl Points {
     pub(crate) fn new(
         device: &wgpu::Device,
         globals: &wgpu::BindGroupLayout,
-        color_format: wgpu::TextureFormat,
+        target: TargetFormat,
     ) -> Self {
         let layout = wgpu::VertexBufferLayout {
             array_stride: size_of::<PointInstance>() as u64,
@@ -63,14 +64,7 @@ impl Points {
         };
         let source = include_str!("../../shaders/points.wgsl");
         Self {
-            pipelines: OverlayPipelines::new(
-                device,
-                globals,
-                color_format,
-                "points",
-                source,
-                layout,
-            ),
+            pipelines: OverlayPipelines::new(device, globals, target, "points", source, layout),
             instances: InstanceBuffer::new(
                 device,
                 "point instances",

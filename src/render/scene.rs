@@ -9,14 +9,15 @@ use super::globals::{Globals, MAX_JOINTS};
 use super::grid::Grid;
 use super::lines::Lines;
 use super::mesh::{GpuMesh, MeshData, MeshId, MeshPipeline};
+use super::pipeline::{SAMPLE_COUNT, TargetFormat};
 use super::points::Points;
 use super::targets::Targets;
 use super::{Gpu, RenderError};
 
-/// Pipelines, meshes and frame buffers for one colour format.
+/// Pipelines, meshes and frame buffers for one colour format and sample count.
 pub struct SceneRenderer {
     gpu: Gpu,
-    color_format: wgpu::TextureFormat,
+    target: TargetFormat,
     globals: Globals,
     mesh_pipeline: MeshPipeline,
     grid: Grid,
@@ -33,17 +34,28 @@ impl SceneRenderer {
     /// `format.add_srgb_suffix()` in the surface's `view_formats`, create the frame's view with
     /// that format and pass it here and as `resolve` to [`Self::encode`].
     pub fn new(gpu: &Gpu, color_format: wgpu::TextureFormat) -> Result<Self, RenderError> {
+        Self::with_samples(gpu, color_format, SAMPLE_COUNT)
+    }
+
+    /// [`Self::new`] for targets with `samples` per pixel (one of
+    /// [`SUPPORTED_SAMPLE_COUNTS`](super::SUPPORTED_SAMPLE_COUNTS)).
+    pub fn with_samples(
+        gpu: &Gpu,
+        color_format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Result<Self, RenderError> {
+        let target = TargetFormat::new(color_format, samples)?;
         let device = gpu.device();
         gpu.scoped("creating the pipelines", || {
             let globals = Globals::new(device);
             let layout = globals.layout();
             Self {
                 gpu: gpu.clone(),
-                color_format,
-                mesh_pipeline: MeshPipeline::new(device, layout, color_format),
-                grid: Grid::new(device, layout, color_format),
-                lines: Lines::new(device, layout, color_format),
-                points: Points::new(device, layout, color_format),
+                target,
+                mesh_pipeline: MeshPipeline::new(device, layout, target),
+                grid: Grid::new(device, layout, target),
+                lines: Lines::new(device, layout, target),
+                points: Points::new(device, layout, target),
                 globals,
                 meshes: Vec::new(),
             }
@@ -57,7 +69,12 @@ impl SceneRenderer {
 
     /// The colour format the pipelines were built for.
     pub fn color_format(&self) -> wgpu::TextureFormat {
-        self.color_format
+        self.target.color
+    }
+
+    /// Samples per pixel the pipelines were built for.
+    pub fn samples(&self) -> u32 {
+        self.target.samples
     }
 
     /// Validates and uploads a mesh; it stays on the GPU as long as the renderer.
@@ -122,7 +139,8 @@ impl SceneRenderer {
 
     /// Checks `frame`, writes its buffers and records its render pass into `encoder`: clear to
     /// the background, meshes, grid, lines, points, resolved into `resolve` (a view of
-    /// [`Self::color_format`] and the size of `targets`).
+    /// [`Self::color_format`] and the size of `targets`; with one sample per pixel the frame
+    /// is drawn into it directly).
     pub fn encode(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
@@ -131,6 +149,12 @@ impl SceneRenderer {
         frame: &FrameInput<'_>,
     ) -> Result<(), RenderError> {
         self.check(frame)?;
+        if targets.samples() != self.target.samples {
+            return Err(RenderError::SampleCountMismatch {
+                renderer: self.target.samples,
+                targets: targets.samples(),
+            });
+        }
         let (device, queue) = (self.gpu.device(), self.gpu.queue());
         self.globals.write(queue, frame, targets.size());
         self.lines.write(device, queue, frame.lines);
@@ -143,15 +167,20 @@ impl SceneRenderer {
         }
 
         let [r, g, b] = frame.background.map(f64::from);
+        // Multisampled: draw into the attachment, keep only its resolve.
+        let (view, resolve_target, store) = match targets.color() {
+            Some(msaa) => (msaa, Some(resolve), wgpu::StoreOp::Discard),
+            None => (resolve, None, wgpu::StoreOp::Store),
+        };
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("frame"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: targets.color(),
+                view,
                 depth_slice: None,
-                resolve_target: Some(resolve),
+                resolve_target,
                 ops: wgpu::Operations {
                     load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
-                    store: wgpu::StoreOp::Discard,
+                    store,
                 },
             })],
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {

@@ -1,24 +1,39 @@
-//! The multisampled colour and depth attachments of one image size. The resolve target is the
-//! caller's: an offscreen texture (read back) or, in a window, the surface texture.
+//! The colour and depth attachments of one image size. Multisampled, the colour attachment is
+//! resolved into the caller's view: an offscreen texture (read back) or, in a window, the
+//! surface texture. Single-sampled, the caller's view is drawn into directly.
 
 use super::pipeline::{DEPTH_FORMAT, SAMPLE_COUNT};
 
-/// Multisampled colour + depth attachments, created once per size.
+/// Colour (when multisampled) and depth attachments, created once per size.
 pub struct Targets {
     width: u32,
     height: u32,
-    color: wgpu::TextureView,
+    samples: u32,
+    color: Option<wgpu::TextureView>,
     depth: wgpu::TextureView,
 }
 
 impl Targets {
-    /// Attachments of `width × height` for a colour target of `format` (the caller has checked
-    /// the size against the device limits).
+    /// [`SAMPLE_COUNT`]-sampled attachments of `width × height` for a colour target of
+    /// `format` (the caller has checked the size against the device limits).
     pub fn new(
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
         width: u32,
         height: u32,
+    ) -> Self {
+        Self::with_samples(device, format, width, height, SAMPLE_COUNT)
+    }
+
+    /// Attachments with `samples` per pixel (one of
+    /// [`SUPPORTED_SAMPLE_COUNTS`](super::SUPPORTED_SAMPLE_COUNTS); it must match the
+    /// [`SceneRenderer`](super::SceneRenderer) that draws into them).
+    pub fn with_samples(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        width: u32,
+        height: u32,
+        samples: u32,
     ) -> Self {
         let texture = |label, format| {
             device
@@ -30,7 +45,7 @@ impl Targets {
                         depth_or_array_layers: 1,
                     },
                     mip_level_count: 1,
-                    sample_count: SAMPLE_COUNT,
+                    sample_count: samples,
                     dimension: wgpu::TextureDimension::D2,
                     format,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
@@ -41,8 +56,9 @@ impl Targets {
         Self {
             width,
             height,
-            color: texture("msaa colour", format),
-            depth: texture("msaa depth", DEPTH_FORMAT),
+            samples,
+            color: (samples > 1).then(|| texture("msaa colour", format)),
+            depth: texture("depth", DEPTH_FORMAT),
         }
     }
 
@@ -51,12 +67,18 @@ impl Targets {
         (self.width, self.height)
     }
 
-    /// The multisampled colour attachment.
-    pub fn color(&self) -> &wgpu::TextureView {
-        &self.color
+    /// Samples per pixel.
+    pub fn samples(&self) -> u32 {
+        self.samples
     }
 
-    /// The multisampled depth attachment.
+    /// The multisampled colour attachment (`None` when single-sampled: the frame is drawn
+    /// straight into the caller's view).
+    pub fn color(&self) -> Option<&wgpu::TextureView> {
+        self.color.as_ref()
+    }
+
+    /// The depth attachment.
     pub fn depth(&self) -> &wgpu::TextureView {
         &self.depth
     }
