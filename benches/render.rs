@@ -1,5 +1,6 @@
 //! One 640×480 frame of a ~27k-triangle skinned mesh, including read-back
-//! (`OffscreenRenderer::render`), against the issue #6 target of 30 ms on lavapipe with 2 cores;
+//! (`OffscreenRenderer::render`), against the issue #6 target of 30 ms on lavapipe with 2 cores,
+//! with the default 4× MSAA and, for comparison, single-sampled;
 //! PNG encoding of such a frame; and, measured once before the criterion groups, the time to
 //! the first PNG on a fresh device and 250 frames rendered and written as PNG files (targets
 //! 1.5 s and 20 s).
@@ -15,7 +16,7 @@ use std::time::Instant;
 use criterion::{Criterion, criterion_group, criterion_main};
 use fbaview::render::{
     Camera, FrameInput, Gpu, LineSegment, MeshData, MeshId, MeshInstance, OffscreenRenderer, Point,
-    Primitive, ViewDirection, srgb,
+    Primitive, SAMPLE_COUNT, ViewDirection, srgb,
 };
 use glam::{Mat4, Quat, Vec3};
 use image::RgbaImage;
@@ -116,8 +117,10 @@ struct Scene {
 }
 
 impl Scene {
-    fn new(gpu: &Gpu) -> Self {
-        let mut renderer = OffscreenRenderer::with_gpu(gpu, WIDTH, HEIGHT).expect("renderer");
+    /// The scene on a renderer with `samples` per pixel.
+    fn new(gpu: &Gpu, samples: u32) -> Self {
+        let mut renderer =
+            OffscreenRenderer::with_samples(gpu, WIDTH, HEIGHT, samples).expect("renderer");
         let data = sphere();
         let mesh = renderer.upload_mesh(&data).expect("upload");
         let (lines, points) = overlays();
@@ -162,7 +165,7 @@ impl Scene {
 /// The once-only measurements: time to the first PNG and 250 frames to PNG files.
 fn sequence_to_png(gpu_start: Instant, gpu: &Gpu) {
     let dir = tempfile::tempdir().expect("temp dir");
-    let mut scene = Scene::new(gpu);
+    let mut scene = Scene::new(gpu, SAMPLE_COUNT);
     let mut offsets = vec![[0.0f32; 3]; scene.vertices];
     let mut image = RgbaImage::new(WIDTH, HEIGHT);
     scene.render_into(0, &mut offsets, &mut image);
@@ -190,19 +193,26 @@ fn render(c: &mut Criterion) {
     eprintln!("render: adapter {}", gpu.describe());
     sequence_to_png(start, &gpu);
 
-    let mut scene = Scene::new(&gpu);
-    let mut offsets = vec![[0.0f32; 3]; scene.vertices];
     let mut g = c.benchmark_group("render");
     g.sample_size(50);
-    let mut f = 0;
-    g.bench_function("frame_640x480_27k_tris_with_readback", |b| {
-        let mut image = RgbaImage::new(WIDTH, HEIGHT);
-        b.iter(|| {
-            f += 1;
-            scene.render_into(f, &mut offsets, &mut image);
-            black_box(&image);
-        })
-    });
+    for (name, samples) in [
+        ("frame_640x480_27k_tris_with_readback", SAMPLE_COUNT),
+        ("frame_640x480_27k_tris_with_readback_1x", 1),
+    ] {
+        let mut scene = Scene::new(&gpu, samples);
+        let mut offsets = vec![[0.0f32; 3]; scene.vertices];
+        let mut f = 0;
+        g.bench_function(name, |b| {
+            let mut image = RgbaImage::new(WIDTH, HEIGHT);
+            b.iter(|| {
+                f += 1;
+                scene.render_into(f, &mut offsets, &mut image);
+                black_box(&image);
+            })
+        });
+    }
+    let mut scene = Scene::new(&gpu, SAMPLE_COUNT);
+    let mut offsets = vec![[0.0f32; 3]; scene.vertices];
     let mut image = RgbaImage::new(WIDTH, HEIGHT);
     scene.render_into(1, &mut offsets, &mut image);
     g.bench_function("png_encode_640x480", |b| {
