@@ -393,3 +393,39 @@ fn an_fba_stream_marks_its_i_planes_and_a_real_sample_its_mask_changes() {
     let doc = Document::load(&[sample]).expect("a real sample");
     assert!(!doc.face_markers.is_empty());
 }
+
+#[test]
+fn i_and_o_set_the_play_range_and_its_edges_drag_on_the_ruler() {
+    let mut h = window(demo_app());
+    for _ in 0..2 {
+        h.key_press(Key::ArrowUp);
+    }
+    h.key_press(Key::I);
+    h.run_steps(1);
+    for _ in 0..3 {
+        h.key_press(Key::ArrowUp);
+    }
+    h.key_press(Key::O);
+    h.run_steps(1);
+    assert_eq!(h.state().transport.range(), (20, 50));
+    // Drag the "in" edge on the ruler from frame 20 to frame 30.
+    let geo = h.state().timeline.expect("timeline laid out");
+    let y = geo.area.top() + 12.0;
+    let from = pos2(geo.x_of(20.0), y);
+    let to = pos2(geo.x_of(30.0), y);
+    h.hover_at(from);
+    h.run_steps(1);
+    h.drag_at(from);
+    h.run_steps(1);
+    for k in 1..=3 {
+        h.hover_at(from + (to - from) * (k as f32 / 3.0));
+        h.run_steps(1);
+    }
+    h.drop_at(to);
+    h.run_steps(1);
+    assert_eq!(h.state().transport.range(), (30, 50));
+    // Home goes to the start of the range.
+    h.key_press(Key::Home);
+    h.run_steps(1);
+    assert_eq!(h.state().transport.frame(), 30);
+}

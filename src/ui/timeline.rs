@@ -209,10 +209,10 @@ fn handle_drag(ui: &egui::Ui, app: &mut App, r: &egui::Response, geo: TimelineGe
         }
         return;
     };
-    if r.drag_started()
-        || r.clicked()
-        || (r.is_pointer_button_down_on() && app.timeline_drag.is_none())
-    {
+    // The target is chosen where the press began (egui recognises a drag only a few pixels
+    // later, when the pointer may have left a range edge).
+    let pressed = r.is_pointer_button_down_on() || r.drag_started() || r.clicked();
+    if pressed && app.timeline_drag.is_none() {
         // On the ruler, near a range edge: move that edge; anywhere else: scrub.
         let (lo, hi) = app.transport.range();
         let on_ruler = pos.y < geo.area.top() + RULER_HEIGHT;
