@@ -203,6 +203,12 @@ struct ViewArgs {
     /// Show the frame-time overlay (F3).
     #[arg(long)]
     stats: bool,
+    /// Camera preset to start with: front, side or face.
+    #[arg(long, value_parser = ["front", "side", "face"])]
+    camera: Option<String>,
+    /// Show the FAP displacement vectors (feature points from neutral to moved).
+    #[arg(long)]
+    fap_vectors: bool,
     /// Window size WxH (logical pixels).
     #[arg(long)]
     size: Option<Size>,
@@ -529,6 +535,12 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         frame: a.frame,
         overlays,
         stats: a.stats,
+        camera: a.camera.as_deref().map(|c| match c {
+            "side" => fbaview::ui::app::CameraPreset::Side,
+            "face" => fbaview::ui::app::CameraPreset::Face,
+            _ => fbaview::ui::app::CameraPreset::Front,
+        }),
+        fap_vectors: a.fap_vectors,
         exit_after_frames: a.exit_after_frames,
         screenshot: a.screenshot,
     })

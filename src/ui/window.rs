@@ -32,6 +32,10 @@ pub struct ViewOptions {
     pub overlays: Option<crate::stage::Overlays>,
     /// Show the frame-time overlay.
     pub stats: bool,
+    /// The camera preset to start with.
+    pub camera: Option<super::app::CameraPreset>,
+    /// Show the FAP displacement vectors.
+    pub fap_vectors: bool,
     /// Close after this many frames, printing the frame-time statistics.
     pub exit_after_frames: Option<u64>,
     /// Write a screenshot here when closing after `exit_after_frames`.
@@ -54,6 +58,11 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         app.transport.seek(f as f64);
     }
     app.show_stats = options.stats;
+    if let Some(c) = options.camera {
+        app.preset = c;
+    }
+    app.view.fap_vectors = options.fap_vectors;
+    app.refresh_pose();
     app.transport.playing = options.play;
     let mut handler = Handler {
         options,
