@@ -10,8 +10,8 @@ use fbaview::anim::{Expression, Frame, Viseme};
 use fbaview::body::PoseOptions;
 use fbaview::character::{Character, Posed};
 use fbaview::face::{FaceRig, FpRegion, fp_region};
+use fbaview::standard::NUM_FAPS;
 use fbaview::standard::fap::{FAPS, FapMotion, fap};
-use fbaview::standard::{Axis, NUM_FAPS, SignedAxis};
 use glam::Vec3;
 
 fn character() -> Character {
@@ -41,15 +41,6 @@ impl Neutral for Character {
     fn neutral_frame(&self) -> Frame {
         fbaview::anim::Animation::default().frame(0)
     }
-}
-
-fn axis(a: SignedAxis) -> Vec3 {
-    let v = match a.axis {
-        Axis::X => Vec3::X,
-        Axis::Y => Vec3::Y,
-        Axis::Z => Vec3::Z,
-    };
-    v * f32::from(a.sign)
 }
 
 /// Coarse groups: a FAP on one may not move the points of another. The tongue lies in the
@@ -136,8 +127,8 @@ fn every_translation_fap_moves_its_point_by_value_times_fapu() {
         faps[usize::from(def.number) - 1] = value;
         let (moved, _) = points(&c, &faps);
         let d = moved[label] - rest[label];
-        let want = axis(a) * value * unit;
-        let along = d.dot(axis(a));
+        let want = a.vector() * value * unit;
+        let along = d.dot(a.vector());
         check!(
             failures,
             (along - want.length()).abs() <= 0.03 * want.length(),
@@ -147,7 +138,7 @@ fn every_translation_fap_moves_its_point_by_value_times_fapu() {
             a,
             want.length()
         );
-        let across = (d - axis(a) * along).length();
+        let across = (d - a.vector() * along).length();
         check!(
             failures,
             across <= 0.5 * along.abs(),
@@ -223,7 +214,7 @@ fn eyeball_and_head_rotations_turn_by_value_times_au() {
         let mut faps = [0.0; NUM_FAPS];
         faps[usize::from(n) - 1] = value;
         let (moved, _) = points(&c, &faps);
-        let got = angle_about(rest[label] - pivot, moved[label] - pivot, axis(a));
+        let got = angle_about(rest[label] - pivot, moved[label] - pivot, a.vector());
         let want = value * 1e-5;
         assert!(
             (got - want).abs() <= 0.03 * want,

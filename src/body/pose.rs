@@ -129,14 +129,6 @@ impl Pose {
     }
 }
 
-fn axis_vec(a: Axis) -> Vec3 {
-    match a {
-        Axis::X => Vec3::X,
-        Axis::Y => Vec3::Y,
-        Axis::Z => Vec3::Z,
-    }
-}
-
 /// The rotation of H-Anim joint `joint` under `options`, from the BAP table.
 fn joint_factors(joint: &str, options: PoseOptions, out: &mut Vec<Factor>) {
     let unit = options.angle_unit.radians_per_unit() as f32;
@@ -196,7 +188,7 @@ impl PoseRig {
             .filter(|b| b.kind == BapKind::Translation)
             .filter_map(|b| {
                 let a = b.axis_greta?;
-                Some((b.number - 1, axis_vec(a.axis) * f32::from(a.sign) * 1e-3))
+                Some((b.number - 1, a.vector() * 1e-3))
             })
             .collect();
         PoseRig {

@@ -30,7 +30,6 @@ use crate::anim::{Expression, Viseme};
 use crate::avatar::{Avatar, FaceJoints, FpVertex};
 use crate::standard::NUM_FAPS;
 use crate::standard::fap::{FAPS, FapMotion};
-use crate::standard::{Axis, SignedAxis};
 
 /// What one FAP drives.
 #[derive(Debug, Clone, PartialEq)]
@@ -119,15 +118,6 @@ pub struct FaceDeform {
     pub joints: FaceJoints,
     /// The low-level FAP values applied (visemes and expressions expanded), FAP n at `[n-1]`.
     pub faps: [f32; NUM_FAPS],
-}
-
-fn axis_vec(a: SignedAxis) -> Vec3 {
-    let v = match a.axis {
-        Axis::X => Vec3::X,
-        Axis::Y => Vec3::Y,
-        Axis::Z => Vec3::Z,
-    };
-    v * f32::from(a.sign)
 }
 
 impl FaceRig {
@@ -320,21 +310,21 @@ impl FaceRig {
         let unit = self.fapu.unit(def.units);
         match (def.number, def.motion) {
             (23 | 25, FapMotion::Rotate(a)) if self.eyes[0].is_some() => {
-                Channel::EyeRotate(0, axis_vec(a) * unit)
+                Channel::EyeRotate(0, a.vector() * unit)
             }
             (24 | 26, FapMotion::Rotate(a)) if self.eyes[1].is_some() => {
-                Channel::EyeRotate(1, axis_vec(a) * unit)
+                Channel::EyeRotate(1, a.vector() * unit)
             }
             (27, _) if self.eyes[0].is_some() => Channel::EyeThrust(0, unit),
             (28, _) if self.eyes[1].is_some() => Channel::EyeThrust(1, unit),
             (29, FapMotion::Dilate) if self.pupil_ok(0) => Channel::Pupil(0, unit),
             (30, FapMotion::Dilate) if self.pupil_ok(1) => Channel::Pupil(1, unit),
             (48..=50, FapMotion::Rotate(a)) if avatar.joint_for("skullbase").is_some() => {
-                Channel::Head(axis_vec(a) * unit)
+                Channel::Head(a.vector() * unit)
             }
             (47, FapMotion::TongueRoll) if self.tongue.is_some() => Channel::TongueRoll(unit),
             (3 | 14 | 15, FapMotion::Translate(a)) if self.jaw.is_some() => {
-                Channel::Jaw(axis_vec(a) * unit)
+                Channel::Jaw(a.vector() * unit)
             }
             (_, FapMotion::Translate(a)) => {
                 let Some(label) = def.feature_point else {
@@ -347,7 +337,7 @@ impl FaceRig {
                 let zone = self.zone(avatar, *fpv, *centre, region, in_region);
                 Channel::Zone {
                     mesh: fpv.mesh,
-                    step: axis_vec(a) * unit,
+                    step: a.vector() * unit,
                     zone,
                 }
             }

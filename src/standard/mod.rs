@@ -35,6 +35,17 @@ pub enum Axis {
     Z,
 }
 
+impl Axis {
+    /// The unit vector of the axis.
+    pub fn unit(self) -> glam::Vec3 {
+        match self {
+            Axis::X => glam::Vec3::X,
+            Axis::Y => glam::Vec3::Y,
+            Axis::Z => glam::Vec3::Z,
+        }
+    }
+}
+
 /// An axis with a sign: `sign` is +1 or -1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct SignedAxis {
@@ -45,6 +56,11 @@ pub struct SignedAxis {
 }
 
 impl SignedAxis {
+    /// The signed unit vector (`sign` × the axis).
+    pub fn vector(self) -> glam::Vec3 {
+        self.axis.unit() * f32::from(self.sign)
+    }
+
     /// +X, toward the figure's (face's) left.
     pub const POS_X: SignedAxis = SignedAxis {
         axis: Axis::X,
