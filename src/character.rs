@@ -48,11 +48,7 @@ impl Character {
     pub fn new_posed(&self) -> Posed {
         let deform = match &self.face {
             Ok(f) => f.new_deform(),
-            Err(_) => FaceDeform {
-                offsets: vec![Vec::new(); self.avatar.meshes.len()],
-                joints: Default::default(),
-                faps: [0.0; crate::standard::NUM_FAPS],
-            },
+            Err(_) => FaceDeform::neutral(self.avatar.meshes.len()),
         };
         let pose = self
             .rig

@@ -120,6 +120,17 @@ pub struct FaceDeform {
     pub faps: [f32; NUM_FAPS],
 }
 
+impl FaceDeform {
+    /// No deformation, for an avatar of `meshes` meshes (offsets are sized on first use).
+    pub fn neutral(meshes: usize) -> FaceDeform {
+        FaceDeform {
+            offsets: vec![Vec::new(); meshes],
+            joints: FaceJoints::default(),
+            faps: [0.0; NUM_FAPS],
+        }
+    }
+}
+
 impl FaceRig {
     /// Binds the face of `avatar` (its `extras.mpeg4` binding, `docs/AVATAR.md`).
     pub fn new(avatar: &Avatar) -> Result<FaceRig, FaceError> {
@@ -439,11 +450,7 @@ impl FaceRig {
 
     /// A deformation buffer sized for this rig.
     pub fn new_deform(&self) -> FaceDeform {
-        FaceDeform {
-            offsets: self.mesh_sizes.iter().map(|_| Vec::new()).collect(),
-            joints: FaceJoints::default(),
-            faps: [0.0; NUM_FAPS],
-        }
+        FaceDeform::neutral(self.mesh_sizes.len())
     }
 
     /// Deforms one frame: `faps` are the low-level values (FAP n at `[n-1]`; 1 and 2 ignored),
