@@ -107,55 +107,7 @@ enum Command {
     },
     /// Render frames of the animated avatar offscreen to a PNG, a PNG sequence or a video.
     /// With no file, the neutral avatar.
-    Render {
-        /// Animation files: one .fap and/or one .bap, or one .fba.
-        files: Vec<PathBuf>,
-        /// One frame of the animation's frame grid.
-        #[arg(long, conflicts_with_all = ["time", "frames", "all"])]
-        frame: Option<u64>,
-        /// The frame in effect at this time (seconds).
-        #[arg(long, conflicts_with_all = ["frames", "all"])]
-        time: Option<f64>,
-        /// Frames A..B (both included), A.., ..B or N.
-        #[arg(long, conflicts_with = "all")]
-        frames: Option<FrameRange>,
-        /// Every frame.
-        #[arg(long)]
-        all: bool,
-        /// out.png, a sequence 'frames/f_{frame:04}.png', or a video (.mp4 .mkv .webm .mov .gif,
-        /// through ffmpeg).
-        #[arg(short, long)]
-        output: String,
-        /// Image size WxH.
-        #[arg(long, default_value = "640x480")]
-        size: Size,
-        /// Camera: front, side, three-quarter, face or follow.
-        #[arg(long, value_enum, default_value = "front")]
-        camera: fbaview::stage::CameraPreset,
-        /// Overlays: any of skeleton,joints,feature-points,grid (or none).
-        #[arg(long, default_value = "grid")]
-        overlays: String,
-        /// The avatar (default: the embedded one).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        /// BAP sign convention: visage or greta.
-        #[arg(long, default_value = "visage")]
-        bap_signs: SignPreset,
-        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
-        #[arg(long, default_value = "1e-5rad")]
-        bap_angle_unit: BapAngleUnit,
-        /// BAP step table for .fba streams: experiment or standard.
-        #[arg(long, default_value = "experiment")]
-        bap_steps: BapSteps,
-        /// Compare the (last) frame with this image; exit 1 and write <output>.diff.png when
-        /// they differ.
-        #[arg(long)]
-        reference: Option<PathBuf>,
-        /// Largest fraction of pixels (0-1) that may differ from the reference by more than 2
-        /// levels.
-        #[arg(long, default_value_t = 0.0005)]
-        reference_threshold: f64,
-    },
+    Render(RenderArgs),
     /// Print the posed skeleton of one frame: world position (metres) and rotation (quaternion)
     /// of every joint. With no file, the neutral pose.
     Pose {
@@ -167,15 +119,8 @@ enum Command {
         /// H-Anim level of articulation: 1 (18 joints), 2 (71) or 3 (all 87 BAP joints).
         #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=3))]
         loa: u8,
-        /// BAP sign convention: visage or greta.
-        #[arg(long, default_value = "visage")]
-        bap_signs: SignPreset,
-        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
-        #[arg(long, default_value = "1e-5rad")]
-        bap_angle_unit: BapAngleUnit,
-        /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
-        #[arg(long, default_value = "experiment")]
-        bap_steps: BapSteps,
+        #[command(flatten)]
+        reading: BapReading,
         /// The model whose feature points are reported (default: the embedded avatar).
         #[arg(long)]
         model: Option<PathBuf>,
@@ -435,48 +380,12 @@ fn run(cli: Cli) -> Result<(), Failure> {
             }
             convert(&inputs, &output, &enc, epf.as_deref())
         }
-        Some(Command::Render {
-            files,
-            frame,
-            time,
-            frames,
-            all,
-            output,
-            size,
-            camera,
-            overlays,
-            model,
-            bap_signs,
-            bap_angle_unit,
-            bap_steps,
-            reference,
-            reference_threshold,
-        }) => render(RenderArgs {
-            files,
-            frame,
-            time,
-            frames,
-            all,
-            output,
-            size,
-            camera,
-            overlays,
-            model,
-            pose: PoseOptions {
-                signs: bap_signs,
-                angle_unit: bap_angle_unit,
-            },
-            bap_steps,
-            reference,
-            reference_threshold,
-        }),
+        Some(Command::Render(args)) => render(args),
         Some(Command::Pose {
             files,
             frame,
             loa,
-            bap_signs,
-            bap_angle_unit,
-            bap_steps,
+            reading,
             model,
             json,
         }) => pose(
@@ -484,11 +393,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             model.as_deref(),
             frame,
             loa,
-            PoseOptions {
-                signs: bap_signs,
-                angle_unit: bap_angle_unit,
-            },
-            bap_steps,
+            reading.pose_options(),
+            reading.bap_steps,
             json,
         ),
     }
@@ -565,21 +471,72 @@ impl std::str::FromStr for Size {
     }
 }
 
+/// The arguments of `render`.
+#[derive(clap::Args, Debug)]
 struct RenderArgs {
+    /// Animation files: one .fap and/or one .bap, or one .fba.
     files: Vec<PathBuf>,
+    /// One frame of the animation's frame grid.
+    #[arg(long, conflicts_with_all = ["time", "frames", "all"])]
     frame: Option<u64>,
+    /// The frame in effect at this time (seconds).
+    #[arg(long, conflicts_with_all = ["frames", "all"])]
     time: Option<f64>,
+    /// Frames A..B (both included), A.., ..B or N.
+    #[arg(long, conflicts_with = "all")]
     frames: Option<FrameRange>,
+    /// Every frame.
+    #[arg(long)]
     all: bool,
+    /// out.png, a sequence 'frames/f_{frame:04}.png', or a video (.mp4 .mkv .webm .mov .gif,
+    /// through ffmpeg).
+    #[arg(short, long)]
     output: String,
+    /// Image size WxH.
+    #[arg(long, default_value = "640x480")]
     size: Size,
+    /// Camera: front, side, three-quarter, face or follow.
+    #[arg(long, value_enum, default_value = "front")]
     camera: fbaview::stage::CameraPreset,
+    /// Overlays: any of skeleton,joints,feature-points,grid (or none).
+    #[arg(long, default_value = "grid")]
     overlays: String,
+    /// The avatar (default: the embedded one).
+    #[arg(long)]
     model: Option<PathBuf>,
-    pose: PoseOptions,
-    bap_steps: BapSteps,
+    #[command(flatten)]
+    reading: BapReading,
+    /// Compare the (last) frame with this image; exit 1 and write <output>.diff.png when
+    /// they differ.
+    #[arg(long)]
     reference: Option<PathBuf>,
+    /// Largest fraction of pixels (0-1) that may differ from the reference by more than 2
+    /// levels.
+    #[arg(long, default_value_t = 0.0005)]
     reference_threshold: f64,
+}
+
+/// How BAP values are read (`render`, `pose`).
+#[derive(clap::Args, Debug, Clone, Copy)]
+struct BapReading {
+    /// BAP sign convention: visage or greta.
+    #[arg(long, default_value = "visage")]
+    bap_signs: SignPreset,
+    /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
+    #[arg(long, default_value = "1e-5rad")]
+    bap_angle_unit: BapAngleUnit,
+    /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
+    #[arg(long, default_value = "experiment")]
+    bap_steps: BapSteps,
+}
+
+impl BapReading {
+    fn pose_options(self) -> PoseOptions {
+        PoseOptions {
+            signs: self.bap_signs,
+            angle_unit: self.bap_angle_unit,
+        }
+    }
 }
 
 /// `render`: frames to PNG, sequence or video; `--reference` compares the last frame.
@@ -593,14 +550,14 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             "--reference-threshold is a fraction between 0 and 1".into(),
         ));
     }
-    let character = load_character(a.model.as_deref(), a.pose)?;
+    let character = load_character(a.model.as_deref(), a.reading.pose_options())?;
     let anim = if a.files.is_empty() {
         None
     } else {
         Some(load_animation(
             &a.files,
             &LoadOptions {
-                bap_steps: a.bap_steps,
+                bap_steps: a.reading.bap_steps,
             },
         )?)
     };
