@@ -163,6 +163,10 @@ struct ViewArgs {
     /// With --exit-after-frames: save a screenshot of the last frame here.
     #[arg(long, requires = "exit_after_frames")]
     screenshot: Option<PathBuf>,
+    /// Anti-aliasing of the 3D view: always (4× MSAA), still (4× only while the view stands
+    /// still) or off (default: still on a CPU rasteriser, always on a GPU).
+    #[arg(long, value_parser = ["always", "still", "off"])]
+    antialiasing: Option<String>,
 }
 
 /// A failure and whether the input is to blame.
@@ -449,6 +453,11 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         fap_vectors: a.fap_vectors,
         exit_after_frames: a.exit_after_frames,
         screenshot: a.screenshot,
+        antialiasing: a.antialiasing.as_deref().map(|c| match c {
+            "still" => fbaview::ui::Antialiasing::WhenStill,
+            "off" => fbaview::ui::Antialiasing::Off,
+            _ => fbaview::ui::Antialiasing::Always,
+        }),
     })
     .map_err(|e| internal(anyhow::anyhow!(e)))
 }

@@ -43,6 +43,8 @@ pub struct ViewOptions {
     pub fap_vectors: bool,
     /// Keep the camera on the figure as it moves.
     pub follow: bool,
+    /// When the 3D view is multisampled (the window picks the default for its adapter).
+    pub antialiasing: super::render3d::Antialiasing,
 }
 
 impl Default for ViewOptions {
@@ -55,6 +57,7 @@ impl Default for ViewOptions {
             labels: true,
             fap_vectors: false,
             follow: false,
+            antialiasing: super::render3d::Antialiasing::default(),
         }
     }
 }

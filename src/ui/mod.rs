@@ -32,4 +32,5 @@ pub mod window;
 
 pub use app::App;
 pub use loading::Document;
+pub use render3d::Antialiasing;
 pub use window::{ViewOptions as WindowOptions, run};

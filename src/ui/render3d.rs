@@ -11,6 +11,7 @@
 //!   the two keeps the sRGB-encoded bytes, which is what egui expects.
 
 use crate::character::Character;
+use crate::render::SAMPLE_COUNT;
 use crate::render::targets::Targets;
 use crate::render::{
     FrameInput, Gpu, LineSegment, MeshId, MeshInstance, Point, RenderError, SceneRenderer,
@@ -44,10 +45,62 @@ fn srgb_of(format: wgpu::TextureFormat) -> Option<wgpu::TextureFormat> {
     }
 }
 
+/// When the 3D view is multisampled ([`SAMPLE_COUNT`] samples per pixel) rather than drawn
+/// with one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Antialiasing {
+    /// Always multisampled.
+    #[default]
+    Always,
+    /// One sample while the view moves (playing, scrubbing, dragging the camera), multisampled
+    /// again as soon as it stands still: on a software rasteriser a 4× frame of the avatar
+    /// costs about twice a 1× one (docs/PERFORMANCE.md).
+    WhenStill,
+    /// Never multisampled.
+    Off,
+}
+
+impl Antialiasing {
+    /// The three choices, in the order the toolbar offers them.
+    pub const ALL: [Antialiasing; 3] = [
+        Antialiasing::Always,
+        Antialiasing::WhenStill,
+        Antialiasing::Off,
+    ];
+
+    /// Samples per pixel for a view that is (`moving`) or is not changing from frame to frame.
+    pub fn samples(self, moving: bool) -> u32 {
+        match self {
+            Antialiasing::Always => SAMPLE_COUNT,
+            Antialiasing::WhenStill if !moving => SAMPLE_COUNT,
+            Antialiasing::WhenStill | Antialiasing::Off => 1,
+        }
+    }
+
+    /// A short label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Antialiasing::Always => "AA 4×",
+            Antialiasing::WhenStill => "AA 4× still",
+            Antialiasing::Off => "AA off",
+        }
+    }
+
+    /// The default for an adapter: multisampling whenever a GPU does it in hardware, only
+    /// while still on a CPU rasteriser (lavapipe, llvmpipe, WARP).
+    pub fn for_adapter(device_type: wgpu::DeviceType) -> Self {
+        match device_type {
+            wgpu::DeviceType::Cpu => Antialiasing::WhenStill,
+            _ => Antialiasing::Always,
+        }
+    }
+}
+
 /// What a rendered image depends on: when it is unchanged, the last image is reused.
 #[derive(Debug, Clone, PartialEq)]
 struct Shown {
     size: (u32, u32),
+    samples: u32,
     doc: usize,
     frame: u64,
     lanes: Lanes,
@@ -61,18 +114,25 @@ struct Shown {
 struct Attachments {
     width: u32,
     height: u32,
-    targets: Targets,
+    /// Multisampled attachments for [`ViewportRenderer::fine`].
+    fine: Targets,
+    /// Single-sampled (depth only) attachments for [`ViewportRenderer::fast`].
+    fast: Targets,
     resolve: wgpu::Texture,
     resolve_view: wgpu::TextureView,
     /// [`Placement::Egui`]: the texture egui samples.
     sampled: Option<wgpu::Texture>,
 }
 
-/// The 3D view's GPU side.
+/// The 3D view's GPU side: the same meshes uploaded to a multisampled renderer and to a
+/// single-sampled one (pipelines are built for one sample count), used as
+/// [`Antialiasing`] asks.
 pub struct ViewportRenderer {
-    scene: SceneRenderer,
+    fine: SceneRenderer,
+    fast: SceneRenderer,
     placement: Placement,
-    meshes: Vec<MeshId>,
+    fine_meshes: Vec<MeshId>,
+    fast_meshes: Vec<MeshId>,
     stage: StageFrame,
     lines: Vec<LineSegment>,
     points: Vec<Point>,
@@ -96,18 +156,21 @@ impl ViewportRenderer {
             },
             Placement::Egui => (placement, wgpu::TextureFormat::Rgba8UnormSrgb),
         };
-        let mut scene = SceneRenderer::new(gpu, format)?;
-        let meshes = match character {
-            Some(c) => stage::mesh_data(&c.avatar)
-                .iter()
+        let mut fine = SceneRenderer::with_samples(gpu, format, SAMPLE_COUNT)?;
+        let mut fast = SceneRenderer::with_samples(gpu, format, 1)?;
+        let data = character.map(|c| stage::mesh_data(&c.avatar)).unwrap_or_default();
+        let upload = |scene: &mut SceneRenderer| {
+            data.iter()
                 .map(|m| scene.upload_mesh(m))
-                .collect::<Result<Vec<_>, _>>()?,
-            None => Vec::new(),
+                .collect::<Result<Vec<_>, _>>()
         };
+        let (fine_meshes, fast_meshes) = (upload(&mut fine)?, upload(&mut fast)?);
         Ok(ViewportRenderer {
-            scene,
+            fine,
+            fast,
             placement,
-            meshes,
+            fine_meshes,
+            fast_meshes,
             stage: StageFrame::default(),
             lines: Vec::new(),
             points: Vec::new(),
@@ -139,16 +202,19 @@ impl ViewportRenderer {
 
     /// Records the 3D view of `app` (re-rendered only when it changed) and its copy: into
     /// `frame` at the view's place ([`Placement::Frame`]), or into the texture egui shows
-    /// (`app.viewport.texture`).
+    /// (`app.viewport.texture`). `moving`: the view is changing from frame to frame (playing,
+    /// a pointer held down), which [`Antialiasing::WhenStill`] draws single-sampled; the first
+    /// frame that stands still is drawn again multisampled.
     pub fn render(
         &mut self,
         app: &mut App,
         encoder: &mut wgpu::CommandEncoder,
         egui_renderer: &mut egui_wgpu::Renderer,
         frame: Option<&wgpu::Texture>,
+        moving: bool,
     ) -> Result<(), RenderError> {
         let frame_size = frame.map_or((u32::MAX, u32::MAX), |f| (f.width(), f.height()));
-        let max = self.scene.gpu().device().limits().max_texture_dimension_2d;
+        let max = self.fine.gpu().device().limits().max_texture_dimension_2d;
         let Some((x, y, width, height)) = Self::pixel_rect(app, frame_size, max) else {
             return Ok(());
         };
@@ -159,8 +225,10 @@ impl ViewportRenderer {
         };
         app.viewport.drawn_behind = matches!(self.placement, Placement::Frame(_));
         let c = app.orbit.camera();
+        let samples = app.view.antialiasing.samples(moving);
         let shown = Shown {
             size: (width, height),
+            samples,
             doc: std::sync::Arc::as_ptr(&app.doc) as usize,
             frame: app.transport.frame(),
             lanes: app.lanes,
@@ -172,7 +240,7 @@ impl ViewportRenderer {
             selection: app.selection.clone(),
         };
         if self.shown.as_ref() != Some(&shown) {
-            self.encode_scene(app, encoder)?;
+            self.encode_scene(app, encoder, samples)?;
             self.shown = Some(shown);
         }
         let Some(a) = &self.sized else {
@@ -205,6 +273,7 @@ impl ViewportRenderer {
         &mut self,
         app: &App,
         encoder: &mut wgpu::CommandEncoder,
+        samples: u32,
     ) -> Result<(), RenderError> {
         let Some(a) = &self.sized else {
             return Ok(());
@@ -218,8 +287,13 @@ impl ViewportRenderer {
         }
         viewport::overlay_extras(app, &mut self.lines, &mut self.points);
         let posed = app.scene.is_some();
+        let (scene, meshes, targets) = if samples > 1 {
+            (&mut self.fine, &self.fine_meshes, &a.fine)
+        } else {
+            (&mut self.fast, &self.fast_meshes, &a.fast)
+        };
         let instances: Vec<MeshInstance<'_>> = if posed {
-            self.meshes
+            meshes
                 .iter()
                 .zip(&self.stage.offsets)
                 .map(|(&id, off)| {
@@ -242,8 +316,7 @@ impl ViewportRenderer {
             grid: app.view.overlays.grid,
             ..FrameInput::default()
         };
-        self.scene
-            .encode(encoder, &a.targets, &a.resolve_view, &input)
+        scene.encode(encoder, targets, &a.resolve_view, &input)
     }
 
     fn ensure_size(&mut self, width: u32, height: u32, egui_renderer: &mut egui_wgpu::Renderer) {
@@ -255,8 +328,8 @@ impl ViewportRenderer {
             return;
         }
         self.shown = None;
-        let device = self.scene.gpu().device();
-        let format = self.scene.color_format();
+        let device = self.fine.gpu().device();
+        let format = self.fine.color_format();
         let texture = |label, format, usage| {
             device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
@@ -305,7 +378,8 @@ impl ViewportRenderer {
         self.sized = Some(Attachments {
             width,
             height,
-            targets: Targets::new(device, format, width, height),
+            fine: Targets::with_samples(device, format, width, height, SAMPLE_COUNT),
+            fast: Targets::with_samples(device, format, width, height, 1),
             resolve_view: resolve.create_view(&wgpu::TextureViewDescriptor::default()),
             resolve,
             sampled,

@@ -1,6 +1,7 @@
 //! The toolbar above the 3D view: the document, camera presets, overlay switches, panels.
 
 use super::app::{App, CameraPreset};
+use super::render3d::Antialiasing;
 
 /// Draws the toolbar.
 pub fn show(ui: &mut egui::Ui, app: &mut App) {
@@ -47,6 +48,18 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         }
         ui.checkbox(&mut app.view.labels, "Labels");
         ui.checkbox(&mut app.view.overlays.grid, "Grid");
+        egui::ComboBox::from_id_salt("antialiasing")
+            .selected_text(app.view.antialiasing.label())
+            .show_ui(ui, |ui| {
+                for a in Antialiasing::ALL {
+                    ui.selectable_value(&mut app.view.antialiasing, a, a.label());
+                }
+            })
+            .response
+            .on_hover_text(
+                "Anti-aliasing of the 3D view: 4× MSAA always, 4× only while the view stands \
+                 still (one sample while playing or dragging: faster on a CPU rasteriser), or off",
+            );
         ui.separator();
         ui.toggle_value(&mut app.inspector.open, "Inspector");
         ui.toggle_value(&mut app.show_stats, "Stats")

@@ -13,7 +13,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::app::App;
-use super::render3d::{Placement, ViewportRenderer};
+use super::render3d::{Antialiasing, Placement, ViewportRenderer};
 use super::screenshot;
 use crate::render::{Gpu, gpu::instance_descriptor};
 
@@ -40,6 +40,8 @@ pub struct ViewOptions {
     pub exit_after_frames: Option<u64>,
     /// Write a screenshot here when closing after `exit_after_frames`.
     pub screenshot: Option<PathBuf>,
+    /// Anti-aliasing of the 3D view (default: chosen for the adapter).
+    pub antialiasing: Option<Antialiasing>,
 }
 
 /// Opens the viewer window and runs until it is closed.
@@ -62,6 +64,9 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         app.preset = c;
     }
     app.view.fap_vectors = options.fap_vectors;
+    if let Some(a) = options.antialiasing {
+        app.view.antialiasing = a;
+    }
     app.refresh_pose();
     app.transport.playing = options.play;
     let mut handler = Handler {
@@ -103,6 +108,8 @@ struct WindowState {
     /// The frame is drawn here and copied to the surface (when the surface allows copies).
     offscreen: Option<Offscreen>,
     copy_to_surface: bool,
+    /// The adapter's default [`Antialiasing`], given to the app when the window opens.
+    antialiasing: Antialiasing,
 }
 
 /// The offscreen frame of one window size.
@@ -207,6 +214,7 @@ impl WindowState {
         };
         let viewport =
             ViewportRenderer::new(&gpu, character, placement).map_err(|e| e.to_string())?;
+        let antialiasing = Antialiasing::for_adapter(gpu.adapter().get_info().device_type);
         eprintln!(
             "fbaview: drawing with {} (surface {format:?}, {})",
             gpu.describe(),
@@ -227,6 +235,7 @@ impl WindowState {
             phases: [Duration::ZERO; 4],
             offscreen: None,
             copy_to_surface,
+            antialiasing,
         })
     }
 
@@ -325,11 +334,14 @@ impl WindowState {
             });
         }
         let t2 = Instant::now();
+        // Playing, or a pointer held down (scrubbing, orbiting): the view changes every frame.
+        let moving = app.transport.playing || ctx.input(|i| i.pointer.any_down());
         if let Err(e) = self.viewport.render(
             app,
             &mut encoder,
             &mut self.egui_renderer,
             offscreen.map(|o| &o.texture),
+            moving,
         ) {
             app.error = Some(format!("3D view: {e}"));
         }
@@ -489,6 +501,9 @@ impl ApplicationHandler for Handler {
         let size = self.options.size.unwrap_or((1280, 720));
         match WindowState::new(event_loop, &self.app, size) {
             Ok(w) => {
+                if self.options.antialiasing.is_none() {
+                    self.app.view.antialiasing = w.antialiasing;
+                }
                 w.window.request_redraw();
                 self.window = Some(w);
             }
