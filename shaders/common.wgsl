@@ -35,3 +35,29 @@ struct Palette {
 fn offset_clip_px(clip: vec4<f32>, offset_px: vec2<f32>) -> vec4<f32> {
     return vec4<f32>(clip.xy + offset_px * 2.0 * globals.viewport.zw * clip.w, clip.zw);
 }
+
+// The skinned meshes' vertex (buffers 0 and 1 of src/render/mesh.rs).
+struct SkinnedVertex {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) joints: vec4<u32>,
+    @location(3) weights: vec4<f32>,
+    @location(4) offset: vec3<f32>,
+}
+
+// The blended skinning matrix; weights are renormalised, and all-zero weights (a rigid mesh)
+// give the identity.
+fn skin_matrix(j: vec4<u32>, w: vec4<f32>) -> mat4x4<f32> {
+    let total = w.x + w.y + w.z + w.w;
+    if total <= 1e-6 {
+        return mat4x4<f32>(
+            vec4<f32>(1.0, 0.0, 0.0, 0.0),
+            vec4<f32>(0.0, 1.0, 0.0, 0.0),
+            vec4<f32>(0.0, 0.0, 1.0, 0.0),
+            vec4<f32>(0.0, 0.0, 0.0, 1.0),
+        );
+    }
+    let m = palette.joints[j.x] * w.x + palette.joints[j.y] * w.y
+        + palette.joints[j.z] * w.z + palette.joints[j.w] * w.w;
+    return m * (1.0 / total);
+}

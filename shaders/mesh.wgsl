@@ -1,6 +1,7 @@
 // Skinned, lit triangle meshes (src/render/mesh.rs).
-// Linear-blend skinning on the GPU: the per-vertex offset (face deformation) is added to the
-// bind-space position first, then position and normal go through the same blended matrix.
+// Linear-blend skinning on the GPU (skin_matrix in common.wgsl): the per-vertex offset (face
+// deformation) is added to the bind-space position first, then position and normal go through
+// the same blended matrix.
 
 struct Material {
     // Linear RGBA (glTF baseColorFactor convention); alpha is ignored (opaque).
@@ -9,39 +10,14 @@ struct Material {
 
 @group(1) @binding(0) var<uniform> material: Material;
 
-struct VertexIn {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-    @location(2) joints: vec4<u32>,
-    @location(3) weights: vec4<f32>,
-    @location(4) offset: vec3<f32>,
-}
-
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
 }
 
-// The blended skinning matrix; weights are renormalised, and all-zero weights (a rigid mesh)
-// give the identity.
-fn skin_matrix(j: vec4<u32>, w: vec4<f32>) -> mat4x4<f32> {
-    let total = w.x + w.y + w.z + w.w;
-    if total <= 1e-6 {
-        return mat4x4<f32>(
-            vec4<f32>(1.0, 0.0, 0.0, 0.0),
-            vec4<f32>(0.0, 1.0, 0.0, 0.0),
-            vec4<f32>(0.0, 0.0, 1.0, 0.0),
-            vec4<f32>(0.0, 0.0, 0.0, 1.0),
-        );
-    }
-    let m = palette.joints[j.x] * w.x + palette.joints[j.y] * w.y
-        + palette.joints[j.z] * w.z + palette.joints[j.w] * w.w;
-    return m * (1.0 / total);
-}
-
 @vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+fn vs_main(v: SkinnedVertex) -> VertexOut {
     let skin = skin_matrix(v.joints, v.weights);
     let world = skin * vec4<f32>(v.position + v.offset, 1.0);
     var out: VertexOut;

@@ -142,7 +142,7 @@ struct ViewArgs {
     /// Start at this frame.
     #[arg(long)]
     frame: Option<u64>,
-    /// Overlays: any of skeleton,joints,feature-points,grid (or none).
+    /// Overlays: any of skeleton,joints,feature-points,grid,wireframe (or none).
     #[arg(long)]
     overlays: Option<String>,
     /// Show the frame-time overlay (F3).
@@ -507,7 +507,7 @@ struct RenderArgs {
     /// Camera: front, side, three-quarter, face or follow.
     #[arg(long, value_enum, default_value = "front")]
     camera: fbaview::stage::CameraPreset,
-    /// Overlays: any of skeleton,joints,feature-points,grid (or none).
+    /// Overlays: any of skeleton,joints,feature-points,grid,wireframe (or none).
     #[arg(long, default_value = "grid")]
     overlays: String,
     /// The avatar (default: the embedded one).

@@ -93,6 +93,7 @@ impl Renderer {
             lines: &self.frame.lines,
             points: &self.frame.points,
             grid: view.overlays.grid,
+            wireframe: view.overlays.wireframe,
             ..FrameInput::default()
         })
     }

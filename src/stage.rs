@@ -36,10 +36,12 @@ pub struct Overlays {
     pub feature_points: bool,
     /// The ground grid.
     pub grid: bool,
+    /// The edges of the avatar's triangles.
+    pub wireframe: bool,
 }
 
 impl Overlays {
-    /// Parses `skeleton,joints,feature-points,grid` (any subset, `none` for none).
+    /// Parses `skeleton,joints,feature-points,grid,wireframe` (any subset, `none` for none).
     pub fn parse(s: &str) -> Result<Overlays, String> {
         let mut o = Overlays::default();
         for part in s.split(',').map(str::trim).filter(|p| !p.is_empty()) {
@@ -48,10 +50,11 @@ impl Overlays {
                 "joints" => o.joints = true,
                 "feature-points" | "fp" => o.feature_points = true,
                 "grid" => o.grid = true,
+                "wireframe" => o.wireframe = true,
                 "none" => {}
                 other => {
                     return Err(format!(
-                        "unknown overlay {other:?} (expected skeleton, joints, feature-points, grid or none)"
+                        "unknown overlay {other:?} (expected skeleton, joints, feature-points, grid, wireframe or none)"
                     ));
                 }
             }

@@ -58,6 +58,7 @@ fn all_overlays() -> Overlays {
         joints: true,
         feature_points: true,
         grid: true,
+        wireframe: false,
     }
 }
 
@@ -89,6 +90,45 @@ fn neutral_front_and_side() {
     let img = shot(&mut r, &f, CameraPreset::Front, all_overlays());
     fail.extend(golden::check("neutral_front_overlays", &img).err());
     finish(fail);
+}
+
+#[test]
+fn wireframe_draws_edges_over_the_avatar_only() {
+    let mut r = rig();
+    let f = neutral();
+    let wire = Overlays {
+        wireframe: true,
+        ..Overlays::default()
+    };
+    let plain = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
+    let lined = shot(&mut r, &f, CameraPreset::Face, wire);
+    // The background is a flat colour (the top-left pixel is background in the face
+    // close-up). Away from the avatar the wireframe adds nothing; a line on the silhouette may
+    // cover the pixel beside it. On the skin the edges darken.
+    let bg = *plain.get_pixel(0, 0);
+    let (w, h) = plain.dimensions();
+    let near_avatar = |x: u32, y: u32| {
+        (x.saturating_sub(1)..(x + 2).min(w))
+            .any(|i| (y.saturating_sub(1)..(y + 2).min(h)).any(|j| *plain.get_pixel(i, j) != bg))
+    };
+    let luma = |c: &image::Rgba<u8>| u32::from(c[0]) + u32::from(c[1]) + u32::from(c[2]);
+    let (mut skin, mut darker, mut bg_changed) = (0u32, 0u32, 0u32);
+    for (x, y, p) in plain.enumerate_pixels() {
+        let q = lined.get_pixel(x, y);
+        if *p == bg {
+            bg_changed += u32::from(p != q && !near_avatar(x, y));
+        } else {
+            skin += 1;
+            darker += u32::from(luma(q) + 6 < luma(p));
+        }
+    }
+    assert!(skin > 10_000, "the face fills the close-up ({skin} px)");
+    assert_eq!(bg_changed, 0, "edges drawn outside the avatar");
+    assert!(
+        darker * 4 > skin,
+        "{darker} of {skin} avatar pixels darkened by the edges"
+    );
+    finish(golden::check("neutral_face_wireframe", &lined).err().into_iter().collect());
 }
 
 #[test]

@@ -26,6 +26,8 @@ pub struct FrameInput<'a> {
     pub overlay_depth: OverlayDepth,
     /// Draw the ground grid at y = 0.
     pub grid: bool,
+    /// Draw the edges of the meshes' triangles over them.
+    pub wireframe: bool,
     /// Lighting of the meshes.
     pub shading: Shading,
     /// Background colour, linear RGB (opaque).
@@ -43,6 +45,7 @@ impl Default for FrameInput<'_> {
             points: &[],
             overlay_depth: OverlayDepth::OnTop,
             grid: true,
+            wireframe: false,
             shading: Shading::Lit,
             background: DEFAULT_BACKGROUND,
         }

@@ -30,6 +30,7 @@ impl Grid {
                 depth: Depth::TestOnly,
                 alpha_to_coverage: false,
                 cull: None,
+                topology: wgpu::PrimitiveTopology::TriangleList,
             },
         );
         Self { pipeline }

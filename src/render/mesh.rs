@@ -1,5 +1,6 @@
-//! Skinned triangle meshes: the data a caller uploads once, its GPU buffers and the pipeline
-//! that draws it (`shaders/mesh.wgsl`).
+//! Skinned triangle meshes: the data a caller uploads once, its GPU buffers and the pipelines
+//! that draw it: lit triangles (`shaders/mesh.wgsl`) and, as an overlay, the triangles' edges
+//! skinned the same way (`shaders/wireframe.wgsl`).
 
 use std::ops::Range;
 
@@ -148,6 +149,8 @@ pub(crate) struct GpuMesh {
     offsets_dirty: bool,
     indices: Option<wgpu::Buffer>,
     primitives: Vec<GpuPrimitive>,
+    /// Each edge of the triangles once, as a line list (for the wireframe).
+    edges: Option<(wgpu::Buffer, u32)>,
     vertex_count: usize,
     max_joint: Option<u32>,
 }
@@ -184,9 +187,26 @@ impl GpuMesh {
     }
 }
 
-/// The mesh pipeline and the material layout.
+/// Every edge of `data`'s triangles once (either direction), as pairs of vertex indices in
+/// ascending order of (smaller, larger) index.
+pub(crate) fn unique_edges(data: &MeshData) -> Vec<u32> {
+    let mut edges: Vec<(u32, u32)> = data
+        .primitives
+        .iter()
+        .flat_map(|p| p.indices.chunks_exact(3))
+        .flat_map(|t| [(t[0], t[1]), (t[1], t[2]), (t[2], t[0])])
+        .filter(|(a, b)| a != b)
+        .map(|(a, b)| (a.min(b), a.max(b)))
+        .collect();
+    edges.sort_unstable();
+    edges.dedup();
+    edges.into_iter().flat_map(|(a, b)| [a, b]).collect()
+}
+
+/// The mesh pipelines and the material layout.
 pub(crate) struct MeshPipeline {
     pipeline: wgpu::RenderPipeline,
+    wireframe: wgpu::RenderPipeline,
     material_layout: wgpu::BindGroupLayout,
 }
 
@@ -224,23 +244,49 @@ impl MeshPipeline {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![4 => Float32x3],
         };
+        let buffers = [Some(vertex), Some(offset)];
         let pipeline = pipeline::create(
             device,
             &PipelineSpec {
                 label: "mesh",
                 layout: &layout,
                 module: &module,
-                buffers: &[Some(vertex), Some(offset)],
+                buffers: &buffers,
                 target,
                 blend: None,
                 write_mask: wgpu::ColorWrites::ALL,
                 depth: Depth::TestWrite,
                 alpha_to_coverage: false,
                 cull: Some(wgpu::Face::Back),
+                topology: wgpu::PrimitiveTopology::TriangleList,
+            },
+        );
+        let wire_layout = pipeline::layout(device, "wireframe", &[globals]);
+        let wire_module = pipeline::shader_module(
+            device,
+            "wireframe.wgsl",
+            include_str!("../../shaders/wireframe.wgsl"),
+        );
+        let wireframe = pipeline::create(
+            device,
+            &PipelineSpec {
+                label: "wireframe",
+                layout: &wire_layout,
+                module: &wire_module,
+                buffers: &buffers,
+                target,
+                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::COLOR,
+                // Tested against the meshes (edges behind the surface stay hidden), not written.
+                depth: Depth::TestOnly,
+                alpha_to_coverage: false,
+                cull: None,
+                topology: wgpu::PrimitiveTopology::LineList,
             },
         );
         Self {
             pipeline,
+            wireframe,
             material_layout,
         }
     }
@@ -276,6 +322,15 @@ impl MeshPipeline {
                 usage: wgpu::BufferUsages::INDEX,
             })
         });
+        let edge_list = unique_edges(data);
+        let edges = (!edge_list.is_empty()).then(|| {
+            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mesh edges"),
+                contents: bytemuck::cast_slice(&edge_list),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            (buffer, edge_list.len() as u32)
+        });
         let mut start = 0u32;
         let primitives = data
             .primitives
@@ -309,6 +364,7 @@ impl MeshPipeline {
             offsets_dirty: false,
             indices,
             primitives,
+            edges,
             vertex_count: data.positions.len(),
             max_joint,
         }
@@ -327,5 +383,45 @@ impl MeshPipeline {
             pass.set_bind_group(1, &p.material, &[]);
             pass.draw_indexed(p.indices.clone(), 0, 0..1);
         }
+    }
+
+    /// Draws the edges of `mesh`'s triangles, skinned and deformed like its surface (after
+    /// the meshes, so that the depth they wrote hides the edges behind them).
+    pub(crate) fn draw_wireframe(&self, pass: &mut wgpu::RenderPass<'_>, mesh: &GpuMesh) {
+        let Some((edges, count)) = &mesh.edges else {
+            return;
+        };
+        pass.set_pipeline(&self.wireframe);
+        pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+        pass.set_vertex_buffer(1, mesh.offsets.slice(..));
+        pass.set_index_buffer(edges.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..*count, 0, 0..1);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unique_edges_of_a_quad_are_its_four_sides_and_one_diagonal() {
+        let data = MeshData {
+            positions: vec![[0.0; 3]; 4],
+            normals: vec![[0.0, 0.0, 1.0]; 4],
+            primitives: vec![
+                Primitive {
+                    indices: vec![0, 1, 2],
+                    base_color: [1.0; 4],
+                },
+                // The second triangle in another primitive, sharing the diagonal 0-2 the
+                // other way round, plus a degenerate triangle that adds nothing new.
+                Primitive {
+                    indices: vec![2, 3, 0, 1, 1, 2],
+                    base_color: [1.0; 4],
+                },
+            ],
+            ..MeshData::default()
+        };
+        assert_eq!(unique_edges(&data), [0, 1, 0, 2, 0, 3, 1, 2, 2, 3]);
     }
 }

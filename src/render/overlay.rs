@@ -41,6 +41,7 @@ impl OverlayPipelines {
                     depth,
                     alpha_to_coverage: target.alpha_to_coverage(),
                     cull: None,
+                    topology: wgpu::PrimitiveTopology::TriangleList,
                 },
             )
         };

@@ -79,10 +79,11 @@ pub(crate) struct PipelineSpec<'a> {
     /// `Some(Back)` for meshes (single-sided, as glTF's default; halves the triangles lavapipe
     /// rasterises), `None` for the camera-facing overlay quads and the grid.
     pub cull: Option<wgpu::Face>,
+    /// `TriangleList` for everything but the wireframe's `LineList`.
+    pub topology: wgpu::PrimitiveTopology,
 }
 
-/// Builds a triangle-list pipeline with entry points `vs_main`/`fs_main` and counter-clockwise
-/// front faces.
+/// Builds a pipeline with entry points `vs_main`/`fs_main` and counter-clockwise front faces.
 pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::RenderPipeline {
     let (write, compare) = match spec.depth {
         Depth::TestWrite => (true, wgpu::CompareFunction::LessEqual),
@@ -99,7 +100,7 @@ pub(crate) fn create(device: &wgpu::Device, spec: &PipelineSpec<'_>) -> wgpu::Re
             buffers: spec.buffers,
         },
         primitive: wgpu::PrimitiveState {
-            topology: wgpu::PrimitiveTopology::TriangleList,
+            topology: spec.topology,
             front_face: wgpu::FrontFace::Ccw,
             cull_mode: spec.cull,
             ..Default::default()

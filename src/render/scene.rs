@@ -138,7 +138,7 @@ impl SceneRenderer {
     }
 
     /// Checks `frame`, writes its buffers and records its render pass into `encoder`: clear to
-    /// the background, meshes, grid, lines, points, resolved into `resolve` (a view of
+    /// the background, meshes, their wireframe, grid, lines, points, resolved into `resolve` (a view of
     /// [`Self::color_format`] and the size of `targets`; with one sample per pixel the frame
     /// is drawn into it directly).
     pub fn encode(
@@ -199,6 +199,13 @@ impl SceneRenderer {
         for instance in frame.meshes {
             if let Some(mesh) = self.meshes.get(instance.mesh.0 as usize) {
                 self.mesh_pipeline.draw(&mut pass, mesh);
+            }
+        }
+        if frame.wireframe {
+            for instance in frame.meshes {
+                if let Some(mesh) = self.meshes.get(instance.mesh.0 as usize) {
+                    self.mesh_pipeline.draw_wireframe(&mut pass, mesh);
+                }
             }
         }
         if frame.grid {

@@ -431,10 +431,11 @@ impl App {
                 t.clear_range();
             }
         });
-        let (f12, f3, front, side, face, reset, follow) = ctx.input_mut(|i| {
+        let (f12, f3, wire, front, side, face, reset, follow) = ctx.input_mut(|i| {
             (
                 i.consume_key(Modifiers::NONE, Key::F12),
                 i.consume_key(Modifiers::NONE, Key::F3),
+                i.consume_key(Modifiers::NONE, Key::W),
                 i.consume_key(Modifiers::NONE, Key::Num1),
                 i.consume_key(Modifiers::NONE, Key::Num3),
                 i.consume_key(Modifiers::NONE, Key::F),
@@ -444,6 +445,7 @@ impl App {
         });
         self.screenshot_requested |= f12;
         self.show_stats ^= f3;
+        self.view.overlays.wireframe ^= wire;
         self.view.follow ^= follow;
         let aspect = self.viewport_aspect();
         for (on, preset) in [

@@ -314,6 +314,7 @@ impl ViewportRenderer {
             lines: &self.lines,
             points: &self.points,
             grid: app.view.overlays.grid,
+            wireframe: app.view.overlays.wireframe,
             ..FrameInput::default()
         };
         scene.encode(encoder, targets, &a.resolve_view, &input)

@@ -48,6 +48,8 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         }
         ui.checkbox(&mut app.view.labels, "Labels");
         ui.checkbox(&mut app.view.overlays.grid, "Grid");
+        ui.checkbox(&mut app.view.overlays.wireframe, "Wireframe")
+            .on_hover_text("The edges of the avatar's triangles (W)");
         egui::ComboBox::from_id_salt("antialiasing")
             .selected_text(app.view.antialiasing.label())
             .show_ui(ui, |ui| {
