@@ -21,10 +21,15 @@ pub mod stage;
 pub mod standard;
 pub mod ui;
 
-/// The bundled demo animation (authored for fbaview; see `assets/README.md`).
+/// The bundled demo animation (authored for fbaview by `cargo xtask demo`; see
+/// `assets/README.md`).
 pub mod demo {
-    /// `assets/demo.fap`.
+    /// `assets/demo.fba`: the demo as our encoder wrote it (what the viewer opens on).
+    pub const FBA: &[u8] = include_bytes!("../assets/demo.fba");
+    /// `assets/demo.wav`: the voice in sync with the demo's visemes.
+    pub const WAV: &[u8] = include_bytes!("../assets/demo.wav");
+    /// `assets/demo.fap`: the decoded face track as text.
     pub const FAP: &[u8] = include_bytes!("../assets/demo.fap");
-    /// `assets/demo.bap`.
+    /// `assets/demo.bap`: the decoded body track as text.
     pub const BAP: &[u8] = include_bytes!("../assets/demo.bap");
 }

@@ -194,24 +194,11 @@ pub fn combine(files: &[LoadedFile]) -> Result<Animation, LoadError> {
     Ok(out)
 }
 
-/// The bundled demo animation (`assets/demo.fap` and `assets/demo.bap`).
+/// The bundled demo animation: `assets/demo.fba`, decoded.
 pub fn demo() -> Result<Vec<LoadedFile>, LoadError> {
-    let fap = formats::fap::read_fap(crate::demo::FAP, "assets/demo.fap")?;
-    let bap = formats::bap::read_bap(crate::demo::BAP, "assets/demo.bap")?;
-    Ok(vec![
-        LoadedFile {
-            path: "assets/demo.fap".into(),
-            animation: fap.value,
-            source: fap.source,
-            warnings: fap.warnings,
-            stream: None,
-        },
-        LoadedFile {
-            path: "assets/demo.bap".into(),
-            animation: bap.value,
-            source: bap.source,
-            warnings: bap.warnings,
-            stream: None,
-        },
-    ])
+    Ok(vec![load_fba(
+        crate::demo::FBA,
+        Path::new("assets/demo.fba"),
+        &LoadOptions::default(),
+    )?])
 }

@@ -128,7 +128,12 @@ fn wireframe_draws_edges_over_the_avatar_only() {
         darker * 4 > skin,
         "{darker} of {skin} avatar pixels darkened by the edges"
     );
-    finish(golden::check("neutral_face_wireframe", &lined).err().into_iter().collect());
+    finish(
+        golden::check("neutral_face_wireframe", &lined)
+            .err()
+            .into_iter()
+            .collect(),
+    );
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! keys, scrubbing, loading errors, and snapshot images of the timeline and the inspector
 //! (`tests/snapshots/*.png`; `UPDATE_SNAPSHOTS=1` rewrites them).
 
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 use egui::{Key, pos2, vec2};
@@ -10,7 +10,10 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
 use fbaview::character::Character;
+use fbaview::ui::audio::{AudioPlayer, AudioSink};
+use fbaview::ui::audio_out::AudioError;
 use fbaview::ui::curves::Param;
+use fbaview::ui::wav::Pcm;
 use fbaview::ui::{App, Document, inspector, timeline, transport_bar};
 
 /// One character for every test in this process (loading the avatar takes a while).
@@ -20,8 +23,12 @@ fn character() -> Arc<Character> {
         .clone()
 }
 
+/// The viewer on the bundled demo. Its sound goes to [`NoDevice`]: tests never play to the
+/// machine's sound card (the audio tests below bring their own clocks).
 fn demo_app() -> App {
-    App::new(Document::demo().expect("demo"), Some(character()))
+    let mut app = App::new(Document::demo().expect("demo"), Some(character()));
+    app.audio = AudioPlayer::new(Box::new(NoDevice));
+    app
 }
 
 fn window(app: App) -> Harness<'static, App> {
@@ -175,7 +182,7 @@ fn timeline_snapshot() {
     app.transport.set_range_out(80);
     app.lanes.body.offset = 5;
     let mut h = Harness::builder()
-        .with_size(vec2(1280.0, 110.0))
+        .with_size(vec2(1280.0, 135.0))
         .build_ui_state(
             |ui, app: &mut App| {
                 transport_bar::show(ui, app);
@@ -195,7 +202,7 @@ fn inspector_snapshot() {
     app.update_frame();
     app.inspector.plotted = vec![Param::Fap(3), Param::Bap(39)];
     let mut h = Harness::builder()
-        .with_size(vec2(380.0, 700.0))
+        .with_size(vec2(400.0, 700.0))
         .build_ui_state(|ui, app: &mut App| inspector::show(ui, app), app);
     h.run_steps(2);
     h.snapshot("inspector");
@@ -369,6 +376,100 @@ fn a_wav_beside_the_animation_shows_its_waveform() {
         );
     h.run_steps(2);
     h.snapshot("timeline_audio");
+}
+
+/// The demo's tracks as `talk.fap` + `talk.bap` with a 2 s `talk.wav` beside them, opened.
+fn talking_app(dir: &std::path::Path) -> App {
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+    std::fs::copy(format!("{assets}/demo.fap"), dir.join("talk.fap")).unwrap();
+    std::fs::copy(format!("{assets}/demo.bap"), dir.join("talk.bap")).unwrap();
+    std::fs::write(dir.join("talk.wav"), phrase_wav(2.0)).unwrap();
+    let mut app = demo_app();
+    app.open(vec![dir.join("talk.fap")]);
+    app.wait_for_loads(Duration::from_secs(20));
+    assert!(app.error.is_none(), "{:?}", app.error);
+    app
+}
+
+/// A sound device whose clock the test sets: `heard` sample frames since the last start.
+struct SetClock(Arc<Mutex<(Vec<i64>, f64)>>);
+
+impl AudioSink for SetClock {
+    fn start(&mut self, _pcm: Arc<Pcm>, from: i64) {
+        let mut c = self.0.lock().unwrap();
+        c.0.push(from);
+        c.1 = 0.0;
+    }
+
+    fn stop(&mut self) {}
+
+    fn position(&mut self) -> Result<Option<f64>, AudioError> {
+        let c = self.0.lock().unwrap();
+        Ok(c.0.last().map(|from| *from as f64 + c.1))
+    }
+}
+
+#[test]
+fn the_audio_clock_drives_the_playhead_and_mute_hands_it_back_to_the_wall_clock() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = talking_app(dir.path());
+    assert_eq!(
+        app.doc.pcm.as_ref().map(|p| (p.rate, p.frames())),
+        Some((8000, 16000))
+    );
+    let clock = Arc::new(Mutex::new((Vec::new(), 0.0)));
+    app.audio = AudioPlayer::new(Box::new(SetClock(clock.clone())));
+    let fps = app.transport.fps();
+    let mut h = window(app);
+    h.key_press(Key::Space);
+    h.run_steps(1);
+    assert_eq!(
+        clock.lock().unwrap().0,
+        [0],
+        "the sound starts at the playhead"
+    );
+    // However many UI frames pass, the playhead stays where the sound is.
+    h.run_steps(5);
+    assert_eq!(h.state().transport.position(), 0.0);
+    clock.lock().unwrap().1 = 4000.0;
+    h.run_steps(3);
+    assert!((h.state().transport.position() - 0.5 * fps).abs() < 1e-9);
+    assert!(h.state().audio.driving());
+    // Muted, the playhead moves on the wall clock.
+    h.get_by_label("M").click();
+    h.run_steps(3);
+    assert!(h.state().audio.muted && !h.state().audio.driving());
+    assert!(h.state().transport.position() > 0.5 * fps);
+}
+
+/// A machine without a sound device.
+struct NoDevice;
+
+impl AudioSink for NoDevice {
+    fn start(&mut self, _pcm: Arc<Pcm>, _from: i64) {}
+
+    fn stop(&mut self) {}
+
+    fn position(&mut self) -> Result<Option<f64>, AudioError> {
+        Err(AudioError::Open {
+            device: "default".into(),
+            reason: "No such file or directory".into(),
+        })
+    }
+}
+
+#[test]
+fn without_a_sound_device_a_wav_plays_silently_and_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut app = talking_app(dir.path());
+    app.audio = AudioPlayer::new(Box::new(NoDevice));
+    let mut h = window(app);
+    h.key_press(Key::Space);
+    h.run_steps(6);
+    let app = h.state();
+    assert!(app.transport.playing && app.transport.position() > 0.0);
+    let why = app.audio.problem().expect("a reason");
+    assert!(why.contains("No such file or directory"), "{why}");
 }
 
 #[test]

@@ -9,6 +9,7 @@ use std::sync::Arc;
 use egui::{Key, Modifiers};
 use glam::Vec3;
 
+use super::audio::AudioPlayer;
 use super::curves::Param;
 use super::lanes::{self, Lanes};
 use super::loading::{Document, Loader};
@@ -93,6 +94,8 @@ pub struct App {
     pub transport: Transport,
     /// Per-track enable/solo/offset.
     pub lanes: Lanes,
+    /// The paired `.wav` played in sync (the audio clock drives the playhead while it plays).
+    pub audio: AudioPlayer,
     /// The frame in effect at the playhead (after the lanes).
     pub frame: Frame,
     /// The character, when one could be loaded.
@@ -163,6 +166,7 @@ impl App {
             doc,
             transport,
             lanes: Lanes::default(),
+            audio: AudioPlayer::alsa(),
             scene,
             orbit: Orbit::default(),
             preset: CameraPreset::Front,
@@ -338,7 +342,8 @@ impl App {
         self.open(dropped);
         self.handle_keys(&ctx);
         let dt = f64::from(ctx.input(|i| i.stable_dt));
-        self.transport.advance(dt);
+        self.audio
+            .advance(&mut self.transport, dt, self.doc.pcm.as_ref(), &self.lanes);
         self.update_frame();
 
         // Where the window clears to the panel colour, the panels leave their background to
@@ -362,7 +367,7 @@ impl App {
         if self.inspector.open {
             egui::Panel::right("inspector")
                 .frame(frame)
-                .default_size(360.0)
+                .default_size(400.0)
                 .min_size(260.0)
                 .show(ui, |ui| super::inspector::show(ui, self));
         }

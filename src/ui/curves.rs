@@ -147,11 +147,13 @@ mod tests {
     fn caches_and_samples_the_demo() {
         let doc = super::super::loading::Document::demo().unwrap();
         let mut c = CurveCache::default();
-        let params = [Param::Fap(3), Param::Bap(39)];
+        // raise_l_i_eyebrow and r_elbow_flexion both move in the demo.
+        let params = [Param::Fap(31), Param::Bap(39)];
         c.update(1, &doc.animation, &Lanes::default(), &params);
         assert_eq!(c.series.len(), 2);
         assert_eq!(c.series[0].len() as u64, doc.animation.frame_count());
         assert!(c.series[0].iter().any(|p| p[1] != 0.0));
+        assert!(c.series[1].iter().any(|p| p[1] != 0.0));
         assert_eq!(Param::Fap(3).label(), "FAP 3 open_jaw");
     }
 }

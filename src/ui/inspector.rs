@@ -202,6 +202,18 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
     curves::show(ui, app);
 }
 
+/// Names longer than this many characters are shortened in the rows.
+const NAME_CHARS: usize = 20;
+
+/// `name` cut to [`NAME_CHARS`] with an ellipsis, or `None` when it fits.
+fn short_name(name: &str) -> Option<String> {
+    (name.chars().count() > NAME_CHARS).then(|| {
+        let mut s: String = name.chars().take(NAME_CHARS - 1).collect();
+        s.push('…');
+        s
+    })
+}
+
 fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param>) {
     ui.label(RichText::new(format!("{title} ({})", rows.len())).strong());
     if rows.is_empty() {
@@ -231,7 +243,12 @@ fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param
                     if r.active { t } else { t.weak() }
                 };
                 ui.label(text(format!("{number:>3}")));
-                ui.label(text(r.name.to_string()));
+                // Long BAP names (`r_sternoclavicular_abduct`) are shortened so that the values
+                // stay in a panel of the default width; the whole name is on hover.
+                match short_name(r.name) {
+                    Some(short) => ui.label(text(short)).on_hover_text(r.name.to_string()),
+                    None => ui.label(text(r.name.to_string())),
+                };
                 ui.label(text(format!("{:>8}", r.value)));
                 ui.label(text(r.physical.clone().unwrap_or_default()));
                 ui.end_row();
@@ -296,6 +313,15 @@ impl App {
 mod tests {
     use super::*;
     use crate::anim::{ParamMask, TrackBuilder, TrackKind};
+
+    #[test]
+    fn long_names_are_shortened_to_twenty_characters() {
+        assert_eq!(short_name("r_elbow_flexion"), None);
+        assert_eq!(short_name("raise_r_cornerlip_o_"), None);
+        let s = short_name("r_sternoclavicular_abduct").expect("shortened");
+        assert_eq!(s, "r_sternoclavicular_…");
+        assert_eq!(s.chars().count(), NAME_CHARS);
+    }
 
     #[test]
     fn rows_carry_units_and_names() {

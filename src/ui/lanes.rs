@@ -1,6 +1,7 @@
-//! The timeline's lanes: one per track (face, body), each with enable, solo and a time offset,
-//! and the frame they compose at the playhead. Mixing stays out of the animation model: the
-//! viewer reads each track at its own shifted frame and keeps the other track's values.
+//! The timeline's lanes: one per track (face, body, and the audio of a paired `.wav`), each with
+//! enable, solo and a time offset, and the frame they compose at the playhead. Mixing stays out
+//! of the animation model: the viewer reads each track at its own shifted frame and keeps the
+//! other track's values; the audio lane's settings go to [`super::audio`].
 
 use crate::anim::{Animation, Expression, Frame, ParamMask, Viseme};
 
@@ -11,17 +12,20 @@ pub enum LaneKind {
     Face,
     /// BAPs.
     Body,
+    /// The paired `.wav`.
+    Audio,
 }
 
 impl LaneKind {
-    /// Both, in timeline order.
-    pub const ALL: [LaneKind; 2] = [LaneKind::Face, LaneKind::Body];
+    /// All three, in timeline order.
+    pub const ALL: [LaneKind; 3] = [LaneKind::Face, LaneKind::Body, LaneKind::Audio];
 
     /// The lane's title.
     pub fn title(self) -> &'static str {
         match self {
             LaneKind::Face => "Face (FAP)",
             LaneKind::Body => "Body (BAP)",
+            LaneKind::Audio => "Audio",
         }
     }
 }
@@ -47,13 +51,15 @@ impl Default for Lane {
     }
 }
 
-/// The face and body lanes.
+/// The face, body and audio lanes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Lanes {
     /// The face track's lane.
     pub face: Lane,
     /// The body track's lane.
     pub body: Lane,
+    /// The audio's lane (its offset shifts the sound against the animation).
+    pub audio: Lane,
 }
 
 impl Lanes {
@@ -62,6 +68,7 @@ impl Lanes {
         match kind {
             LaneKind::Face => &self.face,
             LaneKind::Body => &self.body,
+            LaneKind::Audio => &self.audio,
         }
     }
 
@@ -70,12 +77,13 @@ impl Lanes {
         match kind {
             LaneKind::Face => &mut self.face,
             LaneKind::Body => &mut self.body,
+            LaneKind::Audio => &mut self.audio,
         }
     }
 
     /// Whether the lane is heard: enabled, and soloed when any lane is.
     pub fn audible(&self, kind: LaneKind) -> bool {
-        let any_solo = self.face.solo || self.body.solo;
+        let any_solo = self.face.solo || self.body.solo || self.audio.solo;
         let l = self.get(kind);
         l.enabled && (!any_solo || l.solo)
     }
@@ -177,6 +185,13 @@ mod tests {
         let f = lanes.compose(&a, 5);
         assert_eq!((f.fap(3), f.bap(1)), (5.0, 0.0));
         assert!(!lanes.audible(LaneKind::Body));
+        assert!(!lanes.audible(LaneKind::Audio));
+        // Soloing the audio silences both tracks.
+        lanes.face.solo = false;
+        lanes.audio.solo = true;
+        let f = lanes.compose(&a, 5);
+        assert_eq!((f.fap(3), f.bap(1)), (0.0, 0.0));
+        assert!(lanes.audible(LaneKind::Audio));
     }
 
     #[test]

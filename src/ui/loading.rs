@@ -29,10 +29,12 @@ pub struct Document {
     pub body_markers: Vec<u64>,
     /// Grid frames of the I-planes of an `.fba` stream.
     pub i_planes: Vec<u64>,
-    /// A `.wav` beside the animation (its waveform shown; not played).
+    /// A `.wav` beside the animation (played in sync, its waveform shown).
     pub audio: Option<PathBuf>,
     /// The `.wav`'s waveform, or why it could not be read.
     pub waveform: Option<Result<super::wav::Waveform, String>>,
+    /// The `.wav`'s samples, when it could be read.
+    pub pcm: Option<Arc<super::wav::Pcm>>,
     /// An `.epf` beside the animation (checked; shown).
     pub epf: Option<PathBuf>,
 }
@@ -92,14 +94,21 @@ impl Document {
             i_planes,
             audio: None,
             waveform: None,
+            pcm: None,
             epf: None,
         })
     }
 
-    /// The bundled demo (`assets/demo.fap` + `assets/demo.bap`).
+    /// The bundled demo (`assets/demo.fba` with its voice, `assets/demo.wav`).
     pub fn demo() -> Result<Document, String> {
         let files = load::demo().map_err(|e| e.to_string())?;
-        Document::from_loaded(&files, "demo".into())
+        let mut doc = Document::from_loaded(&files, "demo".into())?;
+        let sound =
+            super::wav::decode(crate::demo::WAV).map_err(|e| format!("assets/demo.wav: {e}"))?;
+        doc.pcm = Some(sound.pcm);
+        doc.waveform = Some(Ok(sound.waveform));
+        doc.audio = Some(PathBuf::from("assets/demo.wav"));
+        Ok(doc)
     }
 
     /// Reads `paths` (with their same-named companions) into a document.
@@ -124,11 +133,16 @@ impl Document {
             .collect();
         title.dedup();
         let mut doc = Document::from_loaded(&loaded, title.join(" + "))?;
-        doc.waveform = audio.as_ref().map(|p| {
+        let sound = audio.as_ref().map(|p| {
             std::fs::read(p)
                 .map_err(|e| format!("{}: {e}", p.display()))
-                .and_then(|b| super::wav::read(&b).map_err(|e| format!("{}: {e}", p.display())))
+                .and_then(|b| super::wav::decode(&b).map_err(|e| format!("{}: {e}", p.display())))
         });
+        doc.pcm = sound
+            .as_ref()
+            .and_then(|s| s.as_ref().ok())
+            .map(|s| s.pcm.clone());
+        doc.waveform = sound.map(|s| s.map(|s| s.waveform));
         if let Some(Err(e)) = &doc.waveform {
             doc.warnings.push(e.clone());
         }
@@ -262,12 +276,17 @@ mod tests {
     use super::*;
 
     #[test]
-    fn demo_has_markers_on_both_tracks() {
+    fn demo_is_the_encoded_stream_with_its_voice() {
         let d = Document::demo().unwrap();
-        assert!(d.animation.frame_count() > 10);
+        // 10 s at 25 fps, one I-plane (the masks never change), the wav as long as the motion.
+        assert_eq!(d.animation.frame_count(), 250);
+        assert_eq!(d.i_planes, [0]);
         assert_eq!(d.face_markers.first(), Some(&0));
         assert!(!d.body_markers.is_empty());
-        assert!(d.i_planes.is_empty());
+        let pcm = d.pcm.as_ref().expect("the demo's sound");
+        assert_eq!((pcm.rate, pcm.channels), (16_000, 1));
+        assert_eq!(pcm.frames(), 160_000);
+        assert!(matches!(&d.waveform, Some(Ok(w)) if (w.duration - 10.0).abs() < 1e-9));
     }
 
     #[test]

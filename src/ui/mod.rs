@@ -10,9 +10,13 @@
 //! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
-//! into a texture), [`screenshot`] (F12), [`wav`] (the audio lane's waveform), [`window`].
+//! into a texture), [`screenshot`] (F12), [`wav`] (a paired `.wav`: samples and waveform),
+//! [`audio`] (playback in sync: the audio clock drives the playhead), [`audio_out`] (ALSA,
+//! loaded at run time), [`window`].
 
 pub mod app;
+pub mod audio;
+pub mod audio_out;
 pub mod curves;
 pub mod inspector;
 pub mod lanes;

@@ -158,7 +158,9 @@ impl ViewportRenderer {
         };
         let mut fine = SceneRenderer::with_samples(gpu, format, SAMPLE_COUNT)?;
         let mut fast = SceneRenderer::with_samples(gpu, format, 1)?;
-        let data = character.map(|c| stage::mesh_data(&c.avatar)).unwrap_or_default();
+        let data = character
+            .map(|c| stage::mesh_data(&c.avatar))
+            .unwrap_or_default();
         let upload = |scene: &mut SceneRenderer| {
             data.iter()
                 .map(|m| scene.upload_mesh(m))

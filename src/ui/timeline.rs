@@ -1,7 +1,8 @@
 //! The timeline across the full width: a ruler in frames and seconds, the play range, the
 //! playhead (drag anywhere on the ruler or the lanes to scrub; scrubbing pauses), and one lane
 //! per track with enable, solo and offset, its extent, markers where the mask changes and, for
-//! `.fba` streams, the I-planes.
+//! `.fba` streams, the I-planes; the audio lane (a paired `.wav`) adds mute and draws the
+//! waveform.
 
 use egui::{Align2, Color32, FontId, Rect, Sense, Stroke, StrokeKind, pos2, vec2};
 
@@ -22,6 +23,7 @@ const BODY: Color32 = Color32::from_rgb(150, 110, 190);
 const MASK_MARK: Color32 = Color32::from_rgb(230, 230, 230);
 const I_PLANE: Color32 = Color32::from_rgb(250, 200, 60);
 const AUDIO: Color32 = Color32::from_rgb(120, 180, 240);
+const AUDIO_PROBLEM: Color32 = Color32::from_rgb(240, 170, 60);
 
 /// Where the timeline's time area was last laid out: frame `0` at `left`, the last frame's end
 /// at `right`.
@@ -64,9 +66,10 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         .filter(|k| match k {
             LaneKind::Face => app.doc.animation.face.is_some(),
             LaneKind::Body => app.doc.animation.body.is_some(),
+            LaneKind::Audio => app.doc.audio.is_some(),
         })
         .collect();
-    let rows = lanes.len() + usize::from(app.doc.audio.is_some());
+    let rows = lanes.len();
     let width = ui.available_width();
     let height = RULER_HEIGHT + rows as f32 * LANE_HEIGHT + 4.0;
     let (outer, _) = ui.allocate_exact_size(vec2(width, height), Sense::hover());
@@ -94,24 +97,6 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         );
         lane_header(&mut header, app, *kind);
     }
-    if let Some(audio) = &app.doc.audio {
-        let top = outer.top() + RULER_HEIGHT + lanes.len() as f32 * LANE_HEIGHT;
-        let rect = Rect::from_min_size(
-            pos2(outer.left(), top),
-            vec2(HEADER_WIDTH - 6.0, LANE_HEIGHT),
-        );
-        let name = audio
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        ui.painter().text(
-            rect.left_center() + vec2(4.0, 0.0),
-            Align2::LEFT_CENTER,
-            format!("Audio: {name} (not played)"),
-            FontId::proportional(12.0),
-            ui.visuals().weak_text_color(),
-        );
-    }
 
     let response = ui
         .interact(
@@ -131,15 +116,11 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             pos2(area.left(), top + 2.0),
             pos2(area.right(), top + LANE_HEIGHT - 2.0),
         );
-        paint_lane(&painter, app, *kind, strip, geo);
-    }
-    if app.doc.audio.is_some() {
-        let top = area.top() + RULER_HEIGHT + lanes.len() as f32 * LANE_HEIGHT;
-        let strip = Rect::from_min_max(
-            pos2(area.left(), top + 2.0),
-            pos2(area.right(), top + LANE_HEIGHT - 2.0),
-        );
-        paint_waveform(&painter, app, strip, geo);
+        if *kind == LaneKind::Audio {
+            paint_waveform(&painter, ui, app, strip, geo);
+        } else {
+            paint_lane(&painter, app, *kind, strip, geo);
+        }
     }
     // The play range: everything outside it dimmed.
     let (lo, hi) = app.transport.range();
@@ -184,22 +165,55 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
 }
 
 fn lane_header(ui: &mut egui::Ui, app: &mut App, kind: LaneKind) {
+    let audio_state = (kind == LaneKind::Audio).then(|| audio_state(app));
     let lane = app.lanes.get_mut(kind);
     let before = *lane;
     ui.checkbox(&mut lane.enabled, "")
         .on_hover_text("Enable this track");
-    ui.label(kind.title());
+    let title = ui.label(kind.title());
+    if let Some(state) = &audio_state {
+        title.on_hover_text(state);
+    }
     ui.toggle_value(&mut lane.solo, "S")
         .on_hover_text("Solo: play only the soloed tracks");
+    if let Some(state) = &audio_state {
+        ui.toggle_value(&mut app.audio.muted, "M")
+            .on_hover_text(format!(
+                "Mute the audio (the playhead then follows the wall clock)\n{state}"
+            ));
+    }
     ui.add(
         egui::DragValue::new(&mut lane.offset)
             .range(-100_000..=100_000)
             .suffix(" f"),
     )
-    .on_hover_text("Offset in frames (positive: later)");
+    .on_hover_text(if kind == LaneKind::Audio {
+        "Offset of the sound in frames (positive: heard later)"
+    } else {
+        "Offset in frames (positive: later)"
+    });
     if *lane != before {
         app.refresh_pose();
     }
+}
+
+/// The `.wav`'s name and what the audio does now, for the audio lane's tooltips.
+fn audio_state(app: &App) -> String {
+    let name = app
+        .doc
+        .audio
+        .as_ref()
+        .and_then(|a| a.file_name())
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let state = match app
+        .audio
+        .silence(&app.transport, app.doc.pcm.as_ref(), &app.lanes)
+    {
+        None => "Playing: the audio clock drives the playhead".into(),
+        Some(s) => s.describe(),
+    };
+    format!("{name}\n{state}")
 }
 
 fn handle_drag(ui: &egui::Ui, app: &mut App, r: &egui::Response, geo: TimelineGeometry) {
@@ -314,6 +328,7 @@ fn paint_lane(
     let (track, markers, colour) = match kind {
         LaneKind::Face => (anim.face.as_ref(), &app.doc.face_markers, FACE),
         LaneKind::Body => (anim.body.as_ref(), &app.doc.body_markers, BODY),
+        LaneKind::Audio => return,
     };
     let Some(track) = track else { return };
     let audible = app.lanes.audible(kind);
@@ -387,34 +402,70 @@ fn paint_lane(
     }
 }
 
-/// The `.wav`'s min/max envelope, placed by time on the frame grid.
-fn paint_waveform(painter: &egui::Painter, app: &App, strip: Rect, geo: TimelineGeometry) {
+/// The `.wav`'s min/max envelope, placed by time on the frame grid (shifted by the lane's
+/// offset), and why there is no sound when the file or the device failed.
+fn paint_waveform(
+    painter: &egui::Painter,
+    ui: &egui::Ui,
+    app: &App,
+    strip: Rect,
+    geo: TimelineGeometry,
+) {
     painter.rect_stroke(
         strip,
         2.0,
         Stroke::new(1.0, Color32::from_gray(60)),
         StrokeKind::Inside,
     );
-    let Some(Ok(w)) = &app.doc.waveform else {
-        return;
+    if let Some(Ok(w)) = &app.doc.waveform {
+        paint_envelope(painter, app, w, strip, geo);
+    }
+    let problem = match (&app.doc.waveform, app.audio.problem()) {
+        (Some(Err(e)), _) => Some(e.clone()),
+        (_, Some(why)) => Some(format!("audio: {why}")),
+        _ => None,
     };
+    if let Some(text) = problem {
+        let galley = painter.layout_no_wrap(text, FontId::proportional(11.0), AUDIO_PROBLEM);
+        let at = strip.left_center() + vec2(4.0, -galley.size().y * 0.5);
+        let back = Rect::from_min_size(at, galley.size()).expand(2.0);
+        painter.rect_filled(back, 2.0, ui.visuals().extreme_bg_color);
+        painter.galley(at, galley, AUDIO_PROBLEM);
+    }
+}
+
+/// The min/max envelope of `w`, dimmed when the sound is not heard.
+fn paint_envelope(
+    painter: &egui::Painter,
+    app: &App,
+    w: &super::wav::Waveform,
+    strip: Rect,
+    geo: TimelineGeometry,
+) {
+    let heard = app.lanes.audible(LaneKind::Audio) && !app.audio.muted;
+    let colour = if heard {
+        AUDIO
+    } else {
+        AUDIO.gamma_multiply(0.3)
+    };
+    let offset = app.lanes.audio.offset as f64;
     let fps = app.transport.fps();
     let n = w.peaks.len().max(1) as f64;
     let mid = strip.center().y;
     let half = strip.height() * 0.5;
     let mut last_px = i64::MIN;
     for (k, (lo, hi)) in w.peaks.iter().enumerate() {
-        let x = geo.x_of(k as f64 / n * w.duration * fps);
+        let x = geo.x_of(k as f64 / n * w.duration * fps + offset);
         if x > strip.right() {
             break;
         }
-        if x.round() as i64 == last_px {
+        if x < strip.left() || x.round() as i64 == last_px {
             continue;
         }
         last_px = x.round() as i64;
         painter.line_segment(
             [pos2(x, mid - hi * half), pos2(x, mid - lo * half + 1.0)],
-            Stroke::new(1.0, AUDIO),
+            Stroke::new(1.0, colour),
         );
     }
 }

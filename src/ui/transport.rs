@@ -19,6 +19,17 @@ pub enum PlayMode {
     EveryFrame,
 }
 
+/// What happened to the playhead at the end of the play range.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Landing {
+    /// It moved within the range.
+    Moved,
+    /// It went past an end and wrapped around (loop on).
+    Wrapped,
+    /// It went past an end and stopped there (loop off): playback paused.
+    Stopped,
+}
+
 /// Playhead and playback state on the animation's frame grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Transport {
@@ -199,21 +210,52 @@ impl Transport {
             PlayMode::EveryFrame => 1.0,
         };
         let dir = if self.reverse { -1.0 } else { 1.0 };
-        let (lo, hi) = (self.range.0 as f64, self.range.1 as f64 + 1.0);
+        let (lo, hi) = self.bounds();
         // Outside the range (seeked there), playback enters it first.
-        let mut p = self.position.clamp(lo, hi);
-        p += dir * frames;
-        let span = hi - lo;
+        let p = self.position.clamp(lo, hi);
+        self.land(p + dir * frames);
+        self.frame() != before
+    }
+
+    /// Moves a playing transport to `target` frames, where an outside clock (the audio device)
+    /// says playback is; past the end of the play range it wraps or stops as in
+    /// [`Transport::advance`].
+    pub fn follow(&mut self, target: f64) -> Landing {
+        if !self.playing || target.is_nan() {
+            return Landing::Moved;
+        }
+        self.land(target)
+    }
+
+    /// Brings the playhead into the play range the way playback enters it (before the range:
+    /// to its start; at or after its end: wrapped or stopped), before an outside clock takes
+    /// over.
+    pub fn enter_range(&mut self) -> Landing {
+        let (lo, hi) = self.bounds();
+        self.land(self.position.clamp(lo, hi))
+    }
+
+    /// The play range as playback positions: its first frame's start and its last frame's end.
+    fn bounds(&self) -> (f64, f64) {
+        (self.range.0 as f64, self.range.1 as f64 + 1.0)
+    }
+
+    /// Puts the playhead at `p`, wrapping or stopping when it is outside the play range.
+    fn land(&mut self, mut p: f64) -> Landing {
+        let (lo, hi) = self.bounds();
+        let mut landing = Landing::Moved;
         if p >= hi || p < lo {
             if self.looping {
-                p = lo + (p - lo).rem_euclid(span);
+                p = lo + (p - lo).rem_euclid(hi - lo);
+                landing = Landing::Wrapped;
             } else {
                 p = if p >= hi { hi - 1.0 } else { lo };
                 self.playing = false;
+                landing = Landing::Stopped;
             }
         }
         self.position = p.clamp(0.0, (self.frame_count - 1) as f64 + 0.999_999);
-        self.frame() != before
+        landing
     }
 }
 
@@ -327,6 +369,35 @@ mod tests {
         t.toggle_play();
         t.advance(30.0);
         assert_eq!(t.frame(), 2);
+    }
+
+    #[test]
+    fn an_outside_clock_moves_the_playhead_and_the_range_end_wraps_or_stops() {
+        let mut t = Transport::new(100, 10.0);
+        t.set_range_in(10);
+        t.set_range_out(19);
+        // Paused, the clock is not followed.
+        assert_eq!(t.follow(15.0), Landing::Moved);
+        assert_eq!(t.position(), 0.0);
+        t.toggle_play();
+        assert_eq!(t.enter_range(), Landing::Moved);
+        assert_eq!(t.position(), 10.0);
+        assert_eq!(t.follow(19.5), Landing::Moved);
+        assert_eq!(t.position(), 19.5);
+        assert_eq!(t.follow(20.25), Landing::Wrapped);
+        assert_eq!(t.position(), 10.25);
+        t.looping = false;
+        assert_eq!(t.follow(21.0), Landing::Stopped);
+        assert_eq!((t.frame(), t.playing), (19, false));
+        // After the range, playback enters it from the start (loop on) or stops (loop off).
+        t.seek(50.0);
+        t.playing = true;
+        assert_eq!(t.enter_range(), Landing::Stopped);
+        t.looping = true;
+        t.seek(50.0);
+        t.playing = true;
+        assert_eq!(t.enter_range(), Landing::Wrapped);
+        assert_eq!(t.position(), 10.0);
     }
 
     #[test]

@@ -1,6 +1,8 @@
-//! A `.wav` beside the animation, read for its waveform (the timeline's audio lane): RIFF/WAVE
-//! with PCM 8/16/24/32-bit integer or 32-bit float samples, any channel count, reduced to a
-//! min/max envelope. Playback is not implemented.
+//! A `.wav` beside the animation, read for playback and for its waveform (the timeline's audio
+//! lane): RIFF/WAVE with PCM 8/16/24/32-bit integer or 32-bit float samples, any channel count,
+//! decoded to 16-bit [`Pcm`] (what [`super::audio_out`] plays) and reduced to a min/max envelope.
+
+use std::sync::Arc;
 
 /// Envelope buckets kept (about one per timeline pixel on a wide screen).
 const BUCKETS: usize = 2048;
@@ -14,8 +16,56 @@ pub struct Waveform {
     pub peaks: Vec<(f32, f32)>,
 }
 
+/// Decoded samples, ready to play.
+#[derive(Clone, PartialEq, Eq)]
+pub struct Pcm {
+    /// Sample frames per second.
+    pub rate: u32,
+    /// Channels (at least 1), interleaved in `samples`.
+    pub channels: u16,
+    /// Signed 16-bit samples, frame after frame, each frame one sample per channel.
+    pub samples: Vec<i16>,
+}
+
+impl Pcm {
+    /// Sample frames (one sample per channel each).
+    pub fn frames(&self) -> u64 {
+        (self.samples.len() / usize::from(self.channels.max(1))) as u64
+    }
+
+    /// Length in seconds.
+    pub fn duration(&self) -> f64 {
+        self.frames() as f64 / f64::from(self.rate.max(1))
+    }
+}
+
+impl std::fmt::Debug for Pcm {
+    // Millions of samples say nothing in a debug print: the shape does.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Pcm")
+            .field("rate", &self.rate)
+            .field("channels", &self.channels)
+            .field("frames", &self.frames())
+            .finish()
+    }
+}
+
+/// A decoded `.wav`: the samples to play and the envelope to draw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sound {
+    /// The samples (shared: the audio output's writer thread reads them while they play).
+    pub pcm: Arc<Pcm>,
+    /// The envelope.
+    pub waveform: Waveform,
+}
+
 /// Reads the waveform of a WAV file's bytes.
 pub fn read(bytes: &[u8]) -> Result<Waveform, String> {
+    decode(bytes).map(|s| s.waveform)
+}
+
+/// Decodes a WAV file's bytes into samples and their waveform.
+pub fn decode(bytes: &[u8]) -> Result<Sound, String> {
     let bad = |m: &str| Err(format!("not a WAV file I can read: {m}"));
     if bytes.len() < 12 || &bytes[0..4] != b"RIFF" || &bytes[8..12] != b"WAVE" {
         return bad("no RIFF/WAVE header");
@@ -39,20 +89,14 @@ pub fn read(bytes: &[u8]) -> Result<Waveform, String> {
             let Some((format, channels, rate, bits)) = fmt else {
                 return bad("data before fmt");
             };
-            return envelope(body, format, channels, rate, bits);
+            return convert(body, format, channels, rate, bits);
         }
         at += 8 + len + (len & 1);
     }
     bad("no data chunk")
 }
 
-fn envelope(
-    data: &[u8],
-    format: u16,
-    channels: u16,
-    rate: u32,
-    bits: u16,
-) -> Result<Waveform, String> {
+fn convert(data: &[u8], format: u16, channels: u16, rate: u32, bits: u16) -> Result<Sound, String> {
     // 1 PCM, 3 IEEE float, 0xFFFE extensible (read as integer PCM of its bit depth).
     let float = match (format, bits) {
         (1 | 0xFFFE, 8 | 16 | 24 | 32) => false,
@@ -69,37 +113,61 @@ fn envelope(
     let width = usize::from(bits / 8);
     let frame = width * usize::from(channels);
     let frames = data.len() / frame;
-    let sample = |i: usize| -> f32 {
+    // The sample at byte `i` as −1..1 (the envelope) and as 16 bits (playback: the top 16 bits
+    // of wider integers, floats scaled by 32767 and rounded).
+    let sample = |i: usize| -> (f32, i16) {
         let b = &data[i..i + width];
         match (width, float) {
-            (1, _) => (f32::from(b[0]) - 128.0) / 128.0,
-            (2, _) => f32::from(i16::from_le_bytes([b[0], b[1]])) / 32768.0,
-            (3, _) => (i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8) as f32 / 8_388_608.0,
-            (4, false) => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f32 / 2_147_483_648.0,
+            (1, _) => {
+                let v = i16::from(b[0]) - 128;
+                (f32::from(v) / 128.0, v << 8)
+            }
+            (2, _) => {
+                let v = i16::from_le_bytes([b[0], b[1]]);
+                (f32::from(v) / 32768.0, v)
+            }
+            (3, _) => {
+                let v = i32::from_le_bytes([0, b[0], b[1], b[2]]) >> 8;
+                (v as f32 / 8_388_608.0, (v >> 8) as i16)
+            }
+            (4, false) => {
+                let v = i32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                (v as f32 / 2_147_483_648.0, (v >> 16) as i16)
+            }
             (_, _) => {
                 let v = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                if v.is_finite() {
+                let v = if v.is_finite() {
                     v.clamp(-1.0, 1.0)
                 } else {
                     0.0
-                }
+                };
+                (v, (v * 32767.0).round() as i16)
             }
         }
     };
     let buckets = BUCKETS.min(frames.max(1));
     let mut peaks = vec![(0.0f32, 0.0f32); if frames == 0 { 0 } else { buckets }];
+    let mut samples = Vec::with_capacity(frames * usize::from(channels));
     for f in 0..frames {
         let k = f * buckets / frames;
         let p = &mut peaks[k];
         for c in 0..usize::from(channels) {
-            let v = sample(f * frame + c * width);
+            let (v, s) = sample(f * frame + c * width);
             p.0 = p.0.min(v);
             p.1 = p.1.max(v);
+            samples.push(s);
         }
     }
-    Ok(Waveform {
-        duration: frames as f64 / f64::from(rate),
-        peaks,
+    Ok(Sound {
+        pcm: Arc::new(Pcm {
+            rate,
+            channels,
+            samples,
+        }),
+        waveform: Waveform {
+            duration: frames as f64 / f64::from(rate),
+            peaks,
+        },
     })
 }
 
@@ -144,6 +212,81 @@ pub(crate) mod tests {
             (hi - 0.5).abs() < 0.01 && (lo + 0.5).abs() < 0.01,
             "{lo} {hi}"
         );
+    }
+
+    /// A WAV of `channels` channels at 1000 Hz holding `data` (the samples' bytes) in `format`
+    /// (1 integer, 3 float) at `bits`.
+    fn wav_of(format: u16, channels: u16, bits: u16, data: &[u8]) -> Vec<u8> {
+        let rate = 1000u32;
+        let block = channels * bits / 8;
+        let mut out = b"RIFF".to_vec();
+        out.extend_from_slice(&(36 + data.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"WAVEfmt ");
+        out.extend_from_slice(&16u32.to_le_bytes());
+        out.extend_from_slice(&format.to_le_bytes());
+        out.extend_from_slice(&channels.to_le_bytes());
+        out.extend_from_slice(&rate.to_le_bytes());
+        out.extend_from_slice(&(rate * u32::from(block)).to_le_bytes());
+        out.extend_from_slice(&block.to_le_bytes());
+        out.extend_from_slice(&bits.to_le_bytes());
+        out.extend_from_slice(b"data");
+        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+        out.extend_from_slice(data);
+        out
+    }
+
+    #[test]
+    fn decodes_interleaved_16_bit_stereo_as_it_is() {
+        let values: [i16; 6] = [0, -1, 32767, -32768, 1234, -4321];
+        let data: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let s = decode(&wav_of(1, 2, 16, &data)).unwrap();
+        assert_eq!((s.pcm.rate, s.pcm.channels, s.pcm.frames()), (1000, 2, 3));
+        assert_eq!(s.pcm.samples, values);
+        assert!((s.pcm.duration() - 0.003).abs() < 1e-12);
+        assert!((s.waveform.duration - 0.003).abs() < 1e-12);
+        // Three frames, three buckets: each the min and max over both channels.
+        assert_eq!(
+            s.waveform.peaks,
+            [
+                (-1.0 / 32768.0, 0.0),
+                (-1.0, 32767.0 / 32768.0),
+                (-4321.0 / 32768.0, 1234.0 / 32768.0)
+            ]
+        );
+    }
+
+    #[test]
+    fn other_depths_become_16_bits() {
+        // 8-bit is unsigned around 128.
+        let s = decode(&wav_of(1, 1, 8, &[128, 0, 255, 129])).unwrap();
+        assert_eq!(s.pcm.samples, [0, -32768, 32512, 256]);
+        // 24-bit: the top 16 bits.
+        let s = decode(&wav_of(1, 1, 24, &[0x56, 0x34, 0x12, 0xFF, 0xFF, 0xFF])).unwrap();
+        assert_eq!(s.pcm.samples, [0x1234, -1]);
+        // 32-bit integer: the top 16 bits.
+        let data: Vec<u8> = [0x7FFF_FFFFi32, -0x8000_0000, 0x0001_8000]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let s = decode(&wav_of(1, 1, 32, &data)).unwrap();
+        assert_eq!(s.pcm.samples, [32767, -32768, 1]);
+        // Float: clamped to ±1, scaled by 32767 and rounded; NaN is silence.
+        let data: Vec<u8> = [0.5f32, -1.0, 2.0, f32::NAN]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let s = decode(&wav_of(3, 1, 32, &data)).unwrap();
+        assert_eq!(s.pcm.samples, [16384, -32767, 32767, 0]);
+        assert_eq!(s.waveform.peaks[2], (0.0, 1.0));
+    }
+
+    #[test]
+    fn an_odd_tail_is_left_out() {
+        // Two stereo 16-bit frames and half of a third.
+        let data = [1, 0, 2, 0, 3, 0, 4, 0, 5, 0];
+        let s = decode(&wav_of(1, 2, 16, &data)).unwrap();
+        assert_eq!(s.pcm.samples, [1, 2, 3, 4]);
+        assert_eq!(s.pcm.frames(), 2);
     }
 
     #[test]

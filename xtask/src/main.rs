@@ -3,6 +3,7 @@
 
 mod check;
 mod contract;
+mod demo;
 mod eyes;
 mod face;
 mod face_points;
@@ -29,7 +30,8 @@ use anyhow::{Context, Result, bail};
 const MAX_BYTES: usize = 8_000_000;
 
 const USAGE: &str =
-    "usage: cargo xtask avatar <anny-0.6.2-py3-none-any.whl> [-o OUT.glb] [--renders DIR]";
+    "usage: cargo xtask avatar <anny-0.6.2-py3-none-any.whl> [-o OUT.glb] [--renders DIR]
+       cargo xtask demo      (writes assets/demo.fba and assets/demo.wav)";
 
 fn main() {
     if let Err(e) = run() {
@@ -42,6 +44,7 @@ fn run() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     match args.first().map(String::as_str) {
         Some("avatar") => avatar(&args[1..]),
+        Some("demo") => demo::write(&root()),
         _ => bail!("{USAGE}"),
     }
 }
