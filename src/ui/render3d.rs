@@ -19,6 +19,7 @@ use crate::render::{
 use crate::stage::{self, Overlays, StageFrame};
 
 use super::app::App;
+use super::gui_painter::GuiPainter;
 use super::lanes::Lanes;
 use super::picking::Pick;
 use super::viewport;
@@ -211,7 +212,7 @@ impl ViewportRenderer {
         &mut self,
         app: &mut App,
         encoder: &mut wgpu::CommandEncoder,
-        egui_renderer: &mut egui_wgpu::Renderer,
+        painter: &mut GuiPainter,
         frame: Option<&wgpu::Texture>,
         moving: bool,
     ) -> Result<(), RenderError> {
@@ -220,7 +221,7 @@ impl ViewportRenderer {
         let Some((x, y, width, height)) = Self::pixel_rect(app, frame_size, max) else {
             return Ok(());
         };
-        self.ensure_size(width, height, egui_renderer);
+        self.ensure_size(width, height, painter);
         app.viewport.texture = match self.placement {
             Placement::Egui => self.texture_id,
             Placement::Frame(_) => None,
@@ -322,7 +323,7 @@ impl ViewportRenderer {
         scene.encode(encoder, targets, &a.resolve_view, &input)
     }
 
-    fn ensure_size(&mut self, width: u32, height: u32, egui_renderer: &mut egui_wgpu::Renderer) {
+    fn ensure_size(&mut self, width: u32, height: u32, painter: &mut GuiPainter) {
         if self
             .sized
             .as_ref()
@@ -361,21 +362,12 @@ impl ViewportRenderer {
                 wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             );
             let view = t.create_view(&wgpu::TextureViewDescriptor::default());
-            match self.texture_id {
-                Some(id) => egui_renderer.update_egui_texture_from_wgpu_texture(
-                    device,
-                    &view,
-                    wgpu::FilterMode::Nearest,
-                    id,
-                ),
-                None => {
-                    self.texture_id = Some(egui_renderer.register_native_texture(
-                        device,
-                        &view,
-                        wgpu::FilterMode::Nearest,
-                    ));
-                }
-            }
+            self.texture_id = Some(painter.register_native_texture(
+                device,
+                &view,
+                egui::TextureFilter::Nearest,
+                self.texture_id,
+            ));
             t
         });
         self.sized = Some(Attachments {

@@ -9,16 +9,17 @@ use image::RgbaImage;
 use crate::render::readback::Readback;
 use crate::render::{Gpu, RenderError};
 
+use super::gui_painter::GuiPainter;
+
 /// Draws `jobs` (already uploaded by `update_buffers`) into a texture of `format` and `size`
 /// and reads it back as RGBA.
 pub fn capture(
     gpu: &Gpu,
-    egui_renderer: &egui_wgpu::Renderer,
-    jobs: &[egui::ClippedPrimitive],
-    screen: &egui_wgpu::ScreenDescriptor,
+    painter: &GuiPainter,
+    size_in_pixels: [u32; 2],
     format: wgpu::TextureFormat,
 ) -> Result<RgbaImage, RenderError> {
-    let [width, height] = screen.size_in_pixels;
+    let [width, height] = size_in_pixels;
     let device = gpu.device();
     let texture = device.create_texture(&wgpu::TextureDescriptor {
         label: Some("screenshot"),
@@ -54,7 +55,7 @@ pub fn capture(
                 ..Default::default()
             })
             .forget_lifetime();
-        egui_renderer.render(&mut pass, jobs, screen);
+        painter.paint(&mut pass);
     }
     gpu.queue().submit([encoder.finish()]);
     read_texture(gpu, &texture, format)

@@ -1,5 +1,5 @@
-//! The window: a winit 0.30 [`ApplicationHandler`] driving egui-winit for input and egui-wgpu
-//! for drawing, with the 3D view rendered by [`ViewportRenderer`] into a texture first
+//! The window: a winit 0.30 [`ApplicationHandler`] driving egui-winit for input and our
+//! [`GuiPainter`] for drawing, with the 3D view rendered by [`ViewportRenderer`] into a texture first
 //! (graphics-stack.md §4.1). Everything the viewer knows lives in [`App`]; this file only moves
 //! events in and pixels out.
 
@@ -13,6 +13,7 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow, EventLoop};
 use winit::window::{Window, WindowId};
 
 use super::app::App;
+use super::gui_painter::{GuiPainter, Screen};
 use super::render3d::{Antialiasing, Placement, ViewportRenderer};
 use super::screenshot;
 use crate::render::{Gpu, gpu::instance_descriptor};
@@ -101,7 +102,7 @@ struct WindowState {
     config: wgpu::SurfaceConfiguration,
     gpu: Gpu,
     egui_state: egui_winit::State,
-    egui_renderer: egui_wgpu::Renderer,
+    painter: GuiPainter,
     viewport: ViewportRenderer,
     /// Summed time of layout, surface acquire, 3D encode, submit + present.
     phases: [Duration; 4],
@@ -204,8 +205,7 @@ impl WindowState {
             None,
             Some(gpu.device().limits().max_texture_dimension_2d as usize),
         );
-        let egui_renderer =
-            egui_wgpu::Renderer::new(gpu.device(), format, egui_wgpu::RendererOptions::default());
+        let painter = GuiPainter::new(gpu.device(), format);
         let character = app.scene.as_ref().map(|s| s.character.as_ref());
         let placement = if copy_to_surface {
             Placement::Frame(format)
@@ -230,7 +230,7 @@ impl WindowState {
             config,
             gpu,
             egui_state,
-            egui_renderer,
+            painter,
             viewport,
             phases: [Duration::ZERO; 4],
             offscreen: None,
@@ -258,7 +258,7 @@ impl WindowState {
         self.egui_state
             .handle_platform_output(&self.window, out.platform_output);
         let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
-        let screen = egui_wgpu::ScreenDescriptor {
+        let screen = Screen {
             size_in_pixels: [self.config.width, self.config.height],
             pixels_per_point: out.pixels_per_point,
         };
@@ -280,11 +280,11 @@ impl WindowState {
                 // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
                 for (id, deltas) in textures.set.drain() {
                     for d in &deltas {
-                        self.egui_renderer.update_texture(&device, &queue, id, d);
+                        self.painter.update_texture(&device, &queue, id, d);
                     }
                 }
                 for id in textures.free.drain() {
-                    self.egui_renderer.free_texture(&id);
+                    self.painter.free_texture(id);
                 }
                 return Ok(FrameOutcome {
                     repaint: Some(Duration::ZERO),
@@ -306,7 +306,7 @@ impl WindowState {
         });
         for (id, deltas) in textures.set.drain() {
             for d in &deltas {
-                self.egui_renderer.update_texture(&device, &queue, id, d);
+                self.painter.update_texture(&device, &queue, id, d);
             }
         }
         if offscreen.is_some() {
@@ -339,16 +339,14 @@ impl WindowState {
         if let Err(e) = self.viewport.render(
             app,
             &mut encoder,
-            &mut self.egui_renderer,
+            &mut self.painter,
             offscreen.map(|o| &o.texture),
             moving,
         ) {
             app.error = Some(format!("3D view: {e}"));
         }
         let t_scene = t2.elapsed();
-        let extra =
-            self.egui_renderer
-                .update_buffers(&device, &queue, &mut encoder, &jobs, &screen);
+        self.painter.prepare(&device, &queue, &jobs, screen);
         {
             let mut pass = encoder
                 .begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -369,7 +367,7 @@ impl WindowState {
                     ..Default::default()
                 })
                 .forget_lifetime();
-            self.egui_renderer.render(&mut pass, &jobs, &screen);
+            self.painter.paint(&mut pass);
         }
         if let Some(o) = offscreen {
             encoder.copy_texture_to_texture(
@@ -383,19 +381,18 @@ impl WindowState {
             );
         }
         let t3 = Instant::now();
-        queue.submit(extra.into_iter().chain([encoder.finish()]));
+        queue.submit([encoder.finish()]);
         let shot = screenshot.then(|| match offscreen {
             Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
             None => screenshot::capture(
                 &self.gpu,
-                &self.egui_renderer,
-                &jobs,
-                &screen,
+                &self.painter,
+                screen.size_in_pixels,
                 self.config.format,
             ),
         });
         for id in textures.free.drain() {
-            self.egui_renderer.free_texture(&id);
+            self.painter.free_texture(id);
         }
         self.window.pre_present_notify();
         queue.present(frame);
