@@ -252,6 +252,49 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
 }
 
 #[test]
+fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
+    let mut h = window(demo_app());
+    h.run_steps(2);
+    let app = h.state();
+    let rect = app.viewport.rect.expect("3D view laid out");
+    let s = app.scene.as_ref().expect("character");
+    let avatar = &s.character.avatar;
+    let cam = app.orbit.camera();
+    let vp = cam.view_proj(rect.width() / rect.height());
+    let screen = |p: glam::Vec3| {
+        let clip = vp * p.extend(1.0);
+        let ndc = clip.truncate() / clip.w;
+        egui::vec2(
+            (ndc.x + 1.0) * 0.5 * rect.width(),
+            (1.0 - ndc.y) * 0.5 * rect.height(),
+        )
+    };
+    // Halfway down the thigh and the upper arm (front view): skin, far from any joint sphere.
+    for (upper, lower) in [("r_hip", "r_knee"), ("l_shoulder", "l_elbow")] {
+        let (a, b) = (
+            avatar.joint_for(upper).expect(upper),
+            avatar.joint_for(lower).expect(lower),
+        );
+        let mid = (s.posed.pose.positions[a] + s.posed.pose.positions[b]) * 0.5;
+        let start = std::time::Instant::now();
+        let pick = fbaview::ui::viewport::pick_at(app, screen(mid), rect.size());
+        eprintln!("surface pick {upper}: {:?}", start.elapsed());
+        assert_eq!(
+            pick,
+            Some(fbaview::ui::picking::Pick::Joint(a)),
+            "halfway from {upper} to {lower}"
+        );
+    }
+    // Beside the figure: nothing.
+    let beside = screen(s.posed.pose.positions[avatar.joint_for("r_hip").unwrap()])
+        + egui::vec2(-0.3 * rect.width(), 0.0);
+    assert_eq!(
+        fbaview::ui::viewport::pick_at(app, beside, rect.size()),
+        None
+    );
+}
+
+#[test]
 fn f3_toggles_the_frame_times_and_f12_asks_for_a_screenshot() {
     let mut h = window(demo_app());
     h.key_press(Key::F3);

@@ -6,7 +6,7 @@ use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, pos2, vec2};
 use glam::{Mat4, Vec2, Vec3};
 
 use super::app::App;
-use super::picking::{Pick, Picker, Sphere, pixel_ray};
+use super::picking::{self, Pick, Picker, Sphere, pixel_ray};
 use crate::render::{LineSegment, Point};
 
 /// Background of the view when no image is there (tests, before the first render): the
@@ -134,7 +134,10 @@ pub fn pick_spheres(app: &App) -> Vec<Sphere> {
     out
 }
 
-/// What is under `at` (points from the view's corner) in a view of `size` points.
+/// What is under `at` (points from the view's corner) in a view of `size` points: a joint or
+/// feature point sphere the ray passes through, else the joint that moves the skinned surface
+/// under the pointer most (the largest skin weight of the triangle's corner nearest the hit,
+/// or its nearest ancestor bound to an H-Anim joint).
 pub fn pick_at(app: &App, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
     let picker = Picker::new(pick_spheres(app));
     let (o, d) = pixel_ray(
@@ -142,7 +145,44 @@ pub fn pick_at(app: &App, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
         Vec2::new(size.x, size.y),
         view_proj(app, size),
     );
-    picker.pick(o, d).map(|(s, _)| s.pick.clone())
+    if let Some((s, _)) = picker.pick(o, d) {
+        return Some(s.pick.clone());
+    }
+    surface_joint(app, o, d).map(Pick::Joint)
+}
+
+/// The joint that moves the surface where the ray `o + t·d` first meets the posed avatar.
+fn surface_joint(app: &App, o: Vec3, d: Vec3) -> Option<usize> {
+    let s = app.scene.as_ref()?;
+    let avatar = &s.character.avatar;
+    let mut skinned = Vec::new();
+    let mut best: Option<(f32, usize, u32)> = None;
+    for (m, mesh) in avatar.meshes.iter().enumerate() {
+        s.character.skin_mesh(&s.posed, m, &mut skinned);
+        for p in &mesh.primitives {
+            if let Some(hit) = picking::ray_mesh(o, d, &skinned, &p.indices)
+                && best.is_none_or(|b| hit.t < b.0)
+            {
+                let corner = (0..3)
+                    .max_by(|&a, &b| hit.weights[a].total_cmp(&hit.weights[b]))
+                    .unwrap_or(0);
+                best = Some((hit.t, m, p.indices[hit.triangle * 3 + corner]));
+            }
+        }
+    }
+    let (_, m, v) = best?;
+    let mesh = &avatar.meshes[m];
+    let (joints, weights) = (mesh.joints.get(v as usize)?, mesh.weights.get(v as usize)?);
+    let strongest = (0..4).max_by(|&a, &b| weights[a].total_cmp(&weights[b]))?;
+    let mut k = Some(usize::from(joints[strongest]));
+    while let Some(j) = k {
+        let joint = avatar.joints.get(j)?;
+        if joint.hanim.is_some() {
+            return Some(j);
+        }
+        k = joint.parent;
+    }
+    None
 }
 
 /// Extra overlays the 3D renderer draws: the selection and the FAP displacement vectors.
