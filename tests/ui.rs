@@ -249,6 +249,11 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     );
     assert!(h.query_by_label_contains("Selected: joint").is_some());
     assert!(h.query_by_label("r_elbow_flexion").is_some());
+    // Its curves are plotted: the demo sets r_elbow_flexion (BAP 39) and no other r_elbow BAP.
+    assert_eq!(
+        h.state().inspector.plotted,
+        [fbaview::ui::curves::Param::Bap(39)]
+    );
 }
 
 #[test]

@@ -271,6 +271,32 @@ impl App {
         }
     }
 
+    /// Selects `pick` (or clears the selection) and plots the curves of its parameters that
+    /// the animation sets; a selection whose parameters the animation never sets leaves the
+    /// plot as it was.
+    pub fn select(&mut self, pick: Option<Pick>) {
+        if let Some(p) = &pick {
+            let (faps, baps, _) = self.selection_params(p);
+            let anim = &self.doc.animation;
+            let face = anim.face.as_ref().map(|t| t.ever_set());
+            let body = anim.body.as_ref().map(|t| t.ever_set());
+            let set: Vec<Param> = faps
+                .iter()
+                .filter(|&&n| face.is_some_and(|m| m.get(usize::from(n) - 1)))
+                .map(|&n| Param::Fap(n))
+                .chain(
+                    baps.iter()
+                        .filter(|&&n| body.is_some_and(|m| m.get(usize::from(n) - 1)))
+                        .map(|&n| Param::Bap(n)),
+                )
+                .collect();
+            if !set.is_empty() {
+                self.inspector.plotted = set;
+            }
+        }
+        self.selection = pick;
+    }
+
     /// The FAPs and BAPs of a picked joint or feature point, and its title.
     pub fn selection_params(&self, pick: &Pick) -> (Vec<u8>, Vec<u16>, String) {
         match pick {

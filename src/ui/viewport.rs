@@ -28,8 +28,9 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         && let Some(p) = response.interact_pointer_pos()
     {
         let start = std::time::Instant::now();
-        app.selection = pick_at(app, p - rect.min, rect.size());
+        let pick = pick_at(app, p - rect.min, rect.size());
         app.stats.last_pick = Some(start.elapsed());
+        app.select(pick);
     }
 
     let painter = ui.painter_at(rect);
