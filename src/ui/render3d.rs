@@ -381,3 +381,26 @@ impl ViewportRenderer {
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn antialiasing_drops_to_one_sample_only_while_moving_when_asked() {
+        for moving in [false, true] {
+            assert_eq!(Antialiasing::Always.samples(moving), SAMPLE_COUNT);
+            assert_eq!(Antialiasing::Off.samples(moving), 1);
+        }
+        assert_eq!(Antialiasing::WhenStill.samples(false), SAMPLE_COUNT);
+        assert_eq!(Antialiasing::WhenStill.samples(true), 1);
+        assert_eq!(
+            Antialiasing::for_adapter(wgpu::DeviceType::Cpu),
+            Antialiasing::WhenStill
+        );
+        assert_eq!(
+            Antialiasing::for_adapter(wgpu::DeviceType::DiscreteGpu),
+            Antialiasing::Always
+        );
+    }
+}

@@ -334,8 +334,16 @@ impl WindowState {
             });
         }
         let t2 = Instant::now();
-        // Playing, or a pointer held down (scrubbing, orbiting): the view changes every frame.
-        let moving = app.transport.playing || ctx.input(|i| i.pointer.any_down());
+        // Playing, scrubbing, or a drag that began on the 3D view (orbit, pan): the view changes
+        // every frame. A press on the panels (a checkbox, a slider) does not count.
+        let view_rect = app.viewport.rect;
+        let orbiting = ctx.input(|i| {
+            i.pointer.any_down()
+                && i.pointer
+                    .press_origin()
+                    .is_some_and(|p| view_rect.is_some_and(|r| r.contains(p)))
+        });
+        let moving = app.transport.playing || app.timeline_drag.is_some() || orbiting;
         if let Err(e) = self.viewport.render(
             app,
             &mut encoder,
