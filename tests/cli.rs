@@ -22,11 +22,15 @@ fn no_arguments_without_a_display_describes_the_bundled_demo() {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     );
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("assets/demo.fap"), "{out}");
-    assert!(out.contains("assets/demo.bap"), "{out}");
-    assert!(out.contains("open_jaw"));
-    assert!(out.contains("r_elbow_flexion"));
-    assert!(out.contains("expressions 0 neutral, 1 joy"));
+    // The demo is the .fba our encoder wrote (cargo xtask demo): face and body in one stream.
+    assert!(out.contains("assets/demo.fba"), "{out}");
+    assert!(out.contains("250 planes (1 I)"), "{out}");
+    assert!(out.contains("close_t_l_eyelid"), "{out}");
+    assert!(out.contains("r_elbow_flexion"), "{out}");
+    assert!(
+        out.contains("expressions 0 neutral, 1 joy, 6 surprise"),
+        "{out}"
+    );
 }
 
 #[test]
