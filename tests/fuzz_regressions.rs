@@ -3,7 +3,8 @@
 //! the reader must return a positioned syntax error or an animation that survives the write /
 //! re-read round trip exactly, and must never panic.
 //!
-//! A file's target is its name up to the first `-`: `fap-…`, `bap-…`, `epf-…` or `fba-…`.
+//! A file's target is its name up to the first `-`: `fap-…`, `bap-…`, `epf-…`, `fba-…`,
+//! `glb-…` or `wav-…`.
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
@@ -43,6 +44,11 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
             // A model error is an outcome too: glTF has no lines and columns.
             "glb" => Some((checks::GLB_NAME, {
                 let _ = checks::check_glb(data);
+                Ok(())
+            })),
+            // So is a WAV error.
+            "wav" => Some((checks::WAV_NAME, {
+                let _ = checks::check_wav(data);
                 Ok(())
             })),
             _ => None,

@@ -381,3 +381,35 @@ pub fn check_glb(data: &[u8]) -> Result<(), fbaview::avatar::AvatarError> {
     }
     Ok(())
 }
+
+/// The name WAV errors are reported under.
+pub const WAV_NAME: &str = "fuzz.wav";
+
+/// Decodes `data` as a WAV file (the viewer's audio lane and playback). Nothing may panic; on
+/// success the samples are whole frames, the envelope lies in −1..1 with min ≤ max, and the
+/// length agrees with the samples.
+pub fn check_wav(data: &[u8]) -> Result<(), String> {
+    let sound = fbaview::ui::wav::decode(data)?;
+    let (pcm, w) = (&sound.pcm, &sound.waveform);
+    assert!(pcm.channels >= 1 && pcm.rate >= 1, "channels and rate set");
+    assert_eq!(
+        pcm.samples.len() % usize::from(pcm.channels),
+        0,
+        "whole sample frames"
+    );
+    assert!(
+        w.peaks
+            .iter()
+            .all(|&(lo, hi)| (-1.0..=1.0).contains(&lo) && (-1.0..=1.0).contains(&hi) && lo <= hi),
+        "envelope within -1..1"
+    );
+    let seconds = pcm.frames() as f64 / f64::from(pcm.rate);
+    assert!(
+        w.duration.is_finite() && (w.duration - seconds).abs() < 1e-6,
+        "duration {} for {} frames at {} Hz",
+        w.duration,
+        pcm.frames(),
+        pcm.rate
+    );
+    Ok(())
+}
