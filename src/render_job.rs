@@ -7,7 +7,7 @@ use image::RgbaImage;
 use crate::anim::Animation;
 use crate::character::Character;
 use crate::export::images::{ImageExportError, OutputKind, VideoWriter, frame_path, write_png};
-use crate::render::{FrameInput, MeshId, MeshInstance, OffscreenRenderer, RenderError};
+use crate::render::{FrameInput, MeshId, OffscreenRenderer, RenderError};
 use crate::stage::{self, CameraPreset, Overlays, StageFrame};
 
 /// Why a render failed.
@@ -74,18 +74,7 @@ impl Renderer {
     ) -> Result<RgbaImage, RenderError> {
         self.frame.update(c, posed, view.overlays);
         let camera = stage::camera(view.camera, c, posed, bounds, self.gpu.aspect());
-        let instances: Vec<MeshInstance<'_>> = self
-            .meshes
-            .iter()
-            .zip(&self.frame.offsets)
-            .map(|(&id, off)| {
-                if off.is_empty() {
-                    MeshInstance::new(id)
-                } else {
-                    MeshInstance::with_offsets(id, off)
-                }
-            })
-            .collect();
+        let instances = self.frame.instances(&self.meshes);
         self.gpu.render(&FrameInput {
             camera,
             meshes: &instances,

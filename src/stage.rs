@@ -7,7 +7,9 @@ use glam::{Mat4, Vec3};
 
 use crate::avatar::Avatar;
 use crate::character::{Character, Posed};
-use crate::render::{Camera, LineSegment, MeshData, Point, Primitive, ViewDirection};
+use crate::render::{
+    Camera, LineSegment, MeshData, MeshId, MeshInstance, Point, Primitive, ViewDirection,
+};
 
 /// Where the camera looks from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
@@ -104,6 +106,22 @@ pub struct StageFrame {
 }
 
 impl StageFrame {
+    /// The meshes uploaded as `meshes` (in [`mesh_data`]'s order), each with this frame's
+    /// offsets when the face moves it.
+    pub fn instances<'a>(&'a self, meshes: &[MeshId]) -> Vec<MeshInstance<'a>> {
+        meshes
+            .iter()
+            .zip(&self.offsets)
+            .map(|(&id, off)| {
+                if off.is_empty() {
+                    MeshInstance::new(id)
+                } else {
+                    MeshInstance::with_offsets(id, off)
+                }
+            })
+            .collect()
+    }
+
     /// Fills the frame from a posed character.
     pub fn update(&mut self, c: &Character, posed: &Posed, overlays: Overlays) {
         self.palette.clear();

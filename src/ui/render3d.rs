@@ -13,9 +13,7 @@
 use crate::character::Character;
 use crate::render::SAMPLE_COUNT;
 use crate::render::targets::Targets;
-use crate::render::{
-    FrameInput, Gpu, LineSegment, MeshId, MeshInstance, Point, RenderError, SceneRenderer,
-};
+use crate::render::{FrameInput, Gpu, LineSegment, MeshId, Point, RenderError, SceneRenderer};
 use crate::stage::{self, Overlays, StageFrame};
 
 use super::app::App;
@@ -295,18 +293,8 @@ impl ViewportRenderer {
         } else {
             (&mut self.fast, &self.fast_meshes, &a.fast)
         };
-        let instances: Vec<MeshInstance<'_>> = if posed {
-            meshes
-                .iter()
-                .zip(&self.stage.offsets)
-                .map(|(&id, off)| {
-                    if off.is_empty() {
-                        MeshInstance::new(id)
-                    } else {
-                        MeshInstance::with_offsets(id, off)
-                    }
-                })
-                .collect()
+        let instances = if posed {
+            self.stage.instances(meshes)
         } else {
             Vec::new()
         };
