@@ -6,6 +6,7 @@
 use egui::{Color32, Pos2, Rect, Stroke, vec2};
 use fbaview::render::Gpu;
 use fbaview::render::readback::Readback;
+use fbaview::render::targets::texture_2d;
 use fbaview::ui::gui_painter::{GuiPainter, Screen};
 use image::RgbaImage;
 
@@ -56,20 +57,14 @@ fn ui_frames() -> (Vec<egui::ClippedPrimitive>, Vec<egui::TexturesDelta>, f32) {
 }
 
 fn target(device: &wgpu::Device) -> (wgpu::Texture, wgpu::TextureView) {
-    let t = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("gui test"),
-        size: wgpu::Extent3d {
-            width: W,
-            height: H,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let t = texture_2d(
+        device,
+        "gui test",
+        (W, H),
+        1,
+        FORMAT,
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
     let v = t.create_view(&wgpu::TextureViewDescriptor::default());
     (t, v)
 }

@@ -8,7 +8,7 @@ use super::mesh::{MeshData, MeshId};
 use super::pipeline::SAMPLE_COUNT;
 use super::readback::Readback;
 use super::scene::SceneRenderer;
-use super::targets::Targets;
+use super::targets::{Targets, texture_2d};
 use super::{Gpu, RenderError};
 
 /// The colour format rendered offscreen: 8-bit sRGB, so shading happens in linear light and the
@@ -40,20 +40,14 @@ impl Attachments {
         }
         let device = gpu.device();
         gpu.scoped("creating the render targets", || {
-            let resolve = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("resolved colour"),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: OFFSCREEN_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            let resolve = texture_2d(
+                device,
+                "resolved colour",
+                (width, height),
+                1,
+                OFFSCREEN_FORMAT,
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            );
             Self {
                 targets: Targets::with_samples(device, OFFSCREEN_FORMAT, width, height, samples),
                 resolve_view: resolve.create_view(&wgpu::TextureViewDescriptor::default()),

@@ -12,7 +12,7 @@
 
 use crate::character::Character;
 use crate::render::SAMPLE_COUNT;
-use crate::render::targets::Targets;
+use crate::render::targets::{Targets, texture_2d};
 use crate::render::{FrameInput, Gpu, LineSegment, MeshId, Point, RenderError, SceneRenderer};
 use crate::stage::{self, Overlays, StageFrame};
 
@@ -322,22 +322,8 @@ impl ViewportRenderer {
         self.shown = None;
         let device = self.fine.gpu().device();
         let format = self.fine.color_format();
-        let texture = |label, format, usage| {
-            device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size: wgpu::Extent3d {
-                    width,
-                    height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
-        };
+        let texture =
+            |label, format, usage| texture_2d(device, label, (width, height), 1, format, usage);
         let resolve = texture(
             "3d view",
             format,

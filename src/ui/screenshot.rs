@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use image::RgbaImage;
 
 use crate::render::readback::Readback;
+use crate::render::targets::texture_2d;
 use crate::render::{Gpu, RenderError};
 
 use super::gui_painter::GuiPainter;
@@ -21,20 +22,14 @@ pub fn capture(
 ) -> Result<RgbaImage, RenderError> {
     let [width, height] = size_in_pixels;
     let device = gpu.device();
-    let texture = device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("screenshot"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
+    let texture = texture_2d(
+        device,
+        "screenshot",
+        (width, height),
+        1,
         format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+    );
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
         label: Some("screenshot"),

@@ -16,6 +16,7 @@ use super::app::App;
 use super::gui_painter::{GuiPainter, Screen};
 use super::render3d::{Antialiasing, Placement, ViewportRenderer};
 use super::screenshot;
+use crate::render::targets::texture_2d;
 use crate::render::{Gpu, gpu::instance_descriptor};
 
 /// How the viewer starts.
@@ -122,22 +123,16 @@ struct Offscreen {
 
 impl Offscreen {
     fn new(device: &wgpu::Device, format: wgpu::TextureFormat, size: (u32, u32)) -> Self {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("window frame"),
-            size: wgpu::Extent3d {
-                width: size.0,
-                height: size.1,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
+        let texture = texture_2d(
+            device,
+            "window frame",
+            size,
+            1,
             format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+            wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::COPY_SRC
                 | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
+        );
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         Offscreen {
             texture,
