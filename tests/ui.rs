@@ -31,6 +31,19 @@ fn demo_app() -> App {
     app
 }
 
+/// The transport bar and the timeline alone, as wide as the window (the snapshots' view).
+fn timeline_window(app: App) -> Harness<'static, App> {
+    Harness::builder()
+        .with_size(vec2(1280.0, 135.0))
+        .build_ui_state(
+            |ui, app: &mut App| {
+                transport_bar::show(ui, app);
+                timeline::show(ui, app);
+            },
+            app,
+        )
+}
+
 fn window(app: App) -> Harness<'static, App> {
     Harness::builder()
         .with_size(vec2(1280.0, 720.0))
@@ -181,15 +194,7 @@ fn timeline_snapshot() {
     app.transport.set_range_in(12);
     app.transport.set_range_out(80);
     app.lanes.body.offset = 5;
-    let mut h = Harness::builder()
-        .with_size(vec2(1280.0, 135.0))
-        .build_ui_state(
-            |ui, app: &mut App| {
-                transport_bar::show(ui, app);
-                timeline::show(ui, app);
-            },
-            app,
-        );
+    let mut h = timeline_window(app);
     h.run_steps(2);
     h.snapshot("timeline");
 }
@@ -413,15 +418,7 @@ fn a_wav_beside_the_animation_shows_its_waveform() {
     let w = app.doc.waveform.clone().expect("read").expect("a waveform");
     assert!((w.duration - 2.0).abs() < 1e-6);
     app.transport.seek(20.0);
-    let mut h = Harness::builder()
-        .with_size(vec2(1280.0, 135.0))
-        .build_ui_state(
-            |ui, app: &mut App| {
-                transport_bar::show(ui, app);
-                timeline::show(ui, app);
-            },
-            app,
-        );
+    let mut h = timeline_window(app);
     h.run_steps(2);
     h.snapshot("timeline_audio");
 }
