@@ -9,7 +9,7 @@
 //! Files: [`app`] (the model and the layout), [`transport`] (playhead and playback),
 //! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
-//! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
+//! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
 //! into a texture), [`screenshot`] (F12), [`wav`] (a paired `.wav`: samples and waveform),
 //! [`audio`] (playback in sync: the audio clock drives the playhead), [`audio_out`] (ALSA,
 //! loaded at run time), [`window`].
@@ -24,6 +24,7 @@ pub mod lanes;
 pub mod loading;
 pub mod orbit;
 pub mod picking;
+pub mod presenter;
 pub mod render3d;
 pub mod screenshot;
 pub mod stats;

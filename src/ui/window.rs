@@ -14,6 +14,7 @@ use winit::window::{Window, WindowId};
 
 use super::app::App;
 use super::gui_painter::{GuiPainter, Screen};
+use super::presenter::Presenter;
 use super::render3d::{Antialiasing, Placement, ViewportRenderer};
 use super::screenshot;
 use crate::render::targets::texture_2d;
@@ -98,6 +99,9 @@ struct Handler {
 }
 
 struct WindowState {
+    /// Presents finished frames off the UI thread. First, so that it is dropped first: a
+    /// frame in flight is presented before the surface goes.
+    presenter: Presenter,
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
@@ -105,7 +109,8 @@ struct WindowState {
     egui_state: egui_winit::State,
     painter: GuiPainter,
     viewport: ViewportRenderer,
-    /// Summed time of layout, surface acquire, 3D encode, submit + present.
+    /// Summed time of layout (with tessellation), the wait for the last present + surface
+    /// acquire, 3D encode, submit.
     phases: [Duration; 4],
     /// The frame is drawn here and copied to the surface (when the surface allows copies).
     offscreen: Option<Offscreen>,
@@ -210,6 +215,7 @@ impl WindowState {
         let viewport =
             ViewportRenderer::new(&gpu, character, placement).map_err(|e| e.to_string())?;
         let antialiasing = Antialiasing::for_adapter(gpu.adapter().get_info().device_type);
+        let presenter = Presenter::new(gpu.queue());
         eprintln!(
             "fbaview: drawing with {} (surface {format:?}, {})",
             gpu.describe(),
@@ -227,6 +233,7 @@ impl WindowState {
             egui_state,
             painter,
             viewport,
+            presenter,
             phases: [Duration::ZERO; 4],
             offscreen: None,
             copy_to_surface,
@@ -238,21 +245,26 @@ impl WindowState {
         if width > 0 && height > 0 {
             self.config.width = width;
             self.config.height = height;
+            self.presenter.wait();
             self.surface.configure(self.gpu.device(), &self.config);
         }
     }
 
     /// Lays out, renders and presents one frame; returns how long until the next one is
     /// needed (`None`: only on input) and the screenshot if one was asked for.
+    ///
+    /// With an offscreen frame the whole UI is submitted before the surface is acquired: the
+    /// [`Presenter`] may still be presenting the previous frame meanwhile, and the rasteriser
+    /// starts on this one. Only the copy into the surface image waits for that present.
     fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, String> {
         let t0 = Instant::now();
         let raw = self.egui_state.take_egui_input(&self.window);
         let ctx = self.egui_state.egui_ctx().clone();
         let out = ctx.run_ui(raw, |ui| app.ui(ui));
-        let t_ui = t0.elapsed();
         self.egui_state
             .handle_platform_output(&self.window, out.platform_output);
         let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        let t_ui = t0.elapsed();
         let screen = Screen {
             size_in_pixels: [self.config.width, self.config.height],
             pixels_per_point: out.pixels_per_point,
@@ -263,39 +275,51 @@ impl WindowState {
             .map(|v| v.repaint_delay);
         let mut textures = out.textures_delta;
         let (device, queue) = (self.gpu.device().clone(), self.gpu.queue().clone());
-
-        let t1 = Instant::now();
-        let acquired = self.surface.get_current_texture();
-        let t_acquire = t1.elapsed();
-        let frame = match acquired {
-            wgpu::CurrentSurfaceTexture::Success(f)
-            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            _ => {
-                self.surface.configure(&device, &self.config);
-                // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
-                for (id, deltas) in textures.set.drain() {
-                    for d in &deltas {
-                        self.painter.update_texture(&device, &queue, id, d);
-                    }
-                }
-                for id in textures.free.drain() {
-                    self.painter.free_texture(id);
-                }
-                return Ok(FrameOutcome {
-                    repaint: Some(Duration::ZERO),
-                    screenshot: None,
-                });
-            }
-        };
         let size = (self.config.width, self.config.height);
         if self.copy_to_surface && self.offscreen.as_ref().is_none_or(|o| o.size != size) {
             self.offscreen = Some(Offscreen::new(&device, self.config.format, size));
         }
-        let surface_view = frame
-            .texture
-            .create_view(&wgpu::TextureViewDescriptor::default());
         let offscreen = self.offscreen.as_ref().filter(|_| self.copy_to_surface);
-        let view = offscreen.map_or(&surface_view, |o| &o.view);
+
+        // Drawn directly: the surface image is the target, so it is acquired first.
+        let mut t_acquire = Duration::ZERO;
+        let mut direct = None;
+        if offscreen.is_none() {
+            let t = Instant::now();
+            self.presenter.wait();
+            let acquired = self.surface.get_current_texture();
+            t_acquire = t.elapsed();
+            match acquired {
+                wgpu::CurrentSurfaceTexture::Success(f)
+                | wgpu::CurrentSurfaceTexture::Suboptimal(f) => direct = Some(f),
+                _ => {
+                    self.surface.configure(&device, &self.config);
+                    // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
+                    for (id, deltas) in textures.set.drain() {
+                        for d in &deltas {
+                            self.painter.update_texture(&device, &queue, id, d);
+                        }
+                    }
+                    for id in textures.free.drain() {
+                        self.painter.free_texture(id);
+                    }
+                    return Ok(FrameOutcome {
+                        repaint: Some(Duration::ZERO),
+                        screenshot: None,
+                    });
+                }
+            }
+        }
+        let surface_view = direct.as_ref().map(|f| {
+            f.texture
+                .create_view(&wgpu::TextureViewDescriptor::default())
+        });
+        let Some(view) = offscreen.map(|o| &o.view).or(surface_view.as_ref()) else {
+            return Ok(FrameOutcome {
+                repaint: Some(Duration::ZERO),
+                screenshot: None,
+            });
+        };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("window frame"),
         });
@@ -372,19 +396,9 @@ impl WindowState {
                 .forget_lifetime();
             self.painter.paint(&mut pass);
         }
-        if let Some(o) = offscreen {
-            encoder.copy_texture_to_texture(
-                o.texture.as_image_copy(),
-                frame.texture.as_image_copy(),
-                wgpu::Extent3d {
-                    width: size.0,
-                    height: size.1,
-                    depth_or_array_layers: 1,
-                },
-            );
-        }
         let t3 = Instant::now();
         queue.submit([encoder.finish()]);
+        let mut t_submit = t3.elapsed();
         let shot = screenshot.then(|| match offscreen {
             Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
             None => screenshot::capture(
@@ -397,9 +411,51 @@ impl WindowState {
         for id in textures.free.drain() {
             self.painter.free_texture(id);
         }
+        let frame = match (direct, offscreen) {
+            (Some(f), _) => Some(f),
+            (None, Some(o)) => {
+                let t = Instant::now();
+                self.presenter.wait();
+                let acquired = self.surface.get_current_texture();
+                t_acquire = t.elapsed();
+                match acquired {
+                    wgpu::CurrentSurfaceTexture::Success(f)
+                    | wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
+                        let t = Instant::now();
+                        let mut copy =
+                            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                                label: Some("frame to surface"),
+                            });
+                        copy.copy_texture_to_texture(
+                            o.texture.as_image_copy(),
+                            f.texture.as_image_copy(),
+                            wgpu::Extent3d {
+                                width: size.0,
+                                height: size.1,
+                                depth_or_array_layers: 1,
+                            },
+                        );
+                        queue.submit([copy.finish()]);
+                        t_submit += t.elapsed();
+                        Some(f)
+                    }
+                    // Lost or outdated: reconfigure; the next frame draws again.
+                    _ => {
+                        self.surface.configure(&device, &self.config);
+                        None
+                    }
+                }
+            }
+            (None, None) => None,
+        };
+        let Some(frame) = frame else {
+            return Ok(FrameOutcome {
+                repaint: Some(Duration::ZERO),
+                screenshot: shot,
+            });
+        };
         self.window.pre_present_notify();
-        queue.present(frame);
-        let t_submit = t3.elapsed();
+        self.presenter.present(frame);
         for (k, d) in [t_ui, t_acquire, t_scene, t_submit].into_iter().enumerate() {
             self.phases[k] += d;
         }
@@ -472,7 +528,7 @@ impl Handler {
             let ms = |d: Duration| d.as_secs_f64() * 1e3 / self.frames.max(1) as f64;
             let [a, b, c, d] = w.phases;
             eprintln!(
-                "fbaview: per frame: layout {:.2} ms, acquire {:.2} ms, 3D encode {:.2} ms, submit+present {:.2} ms",
+                "fbaview: per frame: layout {:.2} ms, wait for the last present + acquire {:.2} ms, 3D encode {:.2} ms, submit {:.2} ms",
                 ms(a),
                 ms(b),
                 ms(c),
