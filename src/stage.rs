@@ -187,6 +187,20 @@ pub fn joint_bounds(posed: &Posed, pad: f32) -> (Vec3, Vec3) {
     (lo - Vec3::splat(pad), hi + Vec3::splat(pad))
 }
 
+/// How many pixels one metre spans at the part of the posed figure nearest the eye, in an
+/// image `height_px` pixels high: the finest scale at which any of its surface is seen. The
+/// nearest part is a joint centre brought `flesh` closer (never nearer than the near plane).
+pub fn nearest_pixels_per_metre(camera: &Camera, posed: &Posed, flesh: f32, height_px: u32) -> f32 {
+    let nearest = posed
+        .pose
+        .positions
+        .iter()
+        .map(|p| p.distance(camera.eye) - flesh)
+        .fold(f32::INFINITY, f32::min)
+        .max(camera.near);
+    height_px as f32 / (2.0 * nearest * (camera.fov_y * 0.5).tan())
+}
+
 /// Padding around joints that approximates the flesh: 7 % of the avatar's height.
 pub fn flesh(avatar: &Avatar) -> f32 {
     let (lo, hi) = avatar.bounds();

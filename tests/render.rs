@@ -257,7 +257,11 @@ fn assert_silhouette(
 ) -> RgbaImage {
     let (w, h) = r.size();
     let camera = arm_camera(r.aspect());
-    let instance = [MeshInstance { mesh, offsets }];
+    let instance = [MeshInstance {
+        mesh,
+        offsets,
+        reduced: false,
+    }];
     let image = r
         .render(&unlit_frame(camera, &instance, pal))
         .expect("render");

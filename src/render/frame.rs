@@ -63,6 +63,9 @@ pub struct MeshInstance<'a> {
     /// Per-vertex offsets added to the bind-space positions before skinning (one per vertex),
     /// or `None` for the undeformed mesh.
     pub offsets: Option<&'a [[f32; 3]]>,
+    /// Draw the mesh's reduced level of detail, when it was uploaded with one
+    /// ([`SceneRenderer::upload_mesh_with_reduction`](super::SceneRenderer::upload_mesh_with_reduction)).
+    pub reduced: bool,
 }
 
 impl<'a> MeshInstance<'a> {
@@ -71,6 +74,7 @@ impl<'a> MeshInstance<'a> {
         Self {
             mesh,
             offsets: None,
+            reduced: false,
         }
     }
 
@@ -79,7 +83,13 @@ impl<'a> MeshInstance<'a> {
         Self {
             mesh,
             offsets: Some(offsets),
+            reduced: false,
         }
+    }
+
+    /// The same instance drawn with its reduced level of detail (when `reduced` and it has one).
+    pub fn reduced(self, reduced: bool) -> Self {
+        Self { reduced, ..self }
     }
 }
 

@@ -8,6 +8,7 @@ use bytemuck::{Pod, Zeroable};
 
 use super::RenderError;
 use super::globals::MAX_JOINTS;
+use super::lod::Reduction;
 use super::pipeline::{self, Depth, PipelineSpec, TargetFormat};
 
 /// A mesh to upload: one vertex set shared by several primitives (materials).
@@ -140,6 +141,14 @@ struct GpuPrimitive {
     material: wgpu::BindGroup,
 }
 
+/// The reduced level of detail of an uploaded mesh ([`super::lod`]).
+struct GpuReduction {
+    /// Per primitive (same order as `GpuMesh::primitives`), its range in the index buffer.
+    indices: Vec<Range<u32>>,
+    /// The simplifier's bound on the deviation from the full surface (m).
+    error: f32,
+}
+
 /// An uploaded mesh.
 pub(crate) struct GpuMesh {
     vertices: wgpu::Buffer,
@@ -149,6 +158,8 @@ pub(crate) struct GpuMesh {
     offsets_dirty: bool,
     indices: Option<wgpu::Buffer>,
     primitives: Vec<GpuPrimitive>,
+    /// Fewer triangles over the same vertices, when asked for at upload and worth having.
+    reduced: Option<GpuReduction>,
     /// Each edge of the triangles once, as a line list (for the wireframe).
     edges: Option<(wgpu::Buffer, u32)>,
     vertex_count: usize,
@@ -164,6 +175,12 @@ impl GpuMesh {
     /// The highest joint index the mesh uses, `None` for a rigid mesh.
     pub(crate) fn max_joint(&self) -> Option<u32> {
         self.max_joint
+    }
+
+    /// How far the reduced level of detail may deviate from the full surface (m); `None`
+    /// when the mesh has none.
+    pub(crate) fn reduction_error(&self) -> Option<f32> {
+        self.reduced.as_ref().map(|r| r.error)
     }
 
     /// Writes this frame's offsets, or clears them if the last frame left some.
@@ -291,12 +308,14 @@ impl MeshPipeline {
         }
     }
 
-    /// Uploads a mesh (the caller has validated it; `max_joint` is what validation returned).
+    /// Uploads a mesh (the caller has validated it; `max_joint` is what validation returned),
+    /// with `reduction`'s triangles after the full ones in its index buffer.
     pub(crate) fn upload(
         &self,
         device: &wgpu::Device,
         data: &MeshData,
         max_joint: Option<u32>,
+        reduction: Option<&Reduction>,
     ) -> GpuMesh {
         use wgpu::util::DeviceExt as _;
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -310,10 +329,13 @@ impl MeshPipeline {
             usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let full_count: usize = data.primitives.iter().map(|p| p.indices.len()).sum();
         let all_indices: Vec<u32> = data
             .primitives
             .iter()
-            .flat_map(|p| p.indices.iter().copied())
+            .map(|p| &p.indices)
+            .chain(reduction.iter().flat_map(|r| &r.primitives))
+            .flat_map(|i| i.iter().copied())
             .collect();
         let indices = (!all_indices.is_empty()).then(|| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -358,20 +380,37 @@ impl MeshPipeline {
                 prim
             })
             .collect();
+        let reduced = reduction.map(|r| {
+            let mut start = full_count as u32;
+            GpuReduction {
+                indices: r
+                    .primitives
+                    .iter()
+                    .map(|p| {
+                        let range = start..start + p.len() as u32;
+                        start = range.end;
+                        range
+                    })
+                    .collect(),
+                error: r.error,
+            }
+        });
         GpuMesh {
             vertices,
             offsets,
             offsets_dirty: false,
             indices,
             primitives,
+            reduced,
             edges,
             vertex_count: data.positions.len(),
             max_joint,
         }
     }
 
-    /// Draws `mesh` (group 0 is already bound).
-    pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, mesh: &GpuMesh) {
+    /// Draws `mesh` (group 0 is already bound): its reduced level of detail when `reduced`
+    /// and it has one.
+    pub(crate) fn draw(&self, pass: &mut wgpu::RenderPass<'_>, mesh: &GpuMesh, reduced: bool) {
         let Some(indices) = &mesh.indices else {
             return;
         };
@@ -379,9 +418,21 @@ impl MeshPipeline {
         pass.set_vertex_buffer(0, mesh.vertices.slice(..));
         pass.set_vertex_buffer(1, mesh.offsets.slice(..));
         pass.set_index_buffer(indices.slice(..), wgpu::IndexFormat::Uint32);
-        for p in mesh.primitives.iter().filter(|p| !p.indices.is_empty()) {
+        let lod = mesh.reduced.as_ref().filter(|_| reduced);
+        for (k, p) in mesh.primitives.iter().enumerate() {
+            let range = match lod {
+                Some(r) => r
+                    .indices
+                    .get(k)
+                    .cloned()
+                    .unwrap_or_else(|| p.indices.clone()),
+                None => p.indices.clone(),
+            };
+            if range.is_empty() {
+                continue;
+            }
             pass.set_bind_group(1, &p.material, &[]);
-            pass.draw_indexed(p.indices.clone(), 0, 0..1);
+            pass.draw_indexed(range, 0, 0..1);
         }
     }
 

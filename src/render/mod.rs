@@ -39,6 +39,7 @@ pub mod gpu;
 mod grid;
 mod instances;
 pub mod lines;
+pub mod lod;
 pub mod mesh;
 pub mod offscreen;
 mod overlay;

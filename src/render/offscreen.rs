@@ -117,6 +117,17 @@ impl OffscreenRenderer {
         self.scene.upload_mesh(data)
     }
 
+    /// Uploads a mesh with a reduced level of detail
+    /// ([`SceneRenderer::upload_mesh_with_reduction`]).
+    pub fn upload_mesh_with_reduction(&mut self, data: &MeshData) -> Result<MeshId, RenderError> {
+        self.scene.upload_mesh_with_reduction(data)
+    }
+
+    /// How far the reduced level of detail of `mesh` may stray (m); `None` without one.
+    pub fn reduction_error(&self, mesh: MeshId) -> Option<f32> {
+        self.scene.reduction_error(mesh)
+    }
+
     /// Renders one frame and reads it back.
     pub fn render(&mut self, frame: &FrameInput<'_>) -> Result<RgbaImage, RenderError> {
         let mut image = RgbaImage::new(0, 0);

@@ -8,6 +8,7 @@ use super::frame::FrameInput;
 use super::globals::{Globals, MAX_JOINTS};
 use super::grid::Grid;
 use super::lines::Lines;
+use super::lod;
 use super::mesh::{GpuMesh, MeshData, MeshId, MeshPipeline};
 use super::pipeline::{SAMPLE_COUNT, TargetFormat};
 use super::points::Points;
@@ -80,12 +81,38 @@ impl SceneRenderer {
     /// Validates and uploads a mesh; it stays on the GPU as long as the renderer.
     pub fn upload_mesh(&mut self, data: &MeshData) -> Result<MeshId, RenderError> {
         let max_joint = data.validate()?;
+        self.upload(data, max_joint, None)
+    }
+
+    /// Uploads a mesh with a reduced level of detail ([`lod::reduce`]) for views in which it
+    /// is small: [`MeshInstance::reduced`](super::MeshInstance::reduced) draws it, and
+    /// [`Self::reduction_error`] says how far it may stray. Reducing takes a few milliseconds
+    /// per 10 000 triangles.
+    pub fn upload_mesh_with_reduction(&mut self, data: &MeshData) -> Result<MeshId, RenderError> {
+        let max_joint = data.validate()?;
+        self.upload(data, max_joint, lod::reduce(data).as_ref())
+    }
+
+    /// How far the reduced level of detail of `mesh` may deviate from its full surface (m);
+    /// `None` when it has none.
+    pub fn reduction_error(&self, mesh: MeshId) -> Option<f32> {
+        self.meshes
+            .get(mesh.0 as usize)
+            .and_then(GpuMesh::reduction_error)
+    }
+
+    fn upload(
+        &mut self,
+        data: &MeshData,
+        max_joint: Option<u32>,
+        reduction: Option<&lod::Reduction>,
+    ) -> Result<MeshId, RenderError> {
         let id = u32::try_from(self.meshes.len())
             .map(MeshId)
             .map_err(|_| RenderError::InvalidMesh("too many meshes".into()))?;
         let mesh = self.gpu.scoped("uploading a mesh", || {
             self.mesh_pipeline
-                .upload(self.gpu.device(), data, max_joint)
+                .upload(self.gpu.device(), data, max_joint, reduction)
         })?;
         self.meshes.push(mesh);
         Ok(id)
@@ -198,7 +225,7 @@ impl SceneRenderer {
         pass.set_bind_group(0, self.globals.bind_group(), &[]);
         for instance in frame.meshes {
             if let Some(mesh) = self.meshes.get(instance.mesh.0 as usize) {
-                self.mesh_pipeline.draw(&mut pass, mesh);
+                self.mesh_pipeline.draw(&mut pass, mesh, instance.reduced);
             }
         }
         if frame.wireframe {

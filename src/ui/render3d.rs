@@ -22,6 +22,10 @@ use super::lanes::Lanes;
 use super::picking::Pick;
 use super::viewport;
 
+/// The largest deviation (pixels) of a reduced mesh ([`crate::render::lod`]) from the full one
+/// that a moving view may show.
+pub const MAX_REDUCTION_PX: f32 = 0.5;
+
 /// Where the 3D view ends up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Placement {
@@ -160,12 +164,15 @@ impl ViewportRenderer {
         let data = character
             .map(|c| stage::mesh_data(&c.avatar))
             .unwrap_or_default();
-        let upload = |scene: &mut SceneRenderer| {
-            data.iter()
-                .map(|m| scene.upload_mesh(m))
-                .collect::<Result<Vec<_>, _>>()
-        };
-        let (fine_meshes, fast_meshes) = (upload(&mut fine)?, upload(&mut fast)?);
+        let fine_meshes = data
+            .iter()
+            .map(|m| fine.upload_mesh(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        // The single-sampled renderer draws moving views, and with them the reduced meshes.
+        let fast_meshes = data
+            .iter()
+            .map(|m| fast.upload_mesh_with_reduction(m))
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(ViewportRenderer {
             fine,
             fast,
@@ -293,11 +300,28 @@ impl ViewportRenderer {
         } else {
             (&mut self.fast, &self.fast_meshes, &a.fast)
         };
-        let instances = if posed {
+        let mut instances = if posed {
             self.stage.instances(meshes)
         } else {
             Vec::new()
         };
+        // One sample per pixel means the view is moving: draw the reduced meshes where their
+        // deviation from the full surface stays under MAX_REDUCTION_PX.
+        if let (1, false, Some(s)) = (samples, app.view.overlays.wireframe, &app.scene) {
+            let camera = app.orbit.camera();
+            let flesh = stage::flesh(&s.character.avatar);
+            let px_per_m = stage::nearest_pixels_per_metre(&camera, &s.posed, flesh, a.height);
+            // The palette maps bind space (where the error is measured) to the world.
+            let scale = self
+                .stage
+                .palette
+                .first()
+                .map_or(1.0, |m| m.x_axis.truncate().length());
+            for i in &mut instances {
+                let error_px = scene.reduction_error(i.mesh).map(|e| e * scale * px_per_m);
+                i.reduced = error_px.is_some_and(|e| e <= MAX_REDUCTION_PX);
+            }
+        }
         let input = FrameInput {
             camera: app.orbit.camera(),
             meshes: &instances,
