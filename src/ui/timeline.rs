@@ -365,21 +365,17 @@ fn paint_lane(
         );
     }
     // One mark per pixel column at most.
+    let mut marks = Columns::new(MASK_MARK.gamma_multiply(if audible { 0.8 } else { 0.3 }));
     let mut last_px = i64::MIN;
     for &m in markers {
         let x = geo.x_of(m as f64 + offset);
-        if x < strip.left() || x > strip.right() || x.round() as i64 == last_px {
+        if x < strip.left() || x > strip.right() || x.floor() as i64 == last_px {
             continue;
         }
-        last_px = x.round() as i64;
-        painter.line_segment(
-            [pos2(x, strip.top() + 3.0), pos2(x, strip.bottom() - 3.0)],
-            Stroke::new(
-                1.0,
-                MASK_MARK.gamma_multiply(if audible { 0.8 } else { 0.3 }),
-            ),
-        );
+        last_px = x.floor() as i64;
+        marks.push(x, strip.top() + 3.0, strip.bottom() - 3.0);
     }
+    marks.paint(painter);
     let mut last_px = i64::MIN;
     for &p in &app.doc.i_planes {
         let x = geo.x_of(p as f64 + offset);
@@ -453,20 +449,53 @@ fn paint_envelope(
     let n = w.peaks.len().max(1) as f64;
     let mid = strip.center().y;
     let half = strip.height() * 0.5;
+    let mut columns = Columns::new(colour);
     let mut last_px = i64::MIN;
     for (k, (lo, hi)) in w.peaks.iter().enumerate() {
         let x = geo.x_of(k as f64 / n * w.duration * fps + offset);
         if x > strip.right() {
             break;
         }
-        if x < strip.left() || x.round() as i64 == last_px {
+        // Silence draws nothing (as an empty lane).
+        if x < strip.left() || x.floor() as i64 == last_px || (hi - lo) * half < 0.5 {
             continue;
         }
-        last_px = x.round() as i64;
-        painter.line_segment(
-            [pos2(x, mid - hi * half), pos2(x, mid - lo * half + 1.0)],
-            Stroke::new(1.0, colour),
-        );
+        last_px = x.floor() as i64;
+        columns.push(x, mid - hi * half, mid - lo * half + 1.0);
+    }
+    columns.paint(painter);
+}
+
+/// Vertical bars one point wide (waveform columns, mask marks) gathered into one mesh of two
+/// triangles each. As line segments each was six triangles with anti-aliasing feathers
+/// (about 12 000 triangles for the demo's lanes, 70 % of the UI's); bars on the point grid
+/// need no feathering.
+struct Columns {
+    mesh: egui::Mesh,
+    colour: Color32,
+}
+
+impl Columns {
+    fn new(colour: Color32) -> Self {
+        Columns {
+            mesh: egui::Mesh::default(),
+            colour,
+        }
+    }
+
+    /// A bar over the column that holds `x`, from `top` to `bottom` (points).
+    fn push(&mut self, x: f32, top: f32, bottom: f32) {
+        let (top, bottom) = (top.min(bottom), top.max(bottom));
+        // The column of points that holds x.
+        let x = x.floor();
+        let rect = Rect::from_min_max(pos2(x, top), pos2(x + 1.0, bottom));
+        self.mesh.add_colored_rect(rect, self.colour);
+    }
+
+    fn paint(self, painter: &egui::Painter) {
+        if !self.mesh.is_empty() {
+            painter.add(egui::Shape::mesh(self.mesh));
+        }
     }
 }
 
