@@ -142,6 +142,10 @@ struct ViewArgs {
     /// Start at this frame.
     #[arg(long)]
     frame: Option<u64>,
+    /// Play every frame once, one per drawn frame (the transport's Every-frame mode), instead
+    /// of following the clock.
+    #[arg(long)]
+    every_frame: bool,
     /// Overlays: any of skeleton,joints,feature-points,grid,wireframe (or none).
     #[arg(long)]
     overlays: Option<String>,
@@ -443,6 +447,7 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         size: a.size.map(|s| (s.0, s.1)),
         play: a.play,
         frame: a.frame,
+        every_frame: a.every_frame,
         overlays,
         stats: a.stats,
         camera: a.camera.as_deref().map(|c| match c {

@@ -31,6 +31,8 @@ pub struct ViewOptions {
     pub play: bool,
     /// Start at this frame.
     pub frame: Option<u64>,
+    /// Start in the Every-frame mode (one animation frame per drawn frame).
+    pub every_frame: bool,
     /// Overlays to switch on (`render --overlays` syntax).
     pub overlays: Option<crate::stage::Overlays>,
     /// Show the frame-time overlay.
@@ -69,6 +71,9 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
     app.view.fap_vectors = options.fap_vectors;
     if let Some(a) = options.antialiasing {
         app.view.antialiasing = a;
+    }
+    if options.every_frame {
+        app.transport.mode = super::transport::PlayMode::EveryFrame;
     }
     app.refresh_pose();
     app.transport.playing = options.play;
