@@ -1032,3 +1032,109 @@ fn golden_lit_arm() {
     let c = compare(&moved, &expected, Tolerance::default()).expect("same size");
     assert!(!c.passed(), "a 0.25° change passed: {}", c.summary());
 }
+
+#[test]
+fn a_frame_over_a_copied_backdrop_matches_one_drawn_whole() {
+    // The viewer's moving frames: background and grid drawn once, copied in, the scene drawn
+    // over them. With the mesh above the ground the picture is the same as drawing it all.
+    let (w, h) = (200u32, 150u32);
+    let device = gpu().device();
+    let mut scene = SceneRenderer::with_samples(gpu(), OFFSCREEN_FORMAT, 1).expect("scene");
+    let mesh = scene.upload_mesh(&arm(true)).expect("upload");
+    let targets = Targets::with_samples(device, OFFSCREEN_FORMAT, w, h, 1);
+    let texture = |label| {
+        device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: OFFSCREEN_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        })
+    };
+    let (whole, over, backdrop) = (texture("whole"), texture("over"), texture("backdrop"));
+    let view = |t: &wgpu::Texture| t.create_view(&Default::default());
+    let pal = palette(
+        Mat4::from_translation(Vec3::new(0.0, 0.6, 0.0)),
+        Quat::from_rotation_z(0.6),
+    );
+    let meshes = [MeshInstance::new(mesh)];
+    let frame = FrameInput {
+        camera: Camera::look_at(Vec3::new(0.5, 1.8, 3.0), Vec3::new(0.5, 0.4, 0.0), Vec3::Y),
+        meshes: &meshes,
+        joint_matrices: &pal,
+        grid: true,
+        ..Default::default()
+    };
+    let mut encoder = device.create_command_encoder(&Default::default());
+    scene
+        .encode(&mut encoder, &targets, &view(&whole), &frame)
+        .expect("whole frame");
+    scene
+        .encode_backdrop(&mut encoder, &targets, &view(&backdrop), &frame)
+        .expect("backdrop");
+    encoder.copy_texture_to_texture(
+        backdrop.as_image_copy(),
+        over.as_image_copy(),
+        backdrop.size(),
+    );
+    let on_backdrop = FrameInput {
+        over_backdrop: true,
+        ..frame
+    };
+    scene
+        .encode(&mut encoder, &targets, &view(&over), &on_backdrop)
+        .expect("frame over the backdrop");
+    gpu().queue().submit([encoder.finish()]);
+    let read = |t: &wgpu::Texture| {
+        fbaview::ui::screenshot::read_texture(gpu(), t, OFFSCREEN_FORMAT).expect("read back")
+    };
+    let (a, b, g) = (read(&whole), read(&over), read(&backdrop));
+    save_for_inspection("backdrop_whole", &a);
+    save_for_inspection("backdrop_over", &b);
+    let worst = a
+        .pixels()
+        .zip(b.pixels())
+        .flat_map(|(p, q)| p.0.iter().zip(q.0).map(|(x, y)| x.abs_diff(y)))
+        .max();
+    assert!(worst <= Some(1), "pixels differ by up to {worst:?}");
+    // The backdrop alone has the grid (pixels brighter than the background) and no mesh.
+    let bg = background_srgb();
+    let lit = g
+        .pixels()
+        .filter(|p| !near([p[0], p[1], p[2]], bg, 4))
+        .count();
+    assert!(lit > 500, "{lit} grid pixels in the backdrop");
+    assert!(
+        lit < a
+            .pixels()
+            .filter(|p| !near([p[0], p[1], p[2]], bg, 4))
+            .count()
+    );
+
+    // Multisampled targets keep no picture between frames: refused.
+    let mut fine = SceneRenderer::new(gpu(), OFFSCREEN_FORMAT).expect("scene");
+    let msaa = Targets::with_samples(device, OFFSCREEN_FORMAT, w, h, 4);
+    let mut encoder = device.create_command_encoder(&Default::default());
+    let empty = FrameInput {
+        meshes: &[],
+        joint_matrices: &[],
+        ..on_backdrop
+    };
+    assert!(matches!(
+        fine.encode(&mut encoder, &msaa, &view(&over), &empty),
+        Err(RenderError::BackdropMultisampled(4))
+    ));
+    assert!(matches!(
+        fine.encode_backdrop(&mut encoder, &msaa, &view(&backdrop), &frame),
+        Err(RenderError::BackdropMultisampled(4))
+    ));
+}

@@ -82,6 +82,10 @@ pub enum RenderError {
         /// The attachments' sample count.
         targets: u32,
     },
+    /// [`FrameInput::over_backdrop`](super::FrameInput::over_backdrop) with multisampled targets
+    /// (the multisampled attachment is not kept between frames).
+    #[error("drawing over a backdrop needs single-sampled targets, these have {0} samples")]
+    BackdropMultisampled(u32),
     /// wgpu reported an error (validation, out of memory or internal) during an operation.
     #[error("GPU error while {during}: {source}")]
     Gpu {

@@ -32,6 +32,12 @@ pub struct FrameInput<'a> {
     pub shading: Shading,
     /// Background colour, linear RGB (opaque).
     pub background: [f32; 3],
+    /// The target already holds this frame's backdrop (background and grid, drawn by
+    /// [`SceneRenderer::encode_backdrop`](super::SceneRenderer::encode_backdrop) and copied
+    /// in): draw over it instead of clearing, and skip the grid. Single-sampled targets only.
+    /// The grid then lies under every mesh, where it is otherwise drawn over the parts of a
+    /// mesh below the ground (the soles of the feet).
+    pub over_backdrop: bool,
 }
 
 impl Default for FrameInput<'_> {
@@ -48,6 +54,7 @@ impl Default for FrameInput<'_> {
             wireframe: false,
             shading: Shading::Lit,
             background: DEFAULT_BACKGROUND,
+            over_backdrop: false,
         }
     }
 }

@@ -193,6 +193,9 @@ impl SceneRenderer {
             }
         }
 
+        if frame.over_backdrop && targets.samples() > 1 {
+            return Err(RenderError::BackdropMultisampled(targets.samples()));
+        }
         let [r, g, b] = frame.background.map(f64::from);
         // Multisampled: draw into the attachment, keep only its resolve.
         let (view, resolve_target, store) = match targets.color() {
@@ -206,7 +209,11 @@ impl SceneRenderer {
                 depth_slice: None,
                 resolve_target,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    load: if frame.over_backdrop {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 })
+                    },
                     store,
                 },
             })],
@@ -235,11 +242,60 @@ impl SceneRenderer {
                 }
             }
         }
-        if frame.grid {
+        if frame.grid && !frame.over_backdrop {
             self.grid.draw(&mut pass);
         }
         self.lines.draw(&mut pass, frame.overlay_depth);
         self.points.draw(&mut pass, frame.overlay_depth);
+        Ok(())
+    }
+
+    /// Records `frame`'s backdrop alone into `view` (single-sampled, the size of `targets`):
+    /// the background colour and, when `frame.grid`, the ground grid. Both depend only on the
+    /// camera, so a view that plays with a still camera draws them once and starts each frame
+    /// from a copy ([`FrameInput::over_backdrop`]): on a software rasteriser the grid's
+    /// fragments are a quarter of the 3D view's cost (docs/PERFORMANCE.md).
+    pub fn encode_backdrop(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        targets: &Targets,
+        view: &wgpu::TextureView,
+        frame: &FrameInput<'_>,
+    ) -> Result<(), RenderError> {
+        if targets.samples() != 1 || self.target.samples != 1 {
+            return Err(RenderError::BackdropMultisampled(
+                targets.samples().max(self.target.samples),
+            ));
+        }
+        self.globals.write(self.gpu.queue(), frame, targets.size());
+        let [r, g, b] = frame.background.map(f64::from);
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("backdrop"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color { r, g, b, a: 1.0 }),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: targets.depth(),
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if frame.grid {
+            pass.set_bind_group(0, self.globals.bind_group(), &[]);
+            self.grid.draw(&mut pass);
+        }
         Ok(())
     }
 }

@@ -125,6 +125,17 @@ struct Attachments {
     resolve_view: wgpu::TextureView,
     /// [`Placement::Egui`]: the texture egui samples.
     sampled: Option<wgpu::Texture>,
+    /// The single-sampled frames' backdrop (background and grid), copied into `resolve` at
+    /// the start of each; redrawn when its [`Backdrop`] changes.
+    backdrop: wgpu::Texture,
+    backdrop_view: wgpu::TextureView,
+}
+
+/// What a backdrop depends on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Backdrop {
+    camera: crate::render::Camera,
+    grid: bool,
 }
 
 /// The 3D view's GPU side: the same meshes uploaded to a multisampled renderer and to a
@@ -142,6 +153,8 @@ pub struct ViewportRenderer {
     sized: Option<Attachments>,
     texture_id: Option<egui::TextureId>,
     shown: Option<Shown>,
+    /// What the backdrop texture holds (`None`: nothing yet).
+    backdrop_of: Option<Backdrop>,
 }
 
 impl ViewportRenderer {
@@ -185,6 +198,7 @@ impl ViewportRenderer {
             sized: None,
             texture_id: None,
             shown: None,
+            backdrop_of: None,
         })
     }
 
@@ -322,7 +336,7 @@ impl ViewportRenderer {
                 i.reduced = error_px.is_some_and(|e| e <= MAX_REDUCTION_PX);
             }
         }
-        let input = FrameInput {
+        let mut input = FrameInput {
             camera: app.orbit.camera(),
             meshes: &instances,
             joint_matrices: if posed { &self.stage.palette } else { &[] },
@@ -332,6 +346,25 @@ impl ViewportRenderer {
             wireframe: app.view.overlays.wireframe,
             ..FrameInput::default()
         };
+        // Single-sampled (moving) frames start from a copy of the backdrop, drawn again only
+        // when the camera or the grid switch changed: playback with a still camera pays for
+        // the grid once.
+        if samples == 1 {
+            let backdrop = Backdrop {
+                camera: input.camera,
+                grid: input.grid,
+            };
+            if self.backdrop_of != Some(backdrop) {
+                scene.encode_backdrop(encoder, targets, &a.backdrop_view, &input)?;
+                self.backdrop_of = Some(backdrop);
+            }
+            encoder.copy_texture_to_texture(
+                a.backdrop.as_image_copy(),
+                a.resolve.as_image_copy(),
+                a.backdrop.size(),
+            );
+            input.over_backdrop = true;
+        }
         scene.encode(encoder, targets, &a.resolve_view, &input)
     }
 
@@ -350,6 +383,13 @@ impl ViewportRenderer {
             |label, format, usage| texture_2d(device, label, (width, height), 1, format, usage);
         let resolve = texture(
             "3d view",
+            format,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
+        );
+        let backdrop = texture(
+            "3d view backdrop",
             format,
             wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
         );
@@ -376,7 +416,10 @@ impl ViewportRenderer {
             resolve_view: resolve.create_view(&wgpu::TextureViewDescriptor::default()),
             resolve,
             sampled,
+            backdrop_view: backdrop.create_view(&wgpu::TextureViewDescriptor::default()),
+            backdrop,
         });
+        self.backdrop_of = None;
     }
 }
 
