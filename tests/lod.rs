@@ -15,6 +15,9 @@ const W: u32 = 880;
 const H: u32 = 567;
 
 struct Shots {
+    /// The meshes uploaded without a reduction.
+    plain: image::RgbaImage,
+    /// Uploaded with one (vertices renumbered), drawn full.
     full: image::RgbaImage,
     reduced: image::RgbaImage,
     /// The reduced body's deviation at the nearest part of the figure (pixels).
@@ -33,6 +36,7 @@ fn shots(r: &mut OffscreenRenderer, file: &str, preset: CameraPreset) -> Shots {
         .iter()
         .map(|m| r.upload_mesh_with_reduction(m).unwrap())
         .collect();
+    let plain_ids: Vec<_> = data.iter().map(|m| r.upload_mesh(m).unwrap()).collect();
     let mut frame = StageFrame::default();
     frame.update(&c, &posed, Overlays::default());
     let (lo, hi) = c.avatar.bounds();
@@ -41,9 +45,9 @@ fn shots(r: &mut OffscreenRenderer, file: &str, preset: CameraPreset) -> Shots {
     let px_per_m = stage::nearest_pixels_per_metre(&camera, &posed, stage::flesh(&c.avatar), H);
     let body = ids[0];
     let error_px = r.reduction_error(body).expect("the body has a reduction") * px_per_m;
-    let mut render = |reduced: bool| {
+    let mut render = |ids: &[fbaview::render::MeshId], reduced: bool| {
         let instances: Vec<_> = frame
-            .instances(&ids)
+            .instances(ids)
             .into_iter()
             .map(|i| i.reduced(reduced))
             .collect();
@@ -61,8 +65,9 @@ fn shots(r: &mut OffscreenRenderer, file: &str, preset: CameraPreset) -> Shots {
         .unwrap()
         .triangle_count();
     Shots {
-        full: render(false),
-        reduced: render(true),
+        plain: render(&plain_ids, false),
+        full: render(&ids, false),
+        reduced: render(&ids, true),
         error_px,
         triangles: (full_tris, reduced_tris),
     }
@@ -123,6 +128,16 @@ fn the_face_close_up_is_too_near_for_the_reduced_avatar() {
     let gpu = Gpu::headless().expect("a GPU adapter (scripts/test installs lavapipe)");
     let mut r = OffscreenRenderer::with_samples(&gpu, W, H, 1).unwrap();
     let s = shots(&mut r, "xface_anger.fap", CameraPreset::Face);
+    // Uploading with a reduction renumbers the vertices and gathers the face's offsets by the
+    // new numbers: drawn full, the picture is the one of the plain upload.
+    assert!(
+        s.plain.pixels().any(|p| p.0 != s.plain.get_pixel(0, 0).0),
+        "the face is drawn"
+    );
+    assert!(
+        s.full == s.plain,
+        "renumbered mesh differs from the plain one"
+    );
     assert!(
         s.error_px > MAX_REDUCTION_PX,
         "{:.2} px: the viewer would draw the reduced face close up",

@@ -73,6 +73,59 @@ pub fn reduce(data: &MeshData) -> Option<Reduction> {
     (reduction.triangle_count() * 4 <= full * 3).then_some(reduction)
 }
 
+/// `data` and `r` with the vertices renumbered so that those the reduction uses come first
+/// (in the order it first uses them), then the rest; and the new order (new index → old).
+///
+/// The reduced triangles then draw from one compact range of the vertex buffer. llvmpipe
+/// shades the vertices of an indexed draw over the range its indices span, so without this a
+/// reduced mesh paid for the vertices of the full one (0.8 ms of the 3D view's 7 ms).
+pub(crate) fn reduced_first(data: &MeshData, r: &Reduction) -> (MeshData, Reduction, Vec<u32>) {
+    let n = data.positions.len();
+    let mut remap = vec![u32::MAX; n];
+    let mut order = Vec::with_capacity(n);
+    let used = r.primitives.iter().flatten().copied();
+    let full = data
+        .primitives
+        .iter()
+        .flat_map(|p| p.indices.iter().copied());
+    // Reduced triangles' vertices, then the full mesh's, then any no triangle uses.
+    for old in used.chain(full).chain(0..n as u32) {
+        if remap[old as usize] == u32::MAX {
+            remap[old as usize] = order.len() as u32;
+            order.push(old);
+        }
+    }
+    let pick = |v: &[[f32; 3]]| order.iter().map(|&o| v[o as usize]).collect::<Vec<_>>();
+    let renumber = |i: &[u32]| i.iter().map(|&o| remap[o as usize]).collect::<Vec<_>>();
+    let out = MeshData {
+        positions: pick(&data.positions),
+        normals: pick(&data.normals),
+        joints: if data.joints.is_empty() {
+            Vec::new()
+        } else {
+            order.iter().map(|&o| data.joints[o as usize]).collect()
+        },
+        weights: if data.weights.is_empty() {
+            Vec::new()
+        } else {
+            order.iter().map(|&o| data.weights[o as usize]).collect()
+        },
+        primitives: data
+            .primitives
+            .iter()
+            .map(|p| super::mesh::Primitive {
+                indices: renumber(&p.indices),
+                base_color: p.base_color,
+            })
+            .collect(),
+    };
+    let reduced = Reduction {
+        primitives: r.primitives.iter().map(|p| renumber(p)).collect(),
+        error: r.error,
+    };
+    (out, reduced, order)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -144,6 +197,38 @@ mod tests {
             assert_eq!(count, 1, "edge {a}-{b} used {count} times one way");
             assert_eq!(edges.get(&(b, a)), Some(&1), "edge {a}-{b} has no twin");
         }
+    }
+
+    #[test]
+    fn renumbering_puts_the_reduced_vertices_first_and_keeps_every_triangle() {
+        let m = sphere(64, 128);
+        let r = reduce(&m).unwrap();
+        let (m2, r2, order) = reduced_first(&m, &r);
+        m2.validate().unwrap();
+        // A permutation of all vertices.
+        let mut sorted = order.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..m.positions.len() as u32).collect::<Vec<_>>());
+        // The reduced triangles use exactly the first k vertices.
+        let k = r2.primitives[0].iter().max().unwrap() + 1;
+        let mut used: Vec<u32> = r2.primitives[0].clone();
+        used.sort_unstable();
+        used.dedup();
+        assert_eq!(used.len() as u32, k);
+        // Same triangles, same positions.
+        let at = |mesh: &MeshData, i: u32| mesh.positions[i as usize];
+        for (a, b) in r.primitives[0].iter().zip(&r2.primitives[0]) {
+            assert_eq!(at(&m, *a), at(&m2, *b));
+        }
+        for (a, b) in m.primitives[0]
+            .indices
+            .iter()
+            .zip(&m2.primitives[0].indices)
+        {
+            assert_eq!(at(&m, *a), at(&m2, *b));
+            assert_eq!(m.normals[*a as usize], m2.normals[*b as usize]);
+        }
+        assert_eq!(r2.error, r.error);
     }
 
     #[test]

@@ -156,6 +156,11 @@ pub(crate) struct GpuMesh {
     offsets: wgpu::Buffer,
     /// Whether `offsets` may hold non-zero values (then a frame without offsets clears it).
     offsets_dirty: bool,
+    /// With a reduction the vertices are renumbered ([`super::lod::reduced_first`]): for each
+    /// uploaded vertex its index in the caller's mesh, by which offsets are gathered.
+    order: Option<Vec<u32>>,
+    /// The gathered offsets of a frame.
+    scratch: Vec<[f32; 3]>,
     indices: Option<wgpu::Buffer>,
     primitives: Vec<GpuPrimitive>,
     /// Fewer triangles over the same vertices, when asked for at upload and worth having.
@@ -190,16 +195,26 @@ impl GpuMesh {
         encoder: &mut wgpu::CommandEncoder,
         offsets: Option<&[[f32; 3]]>,
     ) {
-        match offsets {
-            Some(o) => {
+        match (offsets, &self.order) {
+            (Some(o), Some(order)) => {
+                self.scratch.clear();
+                self.scratch.extend(
+                    order
+                        .iter()
+                        .map(|&i| o.get(i as usize).copied().unwrap_or_default()),
+                );
+                queue.write_buffer(&self.offsets, 0, bytemuck::cast_slice(&self.scratch));
+                self.offsets_dirty = true;
+            }
+            (Some(o), None) => {
                 queue.write_buffer(&self.offsets, 0, bytemuck::cast_slice(o));
                 self.offsets_dirty = true;
             }
-            None if self.offsets_dirty => {
+            (None, _) if self.offsets_dirty => {
                 encoder.clear_buffer(&self.offsets, 0, None);
                 self.offsets_dirty = false;
             }
-            None => {}
+            (None, _) => {}
         }
     }
 }
@@ -318,6 +333,11 @@ impl MeshPipeline {
         reduction: Option<&Reduction>,
     ) -> GpuMesh {
         use wgpu::util::DeviceExt as _;
+        let renumbered = reduction.map(|r| super::lod::reduced_first(data, r));
+        let (data, reduction, order) = match &renumbered {
+            Some((d, r, o)) => (d, Some(r), Some(o.clone())),
+            None => (data, None, None),
+        };
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mesh vertices"),
             contents: bytemuck::cast_slice(&data.vertices()),
@@ -399,6 +419,8 @@ impl MeshPipeline {
             vertices,
             offsets,
             offsets_dirty: false,
+            order,
+            scratch: Vec::new(),
             indices,
             primitives,
             reduced,
