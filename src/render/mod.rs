@@ -26,7 +26,8 @@
 //! # Ok(()) }
 //! ```
 //!
-//! Pieces: [`gpu`] (device), [`camera`], [`mesh`], [`lines`], [`points`], grid, [`targets`]
+//! Pieces: [`gpu`] (device), [`camera`], [`mesh`], [`lod`] (a reduced level of detail over a
+//! mesh's own vertices), [`lines`], [`points`], grid, [`targets`]
 //! (4× MSAA colour + depth; 1× on request), [`scene`] (all pipelines, target independent), [`readback`],
 //! [`offscreen`] (the facade) and [`mod@compare`] (golden images).
 

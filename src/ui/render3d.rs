@@ -9,6 +9,12 @@
 //!   the window cannot take copies, e.g. GL surfaces). egui works in gamma space and wants plain
 //!   `Rgba8Unorm`; the renderer shades in linear light into an sRGB target, and a copy between
 //!   the two keeps the sRGB-encoded bytes, which is what egui expects.
+//!
+//! While the view moves (single-sampled frames, [`Antialiasing::WhenStill`]) two things keep a
+//! frame cheap on a software rasteriser: each frame starts from a copy of the backdrop
+//! (background and grid, drawn again only when the camera moves), and the avatar is drawn from
+//! its reduced level of detail ([`crate::render::lod`]) wherever that deviates by at most
+//! [`MAX_REDUCTION_PX`] from the full mesh.
 
 use crate::character::Character;
 use crate::render::SAMPLE_COUNT;
