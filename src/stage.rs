@@ -189,15 +189,20 @@ pub fn joint_bounds(posed: &Posed, pad: f32) -> (Vec3, Vec3) {
 
 /// How many pixels one metre spans at the part of the posed figure nearest the eye, in an
 /// image `height_px` pixels high: the finest scale at which any of its surface is seen. The
-/// nearest part is a joint centre brought `flesh` closer (never nearer than the near plane).
+/// nearest part is a joint centre brought `flesh` closer (never nearer than the near plane);
+/// without joints it is taken to be at the near plane, the finest scale possible.
 pub fn nearest_pixels_per_metre(camera: &Camera, posed: &Posed, flesh: f32, height_px: u32) -> f32 {
     let nearest = posed
         .pose
         .positions
         .iter()
         .map(|p| p.distance(camera.eye) - flesh)
-        .fold(f32::INFINITY, f32::min)
-        .max(camera.near);
+        .fold(f32::INFINITY, f32::min);
+    let nearest = if nearest.is_finite() {
+        nearest.max(camera.near)
+    } else {
+        camera.near
+    };
     height_px as f32 / (2.0 * nearest * (camera.fov_y * 0.5).tan())
 }
 

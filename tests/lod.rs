@@ -152,3 +152,32 @@ fn the_face_close_up_is_too_near_for_the_reduced_avatar() {
         "only {diff} of {figure} pixels differ"
     );
 }
+
+#[test]
+fn the_scale_is_taken_at_the_nearest_joint_or_at_the_near_plane_without_joints() {
+    let c = Character::default_avatar(PoseOptions::default()).unwrap();
+    let mut posed = c.new_posed();
+    c.pose_into(&fbaview::anim::Animation::default().frame(0), &mut posed);
+    let camera = Camera::default();
+    let tan = (camera.fov_y * 0.5).tan();
+    let flesh = 0.1;
+    let nearest = posed
+        .pose
+        .positions
+        .iter()
+        .map(|p| p.distance(camera.eye))
+        .fold(f32::INFINITY, f32::min)
+        - flesh;
+    let with = stage::nearest_pixels_per_metre(&camera, &posed, flesh, H);
+    let expected = H as f32 / (2.0 * nearest * tan);
+    assert!(
+        (with - expected).abs() <= 1e-4 * expected,
+        "{with} vs {expected}"
+    );
+    // No joints: no idea where the surface is, so the finest scale (a reduced mesh is then
+    // never fine enough).
+    posed.pose.positions.clear();
+    let without = stage::nearest_pixels_per_metre(&camera, &posed, flesh, H);
+    assert_eq!(without, H as f32 / (2.0 * camera.near * tan));
+    assert!(without > 10.0 * with);
+}
