@@ -291,28 +291,22 @@ impl WindowState {
         let mut direct = None;
         if offscreen.is_none() {
             let t = Instant::now();
-            self.presenter.wait();
-            let acquired = self.surface.get_current_texture();
+            direct = acquire(&mut self.presenter, &self.surface, &device, &self.config);
             t_acquire = t.elapsed();
-            match acquired {
-                wgpu::CurrentSurfaceTexture::Success(f)
-                | wgpu::CurrentSurfaceTexture::Suboptimal(f) => direct = Some(f),
-                _ => {
-                    self.surface.configure(&device, &self.config);
-                    // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
-                    for (id, deltas) in textures.set.drain() {
-                        for d in &deltas {
-                            self.painter.update_texture(&device, &queue, id, d);
-                        }
+            if direct.is_none() {
+                // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
+                for (id, deltas) in textures.set.drain() {
+                    for d in &deltas {
+                        self.painter.update_texture(&device, &queue, id, d);
                     }
-                    for id in textures.free.drain() {
-                        self.painter.free_texture(id);
-                    }
-                    return Ok(FrameOutcome {
-                        repaint: Some(Duration::ZERO),
-                        screenshot: None,
-                    });
                 }
+                for id in textures.free.drain() {
+                    self.painter.free_texture(id);
+                }
+                return Ok(FrameOutcome {
+                    repaint: Some(Duration::ZERO),
+                    screenshot: None,
+                });
             }
         }
         let surface_view = direct.as_ref().map(|f| {
@@ -420,36 +414,26 @@ impl WindowState {
             (Some(f), _) => Some(f),
             (None, Some(o)) => {
                 let t = Instant::now();
-                self.presenter.wait();
-                let acquired = self.surface.get_current_texture();
+                let acquired = acquire(&mut self.presenter, &self.surface, &device, &self.config);
                 t_acquire = t.elapsed();
-                match acquired {
-                    wgpu::CurrentSurfaceTexture::Success(f)
-                    | wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
-                        let t = Instant::now();
-                        let mut copy =
-                            device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                                label: Some("frame to surface"),
-                            });
-                        copy.copy_texture_to_texture(
-                            o.texture.as_image_copy(),
-                            f.texture.as_image_copy(),
-                            wgpu::Extent3d {
-                                width: size.0,
-                                height: size.1,
-                                depth_or_array_layers: 1,
-                            },
-                        );
-                        queue.submit([copy.finish()]);
-                        t_submit += t.elapsed();
-                        Some(f)
-                    }
-                    // Lost or outdated: reconfigure; the next frame draws again.
-                    _ => {
-                        self.surface.configure(&device, &self.config);
-                        None
-                    }
-                }
+                // Lost or outdated (`None`): the next frame draws again.
+                acquired.inspect(|f| {
+                    let t = Instant::now();
+                    let mut copy = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                        label: Some("frame to surface"),
+                    });
+                    copy.copy_texture_to_texture(
+                        o.texture.as_image_copy(),
+                        f.texture.as_image_copy(),
+                        wgpu::Extent3d {
+                            width: size.0,
+                            height: size.1,
+                            depth_or_array_layers: 1,
+                        },
+                    );
+                    queue.submit([copy.finish()]);
+                    t_submit += t.elapsed();
+                })
             }
             (None, None) => None,
         };
@@ -468,6 +452,27 @@ impl WindowState {
             repaint,
             screenshot: shot,
         })
+    }
+}
+
+/// Waits until the frame in flight has been presented (wgpu hands out one surface image at a
+/// time), then acquires the surface's next image. A lost or outdated surface is reconfigured
+/// and gives `None`: the frame is drawn again next time.
+fn acquire(
+    presenter: &mut Presenter,
+    surface: &wgpu::Surface<'_>,
+    device: &wgpu::Device,
+    config: &wgpu::SurfaceConfiguration,
+) -> Option<wgpu::SurfaceTexture> {
+    presenter.wait();
+    match surface.get_current_texture() {
+        wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => {
+            Some(f)
+        }
+        _ => {
+            surface.configure(device, config);
+            None
+        }
     }
 }
 
