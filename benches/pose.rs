@@ -40,13 +40,7 @@ fn pose(c: &mut Criterion) {
             SignPreset::Visage,
         ),
     ] {
-        let rig = PoseRig::new(
-            skeleton,
-            PoseOptions {
-                signs,
-                ..Default::default()
-            },
-        );
+        let rig = PoseRig::new(skeleton, PoseOptions::default().with_signs(signs));
         let mut out = rig.new_pose();
         g.bench_function(name, |b| {
             b.iter(|| {

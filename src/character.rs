@@ -9,7 +9,9 @@ use crate::avatar::rig::AvatarPose;
 use crate::avatar::skin::{skin_point, skin_positions};
 use crate::avatar::{Avatar, AvatarError, AvatarRig, FpVertex};
 use crate::body::PoseOptions;
+use crate::convention::Reading;
 use crate::face::{FaceDeform, FaceError, FaceRig};
+use crate::standard::NUM_FAPS;
 
 /// An avatar ready to play frames.
 #[derive(Debug, Clone)]
@@ -20,6 +22,9 @@ pub struct Character {
     pub rig: AvatarRig,
     /// Its face, when the model binds the feature points.
     pub face: Result<FaceRig, FaceError>,
+    /// The producer conventions the frames are read with (`crate::convention`): the body's is
+    /// built into `rig`, the face's applied to each frame's FAP values.
+    pub reading: Reading,
 }
 
 /// One posed frame.
@@ -32,11 +37,39 @@ pub struct Posed {
 }
 
 impl Character {
-    /// Binds `avatar` with the given BAP reading options.
+    /// Binds `avatar` with the given BAP reading options (FAPs read as the overview does).
     pub fn new(avatar: Avatar, options: PoseOptions) -> Character {
         let rig = AvatarRig::new(&avatar, options);
         let face = FaceRig::new(&avatar);
-        Character { avatar, rig, face }
+        Character {
+            avatar,
+            rig,
+            face,
+            reading: Reading::default(),
+        }
+    }
+
+    /// Binds `avatar` to play files read with `reading` (its body options, unless `options`
+    /// overrides them).
+    pub fn with_reading(avatar: Avatar, reading: Reading, options: Option<PoseOptions>) -> Self {
+        let mut c = Character::new(avatar, options.unwrap_or_else(|| reading.pose_options()));
+        c.reading = reading;
+        c
+    }
+
+    /// The same avatar read with other conventions (a new body rig; the meshes are shared by
+    /// clone).
+    pub fn reread(&self, reading: Reading, options: Option<PoseOptions>) -> Self {
+        let rig = AvatarRig::new(
+            &self.avatar,
+            options.unwrap_or_else(|| reading.pose_options()),
+        );
+        Character {
+            avatar: self.avatar.clone(),
+            rig,
+            face: self.face.clone(),
+            reading,
+        }
     }
 
     /// The embedded default avatar.
@@ -59,12 +92,15 @@ impl Character {
     /// Poses one frame: face first (its joint motions feed the body rig), then the body.
     pub fn pose_into(&self, frame: &Frame, out: &mut Posed) {
         if let Ok(f) = &self.face {
-            f.deform(
-                &frame.faps,
-                &frame.viseme,
-                &frame.expression,
-                &mut out.deform,
-            );
+            let mut read: [f32; NUM_FAPS];
+            let faps = if self.reading.faps_as_written() {
+                &frame.faps
+            } else {
+                read = frame.faps;
+                self.reading.read_faps(&mut read);
+                &read
+            };
+            f.deform(faps, &frame.viseme, &frame.expression, &mut out.deform);
         }
         self.rig
             .pose_into(&frame.baps, &out.deform.joints, &mut out.pose);

@@ -10,6 +10,7 @@ pub mod avatar;
 pub mod body;
 pub mod character;
 pub mod codec;
+pub mod convention;
 pub mod export;
 pub mod face;
 pub mod formats;

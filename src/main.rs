@@ -12,6 +12,7 @@ use fbaview::avatar::Avatar;
 use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
 use fbaview::character::Character;
 use fbaview::codec::{self, BapSteps, EncodeOptions};
+use fbaview::convention::{self, ConventionId, Reading};
 use fbaview::formats::{self, TextFormat};
 use fbaview::load::{self, FileType, LoadError, LoadOptions, LoadedFile};
 use fbaview::report::{self, FrameRange};
@@ -48,10 +49,14 @@ enum Command {
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
-        /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad (VREng's
-        /// reading of 3.2 files).
-        #[arg(long, default_value = "1e-5rad")]
-        bap_angle_unit: BapAngleUnit,
+        /// Producer convention to read the files with: mpeg4, greta, vreng or xface (default:
+        /// the one each file's header points to).
+        #[arg(long)]
+        convention: Option<ConventionId>,
+        /// Unit of rotational BAP values (default: the convention's): 1e-5rad, pi-1e-5rad,
+        /// deg/1745 or deg/555.
+        #[arg(long)]
+        bap_angle_unit: Option<BapAngleUnit>,
         /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
         #[arg(long, default_value = "experiment")]
         bap_steps: BapSteps,
@@ -70,6 +75,9 @@ enum Command {
         /// Print JSON: {"fps":..,"frames":[{"frame":n,"fap":{..},"bap":{..},..}]}.
         #[arg(long)]
         json: bool,
+        /// Producer convention (default: detected from each file); JSON output names it.
+        #[arg(long)]
+        convention: Option<ConventionId>,
     },
     /// Convert between formats: .fap/.bap/.fba in; .fap, .bap, .fba, .epf, .bvh (the body
     /// posed on the Annex 5 skeleton) or .glb (the animation baked onto the avatar) out.
@@ -95,12 +103,8 @@ enum Command {
         /// Encoder parameter file for .fba output: its planes, masks, quantisers and ranges.
         #[arg(long)]
         epf: Option<PathBuf>,
-        /// BAP sign convention for .bvh output: visage (default) or greta.
-        #[arg(long)]
-        bap_signs: Option<SignPreset>,
-        /// Unit of rotational BAP values for .bvh output: 1e-5rad (default) or pi-1e-5rad.
-        #[arg(long)]
-        bap_angle_unit: Option<BapAngleUnit>,
+        #[command(flatten)]
+        conventions: ConventionArgs,
         /// The avatar for .glb output (default: the embedded one).
         #[arg(long)]
         model: Option<PathBuf>,
@@ -161,6 +165,10 @@ struct ViewArgs {
     /// Window size WxH (logical pixels).
     #[arg(long)]
     size: Option<Size>,
+    /// Producer convention for every file (default: detected from each file; the inspector
+    /// switches it live).
+    #[arg(long)]
+    convention: Option<ConventionId>,
     /// Close after this many frames and print frame-time statistics (benchmarks, smoke tests).
     #[arg(long)]
     exit_after_frames: Option<u64>,
@@ -259,7 +267,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 "fbaview: no display (DISPLAY or WAYLAND_DISPLAY) to open the viewer on; the bundled demo:"
             );
             let files = load::demo()?;
-            print_info(&files, false, BapAngleUnit::default())
+            print_info(&files, false, None, None)
         }
         None => view(ViewArgs {
             files: cli.files,
@@ -269,6 +277,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Info {
             files,
             json,
+            convention,
             bap_angle_unit,
             bap_steps,
         }) => {
@@ -296,14 +305,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     continue;
                 }
                 match load::load_file_with(f, &opts) {
-                    Ok(l) => print_info(&[l], json, bap_angle_unit)?,
+                    Ok(l) => print_info(&[l], json, convention, bap_angle_unit)?,
                     // A broken stream: describe what was decoded, then fail.
                     Err(LoadError::Bitstream {
                         partial,
                         file,
                         error,
                     }) => {
-                        print_info(&[*partial], json, bap_angle_unit)?;
+                        print_info(&[*partial], json, convention, bap_angle_unit)?;
                         return Err(LoadError::Bitstream {
                             file,
                             error,
@@ -321,14 +330,27 @@ fn run(cli: Cli) -> Result<(), Failure> {
             frames,
             json,
             bap_steps,
+            convention,
         }) => {
-            let (anim, failure) = load_animation_partial(&files, &LoadOptions { bap_steps })?;
+            let (loaded, failure) = load_files_partial(&files, &LoadOptions { bap_steps })?;
+            let anim = load::combine(&loaded)?;
+            let reading = convention::detect_files(&loaded, convention);
             let range = frames.unwrap_or(FrameRange {
                 first: 0,
                 last: None,
             });
             if json {
-                println_json(&report::dump_json(&anim, range))?;
+                let mut v = report::dump_json(&anim, range);
+                if let Some(m) = v.as_object_mut() {
+                    m.insert(
+                        "convention".into(),
+                        serde_json::json!({
+                            "face": anim.face.as_ref().map(|_| reading.face.0.name()),
+                            "body": anim.body.as_ref().map(|_| reading.body.0.name()),
+                        }),
+                    );
+                }
+                println_json(&v)?;
             } else {
                 let stdout = std::io::stdout();
                 let mut out = std::io::BufWriter::new(stdout.lock());
@@ -346,8 +368,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             intra_period,
             bap_steps,
             epf,
-            bap_signs,
-            bap_angle_unit,
+            conventions,
             model,
         }) => {
             let enc = EncodeOptions {
@@ -358,32 +379,24 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 verify: true,
             };
             if is_model(&output) {
-                let pose = PoseOptions {
-                    signs: bap_signs.unwrap_or_default(),
-                    angle_unit: bap_angle_unit.unwrap_or_default(),
-                };
                 return convert_gltf(
                     &inputs,
                     &output,
                     bap_steps,
                     epf.as_deref(),
                     model.as_deref(),
-                    pose,
+                    conventions,
                 );
             }
             if model.is_some() {
                 return Err(bad_input("--model applies only to .glb output".into()));
             }
             if is_bvh(&output) {
-                let pose = PoseOptions {
-                    signs: bap_signs.unwrap_or_default(),
-                    angle_unit: bap_angle_unit.unwrap_or_default(),
-                };
-                return convert_bvh(&inputs, &output, bap_steps, epf.as_deref(), pose);
+                return convert_bvh(&inputs, &output, bap_steps, epf.as_deref(), conventions);
             }
-            if bap_signs.is_some() || bap_angle_unit.is_some() {
+            if conventions.overrides() || conventions.convention.is_some() {
                 return Err(bad_input(
-                    "--bap-signs and --bap-angle-unit apply only to .bvh and .glb output".into(),
+                    "--convention, --bap-signs and --bap-angle-unit apply only to .bvh and .glb output (the text and .fba formats carry the file's own numbers)".into(),
                 ));
             }
             convert(&inputs, &output, &enc, epf.as_deref())
@@ -396,15 +409,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             reading,
             model,
             json,
-        }) => pose(
-            &files,
-            model.as_deref(),
-            frame,
-            loa,
-            reading.pose_options(),
-            reading.bap_steps,
-            json,
-        ),
+        }) => pose(&files, model.as_deref(), frame, loa, reading, json),
     }
 }
 
@@ -530,27 +535,55 @@ struct RenderArgs {
     reference_threshold: f64,
 }
 
+/// Which producer convention reads the files, and finer BAP overrides (`render`, `pose`,
+/// `convert`).
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+struct ConventionArgs {
+    /// Producer convention: mpeg4, greta, vreng or xface (default: the one each file's header
+    /// points to; `info` says which and why).
+    #[arg(long)]
+    convention: Option<ConventionId>,
+    /// Finer override: read the body with the standard BAP table and these signs (visage or
+    /// greta) instead of the convention's table.
+    #[arg(long)]
+    bap_signs: Option<SignPreset>,
+    /// Finer override of the convention's angle unit: 1e-5rad, pi-1e-5rad, deg/1745 or deg/555.
+    #[arg(long)]
+    bap_angle_unit: Option<BapAngleUnit>,
+}
+
+impl ConventionArgs {
+    /// The conventions of `files` (detected unless forced).
+    fn reading(self, files: &[LoadedFile]) -> Reading {
+        convention::detect_files(files, self.convention)
+    }
+
+    /// The body options for `reading` with the overrides applied.
+    fn pose_options(self, reading: &Reading) -> PoseOptions {
+        let mut o = reading.pose_options();
+        if let Some(s) = self.bap_signs {
+            o = o.with_signs(s);
+        }
+        if let Some(u) = self.bap_angle_unit {
+            o.angle_unit = u;
+        }
+        o
+    }
+
+    /// Whether any BAP override is given.
+    fn overrides(self) -> bool {
+        self.bap_signs.is_some() || self.bap_angle_unit.is_some()
+    }
+}
+
 /// How BAP values are read (`render`, `pose`).
 #[derive(clap::Args, Debug, Clone, Copy)]
 struct BapReading {
-    /// BAP sign convention: visage or greta.
-    #[arg(long, default_value = "visage")]
-    bap_signs: SignPreset,
-    /// Unit of rotational BAP values: 1e-5rad (the standard) or pi-1e-5rad.
-    #[arg(long, default_value = "1e-5rad")]
-    bap_angle_unit: BapAngleUnit,
+    #[command(flatten)]
+    conventions: ConventionArgs,
     /// BAP step table for .fba streams: experiment (the reference codec's) or standard.
     #[arg(long, default_value = "experiment")]
     bap_steps: BapSteps,
-}
-
-impl BapReading {
-    fn pose_options(self) -> PoseOptions {
-        PoseOptions {
-            signs: self.bap_signs,
-            angle_unit: self.bap_angle_unit,
-        }
-    }
 }
 
 /// `render`: frames to PNG, sequence or video; `--reference` compares the last frame.
@@ -564,16 +597,17 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             "--reference-threshold is a fraction between 0 and 1".into(),
         ));
     }
-    let character = load_character(a.model.as_deref(), a.reading.pose_options())?;
+    let loaded = load_files(
+        &a.files,
+        &LoadOptions {
+            bap_steps: a.reading.bap_steps,
+        },
+    )?;
+    let character = load_character(a.model.as_deref(), &loaded, a.reading.conventions)?;
     let anim = if a.files.is_empty() {
         None
     } else {
-        Some(load_animation(
-            &a.files,
-            &LoadOptions {
-                bap_steps: a.reading.bap_steps,
-            },
-        )?)
+        Some(load::combine(&loaded)?)
     };
     let count = anim.as_ref().map_or(1, |x| x.frame_count());
     let past_end = |n: u64| {
@@ -691,28 +725,33 @@ fn convert_gltf(
     bap_steps: BapSteps,
     epf: Option<&Path>,
     model: Option<&Path>,
-    pose: PoseOptions,
+    conventions: ConventionArgs,
 ) -> Result<(), Failure> {
     if epf.is_some() {
         return Err(bad_input("--epf applies only to .fba output".into()));
     }
-    let anim = load_animation(inputs, &LoadOptions { bap_steps })?;
-    let character = load_character(model, pose)?;
+    let loaded = load_files(inputs, &LoadOptions { bap_steps })?;
+    let anim = load::combine(&loaded)?;
+    let character = load_character(model, &loaded, conventions)?;
     fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(|e| Failure {
         bad_input: e.is_bad_input(),
         error: e.into(),
     })
 }
 
-/// The avatar of `--model`, or the embedded one.
-fn load_character(model: Option<&Path>, pose: PoseOptions) -> Result<Character, Failure> {
-    match model {
-        Some(m) => Ok(Character::new(
-            Avatar::from_path(m).map_err(|e| bad_input(e.to_string()))?,
-            pose,
-        )),
-        None => Character::default_avatar(pose).map_err(|e| internal(e.into())),
-    }
+/// The avatar of `--model`, or the embedded one, reading `files` with their conventions.
+fn load_character(
+    model: Option<&Path>,
+    files: &[LoadedFile],
+    conventions: ConventionArgs,
+) -> Result<Character, Failure> {
+    let reading = conventions.reading(files);
+    let pose = conventions.pose_options(&reading);
+    let avatar = match model {
+        Some(m) => Avatar::from_path(m).map_err(|e| bad_input(e.to_string()))?,
+        None => Avatar::default_avatar().map_err(|e| internal(e.into()))?,
+    };
+    Ok(Character::with_reading(avatar, reading, Some(pose)))
 }
 
 /// `convert IN... -o OUT.bvh`: the body posed on the full skeleton, one BVH frame per frame.
@@ -721,13 +760,14 @@ fn convert_bvh(
     output: &Path,
     bap_steps: BapSteps,
     epf: Option<&Path>,
-    pose: PoseOptions,
+    conventions: ConventionArgs,
 ) -> Result<(), Failure> {
     if epf.is_some() {
         return Err(bad_input("--epf applies only to .fba output".into()));
     }
-    let anim = load_animation(inputs, &LoadOptions { bap_steps })?;
-    let rig = PoseRig::full(pose);
+    let loaded = load_files(inputs, &LoadOptions { bap_steps })?;
+    let anim = load::combine(&loaded)?;
+    let rig = PoseRig::full(conventions.pose_options(&conventions.reading(&loaded)));
     fbaview::export::bvh::write_bvh_file(&anim, &rig, output).map_err(|e| Failure {
         bad_input: e.is_bad_input(),
         error: e.into(),
@@ -740,18 +780,26 @@ fn pose(
     model: Option<&Path>,
     frame: u64,
     loa: u8,
-    opts: PoseOptions,
-    bap_steps: BapSteps,
+    reading: BapReading,
     json: bool,
 ) -> Result<(), Failure> {
     let skeleton = Skeleton::loa(loa).map_err(|e| bad_input(e.to_string()))?;
+    let loaded = load_files(
+        files,
+        &LoadOptions {
+            bap_steps: reading.bap_steps,
+        },
+    )?;
+    let conventions = reading.conventions;
+    let found = conventions.reading(&loaded);
+    let opts = conventions.pose_options(&found);
     let rig = PoseRig::new(skeleton, opts);
-    let character = load_character(model, opts)?;
+    let character = load_character(model, &loaded, conventions)?;
     let mut frame_values = Animation::default().frame(0);
     let baps = if files.is_empty() {
         [0.0; fbaview::standard::NUM_BAPS]
     } else {
-        let anim = load_animation(files, &LoadOptions { bap_steps })?;
+        let anim = load::combine(&loaded)?;
         let count = anim.frame_count();
         if frame >= count {
             return Err(bad_input(format!(
@@ -796,9 +844,13 @@ fn pose(
         println_json(&serde_json::json!({ "frame": frame, "joints": map, "feature_points": fmap }))
     } else {
         let mut text = format!(
-            "frame {frame}: {} joints (LOA {loa}), BAP signs {}, angle unit {}\n{:<20} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9} {:>9}\n",
+            "frame {frame}: {} joints (LOA {loa}), convention {}, {}, angle unit {}\n{:<20} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9} {:>9}\n",
             joints.len(),
-            opts.signs,
+            found.body.0,
+            match opts.joints {
+                fbaview::body::JointTable::Standard { signs, .. } => format!("BAP signs {signs}"),
+                fbaview::body::JointTable::Listed(_) => "its own BAP table".to_string(),
+            },
             opts.angle_unit.name(),
             "joint",
             "x (m)",
@@ -846,18 +898,23 @@ fn empty_loaded() -> LoadedFile {
 }
 
 fn load_animation(files: &[PathBuf], opts: &LoadOptions) -> Result<Animation, Failure> {
-    match load_animation_partial(files, opts)? {
-        (anim, None) => Ok(anim),
+    Ok(load::combine(&load_files(files, opts)?)?)
+}
+
+/// Loads files (warnings to stderr); a broken `.fba` stream fails.
+fn load_files(files: &[PathBuf], opts: &LoadOptions) -> Result<Vec<LoadedFile>, Failure> {
+    match load_files_partial(files, opts)? {
+        (loaded, None) => Ok(loaded),
         (_, Some(failure)) => Err(failure),
     }
 }
 
-/// Loads and combines files; a broken `.fba` stream gives what was decoded before the error
-/// together with the failure to report after it.
-fn load_animation_partial(
+/// Loads files; a broken `.fba` stream gives what was decoded before the error together with
+/// the failure to report after it.
+fn load_files_partial(
     files: &[PathBuf],
     opts: &LoadOptions,
-) -> Result<(Animation, Option<Failure>), Failure> {
+) -> Result<(Vec<LoadedFile>, Option<Failure>), Failure> {
     let mut loaded: Vec<LoadedFile> = Vec::new();
     let mut failure = None;
     for f in files {
@@ -883,7 +940,7 @@ fn load_animation_partial(
             eprintln!("{w}");
         }
     }
-    Ok((load::combine(&loaded)?, failure))
+    Ok((loaded, failure))
 }
 
 fn epf_info(path: &Path) -> Result<(String, serde_json::Value), Failure> {
@@ -910,9 +967,14 @@ fn epf_info(path: &Path) -> Result<(String, serde_json::Value), Failure> {
     Ok((text, json))
 }
 
-fn print_info(files: &[LoadedFile], json: bool, unit: BapAngleUnit) -> Result<(), Failure> {
+fn print_info(
+    files: &[LoadedFile],
+    json: bool,
+    convention: Option<ConventionId>,
+    unit: Option<BapAngleUnit>,
+) -> Result<(), Failure> {
     for f in files {
-        let info = report::file_info(f, unit);
+        let info = report::file_info(f, convention, unit);
         if json {
             let v = serde_json::to_value(&info).map_err(|e| internal(e.into()))?;
             println_json(&v)?;

@@ -99,10 +99,7 @@ fn hi_bap_round_trips_through_bvh_anim_within_0_1_mm() {
     let anim = common::load("hi.bap").animation;
     assert_eq!(anim.frame_count(), 49);
     for signs in [SignPreset::Visage, SignPreset::Greta] {
-        let rig = PoseRig::full(PoseOptions {
-            signs,
-            ..Default::default()
-        });
+        let rig = PoseRig::full(PoseOptions::default().with_signs(signs));
         let worst = check_round_trip(&anim, &rig, &dir.path().join("hi.bvh"));
         eprintln!("hi.bap, {signs}: largest BVH FK difference {:.3e} m", worst);
     }
@@ -149,7 +146,17 @@ fn cli_convert_writes_bvh_from_bap_and_fba() {
     assert_eq!(bvh.frames().len(), 49);
     assert_eq!(bvh.joints().count(), 87);
     assert_eq!(
-        run(&["convert", hi, "-o", out_s, "--bap-signs", "greta"]).0,
+        run(&[
+            "convert",
+            hi,
+            "-o",
+            out_s,
+            "--convention",
+            "mpeg4",
+            "--bap-signs",
+            "greta"
+        ])
+        .0,
         Some(0)
     );
     let greta = std::fs::read(&out).unwrap();
@@ -157,10 +164,7 @@ fn cli_convert_writes_bvh_from_bap_and_fba() {
     // The library writes the same bytes.
     let anim = common::load("hi.bap").animation;
     let lib = dir.path().join("lib.bvh");
-    let rig = PoseRig::full(PoseOptions {
-        signs: SignPreset::Greta,
-        ..Default::default()
-    });
+    let rig = PoseRig::full(PoseOptions::default().with_signs(SignPreset::Greta));
     write_bvh_file(&anim, &rig, &lib).unwrap();
     assert_eq!(std::fs::read(&lib).unwrap(), greta);
     // Through an .fba stream.

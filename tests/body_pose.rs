@@ -28,10 +28,7 @@ fn centre(name: &str) -> Vec3 {
 }
 
 fn rig(signs: SignPreset) -> PoseRig {
-    PoseRig::full(PoseOptions {
-        signs,
-        ..Default::default()
-    })
+    PoseRig::full(PoseOptions::default().with_signs(signs))
 }
 
 fn frame(values: &[(&str, f32)]) -> [f32; NUM_BAPS] {
@@ -85,13 +82,7 @@ fn neutral_pose_is_annex5_exactly() {
             Skeleton::loa(1).unwrap(),
             Skeleton::loa(2).unwrap(),
         ] {
-            let rig = PoseRig::new(
-                s,
-                PoseOptions {
-                    signs,
-                    ..Default::default()
-                },
-            );
+            let rig = PoseRig::new(s, PoseOptions::default().with_signs(signs));
             let p = rig.new_pose();
             for (i, j) in rig.skeleton().joints().iter().enumerate() {
                 assert_eq!(
@@ -313,13 +304,7 @@ fn finger_flexion_negative_curls_toward_the_palm() {
 fn root_translation_moves_every_joint() {
     for signs in PRESETS {
         for s in [Skeleton::full(), Skeleton::loa(1).unwrap()] {
-            let rig = PoseRig::new(
-                s,
-                PoseOptions {
-                    signs,
-                    ..Default::default()
-                },
-            );
+            let rig = PoseRig::new(s, PoseOptions::default().with_signs(signs));
             for (bap, dir) in [
                 ("HumanoidRoot_tr_vertical", Vec3::Y),
                 ("HumanoidRoot_tr_lateral", Vec3::X),
@@ -381,7 +366,7 @@ proptest! {
         }
         let signs = if greta { SignPreset::Greta } else { SignPreset::Visage };
         for s in [Skeleton::full(), Skeleton::loa(2).unwrap(), Skeleton::loa(1).unwrap()] {
-            bone_lengths_kept(&PoseRig::new(s, PoseOptions { signs, ..Default::default() }), &baps)?;
+            bone_lengths_kept(&PoseRig::new(s, PoseOptions::default().with_signs(signs)), &baps)?;
         }
     }
 }
@@ -397,10 +382,7 @@ fn head_errors(
     frames: impl Iterator<Item = [f32; NUM_BAPS]>,
     signs: SignPreset,
 ) -> (usize, f32, f32, f32, f32) {
-    let opts = PoseOptions {
-        signs,
-        ..Default::default()
-    };
+    let opts = PoseOptions::default().with_signs(signs);
     let full = PoseRig::full(opts);
     let loa2 = PoseRig::new(Skeleton::loa(2).unwrap(), opts);
     let loa1 = PoseRig::new(Skeleton::loa(1).unwrap(), opts);
@@ -513,13 +495,7 @@ fn every_bap_sample_poses_without_nan() {
                 Skeleton::loa(2).unwrap(),
                 Skeleton::loa(1).unwrap(),
             ] {
-                let rig = PoseRig::new(
-                    s,
-                    PoseOptions {
-                        signs,
-                        ..Default::default()
-                    },
-                );
+                let rig = PoseRig::new(s, PoseOptions::default().with_signs(signs));
                 let mut p = rig.new_pose();
                 for (i, baps) in body_frames(&anim).enumerate() {
                     rig.pose_into(&baps, &mut p);
@@ -541,9 +517,19 @@ fn every_bap_sample_poses_without_nan() {
 
 /// Smallest wrist-to-wrist distance over `clap.bap` (with `edit` applied to each frame), the
 /// frame where it happens, and the wrist positions there.
+/// The smallest wrist distance of `clap.bap` (frame, wrists) under the standard table with
+/// `signs`, composed as `R = Rz · Ry · Rx` (the order these numbers were first measured in and
+/// that `docs/FORMATS.md`, "Composition order", argues against).
 fn clap_wrists(signs: SignPreset, edit: impl Fn(&mut [f32; NUM_BAPS])) -> (f32, u64, Vec3, Vec3) {
+    clap_wrists_in(PoseOptions::standard(signs, fbaview::body::ORDER_ZYX), edit)
+}
+
+fn clap_wrists_in(
+    opts: PoseOptions,
+    edit: impl Fn(&mut [f32; NUM_BAPS]),
+) -> (f32, u64, Vec3, Vec3) {
     let anim = common::load("clap.bap").animation;
-    let rig = rig(signs);
+    let rig = PoseRig::full(opts);
     let (l, r) = (
         rig.skeleton().index_of("l_wrist").unwrap(),
         rig.skeleton().index_of("r_wrist").unwrap(),
@@ -612,12 +598,34 @@ fn clap_numbers_under_both_presets() {
     let anim = common::load("clap.bap").animation;
     let mut b = anim.frame(49).baps;
     mirrored(&mut b);
-    let at = posed(&rig(SignPreset::Visage), &b);
+    let zyx = PoseRig::full(PoseOptions::standard(
+        SignPreset::Visage,
+        fbaview::body::ORDER_ZYX,
+    ));
+    let at = posed(&zyx, &b);
     let (l, r) = (at("l_wrist"), at("r_wrist"));
     assert!(
         l.x < -0.1 && r.x > 0.1 && (l.distance(r) - 0.240).abs() < 2e-3,
         "{l} {r}"
     );
+}
+
+/// The composition order the `mpeg4` convention uses, `R = Rz · Rx · Ry` (twists about the
+/// segment's own axis first): the elbow twist no longer swings the forearms sideways, and the
+/// smallest wrist distance drops from 0.708 to 0.510 of the neutral one (frame 49).
+#[test]
+fn clap_under_twist_first_order() {
+    let n = neutral_wrists();
+    let (d, at, l, r) = clap_wrists_in(PoseOptions::default(), |_| {});
+    eprintln!(
+        "clap.bap, mpeg4 (Rz·Rx·Ry): {:.1} mm at frame {at} ({l}, {r}), ratio {:.3}",
+        d * 1e3,
+        d / n
+    );
+    assert!((d / n - 0.510).abs() < 2e-3, "{}", d / n);
+    assert_eq!(at, 49);
+    // In front of the chest, the left wrist on the left.
+    assert!(l.z > 0.2 && r.z > 0.2 && l.x > r.x, "{l} {r}");
 }
 
 /// The sign evidence of `clap.bap` without its elbow twisting (BAPs 40/41, which only turn the
@@ -685,6 +693,8 @@ fn cli_pose_json_and_text() {
         "20",
         "--loa",
         "1",
+        "--convention",
+        "mpeg4",
         "--bap-signs",
         "greta",
         "--json",
@@ -696,10 +706,7 @@ fn cli_pose_json_and_text() {
     let anim = common::load("hi.bap").animation;
     let rig = PoseRig::new(
         Skeleton::loa(1).unwrap(),
-        PoseOptions {
-            signs: SignPreset::Greta,
-            ..Default::default()
-        },
+        PoseOptions::default().with_signs(SignPreset::Greta),
     );
     let p = rig.pose(&anim.frame(20).baps);
     let i = rig.skeleton().index_of("r_wrist").unwrap();
@@ -716,9 +723,19 @@ fn cli_pose_json_and_text() {
         "r_wrist over the CLI",
     );
     // Text table.
-    let (code, out, _) = run(&["pose", hi, "--frame", "3"]);
+    let (code, out, _) = run(&["pose", hi, "--frame", "3", "--convention", "mpeg4"]);
     assert_eq!(code, Some(0));
-    assert!(out.starts_with("frame 3: 87 joints (LOA 3), BAP signs visage"));
+    assert!(
+        out.starts_with("frame 3: 87 joints (LOA 3), convention mpeg4, BAP signs visage"),
+        "{out}"
+    );
+    let (_, out, _) = run(&["pose", hi, "--frame", "3"]);
+    assert!(
+        out.starts_with(
+            "frame 3: 87 joints (LOA 3), convention vreng, its own BAP table, angle unit deg/555"
+        ),
+        "{out}"
+    );
     // 87 joints under two header lines, then the avatar's feature points under their own header.
     let lines: Vec<&str> = out.lines().collect();
     let fp_header = lines

@@ -251,7 +251,13 @@ fn one_frame_of_each_real_sample() {
         ("clap.bap", CameraPreset::Front),
         ("hi.bap", CameraPreset::ThreeQuarter),
     ] {
-        let anim = common::load(file).animation;
+        // Each file read with its maker's convention (`crate::convention`), as `render` does.
+        let loaded = common::load(file);
+        r.c = r.c.reread(
+            fbaview::convention::detect_files(std::slice::from_ref(&loaded), None),
+            None,
+        );
+        let anim = loaded.animation;
         let i = busiest(&anim);
         let f = anim.frame(i);
         let stem = file.trim_end_matches(".fap").trim_end_matches(".bap");

@@ -327,11 +327,18 @@ fn exercise_file(lf: &LoadedFile) {
     ] {
         let _ = anim.sample(t);
     }
-    for unit in [BapAngleUnit::Rad1e5, BapAngleUnit::PiRad1e5] {
-        let info = report::file_info(lf, unit);
-        let _ = info.to_text();
-        serde_json::to_string(&info).expect("FileInfo serialises");
+    for unit in [None, Some(BapAngleUnit::PiRad1e5)] {
+        for convention in [None, Some(fbaview::convention::ConventionId::Vreng)] {
+            let info = report::file_info(lf, convention, unit);
+            let _ = info.to_text();
+            serde_json::to_string(&info).expect("FileInfo serialises");
+        }
     }
+    // Detection and the conventions' readings never panic on any input.
+    let reading = fbaview::convention::detect_files(std::slice::from_ref(lf), None);
+    let mut faps = anim.sample(0.0).faps;
+    reading.read_faps(&mut faps);
+    let _ = fbaview::body::PoseRig::full(reading.pose_options()).pose(&anim.sample(0.0).baps);
     let range = FrameRange {
         first: 0,
         last: Some(3),

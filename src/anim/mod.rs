@@ -256,23 +256,39 @@ impl Animation {
 }
 
 /// The angle unit of rotational BAP values (`--bap-angle-unit`). The standard's unit is 1e-5 rad
-/// (overview section 3); VREng's player reads its 3.2 files as π·1e-5 rad (it divides by 555 to
-/// get degrees; `peers-and-users.md`, `body-and-face.md` §2.1).
+/// (overview section 3); VREng's player divides version-3.1 values by 1745 and version-3.2 values
+/// by 555 to get degrees (`src/model/bap.hpp`, `BAPV31_DIV`, `BAPV32_DIV`; see
+/// `crate::convention`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum BapAngleUnit {
     /// 1e-5 rad, the standard's BAPU.
     #[default]
     Rad1e5,
-    /// π·1e-5 rad (= 1/555.6 degree), VREng's reading of version-3.2 files.
+    /// π·1e-5 rad (= 1/555.6 degree).
     PiRad1e5,
+    /// 1/1745 degree (≈ 1.0002e-5 rad): VREng's reading of version-3.1 files.
+    Deg1745,
+    /// 1/555 degree (≈ 1.0006·π·1e-5 rad): VREng's reading of version-3.2 files.
+    Deg555,
 }
 
 impl BapAngleUnit {
+    /// Every unit, for listings.
+    pub const ALL: [BapAngleUnit; 4] = [
+        BapAngleUnit::Rad1e5,
+        BapAngleUnit::PiRad1e5,
+        BapAngleUnit::Deg1745,
+        BapAngleUnit::Deg555,
+    ];
+
     /// Radians per file unit.
     pub fn radians_per_unit(self) -> f64 {
+        use std::f64::consts::PI;
         match self {
             BapAngleUnit::Rad1e5 => 1e-5,
-            BapAngleUnit::PiRad1e5 => std::f64::consts::PI * 1e-5,
+            BapAngleUnit::PiRad1e5 => PI * 1e-5,
+            BapAngleUnit::Deg1745 => PI / 180.0 / 1745.0,
+            BapAngleUnit::Deg555 => PI / 180.0 / 555.0,
         }
     }
 
@@ -281,6 +297,8 @@ impl BapAngleUnit {
         match self {
             BapAngleUnit::Rad1e5 => "1e-5rad",
             BapAngleUnit::PiRad1e5 => "pi-1e-5rad",
+            BapAngleUnit::Deg1745 => "deg/1745",
+            BapAngleUnit::Deg555 => "deg/555",
         }
     }
 }
@@ -290,9 +308,11 @@ impl std::str::FromStr for BapAngleUnit {
     fn from_str(s: &str) -> Result<Self, String> {
         match s {
             "1e-5rad" | "bapu" => Ok(BapAngleUnit::Rad1e5),
-            "pi-1e-5rad" | "vreng32" => Ok(BapAngleUnit::PiRad1e5),
+            "pi-1e-5rad" => Ok(BapAngleUnit::PiRad1e5),
+            "deg/1745" | "vreng31" => Ok(BapAngleUnit::Deg1745),
+            "deg/555" | "vreng32" => Ok(BapAngleUnit::Deg555),
             _ => Err(format!(
-                "unknown BAP angle unit `{s}` (expected 1e-5rad or pi-1e-5rad)"
+                "unknown BAP angle unit `{s}` (expected 1e-5rad, pi-1e-5rad, deg/1745 or deg/555)"
             )),
         }
     }

@@ -16,7 +16,10 @@ mod signs;
 mod skeleton;
 
 pub use fold::rotation_sources;
-pub use pose::{Pose, PoseOptions, PoseRig};
+pub use pose::{
+    BapTerm, JointRule, JointTable, ORDER_ZXY, ORDER_ZYX, Pose, PoseOptions, PoseRig,
+    RootTranslation, RotationOrder,
+};
 pub use signs::SignPreset;
 pub use skeleton::{Skeleton, SkeletonJoint};
 

@@ -1,17 +1,20 @@
 //! BAP values to joint rotations and world transforms (`body-and-face.md` §2.2).
 //!
-//! For each joint *j* with BAPs on the X, Y and Z body axes (table §2.3, `BapDef::axis_greta`),
-//! θ = value × angle unit × sign (sign from the [`SignPreset`], §2.4), and
+//! How a file's numbers become rotations is the [`PoseOptions`] (built from a producer
+//! convention, `crate::convention`): for each joint *j*, the BAPs that turn it, each about one body
+//! axis with a sign, composed in a given order, θ = value × angle unit × sign, and
 //!
 //! ```text
-//! R_j    = Rz(θZ) · Ry(θY) · Rx(θX)                     (column vectors: X is applied first)
+//! R_j    = R(a₁, θ₁) · R(a₂, θ₂) · R(a₃, θ₃)            (column vectors: the last is applied first)
 //! M_j    = M_parent(j) · T(c_j) · R_j · T(−c_j)          (c_j: Annex 5 centre, body frame)
-//! M_root = T(t) · T(c_root) · R_root · T(−c_root)        (t: BAPs 182, 181, 183 in mm → m)
+//! M_root = T(t) · T(c_root) · R_root · T(−c_root)        (t: BAPs 181–183 → m)
 //! ```
 //!
-//! The root rotation is BAPs 186 (`rt_body_tilt`, X), 184 (`rt_body_turn`, Y) and 185
-//! (`rt_body_roll`, Z); the root translation axes come from the table too (181 vertical = +Y,
-//! 182 lateral = +X, 183 frontal = +Z). Extension BAPs 187–296 move nothing.
+//! Under a [`JointTable::Standard`] reading every rotational BAP turns about its table axis
+//! (`BapDef::axis_greta`, §2.3) with the sign of a [`SignPreset`] (§2.4), composed in one
+//! [`RotationOrder`] for every joint; a [`JointTable::Listed`] reading names the joints a
+//! producer's player moves, each with its own BAPs, axes, signs and order (the others move
+//! nothing, as in that player). Extension BAPs 187–296 move nothing.
 //!
 //! On a reduced skeleton each joint's rotation is the product of the rotations listed by
 //! [`rotation_sources`](super::rotation_sources) (§2.5).
@@ -26,16 +29,118 @@ use super::fold::rotation_sources;
 use super::signs::SignPreset;
 use super::skeleton::Skeleton;
 use crate::anim::BapAngleUnit;
-use crate::standard::bap::{BAPS, BapKind};
-use crate::standard::{Axis, NUM_BAPS};
+use crate::standard::bap::{BAPS, BapKind, bap};
+use crate::standard::{Axis, NUM_BAPS, SignedAxis};
 
-/// How BAP values are read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The order in which one joint's three axis rotations compose, outermost first:
+/// `[Z, Y, X]` is `R = Rz · Ry · Rx` (X applied first).
+pub type RotationOrder = [Axis; 3];
+
+/// `R = Rz · Ry · Rx`: Greta's `eulerXYZToQuaternion` (`body-and-face.md` §2.2).
+pub const ORDER_ZYX: RotationOrder = [Axis::Z, Axis::Y, Axis::X];
+
+/// `R = Rz · Rx · Ry`: the rotation about the vertical axis (the twisting or torsion of a limb
+/// segment or vertebra, which hangs or stands along Y in the neutral posture) is applied first,
+/// about the segment's own axis (see `docs/FORMATS.md`, "Composition order").
+pub const ORDER_ZXY: RotationOrder = [Axis::Z, Axis::X, Axis::Y];
+
+/// One BAP of a [`JointRule`]: it turns the joint about `axis` by `sign` × its angle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BapTerm {
+    /// BAP number (1–186).
+    pub bap: u16,
+    /// The body axis it turns about.
+    pub axis: Axis,
+    /// +1 or −1.
+    pub sign: i8,
+}
+
+/// The rotation of one H-Anim joint in a [`JointTable::Listed`] reading.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JointRule {
+    /// H-Anim joint name.
+    pub joint: &'static str,
+    /// Its BAPs, outermost first: `R = R(terms[0]) · R(terms[1]) · …`.
+    pub terms: &'static [BapTerm],
+}
+
+/// Which BAPs turn which joint, about which axis, with which sign and in which order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointTable {
+    /// Every rotational BAP on its table joint and axis, signs from a preset, one order for all.
+    Standard {
+        /// The sign column.
+        signs: SignPreset,
+        /// The composition order of every joint.
+        order: RotationOrder,
+    },
+    /// Only these joints move, each by its own rule.
+    Listed(&'static [JointRule]),
+}
+
+/// The root translation: BAPs 181 (vertical), 182 (lateral), 183 (frontal).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RootTranslation {
+    /// Metres per file unit.
+    pub metres_per_unit: f32,
+    /// The body direction each of 181, 182, 183 moves the figure along.
+    pub axes: [SignedAxis; 3],
+}
+
+impl RootTranslation {
+    /// The overview's reading: millimetres along the table's axes (181 = +Y, 182 = +X,
+    /// 183 = +Z).
+    pub fn standard() -> Self {
+        let axis = |n: u16| {
+            bap(n)
+                .and_then(|b| b.axis_greta)
+                .unwrap_or(SignedAxis::POS_Y)
+        };
+        RootTranslation {
+            metres_per_unit: 1e-3,
+            axes: [axis(181), axis(182), axis(183)],
+        }
+    }
+}
+
+/// How BAP values are read: everything a producer convention decides for the body.
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseOptions {
-    /// Sign convention (`--bap-signs`).
-    pub signs: SignPreset,
-    /// Unit of rotational BAP values (`--bap-angle-unit`).
+    /// Joints, axes, signs and composition order.
+    pub joints: JointTable,
+    /// Unit of rotational BAP values.
     pub angle_unit: BapAngleUnit,
+    /// Unit and axes of the root translation.
+    pub translation: RootTranslation,
+}
+
+impl Default for PoseOptions {
+    /// The overview's reading (`mpeg4`): visage signs, [`ORDER_ZXY`], 1e-5 rad, millimetres.
+    fn default() -> Self {
+        PoseOptions::standard(SignPreset::Visage, ORDER_ZXY)
+    }
+}
+
+impl PoseOptions {
+    /// A standard-table reading with 1e-5 rad and millimetres.
+    pub fn standard(signs: SignPreset, order: RotationOrder) -> Self {
+        PoseOptions {
+            joints: JointTable::Standard { signs, order },
+            angle_unit: BapAngleUnit::default(),
+            translation: RootTranslation::standard(),
+        }
+    }
+
+    /// The same reading with another sign preset (a standard table keeps its order; a listed
+    /// one becomes the standard table in [`ORDER_ZXY`]).
+    pub fn with_signs(mut self, signs: SignPreset) -> Self {
+        let order = match self.joints {
+            JointTable::Standard { order, .. } => order,
+            JointTable::Listed(_) => ORDER_ZXY,
+        };
+        self.joints = JointTable::Standard { signs, order };
+        self
+    }
 }
 
 /// One BAP feeding one axis: angle = `baps[slot] * scale` radians.
@@ -43,6 +148,7 @@ pub struct PoseOptions {
 struct Term {
     slot: u16,
     scale: f32,
+    axis: Axis,
 }
 
 impl Term {
@@ -52,39 +158,59 @@ impl Term {
         let a = baps[usize::from(self.slot)] * self.scale;
         if a.is_finite() { a } else { 0.0 }
     }
+
+    /// The rotation, from the half-angle sine and cosine (identity for a zero angle).
+    #[inline]
+    fn quat(self, baps: &[f32; NUM_BAPS]) -> Quat {
+        match self.angle(baps) {
+            0.0 => Quat::IDENTITY,
+            a => {
+                let (s, c) = (a * 0.5).sin_cos();
+                match self.axis {
+                    Axis::X => Quat::from_xyzw(s, 0.0, 0.0, c),
+                    Axis::Y => Quat::from_xyzw(0.0, s, 0.0, c),
+                    Axis::Z => Quat::from_xyzw(0.0, 0.0, s, c),
+                }
+            }
+        }
+    }
 }
 
-/// The rotation of one H-Anim joint, `Rz · Ry · Rx`.
+/// The rotation of one H-Anim joint: up to three axis rotations, outermost first.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 struct Factor {
-    z: Option<Term>,
-    y: Option<Term>,
-    x: Option<Term>,
+    terms: [Option<Term>; 3],
 }
 
 impl Factor {
-    /// `(θZ, θY, θX)` in radians.
-    #[inline]
-    fn angles(&self, baps: &[f32; NUM_BAPS]) -> Vec3 {
-        let a = |t: Option<Term>| t.map_or(0.0, |t| t.angle(baps));
-        Vec3::new(a(self.z), a(self.y), a(self.x))
+    /// `(θZ, θY, θX)` in radians when the factor composes as `Rz · Ry · Rx` (or a part of it).
+    fn zyx_angles(&self, baps: &[f32; NUM_BAPS]) -> Option<Vec3> {
+        let rank = |a: Axis| match a {
+            Axis::Z => 0,
+            Axis::Y => 1,
+            Axis::X => 2,
+        };
+        let mut v = Vec3::ZERO;
+        let mut last = None;
+        for t in self.terms.iter().flatten() {
+            let r = rank(t.axis);
+            if last.is_some_and(|l| l >= r) {
+                return None;
+            }
+            last = Some(r);
+            v[r] = t.angle(baps);
+        }
+        Some(v)
     }
 
-    /// `Rz(θZ) · Ry(θY) · Rx(θX)` as a quaternion, from the half-angle sines and cosines
-    /// (one `sin_cos` per non-zero angle).
+    /// The rotation as a quaternion.
     #[inline]
     fn quat(&self, baps: &[f32; NUM_BAPS]) -> Quat {
-        let half = |t: Option<Term>| match t.map_or(0.0, |t| t.angle(baps)) {
-            0.0 => (0.0, 1.0),
-            a => (a * 0.5).sin_cos(),
-        };
-        let ((sz, cz), (sy, cy), (sx, cx)) = (half(self.z), half(self.y), half(self.x));
-        Quat::from_xyzw(
-            sx * cy * cz - cx * sy * sz,
-            cx * sy * cz + sx * cy * sz,
-            cx * cy * sz - sx * sy * cz,
-            cx * cy * cz + sx * sy * sz,
-        )
+        let mut q = Quat::IDENTITY;
+        for t in self.terms.iter().flatten() {
+            q *= t.quat(baps);
+        }
+        q
     }
 }
 
@@ -129,36 +255,50 @@ impl Pose {
     }
 }
 
-/// The rotation of H-Anim joint `joint` under `options`, from the BAP table.
+/// The rotation of H-Anim joint `joint` under `options`.
 fn joint_factors(joint: &str, options: PoseOptions, out: &mut Vec<Factor>) {
     let unit = options.angle_unit.radians_per_unit() as f32;
-    let mut f = Factor::default();
-    for b in BAPS.iter().filter(|b| b.joint == Some(joint)) {
-        let Some((axis, sign)) = options.signs.axis_sign(b) else {
-            continue;
-        };
-        let term = Some(Term {
-            slot: b.number - 1,
-            scale: sign * unit,
-        });
-        let slot = match axis {
-            Axis::X => &mut f.x,
-            Axis::Y => &mut f.y,
-            Axis::Z => &mut f.z,
-        };
-        if slot.is_some() {
-            // Two BAPs on one axis (no standard joint has that): compose them one after the other.
-            out.push(f);
-            f = Factor::default();
+    let term = |number: u16, axis: Axis, sign: f32| Term {
+        slot: number - 1,
+        scale: sign * unit,
+        axis,
+    };
+    match options.joints {
+        JointTable::Standard { signs, order } => {
+            let mut by_axis: [Option<Term>; 3] = [None; 3];
+            let index = |a: Axis| order.iter().position(|o| *o == a).unwrap_or(0);
+            for b in BAPS.iter().filter(|b| b.joint == Some(joint)) {
+                let Some((axis, sign)) = signs.axis_sign(b) else {
+                    continue;
+                };
+                let slot = &mut by_axis[index(axis)];
+                if slot.is_some() {
+                    // Two BAPs on one axis (no standard joint has that): one after the other.
+                    out.push(Factor { terms: by_axis });
+                    by_axis = [None; 3];
+                }
+                by_axis[index(axis)] = Some(term(b.number, axis, sign));
+            }
+            if by_axis.iter().any(Option::is_some) {
+                out.push(Factor { terms: by_axis });
+            }
         }
-        *match axis {
-            Axis::X => &mut f.x,
-            Axis::Y => &mut f.y,
-            Axis::Z => &mut f.z,
-        } = term;
-    }
-    if f != Factor::default() {
-        out.push(f);
+        JointTable::Listed(rules) => {
+            for rule in rules.iter().filter(|r| r.joint == joint) {
+                for chunk in rule.terms.chunks(3) {
+                    let mut f = Factor::default();
+                    for (slot, t) in f.terms.iter_mut().zip(chunk) {
+                        let rotates = bap(t.bap).is_some_and(|b| b.kind == BapKind::Rotation);
+                        if rotates {
+                            *slot = Some(term(t.bap, t.axis, f32::from(t.sign)));
+                        }
+                    }
+                    if f != Factor::default() {
+                        out.push(f);
+                    }
+                }
+            }
+        }
     }
 }
 
@@ -183,13 +323,10 @@ impl PoseRig {
                 }
             })
             .collect();
-        let translation = BAPS
-            .iter()
-            .filter(|b| b.kind == BapKind::Translation)
-            .filter_map(|b| {
-                let a = b.axis_greta?;
-                Some((b.number - 1, a.vector() * 1e-3))
-            })
+        let t = options.translation;
+        let translation = (181..=183u16)
+            .zip(t.axes)
+            .map(|(n, a)| (n - 1, a.vector() * t.metres_per_unit))
             .collect();
         PoseRig {
             skeleton,
@@ -277,15 +414,15 @@ impl PoseRig {
     }
 
     /// `R_j` as the angles `(θZ, θY, θX)` (radians) with `R_j = Rz(θZ) · Ry(θY) · Rx(θX)`: the
-    /// BAP angles themselves where one H-Anim joint drives `j`, else a decomposition of the
-    /// folded rotation.
+    /// BAP angles themselves where one H-Anim joint drives `j` in that order, else a
+    /// decomposition of the rotation.
     pub fn local_euler_zyx(&self, baps: &[f32; NUM_BAPS], j: usize) -> Vec3 {
         let Some(rj) = self.joints.get(j) else {
             return Vec3::ZERO;
         };
         match &self.factors[rj.factors.0 as usize..rj.factors.1 as usize] {
             [] => Vec3::ZERO,
-            [f] => f.angles(baps),
+            [f] if f.zyx_angles(baps).is_some() => f.zyx_angles(baps).unwrap_or_default(),
             _ => {
                 let (z, y, x) = self.local_rotation_of(rj, baps).to_euler(EulerRot::ZYX);
                 Vec3::new(z, y, x)
@@ -300,7 +437,7 @@ impl PoseRig {
         };
         self.factors[rj.factors.0 as usize..rj.factors.1 as usize]
             .iter()
-            .flat_map(|f| [f.z, f.y, f.x])
+            .flat_map(|f| f.terms)
             .flatten()
             .map(|t| usize::from(t.slot))
             .collect()

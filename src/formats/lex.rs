@@ -26,6 +26,11 @@ impl<'a> Line<'a> {
         }
     }
 
+    /// True for a comment line (first non-blank byte `#`).
+    pub fn is_comment(&self) -> bool {
+        self.bytes.iter().find(|b| !is_space(**b)) == Some(&b'#')
+    }
+
     /// The whitespace-separated tokens of the line with their 1-based columns.
     pub fn tokens(&self) -> Tokens<'a> {
         Tokens {
@@ -128,6 +133,8 @@ pub struct LineReader<R> {
     file: String,
     /// Bytes of the line returned last that are still to be consumed from `reader`.
     pending: usize,
+    /// Comment lines skipped so far.
+    comments: u64,
 }
 
 impl<R: BufRead> LineReader<R> {
@@ -138,7 +145,13 @@ impl<R: BufRead> LineReader<R> {
             number: 0,
             file: file.to_string(),
             pending: 0,
+            comments: 0,
         }
+    }
+
+    /// Comment lines [`next_content_line`](Self::next_content_line) skipped so far.
+    pub fn comments(&self) -> u64 {
+        self.comments
     }
 
     /// The file name used in errors.
@@ -230,10 +243,11 @@ impl<R: BufRead> LineReader<R> {
     pub fn next_content_line(&mut self) -> Result<Option<Line<'_>>, Error> {
         loop {
             // Re-borrow per iteration: a skipped line's borrow ends before the next read.
-            let skip = match self.next_line()? {
+            let (skip, comment) = match self.next_line()? {
                 None => return Ok(None),
-                Some(l) => l.is_blank_or_comment(),
+                Some(l) => (l.is_blank_or_comment(), l.is_comment()),
             };
+            self.comments += u64::from(comment);
             if !skip {
                 return self.current_line().map(Some);
             }

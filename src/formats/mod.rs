@@ -145,6 +145,8 @@ pub struct SourceInfo {
     pub header_frames: Option<u64>,
     /// Entries per mask line as found in the file (68, 69, 169, 186, 188, 295, 296).
     pub mask_len: Option<usize>,
+    /// Comment lines (`#`) in the file.
+    pub comment_lines: u64,
 }
 
 /// What a reader returns: the animation, facts about the source, and warnings.

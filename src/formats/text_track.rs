@@ -499,6 +499,7 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
         );
     }
     let name = header.map(|h| h.name).unwrap_or_default();
+    source.comment_lines = lines.comments();
     Ok(Loaded {
         value: (name, builder.finish()),
         source,

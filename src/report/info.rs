@@ -4,6 +4,7 @@
 use serde::Serialize;
 
 use crate::anim::{BapAngleUnit, EXPRESSION_SLOTS, Track, TrackKind, VISEME_SLOTS};
+use crate::convention::{ConventionId, detect};
 use crate::load::LoadedFile;
 use crate::standard::bap::{BapKind, bap};
 use crate::standard::expression::expression;
@@ -66,6 +67,14 @@ pub struct FileInfo {
     pub name: String,
     pub header_frames: Option<u64>,
     pub mask_entries: Option<usize>,
+    /// The producer convention the file is read with (`crate::convention`).
+    pub convention: &'static str,
+    /// Why: the detection's evidence, or that `--convention` chose it.
+    pub convention_evidence: String,
+    /// Every convention the file's evidence allows.
+    pub convention_fits: Vec<&'static str>,
+    /// The BAP angle unit in effect.
+    pub bap_angle_unit: Option<&'static str>,
     pub face: Option<TrackInfo>,
     pub body: Option<TrackInfo>,
     /// For `.fba` streams.
@@ -194,8 +203,9 @@ fn body_notes(body: &TrackInfo, unit: BapAngleUnit, notes: &mut Vec<String>) {
             rad.to_degrees(),
         )),
         None if rotations => notes.push(format!(
-            "BAP angles read as {}; every joint rotation stays within 180 deg",
-            unit.name()
+            "BAP angles read as {} ({:.4e} rad per unit); every joint rotation stays within 180 deg",
+            unit.name(),
+            unit.radians_per_unit()
         )),
         None => {}
     }
@@ -232,11 +242,40 @@ fn stream_summary(s: &crate::load::StreamInfo) -> StreamSummary {
 }
 
 /// Computes the `info` report for one loaded file.
-pub fn file_info(f: &LoadedFile, unit: BapAngleUnit) -> FileInfo {
+///
+/// The convention is the one detected from the file unless `convention` forces one; the BAP
+/// angle unit is that convention's for the file's version unless `unit` overrides it.
+pub fn file_info(
+    f: &LoadedFile,
+    convention: Option<ConventionId>,
+    unit: Option<BapAngleUnit>,
+) -> FileInfo {
     let face = f.animation.face.as_ref().map(track_info);
     let body = f.animation.body.as_ref().map(track_info);
     let mut notes = Vec::new();
+    let found = detect(f);
+    let (id, evidence) = match convention {
+        Some(c) if c != found.convention => (
+            c,
+            format!("--convention; the file points to {}", found.line()),
+        ),
+        Some(c) => (c, format!("--convention; {}", found.evidence)),
+        None => {
+            if let Some(n) = &found.note {
+                notes.push(n.clone());
+            }
+            (found.convention, found.evidence.clone())
+        }
+    };
+    let c = id.convention();
+    let unit = unit.unwrap_or_else(|| c.bap_angle_unit.get(f.source.version.as_deref()));
     if let Some(b) = &body {
+        if !c.reads_bap {
+            notes.push(format!(
+                "{} plays faces only: the body is read with the overview's table",
+                c.player
+            ));
+        }
         body_notes(b, unit, &mut notes);
     }
     FileInfo {
@@ -246,6 +285,10 @@ pub fn file_info(f: &LoadedFile, unit: BapAngleUnit) -> FileInfo {
         name: f.animation.name.clone(),
         header_frames: f.source.header_frames,
         mask_entries: f.source.mask_len,
+        convention: id.name(),
+        convention_evidence: evidence,
+        convention_fits: found.fits.iter().map(|c| c.name()).collect(),
+        bap_angle_unit: body.as_ref().map(|_| unit.name()),
         face,
         body,
         stream: f.stream.as_ref().map(stream_summary),
@@ -272,6 +315,14 @@ impl FileInfo {
         }
         if let Some(n) = self.header_frames {
             let _ = writeln!(s, "  header   {n} frames");
+        }
+        let _ = writeln!(
+            s,
+            "  convention  {} ({})",
+            self.convention, self.convention_evidence
+        );
+        if self.convention_fits.len() > 1 {
+            let _ = writeln!(s, "  fits     {}", self.convention_fits.join(", "));
         }
         if let Some(st) = &self.stream {
             let q = |v: &[u8]| {

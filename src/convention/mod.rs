@@ -1,0 +1,204 @@
+//! Producer conventions: everything that turns a file's numbers into joint rotations, root motion
+//! and feature-point displacements, as the player its maker used read them.
+//!
+//! The overview fixes units and axes (`mpeg4`), but the public files were written for players that
+//! read them their own way: VREng divides its angles by 1745 or 555 to get degrees and composes
+//! each joint's rotations in its own order with its own signs; Greta turns every BAP
+//! counter-clockwise about the body axis. A [`Convention`] is that reading as data (the tables
+//! are in [`table`], each entry with its source); [`detect`] names the convention a file's own
+//! bytes point to (version token, mask length, header quirks), with the evidence; and
+//! [`Convention::pose_options`] turns a convention and a file version into the body reading the
+//! rig uses. The face side is a scale on FAP values per version.
+
+mod detect;
+pub mod table;
+
+pub use detect::{Detection, Reading, detect, detect_files};
+
+use crate::anim::BapAngleUnit;
+use crate::body::{JointTable, PoseOptions, RootTranslation};
+
+/// The conventions fbaview knows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum ConventionId {
+    /// The overview's own reading (the default for `.fba` and for files nothing identifies).
+    #[default]
+    Mpeg4,
+    /// Greta's players (C++ and Java) and writers.
+    Greta,
+    /// VREng's player (`philippedax/vreng`).
+    Vreng,
+    /// Xface's player (`.fap` only).
+    Xface,
+}
+
+impl ConventionId {
+    /// Every convention, in the order `info` lists them.
+    pub const ALL: [ConventionId; 4] = [
+        ConventionId::Mpeg4,
+        ConventionId::Greta,
+        ConventionId::Vreng,
+        ConventionId::Xface,
+    ];
+
+    /// The convention's table entry.
+    pub fn convention(self) -> &'static Convention {
+        table::get(self)
+    }
+
+    /// The name used on the command line and in `info`.
+    pub fn name(self) -> &'static str {
+        self.convention().name
+    }
+}
+
+impl std::fmt::Display for ConventionId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ConventionId {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        ConventionId::ALL
+            .into_iter()
+            .find(|c| c.name() == s)
+            .ok_or_else(|| {
+                let names: Vec<&str> = ConventionId::ALL.iter().map(|c| c.name()).collect();
+                format!("unknown convention `{s}` (expected {})", names.join(", "))
+            })
+    }
+}
+
+/// A value that depends on the header's version token.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ByVersion<T: 'static> {
+    /// `(version, value)`: the first whose version equals the header's wins.
+    pub versions: &'static [(&'static str, T)],
+    /// For any other version, and for files without a header.
+    pub otherwise: T,
+}
+
+impl<T: Copy> ByVersion<T> {
+    /// The value for `version`.
+    pub fn get(&self, version: Option<&str>) -> T {
+        version
+            .and_then(|v| self.versions.iter().find(|(k, _)| *k == v.trim()))
+            .map_or(self.otherwise, |(_, t)| *t)
+    }
+}
+
+/// One producer's reading of BAP and FAP values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Convention {
+    /// Which convention.
+    pub id: ConventionId,
+    /// The name on the command line (`mpeg4`, `greta`, `vreng`, `xface`).
+    pub name: &'static str,
+    /// Whose reading it is, in a few words (`VREng's player`).
+    pub player: &'static str,
+    /// Where the reading is written: the producer's file and function, or the overview's section.
+    pub source: &'static str,
+    /// Unit of rotational BAP values, by header version.
+    pub bap_angle_unit: ByVersion<BapAngleUnit>,
+    /// Joints, axes, signs and composition order.
+    pub bap_joints: JointTable,
+    /// Root translation unit and axes.
+    pub bap_translation: RootTranslation,
+    /// Factor applied to FAP values before they move the face, by header version.
+    pub fap_scale: ByVersion<f32>,
+    /// `(from, to)` FAP numbers, applied in order to each frame: where FAP `to` is 0 and FAP
+    /// `from` is not, `to` takes `from`'s value (Xface's inner/outer lip copies).
+    pub fap_copies: &'static [(u8, u8)],
+    /// Whether the convention reads `.bap` files (Xface plays faces only).
+    pub reads_bap: bool,
+}
+
+impl Convention {
+    /// Applies the face reading to one frame's FAP values (FAP n at `faps[n - 1]`).
+    pub fn read_faps(&self, version: Option<&str>, faps: &mut [f32]) {
+        let k = self.fap_scale.get(version);
+        if k != 1.0 {
+            faps.iter_mut().for_each(|v| *v *= k);
+        }
+        for &(from, to) in self.fap_copies {
+            let (f, t) = (usize::from(from) - 1, usize::from(to) - 1);
+            if let (Some(&vf), Some(&vt)) = (faps.get(f), faps.get(t))
+                && vt == 0.0
+                && vf != 0.0
+            {
+                faps[t] = vf;
+            }
+        }
+    }
+
+    /// The body reading for a file with header version `version`.
+    pub fn pose_options(&self, version: Option<&str>) -> PoseOptions {
+        PoseOptions {
+            joints: self.bap_joints,
+            angle_unit: self.bap_angle_unit.get(version),
+            translation: self.bap_translation,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_parse_and_round_trip() {
+        for c in ConventionId::ALL {
+            assert_eq!(c.name().parse::<ConventionId>(), Ok(c));
+            assert_eq!(c.convention().id, c);
+        }
+        assert!("visage".parse::<ConventionId>().is_err());
+        assert_eq!(ConventionId::default(), ConventionId::Mpeg4);
+    }
+
+    #[test]
+    fn mpeg4_is_the_default_reading() {
+        assert_eq!(
+            ConventionId::Mpeg4.convention().pose_options(Some("3.1")),
+            PoseOptions::default()
+        );
+    }
+
+    #[test]
+    fn vreng_units_follow_the_version() {
+        let v = ConventionId::Vreng.convention();
+        assert_eq!(
+            v.pose_options(Some("3.1")).angle_unit,
+            BapAngleUnit::Deg1745
+        );
+        assert_eq!(v.pose_options(Some("3.2")).angle_unit, BapAngleUnit::Deg555);
+        assert_eq!(v.fap_scale.get(Some("2.0")), 1.0 / 20.0);
+        assert_eq!(v.fap_scale.get(Some("2.1")), 1.0);
+        let m = ConventionId::Mpeg4.convention();
+        assert_eq!(m.pose_options(Some("3.2")).angle_unit, BapAngleUnit::Rad1e5);
+    }
+
+    #[test]
+    fn xface_copies_outer_lip_values_onto_unset_inner_ones() {
+        let x = ConventionId::Xface.convention();
+        let mut faps = [0.0f32; 68];
+        faps[51] = -300.0; // raise_b_midlip_o (52)
+        faps[4] = 0.0; // raise_b_midlip (5) unset
+        faps[11] = 40.0; // raise_l_cornerlip (12) -> raise_l_cornerlip_o (59)
+        faps[58] = 0.0;
+        x.read_faps(Some("2.1"), &mut faps);
+        assert_eq!(faps[4], -300.0);
+        assert_eq!(faps[58], 40.0);
+        // One way only for the corners: 59 does not copy back onto 12.
+        let mut faps = [0.0f32; 68];
+        faps[58] = 25.0;
+        x.read_faps(None, &mut faps);
+        assert_eq!(faps[11], 0.0);
+        let mut faps = [10.0f32; 68];
+        ConventionId::Vreng
+            .convention()
+            .read_faps(Some("2.0"), &mut faps);
+        assert!(faps.iter().all(|v| *v == 0.5));
+    }
+}
