@@ -165,10 +165,6 @@ struct ViewArgs {
     /// Window size WxH (logical pixels).
     #[arg(long)]
     size: Option<Size>,
-    /// Producer convention for every file (default: detected from each file; the inspector
-    /// switches it live).
-    #[arg(long)]
-    convention: Option<ConventionId>,
     /// Close after this many frames and print frame-time statistics (benchmarks, smoke tests).
     #[arg(long)]
     exit_after_frames: Option<u64>,
