@@ -9,7 +9,7 @@ use crate::avatar::rig::AvatarPose;
 use crate::avatar::skin::{skin_point, skin_positions};
 use crate::avatar::{Avatar, AvatarError, AvatarRig, FpVertex};
 use crate::body::PoseOptions;
-use crate::convention::Reading;
+use crate::convention::{FapReading, Reading};
 use crate::face::{FaceDeform, FaceError, FaceRig};
 use crate::standard::NUM_FAPS;
 
@@ -23,8 +23,10 @@ pub struct Character {
     /// Its face, when the model binds the feature points.
     pub face: Result<FaceRig, FaceError>,
     /// The producer conventions the frames are read with (`crate::convention`): the body's is
-    /// built into `rig`, the face's applied to each frame's FAP values.
-    pub reading: Reading,
+    /// built into `rig`, the face's is `faps`.
+    reading: Reading,
+    /// `reading`'s face reading, resolved once (it runs on every posed frame).
+    faps: FapReading,
 }
 
 /// One posed frame.
@@ -39,37 +41,42 @@ pub struct Posed {
 impl Character {
     /// Binds `avatar` with the given BAP reading options (FAPs read as the overview does).
     pub fn new(avatar: Avatar, options: PoseOptions) -> Character {
-        let rig = AvatarRig::new(&avatar, options);
         let face = FaceRig::new(&avatar);
-        Character {
-            avatar,
-            rig,
-            face,
-            reading: Reading::default(),
-        }
+        Character::assemble(avatar, face, Reading::default(), Some(options))
     }
 
     /// Binds `avatar` to play files read with `reading` (its body options, unless `options`
     /// overrides them).
     pub fn with_reading(avatar: Avatar, reading: Reading, options: Option<PoseOptions>) -> Self {
-        let mut c = Character::new(avatar, options.unwrap_or_else(|| reading.pose_options()));
-        c.reading = reading;
-        c
+        let face = FaceRig::new(&avatar);
+        Character::assemble(avatar, face, reading, options)
     }
 
-    /// The same avatar read with other conventions (a new body rig; the meshes are shared by
-    /// clone).
+    /// The same avatar read with other conventions: a new body rig, the face rig kept.
     pub fn reread(&self, reading: Reading, options: Option<PoseOptions>) -> Self {
-        let rig = AvatarRig::new(
-            &self.avatar,
-            options.unwrap_or_else(|| reading.pose_options()),
-        );
+        Character::assemble(self.avatar.clone(), self.face.clone(), reading, options)
+    }
+
+    fn assemble(
+        avatar: Avatar,
+        face: Result<FaceRig, FaceError>,
+        reading: Reading,
+        options: Option<PoseOptions>,
+    ) -> Self {
+        let rig = AvatarRig::new(&avatar, options.unwrap_or_else(|| reading.pose_options()));
+        let faps = reading.fap_reading();
         Character {
-            avatar: self.avatar.clone(),
+            avatar,
             rig,
-            face: self.face.clone(),
+            face,
             reading,
+            faps,
         }
+    }
+
+    /// The producer conventions the frames are read with.
+    pub fn reading(&self) -> &Reading {
+        &self.reading
     }
 
     /// The embedded default avatar.
@@ -93,11 +100,11 @@ impl Character {
     pub fn pose_into(&self, frame: &Frame, out: &mut Posed) {
         if let Ok(f) = &self.face {
             let mut read: [f32; NUM_FAPS];
-            let faps = if self.reading.faps_as_written() {
+            let faps = if self.faps.is_as_written() {
                 &frame.faps
             } else {
                 read = frame.faps;
-                self.reading.read_faps(&mut read);
+                self.faps.apply(&mut read);
                 &read
             };
             f.deform(faps, &frame.viseme, &frame.expression, &mut out.deform);

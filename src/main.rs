@@ -549,13 +549,10 @@ struct ConventionArgs {
 }
 
 impl ConventionArgs {
-    /// The conventions of `files` (detected unless forced).
-    fn reading(self, files: &[LoadedFile]) -> Reading {
-        convention::detect_files(files, self.convention)
-    }
-
-    /// The body options for `reading` with the overrides applied.
-    fn pose_options(self, reading: &Reading) -> PoseOptions {
+    /// The conventions of `files` (detected unless forced) and the body options they give,
+    /// with the overrides applied.
+    fn resolve(self, files: &[LoadedFile]) -> (Reading, PoseOptions) {
+        let reading = convention::detect_files(files, self.convention);
         let mut o = reading.pose_options();
         if let Some(s) = self.bap_signs {
             o = o.with_signs(s);
@@ -563,7 +560,7 @@ impl ConventionArgs {
         if let Some(u) = self.bap_angle_unit {
             o.angle_unit = u;
         }
-        o
+        (reading, o)
     }
 
     /// Whether any BAP override is given.
@@ -599,7 +596,8 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             bap_steps: a.reading.bap_steps,
         },
     )?;
-    let character = load_character(a.model.as_deref(), &loaded, a.reading.conventions)?;
+    let (reading, pose) = a.reading.conventions.resolve(&loaded);
+    let character = load_character(a.model.as_deref(), reading, pose)?;
     let anim = if a.files.is_empty() {
         None
     } else {
@@ -726,23 +724,21 @@ fn convert_gltf(
     if epf.is_some() {
         return Err(bad_input("--epf applies only to .fba output".into()));
     }
-    let loaded = load_files(inputs, &LoadOptions { bap_steps })?;
-    let anim = load::combine(&loaded)?;
-    let character = load_character(model, &loaded, conventions)?;
+    let (loaded, anim) = load_inputs(inputs, &LoadOptions { bap_steps })?;
+    let (reading, pose) = conventions.resolve(&loaded);
+    let character = load_character(model, reading, pose)?;
     fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(|e| Failure {
         bad_input: e.is_bad_input(),
         error: e.into(),
     })
 }
 
-/// The avatar of `--model`, or the embedded one, reading `files` with their conventions.
+/// The avatar of `--model`, or the embedded one, reading files with `reading` and `pose`.
 fn load_character(
     model: Option<&Path>,
-    files: &[LoadedFile],
-    conventions: ConventionArgs,
+    reading: Reading,
+    pose: PoseOptions,
 ) -> Result<Character, Failure> {
-    let reading = conventions.reading(files);
-    let pose = conventions.pose_options(&reading);
     let avatar = match model {
         Some(m) => Avatar::from_path(m).map_err(|e| bad_input(e.to_string()))?,
         None => Avatar::default_avatar().map_err(|e| internal(e.into()))?,
@@ -761,9 +757,8 @@ fn convert_bvh(
     if epf.is_some() {
         return Err(bad_input("--epf applies only to .fba output".into()));
     }
-    let loaded = load_files(inputs, &LoadOptions { bap_steps })?;
-    let anim = load::combine(&loaded)?;
-    let rig = PoseRig::full(conventions.pose_options(&conventions.reading(&loaded)));
+    let (loaded, anim) = load_inputs(inputs, &LoadOptions { bap_steps })?;
+    let rig = PoseRig::full(conventions.resolve(&loaded).1);
     fbaview::export::bvh::write_bvh_file(&anim, &rig, output).map_err(|e| Failure {
         bad_input: e.is_bad_input(),
         error: e.into(),
@@ -786,11 +781,9 @@ fn pose(
             bap_steps: reading.bap_steps,
         },
     )?;
-    let conventions = reading.conventions;
-    let found = conventions.reading(&loaded);
-    let opts = conventions.pose_options(&found);
+    let (found, opts) = reading.conventions.resolve(&loaded);
     let rig = PoseRig::new(skeleton, opts);
-    let character = load_character(model, &loaded, conventions)?;
+    let character = load_character(model, found.clone(), opts)?;
     let mut frame_values = Animation::default().frame(0);
     let baps = if files.is_empty() {
         [0.0; fbaview::standard::NUM_BAPS]
@@ -894,7 +887,17 @@ fn empty_loaded() -> LoadedFile {
 }
 
 fn load_animation(files: &[PathBuf], opts: &LoadOptions) -> Result<Animation, Failure> {
-    Ok(load::combine(&load_files(files, opts)?)?)
+    Ok(load_inputs(files, opts)?.1)
+}
+
+/// Loads files and combines them into one animation.
+fn load_inputs(
+    files: &[PathBuf],
+    opts: &LoadOptions,
+) -> Result<(Vec<LoadedFile>, Animation), Failure> {
+    let loaded = load_files(files, opts)?;
+    let anim = load::combine(&loaded)?;
+    Ok((loaded, anim))
 }
 
 /// Loads files (warnings to stderr); a broken `.fba` stream fails.

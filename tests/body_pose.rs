@@ -710,18 +710,8 @@ fn cli_pose_json_and_text() {
     );
     let p = rig.pose(&anim.frame(20).baps);
     let i = rig.skeleton().index_of("r_wrist").unwrap();
-    let got: Vec<f32> = v["joints"]["r_wrist"]["p"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap() as f32)
-        .collect();
-    close(
-        Vec3::from_slice(&got),
-        p.positions[i],
-        1e-6,
-        "r_wrist over the CLI",
-    );
+    let got = common::json_vec3(&v["joints"]["r_wrist"]["p"]);
+    close(got, p.positions[i], 1e-6, "r_wrist over the CLI");
     // Text table.
     let (code, out, _) = run(&["pose", hi, "--frame", "3", "--convention", "mpeg4"]);
     assert_eq!(code, Some(0));

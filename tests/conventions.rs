@@ -319,16 +319,8 @@ fn the_cli_names_and_overrides_the_convention() {
         let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
         let (rig, poses) = poses("hi.bap", over);
         let want = at(&rig, &poses[20], "r_wrist");
-        let got: Vec<f32> = v["joints"]["r_wrist"]["p"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap() as f32)
-            .collect();
-        assert!(
-            Vec3::from_slice(&got).distance(want) < 1e-5,
-            "{got:?} {want}"
-        );
+        let got = common::json_vec3(&v["joints"]["r_wrist"]["p"]);
+        assert!(got.distance(want) < 1e-5, "{got:?} {want}");
     }
     let (code, _, err) = common::run(&["info", hi, "--convention", "visage"]);
     assert_eq!(code, 2);

@@ -337,7 +337,7 @@ fn exercise_file(lf: &LoadedFile) {
     // Detection and the conventions' readings never panic on any input.
     let reading = fbaview::convention::detect_files(std::slice::from_ref(lf), None);
     let mut faps = anim.sample(0.0).faps;
-    reading.read_faps(&mut faps);
+    reading.fap_reading().apply(&mut faps);
     let _ = fbaview::body::PoseRig::full(reading.pose_options()).pose(&anim.sample(0.0).baps);
     let range = FrameRange {
         first: 0,

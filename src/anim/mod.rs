@@ -273,14 +273,6 @@ pub enum BapAngleUnit {
 }
 
 impl BapAngleUnit {
-    /// Every unit, for listings.
-    pub const ALL: [BapAngleUnit; 4] = [
-        BapAngleUnit::Rad1e5,
-        BapAngleUnit::PiRad1e5,
-        BapAngleUnit::Deg1745,
-        BapAngleUnit::Deg555,
-    ];
-
     /// Radians per file unit.
     pub fn radians_per_unit(self) -> f64 {
         use std::f64::consts::PI;

@@ -88,19 +88,12 @@ pub struct RootTranslation {
 }
 
 impl RootTranslation {
-    /// The overview's reading: millimetres along the table's axes (181 = +Y, 182 = +X,
-    /// 183 = +Z).
-    pub fn standard() -> Self {
-        let axis = |n: u16| {
-            bap(n)
-                .and_then(|b| b.axis_greta)
-                .unwrap_or(SignedAxis::POS_Y)
-        };
-        RootTranslation {
-            metres_per_unit: 1e-3,
-            axes: [axis(181), axis(182), axis(183)],
-        }
-    }
+    /// The overview's reading: millimetres along the BAP table's axes (181 vertical = +Y,
+    /// 182 lateral = +X, 183 frontal = +Z; `BapDef::axis_greta`, checked by a test).
+    pub const MILLIMETRES: RootTranslation = RootTranslation {
+        metres_per_unit: 1e-3,
+        axes: [SignedAxis::POS_Y, SignedAxis::POS_X, SignedAxis::POS_Z],
+    };
 }
 
 /// How BAP values are read: everything a producer convention decides for the body.
@@ -127,7 +120,7 @@ impl PoseOptions {
         PoseOptions {
             joints: JointTable::Standard { signs, order },
             angle_unit: BapAngleUnit::default(),
-            translation: RootTranslation::standard(),
+            translation: RootTranslation::MILLIMETRES,
         }
     }
 
@@ -420,14 +413,17 @@ impl PoseRig {
         let Some(rj) = self.joints.get(j) else {
             return Vec3::ZERO;
         };
-        match &self.factors[rj.factors.0 as usize..rj.factors.1 as usize] {
-            [] => Vec3::ZERO,
-            [f] if f.zyx_angles(baps).is_some() => f.zyx_angles(baps).unwrap_or_default(),
-            _ => {
-                let (z, y, x) = self.local_rotation_of(rj, baps).to_euler(EulerRot::ZYX);
-                Vec3::new(z, y, x)
-            }
+        let factors = &self.factors[rj.factors.0 as usize..rj.factors.1 as usize];
+        if factors.is_empty() {
+            return Vec3::ZERO;
         }
+        if let [f] = factors
+            && let Some(angles) = f.zyx_angles(baps)
+        {
+            return angles;
+        }
+        let (z, y, x) = self.local_rotation_of(rj, baps).to_euler(EulerRot::ZYX);
+        Vec3::new(z, y, x)
     }
 
     /// Indices of the BAPs (0-based slots) that move joint `j`, including folded ones.
@@ -475,6 +471,15 @@ mod tests {
             assert_eq!(*s, i < 180 || (183..186).contains(&i), "BAP {}", i + 1);
         }
         assert_eq!(rig.translation.len(), 3);
+    }
+
+    #[test]
+    fn millimetres_run_along_the_table_axes() {
+        for (n, a) in (181..=183u16).zip(RootTranslation::MILLIMETRES.axes) {
+            let def = bap(n).unwrap();
+            assert_eq!(def.kind, BapKind::Translation);
+            assert_eq!(def.axis_greta, Some(a), "BAP {n}");
+        }
     }
 
     #[test]

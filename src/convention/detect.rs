@@ -174,18 +174,9 @@ impl Reading {
             .pose_options(self.body.1.as_deref())
     }
 
-    /// Applies the face reading to one frame's FAP values.
-    pub fn read_faps(&self, faps: &mut [f32]) {
-        self.face
-            .0
-            .convention()
-            .read_faps(self.face.1.as_deref(), faps);
-    }
-
-    /// Whether the face reading leaves values as they are.
-    pub fn faps_as_written(&self) -> bool {
-        let c = self.face.0.convention();
-        c.fap_copies.is_empty() && c.fap_scale.get(self.face.1.as_deref()) == 1.0
+    /// The face reading, resolved for the face file's version.
+    pub fn fap_reading(&self) -> super::FapReading {
+        self.face.0.convention().fap_reading(self.face.1.as_deref())
     }
 }
 

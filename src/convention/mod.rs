@@ -115,14 +115,34 @@ pub struct Convention {
     pub reads_bap: bool,
 }
 
-impl Convention {
-    /// Applies the face reading to one frame's FAP values (FAP n at `faps[n - 1]`).
-    pub fn read_faps(&self, version: Option<&str>, faps: &mut [f32]) {
-        let k = self.fap_scale.get(version);
-        if k != 1.0 {
-            faps.iter_mut().for_each(|v| *v *= k);
+/// A convention's face reading resolved for one header version: what [`FapReading::apply`] does
+/// to each frame's FAP values.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FapReading {
+    /// Factor on every value.
+    pub scale: f32,
+    /// [`Convention::fap_copies`].
+    pub copies: &'static [(u8, u8)],
+}
+
+impl FapReading {
+    /// Values as written (the overview's reading).
+    pub const AS_WRITTEN: FapReading = FapReading {
+        scale: 1.0,
+        copies: &[],
+    };
+
+    /// Whether [`apply`](Self::apply) leaves every value as it is.
+    pub fn is_as_written(&self) -> bool {
+        self.scale == 1.0 && self.copies.is_empty()
+    }
+
+    /// Applies the reading to one frame's FAP values (FAP n at `faps[n - 1]`).
+    pub fn apply(&self, faps: &mut [f32]) {
+        if self.scale != 1.0 {
+            faps.iter_mut().for_each(|v| *v *= self.scale);
         }
-        for &(from, to) in self.fap_copies {
+        for &(from, to) in self.copies {
             let (f, t) = (usize::from(from) - 1, usize::from(to) - 1);
             if let (Some(&vf), Some(&vt)) = (faps.get(f), faps.get(t))
                 && vt == 0.0
@@ -131,6 +151,21 @@ impl Convention {
                 faps[t] = vf;
             }
         }
+    }
+}
+
+impl Convention {
+    /// The face reading for a file with header version `version`.
+    pub fn fap_reading(&self, version: Option<&str>) -> FapReading {
+        FapReading {
+            scale: self.fap_scale.get(version),
+            copies: self.fap_copies,
+        }
+    }
+
+    /// Applies the face reading to one frame's FAP values (FAP n at `faps[n - 1]`).
+    pub fn read_faps(&self, version: Option<&str>, faps: &mut [f32]) {
+        self.fap_reading(version).apply(faps);
     }
 
     /// The body reading for a file with header version `version`.

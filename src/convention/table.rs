@@ -33,13 +33,6 @@ const BAPU: ByVersion<BapAngleUnit> = ByVersion {
     otherwise: BapAngleUnit::Rad1e5,
 };
 
-/// The root translation in millimetres along the table axes (overview §3; Greta reads `/1000f`,
-/// visage divides by 1000, `body-and-face.md` §2.1).
-const MILLIMETRES: RootTranslation = RootTranslation {
-    metres_per_unit: 1e-3,
-    axes: [SignedAxis::POS_Y, SignedAxis::POS_X, SignedAxis::POS_Z],
-};
-
 /// The overview's reading. Units: BAPU = 1e-5 rad, translations in mm (§3). Axes: the table of
 /// `body-and-face.md` §2.3; signs: the visage SDK column with the hand signs argued in
 /// `docs/FORMATS.md` (§2.4). Order: [`ORDER_ZXY`], twisting and torsion about the segment's own
@@ -55,7 +48,7 @@ pub const MPEG4: Convention = Convention {
         signs: SignPreset::Visage,
         order: ORDER_ZXY,
     },
-    bap_translation: MILLIMETRES,
+    bap_translation: RootTranslation::MILLIMETRES,
     fap_scale: FAP_AS_WRITTEN,
     fap_copies: &[],
     reads_bap: true,
@@ -76,7 +69,7 @@ pub const GRETA: Convention = Convention {
         signs: SignPreset::Greta,
         order: ORDER_ZYX,
     },
-    bap_translation: MILLIMETRES,
+    bap_translation: RootTranslation::MILLIMETRES,
     fap_scale: FAP_AS_WRITTEN,
     fap_copies: &[],
     reads_bap: true,
@@ -90,15 +83,10 @@ pub const XFACE: Convention = Convention {
     name: "xface",
     player: "Xface's player",
     source: "copperdong/Xface XFace/src/XFace/FapFile.cpp FAPFile::scaleFAPVect, adjustFAPs",
-    bap_angle_unit: BAPU,
-    bap_joints: JointTable::Standard {
-        signs: SignPreset::Visage,
-        order: ORDER_ZXY,
-    },
-    bap_translation: MILLIMETRES,
-    fap_scale: FAP_AS_WRITTEN,
     fap_copies: XFACE_LIP_COPIES,
     reads_bap: false,
+    // Xface plays no body: a .bap read under it gets the overview's reading.
+    ..MPEG4
 };
 
 /// VREng's player (philippedax/vreng): `src/model/bap.cpp` `Bap::set` (angles: version 3.1

@@ -18,17 +18,18 @@ pub struct Line<'a> {
 }
 
 impl<'a> Line<'a> {
-    /// True for a blank line or a comment line (first non-blank byte `#`).
-    pub fn is_blank_or_comment(&self) -> bool {
+    /// Whether the line is blank, a comment (first non-blank byte `#`) or content.
+    fn kind(&self) -> LineKind {
         match self.bytes.iter().find(|b| !is_space(**b)) {
-            None => true,
-            Some(b) => *b == b'#',
+            None => LineKind::Blank,
+            Some(b'#') => LineKind::Comment,
+            Some(_) => LineKind::Content,
         }
     }
 
-    /// True for a comment line (first non-blank byte `#`).
-    pub fn is_comment(&self) -> bool {
-        self.bytes.iter().find(|b| !is_space(**b)) == Some(&b'#')
+    /// True for a blank line or a comment line.
+    pub fn is_blank_or_comment(&self) -> bool {
+        self.kind() != LineKind::Content
     }
 
     /// The whitespace-separated tokens of the line with their 1-based columns.
@@ -52,6 +53,14 @@ impl<'a> Line<'a> {
     pub fn end_pos(&self) -> Pos {
         self.pos(self.bytes.len() + 1)
     }
+}
+
+/// What a line holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum LineKind {
+    Blank,
+    Comment,
+    Content,
 }
 
 /// Whitespace as the formats use it: space, tab, CR, vertical tab, form feed.
@@ -243,11 +252,12 @@ impl<R: BufRead> LineReader<R> {
     pub fn next_content_line(&mut self) -> Result<Option<Line<'_>>, Error> {
         loop {
             // Re-borrow per iteration: a skipped line's borrow ends before the next read.
-            let (skip, comment) = match self.next_line()? {
+            let kind = match self.next_line()? {
                 None => return Ok(None),
-                Some(l) => (l.is_blank_or_comment(), l.is_comment()),
+                Some(l) => l.kind(),
             };
-            self.comments += u64::from(comment);
+            let skip = kind != LineKind::Content;
+            self.comments += u64::from(kind == LineKind::Comment);
             if !skip {
                 return self.current_line().map(Some);
             }

@@ -48,3 +48,14 @@ pub fn run(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// A JSON array of three numbers (`pose --json`'s `"p"`) as a vector.
+pub fn json_vec3(v: &serde_json::Value) -> glam::Vec3 {
+    let a: Vec<f32> = v
+        .as_array()
+        .unwrap_or_else(|| panic!("not an array: {v}"))
+        .iter()
+        .map(|x| x.as_f64().expect("a number") as f32)
+        .collect();
+    glam::Vec3::from_slice(&a)
+}
