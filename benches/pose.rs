@@ -2,11 +2,14 @@
 //!
 //! `cargo bench --bench pose`. Target: ≤ 5 µs per frame for all 87 joints. The frame sets every
 //! standard BAP (1–186) to a non-zero value, the worst case: no rotation is skipped as zero.
+//! The `mpeg4` reading (`Rz·Rx·Ry`), Greta's (`Rz·Ry·Rx`, the composition the old closed-form
+//! code computed), VREng's listed table, and the reduced skeletons.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
+use fbaview::convention::ConventionId;
 use fbaview::standard::NUM_BAPS;
 
 fn every_bap_set() -> [f32; NUM_BAPS] {
@@ -26,21 +29,23 @@ fn every_bap_set() -> [f32; NUM_BAPS] {
 fn pose(c: &mut Criterion) {
     let baps = every_bap_set();
     let mut g = c.benchmark_group("pose");
-    for (name, skeleton, signs) in [
-        ("full_87_visage", Skeleton::full(), SignPreset::Visage),
-        ("full_87_greta", Skeleton::full(), SignPreset::Greta),
+    let visage = PoseOptions::default().with_signs(SignPreset::Visage);
+    for (name, skeleton, options) in [
+        ("full_87_visage", Skeleton::full(), visage),
         (
-            "loa2_71_folded",
-            Skeleton::loa(2).expect("LOA 2"),
-            SignPreset::Visage,
+            "full_87_greta",
+            Skeleton::full(),
+            ConventionId::Greta.convention().pose_options(None),
         ),
         (
-            "loa1_18_folded",
-            Skeleton::loa(1).expect("LOA 1"),
-            SignPreset::Visage,
+            "full_87_vreng",
+            Skeleton::full(),
+            ConventionId::Vreng.convention().pose_options(Some("3.2")),
         ),
+        ("loa2_71_folded", Skeleton::loa(2).expect("LOA 2"), visage),
+        ("loa1_18_folded", Skeleton::loa(1).expect("LOA 1"), visage),
     ] {
-        let rig = PoseRig::new(skeleton, PoseOptions::default().with_signs(signs));
+        let rig = PoseRig::new(skeleton, options);
         let mut out = rig.new_pose();
         g.bench_function(name, |b| {
             b.iter(|| {

@@ -152,20 +152,25 @@ impl Term {
         if a.is_finite() { a } else { 0.0 }
     }
 
-    /// The rotation, from the half-angle sine and cosine (identity for a zero angle).
+    /// The half-angle sine and cosine (`(0, 1)` for a zero angle, without calling `sin_cos`).
     #[inline]
-    fn quat(self, baps: &[f32; NUM_BAPS]) -> Quat {
+    fn half_sin_cos(self, baps: &[f32; NUM_BAPS]) -> (f32, f32) {
         match self.angle(baps) {
-            0.0 => Quat::IDENTITY,
-            a => {
-                let (s, c) = (a * 0.5).sin_cos();
-                match self.axis {
-                    Axis::X => Quat::from_xyzw(s, 0.0, 0.0, c),
-                    Axis::Y => Quat::from_xyzw(0.0, s, 0.0, c),
-                    Axis::Z => Quat::from_xyzw(0.0, 0.0, s, c),
-                }
-            }
+            0.0 => (0.0, 1.0),
+            a => (a * 0.5).sin_cos(),
         }
+    }
+}
+
+/// `q · (c + s·e)` for the unit quaternion of a rotation about one body axis (`e` = i, j or k),
+/// written out: 8 multiplications instead of a general quaternion product's 16.
+#[inline]
+fn mul_axis(q: Quat, axis: Axis, s: f32, c: f32) -> Quat {
+    let (x, y, z, w) = (q.x, q.y, q.z, q.w);
+    match axis {
+        Axis::X => Quat::from_xyzw(x * c + w * s, y * c + z * s, z * c - y * s, w * c - x * s),
+        Axis::Y => Quat::from_xyzw(x * c - z * s, y * c + w * s, z * c + x * s, w * c - y * s),
+        Axis::Z => Quat::from_xyzw(x * c + y * s, y * c - x * s, z * c + w * s, w * c - z * s),
     }
 }
 
@@ -196,12 +201,23 @@ impl Factor {
         Some(v)
     }
 
-    /// The rotation as a quaternion.
+    /// The rotation as a quaternion: the axis rotations multiplied out in order, outermost
+    /// first.
     #[inline]
     fn quat(&self, baps: &[f32; NUM_BAPS]) -> Quat {
-        let mut q = Quat::IDENTITY;
-        for t in self.terms.iter().flatten() {
-            q *= t.quat(baps);
+        let mut terms = self.terms.iter().flatten();
+        let Some(first) = terms.next() else {
+            return Quat::IDENTITY;
+        };
+        let (s, c) = first.half_sin_cos(baps);
+        let mut q = match first.axis {
+            Axis::X => Quat::from_xyzw(s, 0.0, 0.0, c),
+            Axis::Y => Quat::from_xyzw(0.0, s, 0.0, c),
+            Axis::Z => Quat::from_xyzw(0.0, 0.0, s, c),
+        };
+        for t in terms {
+            let (s, c) = t.half_sin_cos(baps);
+            q = mul_axis(q, t.axis, s, c);
         }
         q
     }
@@ -471,6 +487,16 @@ mod tests {
             assert_eq!(*s, i < 180 || (183..186).contains(&i), "BAP {}", i + 1);
         }
         assert_eq!(rig.translation.len(), 3);
+    }
+
+    #[test]
+    fn mul_axis_is_the_quaternion_product() {
+        let q = Quat::from_euler(EulerRot::ZXY, 0.4, -1.2, 2.3);
+        for (axis, a) in [(Axis::X, 0.7f32), (Axis::Y, -1.9), (Axis::Z, 2.8)] {
+            let (s, c) = (a * 0.5).sin_cos();
+            let want = q * Quat::from_axis_angle(axis.unit(), a);
+            assert!(mul_axis(q, axis, s, c).abs_diff_eq(want, 1e-6), "{axis:?}");
+        }
     }
 
     #[test]
