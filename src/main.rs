@@ -156,6 +156,10 @@ struct ViewArgs {
     /// Show the frame-time overlay (F3).
     #[arg(long)]
     stats: bool,
+    /// Producer convention for every file: mpeg4, greta, vreng or xface (default: the one
+    /// each file points to; the inspector shows it and switches it per track).
+    #[arg(long)]
+    convention: Option<ConventionId>,
     /// Camera preset to start with: front, side or face.
     #[arg(long, value_parser = ["front", "side", "face"])]
     camera: Option<String>,
@@ -464,6 +468,7 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
             "off" => fbaview::ui::Antialiasing::Off,
             _ => fbaview::ui::Antialiasing::Always,
         }),
+        convention: a.convention,
     })
     .map_err(|e| internal(anyhow::anyhow!(e)))
 }

@@ -2,6 +2,8 @@
 //! keys, scrubbing, loading errors, and snapshot images of the timeline and the inspector
 //! (`tests/snapshots/*.png`; `UPDATE_SNAPSHOTS=1` rewrites them).
 
+mod common;
+
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
 
@@ -574,4 +576,71 @@ fn i_and_o_set_the_play_range_and_its_edges_drag_on_the_ruler() {
     h.key_press(Key::Home);
     h.run_steps(1);
     assert_eq!(h.state().transport.frame(), 30);
+}
+
+/// The inspector names the convention each track plays with and the evidence, and choosing
+/// another in its combo box re-reads the file at once: VREng's `hi.bap` waves above the
+/// shoulder under the detected `vreng` and hangs low under `mpeg4` (`tests/conventions.rs` has
+/// the numbers).
+#[test]
+fn the_inspector_shows_the_convention_and_switches_it_live() {
+    use fbaview::convention::ConventionId;
+    let mut h = window(demo_app());
+    h.state_mut().open(vec![common::sample("hi.bap")]);
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(2);
+    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(
+        h.query_by_label_contains("vreng (version 3.2 with 186-entry masks: VREng's player)")
+            .is_some()
+    );
+    assert_eq!(h.state().reading().body.0, ConventionId::Vreng);
+    // The highest any wrist rises above its shoulder over the file, model units.
+    let highest_wrist = |app: &App| {
+        let c = &app.scene.as_ref().expect("character").character;
+        let joint = |name: &str| c.avatar.joint_for(name).expect(name);
+        let sides = [
+            (joint("l_wrist"), joint("l_shoulder")),
+            (joint("r_wrist"), joint("r_shoulder")),
+        ];
+        let mut posed = c.new_posed();
+        let mut highest = f32::MIN;
+        for i in 0..app.doc.animation.frame_count() {
+            c.pose_into(&app.doc.animation.frame(i), &mut posed);
+            let p = &posed.pose.positions;
+            for (w, s) in sides {
+                highest = highest.max(p[w].y - p[s].y);
+            }
+        }
+        highest
+    };
+    let units_per_metre = h
+        .state()
+        .scene
+        .as_ref()
+        .unwrap()
+        .character
+        .avatar
+        .units_per_metre;
+    let vreng = highest_wrist(h.state()) / units_per_metre;
+    assert!(vreng > 0.05, "a wrist {vreng} m above its shoulder");
+    // Choose mpeg4 for the body in the combo box.
+    h.get_by_role_and_label(egui::accesskit::Role::ComboBox, "Body (hi.bap)")
+        .click();
+    h.run_steps(2);
+    h.get_by_label("mpeg4").click();
+    h.run_steps(2);
+    let app = h.state();
+    assert_eq!(app.conventions.body, Some(ConventionId::Mpeg4));
+    assert_eq!(app.reading().body.0, ConventionId::Mpeg4);
+    assert_eq!(
+        app.scene.as_ref().unwrap().character.reading().body.0,
+        ConventionId::Mpeg4
+    );
+    let mpeg4 = highest_wrist(app) / units_per_metre;
+    assert!(mpeg4 < -0.3, "under mpeg4 the wrists stay {mpeg4} m below");
+    assert!(
+        h.query_by_label_contains("mpeg4 (chosen; the file points to vreng")
+            .is_some()
+    );
 }

@@ -36,6 +36,13 @@ fn view_checks_its_files_and_overlays() {
     let (code, _, err) = run(&["view", demo, "--overlays", "wireframe-ish"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown overlay"), "{err}");
+    let (code, _, err) = run(&["view", demo, "--convention", "blender"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("mpeg4, greta, vreng"), "{err}");
+    // A known convention parses and gets as far as the display check.
+    let (code, _, err) = run(&["view", demo, "--convention", "vreng"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.starts_with("fbaview: error:"), "{err}");
 }
 
 #[test]

@@ -180,22 +180,80 @@ impl Reading {
     }
 }
 
+/// One file's detection and the tracks it brings (what the viewer's inspector lists).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FileDetection {
+    /// The file's name as shown (its file name, or `demo`).
+    pub name: String,
+    /// It brings the face track.
+    pub face: bool,
+    /// It brings the body track.
+    pub body: bool,
+    /// Its header version.
+    pub version: Option<String>,
+    /// What its bytes point to.
+    pub detection: Detection,
+}
+
+/// The detection of each of `files`, in order.
+pub fn detect_each(files: &[LoadedFile]) -> Vec<FileDetection> {
+    files
+        .iter()
+        .map(|f| FileDetection {
+            name: f.path.file_name().map_or_else(
+                || f.animation.name.clone(),
+                |n| n.to_string_lossy().into_owned(),
+            ),
+            face: f.animation.face.is_some(),
+            body: f.animation.body.is_some(),
+            version: f.source.version.clone(),
+            detection: detect(f),
+        })
+        .collect()
+}
+
+/// Conventions chosen by the user per track, over what the files point to (`None`: detected).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Choice {
+    /// The face track's convention.
+    pub face: Option<ConventionId>,
+    /// The body track's convention.
+    pub body: Option<ConventionId>,
+}
+
+impl Choice {
+    /// The same convention for both tracks (`--convention`).
+    pub fn both(c: Option<ConventionId>) -> Self {
+        Choice { face: c, body: c }
+    }
+}
+
+impl Reading {
+    /// The reading of files detected as `files`, each track's convention replaced where
+    /// `choice` names one: the face from the last file that brings a face track, the body from
+    /// the last that brings a body track (as `load::combine` takes them).
+    pub fn of(files: &[FileDetection], choice: Choice) -> Reading {
+        let mut r = Reading::default();
+        for f in files {
+            let c = f.detection.convention;
+            if f.face {
+                r.face = (c, f.version.clone());
+            }
+            if f.body {
+                r.body = (c, f.version.clone());
+            }
+        }
+        if let Some(c) = choice.face {
+            r.face.0 = c;
+        }
+        if let Some(c) = choice.body {
+            r.body.0 = c;
+        }
+        r
+    }
+}
+
 /// The [`Reading`] of `files`, detected or forced by `over`.
 pub fn detect_files(files: &[LoadedFile], over: Option<ConventionId>) -> Reading {
-    let mut r = Reading::default();
-    for f in files {
-        let c = over.unwrap_or_else(|| detect(f).convention);
-        let v = f.source.version.clone();
-        if f.animation.face.is_some() {
-            r.face = (c, v.clone());
-        }
-        if f.animation.body.is_some() {
-            r.body = (c, v);
-        }
-    }
-    if let Some(c) = over {
-        r.face.0 = c;
-        r.body.0 = c;
-    }
-    r
+    Reading::of(&detect_each(files), Choice::both(over))
 }

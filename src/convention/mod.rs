@@ -13,7 +13,7 @@
 mod detect;
 pub mod table;
 
-pub use detect::{Detection, Reading, detect, detect_files};
+pub use detect::{Choice, Detection, FileDetection, Reading, detect, detect_each, detect_files};
 
 use crate::anim::BapAngleUnit;
 use crate::body::{JointTable, PoseOptions, RootTranslation};

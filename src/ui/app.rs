@@ -19,6 +19,7 @@ use super::stats::FrameStats;
 use super::transport::Transport;
 use crate::anim::Frame;
 use crate::character::{Character, Posed};
+use crate::convention::{Choice, Reading};
 use crate::render::ViewDirection;
 use crate::stage::{self, Overlays};
 
@@ -108,6 +109,9 @@ pub struct App {
     pub view: ViewOptions,
     /// Inspector settings.
     pub inspector: InspectorState,
+    /// The producer conventions the user chose per track over the detected ones (kept across
+    /// documents; [`App::set_conventions`]).
+    pub conventions: Choice,
     /// What the user picked in the 3D view.
     pub selection: Option<Pick>,
     /// The last load error (shown until dismissed or the next successful load).
@@ -175,6 +179,7 @@ impl App {
                 open: true,
                 ..InspectorState::default()
             },
+            conventions: Choice::default(),
             selection: None,
             error: None,
             stats: FrameStats::default(),
@@ -189,6 +194,7 @@ impl App {
             posed_for: None,
             framed_for: None,
         };
+        app.apply_reading();
         app.install_bounds();
         app.update_frame();
         app
@@ -240,8 +246,40 @@ impl App {
         self.posed_for = None;
         self.framed_for = None;
         self.inspector.plotted.clear();
+        self.apply_reading();
         self.install_bounds();
         self.update_frame();
+    }
+
+    /// The conventions the document plays with: what its files point to, each track replaced
+    /// where [`App::conventions`] names one.
+    pub fn reading(&self) -> Reading {
+        Reading::of(&self.doc.conventions, self.conventions)
+    }
+
+    /// Chooses the conventions per track (`None`: detected) and plays the document with them.
+    pub fn set_conventions(&mut self, choice: Choice) {
+        if choice == self.conventions {
+            return;
+        }
+        self.conventions = choice;
+        self.apply_reading();
+        self.install_bounds();
+        self.refresh_pose();
+    }
+
+    /// Rebinds the character when the reading changed (a new document or a new choice): the
+    /// body rig is rebuilt, the avatar and its face rig kept.
+    fn apply_reading(&mut self) {
+        let reading = self.reading();
+        let Some(s) = &mut self.scene else { return };
+        if *s.character.reading() == reading {
+            return;
+        }
+        s.character = Arc::new(s.character.reread(reading, None));
+        s.posed = s.character.new_posed();
+        s.neutral_face = s.posed.clone();
+        self.posed_for = None;
     }
 
     /// What the whole-figure presets frame: the rest mesh and the posed joints of up to 100

@@ -11,8 +11,8 @@ use super::picking::Pick;
 use crate::anim::Frame;
 use crate::standard::{self, bap::BapKind, fap::Fapu};
 
-/// Degrees per BAP unit (1e-5 rad).
-const DEG_PER_BAPU: f64 = 1e-5 * 180.0 / std::f64::consts::PI;
+/// Degrees per angle unit (1e-5 rad) of FAPs 23-26 and 48-50 (overview table 4.3).
+const DEG_PER_AU: f64 = 1e-5 * 180.0 / std::f64::consts::PI;
 
 /// One parameter row.
 #[derive(Debug, Clone, PartialEq)]
@@ -29,13 +29,30 @@ pub struct Row {
     pub active: bool,
 }
 
-/// Millimetres per model unit and the face's FAPU, what physical values need.
+/// What physical values need: the model's scale, the face's FAPU and the conventions' units.
 #[derive(Debug, Clone, Copy)]
 pub struct Units {
     /// Millimetres per model unit.
     pub mm_per_unit: f32,
     /// The face's neutral distances, when the model has a face.
     pub fapu: Option<crate::face::Fapu0>,
+    /// The face convention's factor on FAP values (VREng's FAP 2.0: 1/20).
+    pub fap_scale: f32,
+    /// Degrees per rotational BAP unit under the body convention.
+    pub bap_degrees: f64,
+    /// Millimetres per translational BAP unit under the body convention.
+    pub bap_mm: f64,
+}
+
+impl Units {
+    /// The overview's units (1e-5 rad, mm, FAPs as written) on a model in metres.
+    pub const MPEG4: Units = Units {
+        mm_per_unit: 1000.0,
+        fapu: None,
+        fap_scale: 1.0,
+        bap_degrees: DEG_PER_AU,
+        bap_mm: 1.0,
+    };
 }
 
 /// The FAP rows of `frame`: active ones, or every one set so far with `all`; `only` limits them
@@ -53,11 +70,15 @@ pub fn fap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u8]>) -> 
         .map(|d| {
             let value = frame.fap(usize::from(d.number));
             let physical = match d.units {
-                Fapu::Au => Some(format!("{:.2}°", f64::from(value) * DEG_PER_BAPU)),
+                Fapu::Au => Some(format!(
+                    "{:.2}°",
+                    f64::from(value * units.fap_scale) * DEG_PER_AU
+                )),
                 Fapu::None => None,
-                u => units
-                    .fapu
-                    .map(|f| format!("{:.2} mm", value * f.unit(u) * units.mm_per_unit)),
+                u => units.fapu.map(|f| {
+                    let mm = value * units.fap_scale * f.unit(u) * units.mm_per_unit;
+                    format!("{mm:.2} mm")
+                }),
             };
             Row {
                 param: Param::Fap(d.number),
@@ -70,8 +91,9 @@ pub fn fap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u8]>) -> 
         .collect()
 }
 
-/// The BAP rows of `frame` (as [`fap_rows`]).
-pub fn bap_rows(frame: &Frame, all: bool, only: Option<&[u16]>) -> Vec<Row> {
+/// The BAP rows of `frame` (as [`fap_rows`]), in degrees and millimetres under the body's
+/// convention.
+pub fn bap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u16]>) -> Vec<Row> {
     let mask = if all {
         &frame.bap_set
     } else {
@@ -83,8 +105,8 @@ pub fn bap_rows(frame: &Frame, all: bool, only: Option<&[u16]>) -> Vec<Row> {
         .map(|d| {
             let value = frame.bap(usize::from(d.number));
             let physical = match d.kind {
-                BapKind::Rotation => Some(format!("{:.2}°", f64::from(value) * DEG_PER_BAPU)),
-                BapKind::Translation => Some(format!("{value:.1} mm")),
+                BapKind::Rotation => Some(format!("{:.2}°", f64::from(value) * units.bap_degrees)),
+                BapKind::Translation => Some(format!("{:.1} mm", f64::from(value) * units.bap_mm)),
                 BapKind::Extension => None,
             };
             Row {
@@ -134,8 +156,9 @@ pub fn expression_text(frame: &Frame) -> Option<String> {
 
 /// Draws the inspector.
 pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    let frame = &app.frame;
     ui.heading("Inspector");
+    super::conventions::show(ui, app);
+    let frame = &app.frame;
     ui.label(format!(
         "frame {}   face record {}   body record {}",
         app.transport.frame(),
@@ -160,14 +183,14 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
     let (faps, baps, title) = match &app.selection {
         None => (
             fap_rows(frame, units, all, None),
-            bap_rows(frame, all, None),
+            bap_rows(frame, units, all, None),
             None,
         ),
         Some(pick) => {
             let (f, b, t) = app.selection_params(pick);
             (
                 fap_rows(frame, units, true, Some(&f)),
-                bap_rows(frame, true, Some(&b)),
+                bap_rows(frame, units, true, Some(&b)),
                 Some(t),
             )
         }
@@ -257,18 +280,21 @@ fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param
 }
 
 impl App {
-    /// What physical values need from the character.
+    /// What physical values need from the character and the conventions in effect.
     pub fn units(&self) -> Units {
-        match &self.scene {
-            Some(s) => Units {
-                mm_per_unit: 1000.0 / s.character.avatar.units_per_metre,
-                fapu: s.character.face.as_ref().ok().map(|f| f.fapu()),
-            },
-            None => Units {
-                mm_per_unit: 1000.0,
-                fapu: None,
-            },
+        let reading = self.reading();
+        let body = reading.pose_options();
+        let mut units = Units {
+            fap_scale: reading.fap_reading().scale,
+            bap_degrees: body.angle_unit.radians_per_unit().to_degrees(),
+            bap_mm: f64::from(body.translation.metres_per_unit) * 1000.0,
+            ..Units::MPEG4
+        };
+        if let Some(s) = &self.scene {
+            units.mm_per_unit = 1000.0 / s.character.avatar.units_per_metre;
+            units.fapu = s.character.face.as_ref().ok().map(|f| f.fapu());
         }
+        units
     }
 
     /// Selects `pick` (or clears the selection) and plots the curves of its parameters that
@@ -367,17 +393,14 @@ mod tests {
             body: Some(body.finish()),
         };
         let f = anim.frame(0);
-        let units = Units {
-            mm_per_unit: 1000.0,
-            fapu: None,
-        };
+        let units = Units::MPEG4;
         let faps = fap_rows(&f, units, false, None);
         assert_eq!(faps.len(), 2);
         assert_eq!(faps[0].name, "open_jaw");
         assert_eq!(faps[0].physical, None);
         // FAP 48 head_pitch in AU.
         assert_eq!(faps[1].physical.as_deref(), Some("57.30°"));
-        let baps = bap_rows(&f, false, None);
+        let baps = bap_rows(&f, units, false, None);
         assert_eq!(baps[0].name, "r_elbow_flexion");
         assert_eq!(baps[0].physical.as_deref(), Some("90.00°"));
         assert_eq!(baps[1].physical.as_deref(), Some("25.0 mm"));

@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 
 use crate::anim::{Animation, Track};
+use crate::convention::{self, FileDetection};
 use crate::load::{self, LoadedFile};
 
 /// Extensions looked for beside a named file with the same base name.
@@ -37,6 +38,9 @@ pub struct Document {
     pub pcm: Option<Arc<super::wav::Pcm>>,
     /// An `.epf` beside the animation (checked; shown).
     pub epf: Option<PathBuf>,
+    /// The producer convention each animation file points to (`crate::convention`), in the
+    /// order `load::combine` took them.
+    pub conventions: Vec<FileDetection>,
 }
 
 impl Document {
@@ -90,6 +94,7 @@ impl Document {
                 .iter()
                 .flat_map(|f| f.warnings.iter().map(ToString::to_string))
                 .collect(),
+            conventions: convention::detect_each(files),
             animation,
             i_planes,
             audio: None,

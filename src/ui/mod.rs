@@ -8,6 +8,7 @@
 //!
 //! Files: [`app`] (the model and the layout), [`transport`] (playhead and playback),
 //! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
+//! [`conventions`] (the producer convention per track, chosen live),
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
 //! into a texture), [`screenshot`] (F12), [`wav`] (a paired `.wav`: samples and waveform),
@@ -17,6 +18,7 @@
 pub mod app;
 pub mod audio;
 pub mod audio_out;
+pub mod conventions;
 pub mod curves;
 pub mod gui_painter;
 pub mod inspector;

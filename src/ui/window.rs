@@ -47,12 +47,15 @@ pub struct ViewOptions {
     pub screenshot: Option<PathBuf>,
     /// Anti-aliasing of the 3D view (default: chosen for the adapter).
     pub antialiasing: Option<Antialiasing>,
+    /// Read every file with this producer convention (`--convention`; default: detected).
+    pub convention: Option<crate::convention::ConventionId>,
 }
 
 /// Opens the viewer window and runs until it is closed.
 pub fn run(options: ViewOptions) -> Result<(), String> {
     let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
     let mut app = App::demo();
+    app.set_conventions(crate::convention::Choice::both(options.convention));
     if !options.files.is_empty() {
         app.open(options.files.clone());
         // Start on the files rather than flashing the demo: wait briefly for the load.
