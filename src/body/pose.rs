@@ -151,15 +151,6 @@ impl Term {
         let a = baps[usize::from(self.slot)] * self.scale;
         if a.is_finite() { a } else { 0.0 }
     }
-
-    /// The half-angle sine and cosine (`(0, 1)` for a zero angle, without calling `sin_cos`).
-    #[inline]
-    fn half_sin_cos(self, baps: &[f32; NUM_BAPS]) -> (f32, f32) {
-        match self.angle(baps) {
-            0.0 => (0.0, 1.0),
-            a => (a * 0.5).sin_cos(),
-        }
-    }
 }
 
 /// `q · (c + s·e)` for the unit quaternion of a rotation about one body axis (`e` = i, j or k),
@@ -174,53 +165,40 @@ fn mul_axis(q: Quat, axis: Axis, s: f32, c: f32) -> Quat {
     }
 }
 
-/// The rotation of one H-Anim joint: up to three axis rotations, outermost first.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-struct Factor {
-    terms: [Option<Term>; 3],
-}
-
-impl Factor {
-    /// `(θZ, θY, θX)` in radians when the factor composes as `Rz · Ry · Rx` (or a part of it).
-    fn zyx_angles(&self, baps: &[f32; NUM_BAPS]) -> Option<Vec3> {
-        let rank = |a: Axis| match a {
-            Axis::Z => 0,
-            Axis::Y => 1,
-            Axis::X => 2,
-        };
-        let mut v = Vec3::ZERO;
-        let mut last = None;
-        for t in self.terms.iter().flatten() {
-            let r = rank(t.axis);
-            if last.is_some_and(|l| l >= r) {
-                return None;
-            }
-            last = Some(r);
-            v[r] = t.angle(baps);
-        }
-        Some(v)
-    }
-
-    /// The rotation as a quaternion: the axis rotations multiplied out in order, outermost
-    /// first.
-    #[inline]
-    fn quat(&self, baps: &[f32; NUM_BAPS]) -> Quat {
-        let mut terms = self.terms.iter().flatten();
-        let Some(first) = terms.next() else {
-            return Quat::IDENTITY;
-        };
-        let (s, c) = first.half_sin_cos(baps);
-        let mut q = match first.axis {
-            Axis::X => Quat::from_xyzw(s, 0.0, 0.0, c),
-            Axis::Y => Quat::from_xyzw(0.0, s, 0.0, c),
-            Axis::Z => Quat::from_xyzw(0.0, 0.0, s, c),
-        };
-        for t in terms {
-            let (s, c) = t.half_sin_cos(baps);
+/// The rotation of a joint's terms, outermost first: `R(terms[0]) · R(terms[1]) · …`, each axis
+/// rotation multiplied in with [`mul_axis`] and zero angles skipped.
+#[inline]
+fn rotation(terms: &[Term], baps: &[f32; NUM_BAPS]) -> Quat {
+    let mut q = Quat::IDENTITY;
+    for t in terms {
+        let a = t.angle(baps);
+        if a != 0.0 {
+            let (s, c) = (a * 0.5).sin_cos();
             q = mul_axis(q, t.axis, s, c);
         }
-        q
     }
+    q
+}
+
+/// `(θZ, θY, θX)` in radians when `terms` compose as `Rz · Ry · Rx` (or a part of it: each axis
+/// at most once, in that order).
+fn zyx_angles(terms: &[Term], baps: &[f32; NUM_BAPS]) -> Option<Vec3> {
+    let rank = |a: Axis| match a {
+        Axis::Z => 0,
+        Axis::Y => 1,
+        Axis::X => 2,
+    };
+    let mut v = Vec3::ZERO;
+    let mut last = None;
+    for t in terms {
+        let r = rank(t.axis);
+        if last.is_some_and(|l| l >= r) {
+            return None;
+        }
+        last = Some(r);
+        v[r] = t.angle(baps);
+    }
+    Some(v)
 }
 
 /// Precomputed per joint.
@@ -229,8 +207,9 @@ struct RigJoint {
     parent: Option<usize>,
     /// Annex 5 centre.
     centre: Vec3,
-    /// Range of `PoseRig::factors`.
-    factors: (u32, u32),
+    /// Range of `PoseRig::terms`: the axis rotations of every H-Anim joint that drives this
+    /// one (one on the full skeleton, several folded ones on a reduced skeleton), in order.
+    terms: (u32, u32),
 }
 
 /// A skeleton made ready to pose from BAP frames.
@@ -239,7 +218,7 @@ pub struct PoseRig {
     skeleton: Skeleton,
     options: PoseOptions,
     joints: Vec<RigJoint>,
-    factors: Vec<Factor>,
+    terms: Vec<Term>,
     /// BAPs 181–183: slot and metres per file unit along the translation axis.
     translation: Vec<(u16, Vec3)>,
 }
@@ -264,8 +243,9 @@ impl Pose {
     }
 }
 
-/// The rotation of H-Anim joint `joint` under `options`.
-fn joint_factors(joint: &str, options: PoseOptions, out: &mut Vec<Factor>) {
+/// The axis rotations of H-Anim joint `joint` under `options`, outermost first, appended to
+/// `out`.
+fn joint_terms(joint: &str, options: PoseOptions, out: &mut Vec<Term>) {
     let unit = options.angle_unit.radians_per_unit() as f32;
     let term = |number: u16, axis: Axis, sign: f32| Term {
         slot: number - 1,
@@ -283,27 +263,18 @@ fn joint_factors(joint: &str, options: PoseOptions, out: &mut Vec<Factor>) {
                 let slot = &mut by_axis[index(axis)];
                 if slot.is_some() {
                     // Two BAPs on one axis (no standard joint has that): one after the other.
-                    out.push(Factor { terms: by_axis });
+                    out.extend(by_axis.iter().flatten());
                     by_axis = [None; 3];
                 }
                 by_axis[index(axis)] = Some(term(b.number, axis, sign));
             }
-            if by_axis.iter().any(Option::is_some) {
-                out.push(Factor { terms: by_axis });
-            }
+            out.extend(by_axis.iter().flatten());
         }
         JointTable::Listed(rules) => {
             for rule in rules.iter().filter(|r| r.joint == joint) {
-                for chunk in rule.terms.chunks(3) {
-                    let mut f = Factor::default();
-                    for (slot, t) in f.terms.iter_mut().zip(chunk) {
-                        let rotates = bap(t.bap).is_some_and(|b| b.kind == BapKind::Rotation);
-                        if rotates {
-                            *slot = Some(term(t.bap, t.axis, f32::from(t.sign)));
-                        }
-                    }
-                    if f != Factor::default() {
-                        out.push(f);
+                for t in rule.terms {
+                    if bap(t.bap).is_some_and(|b| b.kind == BapKind::Rotation) {
+                        out.push(term(t.bap, t.axis, f32::from(t.sign)));
                     }
                 }
             }
@@ -315,20 +286,20 @@ impl PoseRig {
     /// Prepares `skeleton` for posing with `options`.
     pub fn new(skeleton: Skeleton, options: PoseOptions) -> Self {
         let sources = rotation_sources(&skeleton);
-        let mut factors = Vec::new();
+        let mut terms = Vec::new();
         let joints = skeleton
             .joints()
             .iter()
             .zip(&sources)
             .map(|(j, src)| {
-                let start = factors.len() as u32;
+                let start = terms.len() as u32;
                 for name in src {
-                    joint_factors(name, options, &mut factors);
+                    joint_terms(name, options, &mut terms);
                 }
                 RigJoint {
                     parent: j.parent,
                     centre: j.centre,
-                    factors: (start, factors.len() as u32),
+                    terms: (start, terms.len() as u32),
                 }
             })
             .collect();
@@ -341,7 +312,7 @@ impl PoseRig {
             skeleton,
             options,
             joints,
-            factors,
+            terms,
             translation,
         }
     }
@@ -387,32 +358,34 @@ impl PoseRig {
         out.resize(self.joints.len());
         let t = self.root_translation(baps);
         // M_j = [Q_j | τ_j]; with M_j = M_p · T(c_j) · R_j · T(−c_j): Q_j = Q_p · R_j,
-        // p_j = M_p(c_j) = Q_p c_j + τ_p and τ_j = p_j − Q_j c_j. Written this way (rather than
-        // p_p + Q_p (c_j − c_p)) the neutral pose gives every centre back bit for bit.
+        // p_j = M_p(c_j) and τ_j = p_j − Q_j c_j. Written this way (rather than
+        // p_p + Q_p (c_j − c_p)) the neutral pose gives every centre back bit for bit. The
+        // rotation is turned into a matrix once and serves both products.
         for (j, rj) in self.joints.iter().enumerate() {
             let local = self.local_rotation_of(rj, baps);
             let (q, p) = match rj.parent {
                 None => (local, rj.centre + t),
-                Some(pi) => {
-                    let qp = out.rotations[pi];
-                    let tp = out.matrices[pi].w_axis.truncate();
-                    (qp * local, qp * rj.centre + tp)
-                }
+                Some(pi) => (
+                    out.rotations[pi] * local,
+                    out.matrices[pi].transform_point3(rj.centre),
+                ),
             };
+            let m = Mat4::from_quat(q);
+            let tau = p - m.transform_vector3(rj.centre);
             out.rotations[j] = q;
             out.positions[j] = p;
-            out.matrices[j] = Mat4::from_rotation_translation(q, p - q * rj.centre);
+            out.matrices[j] = Mat4::from_cols(m.x_axis, m.y_axis, m.z_axis, tau.extend(1.0));
         }
     }
 
     #[inline]
+    fn terms_of(&self, rj: &RigJoint) -> &[Term] {
+        &self.terms[rj.terms.0 as usize..rj.terms.1 as usize]
+    }
+
+    #[inline]
     fn local_rotation_of(&self, rj: &RigJoint, baps: &[f32; NUM_BAPS]) -> Quat {
-        let (a, b) = rj.factors;
-        match &self.factors[a as usize..b as usize] {
-            [] => Quat::IDENTITY,
-            [f] => f.quat(baps),
-            fs => fs.iter().fold(Quat::IDENTITY, |q, f| q * f.quat(baps)),
-        }
+        rotation(self.terms_of(rj), baps)
     }
 
     /// The rotation of joint `j` (skeleton index) relative to its parent, `R_j` of §2.2.
@@ -423,19 +396,13 @@ impl PoseRig {
     }
 
     /// `R_j` as the angles `(θZ, θY, θX)` (radians) with `R_j = Rz(θZ) · Ry(θY) · Rx(θX)`: the
-    /// BAP angles themselves where one H-Anim joint drives `j` in that order, else a
+    /// BAP angles themselves where the joint's terms compose in that order, else a
     /// decomposition of the rotation.
     pub fn local_euler_zyx(&self, baps: &[f32; NUM_BAPS], j: usize) -> Vec3 {
         let Some(rj) = self.joints.get(j) else {
             return Vec3::ZERO;
         };
-        let factors = &self.factors[rj.factors.0 as usize..rj.factors.1 as usize];
-        if factors.is_empty() {
-            return Vec3::ZERO;
-        }
-        if let [f] = factors
-            && let Some(angles) = f.zyx_angles(baps)
-        {
+        if let Some(angles) = zyx_angles(self.terms_of(rj), baps) {
             return angles;
         }
         let (z, y, x) = self.local_rotation_of(rj, baps).to_euler(EulerRot::ZYX);
@@ -444,15 +411,12 @@ impl PoseRig {
 
     /// Indices of the BAPs (0-based slots) that move joint `j`, including folded ones.
     pub fn bap_slots(&self, j: usize) -> Vec<usize> {
-        let Some(rj) = self.joints.get(j) else {
-            return Vec::new();
-        };
-        self.factors[rj.factors.0 as usize..rj.factors.1 as usize]
-            .iter()
-            .flat_map(|f| f.terms)
-            .flatten()
-            .map(|t| usize::from(t.slot))
-            .collect()
+        self.joints.get(j).map_or_else(Vec::new, |rj| {
+            self.terms_of(rj)
+                .iter()
+                .map(|t| usize::from(t.slot))
+                .collect()
+        })
     }
 }
 
@@ -479,8 +443,8 @@ mod tests {
                 assert!(!seen[s]);
                 seen[s] = true;
             }
-            let (a, b) = rig.joints[j].factors;
-            assert!(b - a <= 1, "{}", rig.skeleton().joints()[j].name);
+            let (a, b) = rig.joints[j].terms;
+            assert!(b - a <= 3, "{}", rig.skeleton().joints()[j].name);
         }
         // 1-180 and 184-186 rotate, 181-183 translate, 187-296 do nothing.
         for (i, s) in seen.iter().enumerate() {
