@@ -43,6 +43,8 @@ struct SkinnedVertex {
     @location(2) joints: vec4<u32>,
     @location(3) weights: vec4<f32>,
     @location(4) offset: vec3<f32>,
+    // Linear RGBA vertex colour (glTF COLOR_0; white where the mesh has none).
+    @location(5) color: vec4<f32>,
 }
 
 // The blended skinning matrix; weights are renormalised, and all-zero weights (a rigid mesh)

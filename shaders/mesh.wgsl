@@ -14,6 +14,7 @@ struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    @location(2) color: vec3<f32>,
 }
 
 @vertex
@@ -25,13 +26,14 @@ fn vs_main(v: SkinnedVertex) -> VertexOut {
     out.world = world.xyz;
     // Joint matrices are rigid (rotation + translation), so the normal takes the same matrix.
     out.normal = (skin * vec4<f32>(v.normal, 0.0)).xyz;
+    out.color = v.color.rgb;
     return out;
 }
 
 // Triangles are single-sided (counter-clockwise seen from outside; back faces are culled).
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
-    let base = material.base_color.rgb;
+    let base = material.base_color.rgb * in.color;
     if globals.options.x > 0.5 {
         return vec4<f32>(base, 1.0);
     }

@@ -80,6 +80,7 @@ pub fn mesh_data(avatar: &Avatar) -> Vec<MeshData> {
             normals: m.normals.iter().map(|p| p.to_array()).collect(),
             joints: m.joints.clone(),
             weights: m.weights.clone(),
+            colors: m.colors.clone(),
             primitives: m
                 .primitives
                 .iter()

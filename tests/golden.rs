@@ -268,3 +268,81 @@ fn one_frame_of_each_real_sample() {
     }
     finish(fail);
 }
+
+/// The painted brows follow FAPs 31 and 32 (raise_l_i_eyebrow, raise_r_i_eyebrow): around each
+/// inner brow point (FP 4.1, 4.2) the brow's dark pixels rise in the render, and as many stay
+/// dark (the paint moves with the skin, it is not left behind on the forehead).
+#[test]
+fn painted_brows_rise_with_the_inner_brow_faps() {
+    let mut r = Rig {
+        c: Character::default_avatar(PoseOptions::default()).expect("default avatar"),
+        r: Renderer::new(
+            &Character::default_avatar(PoseOptions::default()).expect("default avatar"),
+            480,
+            480,
+        )
+        .expect("a GPU adapter (scripts/test installs lavapipe)"),
+    };
+    let neutral_frame = neutral();
+    let mut raised = neutral();
+    raised.faps[30] = 200.0;
+    raised.faps[31] = 200.0;
+    let posed = {
+        let mut p = r.c.new_posed();
+        r.c.pose_into(&neutral_frame, &mut p);
+        p
+    };
+    let camera = stage::camera(CameraPreset::Face, &r.c, &posed, r.c.avatar.bounds(), 1.0);
+    let fps = r.c.feature_point_positions(&posed);
+    let at = |label: &str| {
+        let p = fps.iter().find(|(l, _)| l == label).expect(label).1;
+        camera.project(p, 480, 480).expect("in front of the camera")
+    };
+    let a = shot(
+        &mut r,
+        &neutral_frame,
+        CameraPreset::Face,
+        Overlays::default(),
+    );
+    let b = shot(&mut r, &raised, CameraPreset::Face, Overlays::default());
+    for label in ["4.1", "4.2"] {
+        let centre = at(label);
+        // Dark (brow-coloured) pixels in a window around the point, above the eye: darker
+        // than half the window's bright skin; their count and mean row.
+        let dark = |img: &image::RgbaImage| {
+            let luma = |x: i32, y: i32| {
+                let p = img.get_pixel(x as u32, y as u32).0;
+                0.2126 * p[0] as f32 + 0.7152 * p[1] as f32 + 0.0722 * p[2] as f32
+            };
+            let window: Vec<(i32, i32)> = ((centre.y as i32 - 30)..(centre.y as i32 + 12))
+                .flat_map(|y| ((centre.x as i32 - 14)..(centre.x as i32 + 14)).map(move |x| (x, y)))
+                .collect();
+            let mut all: Vec<f32> = window.iter().map(|&(x, y)| luma(x, y)).collect();
+            all.sort_by(f32::total_cmp);
+            let skin = all[all.len() * 9 / 10];
+            let (mut n, mut rows) = (0u32, 0.0f32);
+            for &(x, y) in &window {
+                if luma(x, y) < 0.5 * skin {
+                    n += 1;
+                    rows += y as f32;
+                }
+            }
+            (n, rows / n.max(1) as f32)
+        };
+        let (n0, y0) = dark(&a);
+        let (n1, y1) = dark(&b);
+        eprintln!("FP {label}: {n0} dark pixels at row {y0:.1}, raised {n1} at row {y1:.1}");
+        assert!(
+            n0 > 40,
+            "FP {label}: no brow around the point ({n0} dark pixels)"
+        );
+        assert!(
+            n1 as f32 > 0.6 * n0 as f32,
+            "FP {label}: the brow fades when raised ({n0} -> {n1})"
+        );
+        assert!(
+            y0 - y1 > 2.0,
+            "FP {label}: the brow's pixels do not rise ({y0:.1} -> {y1:.1})"
+        );
+    }
+}

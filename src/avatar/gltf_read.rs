@@ -174,6 +174,7 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
             normals: Vec::new(),
             joints: Vec::new(),
             weights: Vec::new(),
+            colors: Vec::new(),
             primitives: Vec::new(),
             morph_targets: Vec::new(),
         };
@@ -222,6 +223,12 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
                         .map(Vec3::from_array)
                         .collect();
                     let n = local.len();
+                    let colors: Vec<[f32; 4]> = reader
+                        .read_colors(0)
+                        .map(|c| c.into_rgba_f32().collect())
+                        .filter(|v: &Vec<[f32; 4]>| v.len() == n)
+                        .unwrap_or_else(|| vec![[1.0; 4]; n]);
+                    out.colors.extend(colors);
                     let normals: Option<Vec<Vec3>> = reader
                         .read_normals()
                         .map(|it| it.map(Vec3::from_array).collect())

@@ -89,6 +89,8 @@ pub struct AvatarMesh {
     pub joints: Vec<[u16; 4]>,
     /// Four weights per vertex, summing to 1.
     pub weights: Vec<[f32; 4]>,
+    /// Linear RGBA colour per vertex (`COLOR_0`; white where the file has none).
+    pub colors: Vec<[f32; 4]>,
     /// Triangles by material.
     pub primitives: Vec<Primitive>,
     /// Morph targets (only where every primitive of the glTF mesh had them).

@@ -197,6 +197,15 @@ pub fn gltf_bytes(
         let a_w = b
             .push_accessor(&weights, AccessorOptions::vertices(false))
             .map_err(glb_err)?;
+        // Vertex colours only where the avatar has some (white everywhere is no colour).
+        let a_c = if m.colors.iter().any(|c| *c != [1.0; 4]) {
+            Some(
+                b.push_accessor(&m.colors, AccessorOptions::vertices(false))
+                    .map_err(glb_err)?,
+            )
+        } else {
+            None
+        };
         let mut targets = Vec::new();
         for (ix, vals) in &face_sets[mi] {
             let a = b
@@ -229,6 +238,9 @@ pub fn gltf_bytes(
                 "indices": a_i,
                 "material": mat,
             });
+            if let Some(a) = a_c {
+                prim["attributes"]["COLOR_0"] = json!(a);
+            }
             if !targets.is_empty() {
                 prim["targets"] = json!(targets);
             }

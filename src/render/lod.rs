@@ -5,7 +5,8 @@
 //! which keeps a subset of the original vertices. So the reduced mesh shares the vertex buffer,
 //! the skin weights and the per-frame vertex offsets (the face deformation) of the full one:
 //! only an index list is added. Borders are locked, so primitives that meet along an edge (two
-//! materials of one surface) stay closed.
+//! materials of one surface) stay closed, and so are the vertices on either side of an edge where
+//! the vertex colour changes (a painted brow, lip or hairline keeps its outline).
 //!
 //! [`Reduction::error`] is the simplifier's estimate of the largest distance between the two
 //! surfaces, in the mesh's units (metres): a caller turns it into pixels for its camera and
@@ -21,6 +22,31 @@ pub const MAX_ERROR: f32 = 0.004;
 
 /// Primitives with fewer triangles are kept whole: reducing them saves little.
 pub const MIN_TRIANGLES: usize = 256;
+
+/// An edge whose ends' colours differ by more than this in a channel is an outline of the
+/// paint: its vertices are locked.
+pub const COLOUR_EDGE: f32 = 0.08;
+
+/// Vertices on a colour outline (none when the mesh has no vertex colours).
+fn colour_locks(data: &MeshData) -> Vec<bool> {
+    let mut lock = vec![false; data.positions.len()];
+    if data.colors.is_empty() {
+        return lock;
+    }
+    for p in &data.primitives {
+        for t in p.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (t[k] as usize, t[(k + 1) % 3] as usize);
+                let (ca, cb) = (data.colors[a], data.colors[b]);
+                if (0..3).any(|c| (ca[c] - cb[c]).abs() > COLOUR_EDGE) {
+                    lock[a] = true;
+                    lock[b] = true;
+                }
+            }
+        }
+    }
+    lock
+}
 
 /// The reduced index lists of a [`MeshData`], one per primitive, in the same order.
 #[derive(Clone, Debug, PartialEq)]
@@ -45,6 +71,7 @@ impl Reduction {
 pub fn reduce(data: &MeshData) -> Option<Reduction> {
     let bytes: &[u8] = bytemuck::cast_slice(&data.positions);
     let vertices = meshopt::VertexDataAdapter::new(bytes, size_of::<[f32; 3]>(), 0).ok()?;
+    let locks = colour_locks(data);
     let mut error = 0.0f32;
     let primitives: Vec<Vec<u32>> = data
         .primitives
@@ -56,9 +83,10 @@ pub fn reduce(data: &MeshData) -> Option<Reduction> {
             }
             let target = ((triangles as f32 * TARGET_RATIO) as usize).max(1) * 3;
             let mut e = 0.0f32;
-            let reduced = meshopt::simplify(
+            let reduced = meshopt::simplify_with_locks(
                 &p.indices,
                 &vertices,
+                &locks,
                 target,
                 MAX_ERROR,
                 meshopt::SimplifyOptions::LockBorder | meshopt::SimplifyOptions::ErrorAbsolute,
@@ -109,6 +137,11 @@ pub(crate) fn reduced_first(data: &MeshData, r: &Reduction) -> (MeshData, Reduct
             Vec::new()
         } else {
             order.iter().map(|&o| data.weights[o as usize]).collect()
+        },
+        colors: if data.colors.is_empty() {
+            Vec::new()
+        } else {
+            order.iter().map(|&o| data.colors[o as usize]).collect()
         },
         primitives: data
             .primitives
@@ -197,6 +230,36 @@ mod tests {
             assert_eq!(count, 1, "edge {a}-{b} used {count} times one way");
             assert_eq!(edges.get(&(b, a)), Some(&1), "edge {a}-{b} has no twin");
         }
+    }
+
+    #[test]
+    fn a_painted_outline_keeps_its_vertices() {
+        let mut m = sphere(64, 128);
+        // A dark band 0.2 < y < 0.4 on white.
+        m.colors = m
+            .positions
+            .iter()
+            .map(|p| {
+                if p[1] > 0.2 && p[1] < 0.4 {
+                    [0.1, 0.1, 0.1, 1.0]
+                } else {
+                    [1.0; 4]
+                }
+            })
+            .collect();
+        m.validate().unwrap();
+        let locks = colour_locks(&m);
+        let locked = locks.iter().filter(|l| **l).count();
+        // Two rings on each of the band's two edges.
+        assert_eq!(locked, 4 * 128);
+        let r = reduce(&m).expect("reduces");
+        let kept: std::collections::HashSet<u32> = r.primitives[0].iter().copied().collect();
+        for (v, l) in locks.iter().enumerate() {
+            if *l {
+                assert!(kept.contains(&(v as u32)), "outline vertex {v} collapsed");
+            }
+        }
+        assert!(r.triangle_count() * 2 < m.primitives[0].indices.len() / 3);
     }
 
     #[test]

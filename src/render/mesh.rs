@@ -27,6 +27,9 @@ pub struct MeshData {
     pub joints: Vec<[u16; 4]>,
     /// Joint weights per vertex (empty for a rigid mesh).
     pub weights: Vec<[f32; 4]>,
+    /// Linear RGBA colour per vertex (glTF `COLOR_0`), multiplied with the primitive's base
+    /// colour; empty: white.
+    pub colors: Vec<[f32; 4]>,
     /// The triangle lists drawn from the vertex set.
     pub primitives: Vec<Primitive>,
 }
@@ -53,6 +56,7 @@ struct Vertex {
     normal: [f32; 3],
     joints: [u16; 4],
     weights: [f32; 4],
+    color: [f32; 4],
 }
 
 impl MeshData {
@@ -69,6 +73,9 @@ impl MeshData {
         }
         if self.normals.len() != n {
             return bad(format!("{} normals for {n} positions", self.normals.len()));
+        }
+        if !self.colors.is_empty() && self.colors.len() != n {
+            return bad(format!("{} colours for {n} positions", self.colors.len()));
         }
         if self.joints.len() != self.weights.len()
             || !(self.joints.is_empty() || self.joints.len() == n)
@@ -129,6 +136,7 @@ impl MeshData {
                     normal: self.normals[i],
                     joints,
                     weights,
+                    color: self.colors.get(i).copied().unwrap_or([1.0; 4]),
                 }
             })
             .collect()
@@ -268,7 +276,7 @@ impl MeshPipeline {
             array_stride: size_of::<Vertex>() as u64,
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![
-                0 => Float32x3, 1 => Float32x3, 2 => Uint16x4, 3 => Float32x4
+                0 => Float32x3, 1 => Float32x3, 2 => Uint16x4, 3 => Float32x4, 5 => Float32x4
             ],
         };
         let offset = wgpu::VertexBufferLayout {

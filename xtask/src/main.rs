@@ -14,6 +14,7 @@ mod mapping;
 mod mh;
 mod model;
 mod obj;
+mod paint;
 mod render;
 mod repose;
 mod rig;

@@ -11,6 +11,7 @@ use crate::face;
 use crate::face_points::{self, FaceBinding};
 use crate::mapping::{self, Influence};
 use crate::mh::MakeHuman;
+use crate::paint;
 use crate::repose::Repose;
 use crate::skin::{self, Palette};
 
@@ -26,6 +27,9 @@ pub struct Mesh {
     pub normals: Vec<Vec3>,
     pub joints: Vec<[u8; 4]>,
     pub weights: Vec<[f32; 4]>,
+    /// Linear RGBA vertex colours multiplying the materials' base colours (`crate::paint`;
+    /// empty: none).
+    pub colors: Vec<[f32; 4]>,
     /// `(material, triangles)`.
     pub primitives: Vec<(&'static str, Vec<[u32; 3]>)>,
     /// One sparse delta list per name of [`Avatar::target_names`] (empty when the mesh has no
@@ -237,6 +241,7 @@ pub fn build(mh: &MakeHuman) -> Result<Avatar> {
         positions,
         joints,
         weights,
+        colors: Vec::new(),
         primitives: vec![("skin", triangles)],
         targets: body_part.targets()?,
     };
@@ -272,6 +277,7 @@ pub fn build(mh: &MakeHuman) -> Result<Avatar> {
         positions,
         joints: skin_of.iter().map(|s| s.0).collect(),
         weights: skin_of.iter().map(|s| s.1).collect(),
+        colors: Vec::new(),
         primitives: vec![("teeth", teeth_tris), ("tongue", tongue_tris)],
         targets: teeth_part.targets()?,
     };
@@ -302,6 +308,7 @@ pub fn build(mh: &MakeHuman) -> Result<Avatar> {
             .iter()
             .map(|&s| eye_skin[usize::from(s)].1)
             .collect(),
+        colors: Vec::new(),
         primitives: vec![
             ("sclera", generated.sclera.clone()),
             ("iris", generated.iris.clone()),
@@ -314,6 +321,14 @@ pub fn build(mh: &MakeHuman) -> Result<Avatar> {
         teeth_part.local.get(&mh.mirror[v as usize]).copied()
     };
     let face = face_ctx.bind(&teeth, &tongue_local, &teeth_mirror, &generated, lids)?;
+    let mut body = body;
+    let head = paint::Head {
+        eyes: eye_centres,
+        skullbase: centres["skullbase"],
+    };
+    body.colors = paint::body_colors(&body, &face, &head)?;
+    let mut eyes_mesh = eyes_mesh;
+    eyes_mesh.colors = paint::eye_colors(&eyes_mesh, eye_centres, 0.5 * irisd0);
     notes.push(format!(
         "eyes: radius {eye_radius:.4} m, iris diameter {:.4} m (= IRISD0), pupil a third of it",
         irisd0

@@ -16,9 +16,9 @@ use crate::model::{Avatar, Mesh};
 
 /// Materials: name and linear base colour (plain `pbrMetallicRoughness`, no textures).
 const MATERIALS: [(&str, [f32; 3], f32); 6] = [
-    ("skin", [0.80, 0.56, 0.45], 0.6),
+    ("skin", crate::paint::SKIN_MATERIAL, 0.6),
     ("sclera", [0.90, 0.90, 0.88], 0.3),
-    ("iris", [0.10, 0.22, 0.42], 0.3),
+    ("iris", [0.14, 0.30, 0.56], 0.3),
     ("pupil", [0.01, 0.01, 0.01], 0.2),
     ("teeth", [0.86, 0.84, 0.76], 0.4),
     ("tongue", [0.62, 0.22, 0.22], 0.5),
@@ -48,6 +48,11 @@ fn mesh_json(
     let nor = b.push_accessor(&normals, AccessorOptions::vertices(false))?;
     let joints = b.push_accessor(&m.joints, AccessorOptions::vertices(false))?;
     let weights = b.push_accessor(&m.weights, AccessorOptions::vertices(false))?;
+    let colors = if m.colors.is_empty() {
+        None
+    } else {
+        Some(b.push_accessor(&m.colors, AccessorOptions::vertices(false))?)
+    };
     let mut targets = Vec::new();
     for deltas in &m.targets {
         // A target that moves nothing still needs one entry (a sparse accessor has count ≥ 1).
@@ -80,6 +85,9 @@ fn mesh_json(
             "attributes".into(),
             json!({"POSITION": pos, "NORMAL": nor, "JOINTS_0": joints, "WEIGHTS_0": weights}),
         );
+        if let Some(c) = colors {
+            p["attributes"]["COLOR_0"] = json!(c);
+        }
         p.insert("indices".into(), json!(ind));
         p.insert("material".into(), json!(material_index(material)?));
         if !targets.is_empty() {
