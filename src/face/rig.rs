@@ -146,16 +146,9 @@ impl FaceRig {
             points.iter().map(|(l, (_, p))| (l.clone(), *p)).collect();
         let fapu = Fapu0::measure(&rest)?;
 
-        // Vertex → region names, for the zone rules.
-        let n_body = avatar.meshes[body].positions.len();
-        let mut in_region: BTreeMap<&str, Vec<bool>> = BTreeMap::new();
-        for (name, list) in &binding.regions {
-            let mut m = vec![false; n_body];
-            for &v in list {
-                m[v as usize] = true;
-            }
-            in_region.insert(name.as_str(), m);
-        }
+        // Region name → geodesic distance of every body vertex from the region, for the zone
+        // rules (0 inside; beyond `REGION_REACH` ES0, infinite).
+        let in_region = RegionFields::new(avatar, body, &binding.regions, REGION_REACH * fapu.es);
 
         // The jaw.
         let jaw_joint = avatar.joint_for("temporomandibular");
@@ -316,7 +309,7 @@ impl FaceRig {
         &self,
         def: &crate::standard::fap::FapDef,
         avatar: &Avatar,
-        in_region: &BTreeMap<&str, Vec<bool>>,
+        in_region: &RegionFields,
     ) -> Channel {
         let unit = self.fapu.unit(def.units);
         match (def.number, def.motion) {
@@ -383,30 +376,39 @@ impl FaceRig {
         }
     }
 
-    /// The raised-cosine zone around a feature point.
+    /// The raised-cosine zone around a feature point, shaped by the face regions
+    /// (`regions::confined`, `regions::excluded`, and the `face` region itself) without a step
+    /// at their borders: a confining region (and `face`) fades out over [`CONFINE_FADE`] ES0 of
+    /// geodesic distance outside it; an excluded region's stillness gives way over a band
+    /// from [`EXCLUDE_INTO`] ES0 inside its border to [`EXCLUDE_FADE`] ES0 outside it (less
+    /// where the feature point is nearer, so that the point itself keeps its whole motion): the
+    /// skin at the top of an upper lid follows a raised brow a little, the lid's margin stays. Geodesic distance runs along the mesh's edges, so the lips, which touch
+    /// across the mouth's slit, stay apart.
     fn zone(
         &self,
         avatar: &Avatar,
         fpv: FpVertex,
         centre: Vec3,
         region: FpRegion,
-        in_region: &BTreeMap<&str, Vec<bool>>,
+        in_region: &RegionFields,
     ) -> Vec<(u32, f32)> {
         let r = self.radius(region);
         let m = &avatar.meshes[fpv.mesh];
         let on_body = fpv.mesh == self.body_mesh;
-        let confine = confined(region)
-            .and_then(|c| in_region.get(c))
-            .filter(|_| on_body);
-        let face = in_region.get("face").filter(|_| on_body);
-        let exclude: Vec<&Vec<bool>> = if on_body {
-            excluded(region)
-                .iter()
-                .filter_map(|n| in_region.get(n))
-                .collect()
+        let field = |name: &str| in_region.fields.get(name).filter(|_| on_body);
+        let confine = confined(region).and_then(field);
+        let face = field("face");
+        let exclude: Vec<&RegionField> = if on_body {
+            excluded(region).iter().filter_map(|n| field(n)).collect()
         } else {
             Vec::new()
         };
+        let fade_out = self.fapu.es * CONFINE_FADE;
+        let into = self.fapu.es * EXCLUDE_INTO;
+        let fade_in: Vec<f32> = exclude
+            .iter()
+            .map(|e| (self.fapu.es * EXCLUDE_FADE).min(e.signed(fpv.vertex as usize)))
+            .collect();
         let mut zone = vec![(fpv.vertex, 1.0)];
         for (i, p) in m.positions.iter().enumerate() {
             if i as u32 == fpv.vertex {
@@ -416,13 +418,19 @@ impl FaceRig {
             if d >= r {
                 continue;
             }
-            if confine.is_some_and(|c| !c[i])
-                || face.is_some_and(|f| !f[i])
-                || exclude.iter().any(|e| e[i])
-            {
-                continue;
+            let mut w = 0.5 * (1.0 + (std::f32::consts::PI * d / r).cos());
+            for c in confine.iter().chain(face.iter()) {
+                w *= 1.0 - smoothstep(0.0, fade_out, c.outside[i]);
             }
-            let w = 0.5 * (1.0 + (std::f32::consts::PI * d / r).cos());
+            for (e, fade) in exclude.iter().zip(&fade_in) {
+                w *= if *fade > 0.0 {
+                    smoothstep(-into, *fade, e.signed(i))
+                } else {
+                    // The point lies in the region it excludes (no model the generator
+                    // builds does): the region stays still.
+                    f32::from(u8::from(e.outside[i] > 0.0))
+                };
+            }
             if w > 1e-4 {
                 zone.push((i as u32, w));
             }
@@ -613,5 +621,136 @@ impl FaceRig {
             let rotated = Vec3::new(rel.x * c - rel.y * s, rel.x * s + rel.y * c, rel.z);
             buf[v as usize] += rotated - rel;
         }
+    }
+}
+
+/// How far (ES0) a confining region's influence reaches past its border.
+const CONFINE_FADE: f32 = 0.12;
+
+/// Over how much (ES0) an excluded region's stillness gives way outside its border.
+const EXCLUDE_FADE: f32 = 0.12;
+
+/// How far (ES0) inside an excluded region's border a zone still moves the skin a little.
+const EXCLUDE_INTO: f32 = 0.05;
+
+/// How far (ES0) the region distance fields are computed.
+const REGION_REACH: f32 = 0.25;
+
+fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// One face region's geodesic distance fields over the body, along the mesh's edges up to a
+/// reach (infinite beyond).
+struct RegionField {
+    /// From the region: 0 inside.
+    outside: Vec<f32>,
+    /// From the rest of the mesh: 0 outside.
+    inside: Vec<f32>,
+}
+
+impl RegionField {
+    /// Signed distance from the region's border: positive outside, negative inside.
+    fn signed(&self, i: usize) -> f32 {
+        self.outside[i] - self.inside[i]
+    }
+}
+
+/// Every face region's [`RegionField`].
+struct RegionFields {
+    fields: BTreeMap<String, RegionField>,
+}
+
+impl RegionFields {
+    fn new(avatar: &Avatar, body: usize, regions: &BTreeMap<String, Vec<u32>>, reach: f32) -> Self {
+        let m = &avatar.meshes[body];
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); m.positions.len()];
+        for p in &m.primitives {
+            for t in p.indices.chunks_exact(3) {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    neighbours[a as usize].push(b);
+                    neighbours[b as usize].push(a);
+                }
+            }
+        }
+        for list in &mut neighbours {
+            list.sort_unstable();
+            list.dedup();
+        }
+        let fields = regions
+            .iter()
+            .map(|(name, list)| {
+                let mut member = vec![false; m.positions.len()];
+                for &v in list {
+                    if let Some(x) = member.get_mut(v as usize) {
+                        *x = true;
+                    }
+                }
+                let rest: Vec<u32> = (0..m.positions.len() as u32)
+                    .filter(|&v| !member[v as usize])
+                    .collect();
+                let field = RegionField {
+                    outside: geodesic(&m.positions, &neighbours, list, reach),
+                    inside: geodesic(&m.positions, &neighbours, &rest, reach),
+                };
+                (name.clone(), field)
+            })
+            .collect();
+        RegionFields { fields }
+    }
+}
+
+/// Dijkstra along the mesh's edges from every vertex of `sources`, stopping at `reach`.
+fn geodesic(positions: &[Vec3], neighbours: &[Vec<u32>], sources: &[u32], reach: f32) -> Vec<f32> {
+    use std::cmp::Reverse;
+    use std::collections::BinaryHeap;
+    let mut dist = vec![f32::INFINITY; positions.len()];
+    // The heap orders by the distance's bits (non-negative floats order as their bits do).
+    let mut heap = BinaryHeap::new();
+    for &s in sources {
+        if let Some(d) = dist.get_mut(s as usize) {
+            *d = 0.0;
+            heap.push((Reverse(0u32), s));
+        }
+    }
+    while let Some((Reverse(bits), v)) = heap.pop() {
+        let d = dist[v as usize];
+        if d.to_bits() != bits {
+            continue;
+        }
+        for &u in &neighbours[v as usize] {
+            let nd = d + positions[v as usize].distance(positions[u as usize]);
+            if nd < dist[u as usize] && nd <= reach {
+                dist[u as usize] = nd;
+                heap.push((Reverse(nd.to_bits()), u));
+            }
+        }
+    }
+    dist
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn geodesic_distance_follows_the_edges() {
+        // A strip 0-1-2-3 along x, 1 apart; 3 and 0 are near in space but not joined.
+        let p = [
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(0.0, 0.1, 0.0),
+        ];
+        let nb = vec![vec![1], vec![0, 2], vec![1, 3], vec![2]];
+        let d = geodesic(&p, &nb, &[0], 10.0);
+        assert_eq!(d[0], 0.0);
+        assert_eq!(d[1], 1.0);
+        assert_eq!(d[2], 2.0);
+        assert!((d[3] - (2.0 + Vec3::new(2.0, -0.1, 0.0).length())).abs() < 1e-6);
+        let near = geodesic(&p, &nb, &[0], 1.5);
+        assert!(near[2].is_infinite());
     }
 }
