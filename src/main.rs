@@ -160,8 +160,9 @@ struct ViewArgs {
     /// each file points to; the inspector shows it and switches it per track).
     #[arg(long)]
     convention: Option<ConventionId>,
-    /// Camera preset to start with: front, side or face.
-    #[arg(long, value_parser = ["front", "side", "face"])]
+    /// Camera preset to start with: upper (hips up, the default), front (the whole figure),
+    /// side or face.
+    #[arg(long, value_parser = ["front", "upper", "side", "face"])]
     camera: Option<String>,
     /// Show the FAP displacement vectors (feature points from neutral to moved).
     #[arg(long)]
@@ -458,7 +459,8 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         camera: a.camera.as_deref().map(|c| match c {
             "side" => fbaview::ui::app::CameraPreset::Side,
             "face" => fbaview::ui::app::CameraPreset::Face,
-            _ => fbaview::ui::app::CameraPreset::Front,
+            "front" => fbaview::ui::app::CameraPreset::Front,
+            _ => fbaview::ui::app::CameraPreset::Upper,
         }),
         fap_vectors: a.fap_vectors,
         exit_after_frames: a.exit_after_frames,

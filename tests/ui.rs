@@ -324,7 +324,11 @@ fn f3_toggles_the_frame_times_and_f12_asks_for_a_screenshot() {
 fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     let mut h = window(demo_app());
     h.run_steps(1);
-    let front = h.state().orbit;
+    // The viewer starts on the upper-body framing (hips up, from the front).
+    assert_eq!(h.state().preset, fbaview::ui::app::CameraPreset::Upper);
+    let upper = h.state().orbit;
+    assert!(upper.yaw.abs() < 1e-3, "{upper:?}");
+    let front = upper;
     h.key_press(Key::Num3);
     h.run_steps(1);
     let side = h.state().orbit;
@@ -338,6 +342,17 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     h.get_by_label("Front").click();
     h.run_steps(1);
     assert!((h.state().orbit.yaw).abs() < 1e-3);
+    // The whole figure needs the camera farther back than the upper body.
+    let whole = h.state().orbit;
+    assert!(
+        whole.distance > upper.distance * 1.3,
+        "front {} upper {}",
+        whole.distance,
+        upper.distance
+    );
+    h.key_press(Key::Num2);
+    h.run_steps(1);
+    assert!((h.state().orbit.distance - upper.distance).abs() < 1e-4);
     // Disabling the body lane makes the frame's BAPs neutral.
     h.key_press(Key::ArrowUp);
     h.key_press(Key::ArrowUp);

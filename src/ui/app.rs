@@ -28,6 +28,9 @@ use crate::stage::{self, Overlays};
 pub enum CameraPreset {
     /// The whole figure from the front.
     Front,
+    /// The figure from the hips up, from the front: gestures and the face both read (where the
+    /// viewer starts).
+    Upper,
     /// The whole figure from its left.
     Side,
     /// A close-up of the face.
@@ -173,7 +176,7 @@ impl App {
             audio: AudioPlayer::alsa(),
             scene,
             orbit: Orbit::default(),
-            preset: CameraPreset::Front,
+            preset: CameraPreset::Upper,
             view: ViewOptions::default(),
             inspector: InspectorState {
                 open: true,
@@ -347,6 +350,32 @@ impl App {
         let (lo, hi) = s.bounds;
         self.orbit = match preset {
             CameraPreset::Front => Orbit::framing(lo, hi, ViewDirection::Front, aspect),
+            CameraPreset::Upper => {
+                // From just above the hip joints to a hand's length over the head (a wave still
+                // shows), seen from the front: the face is large enough to read its speech and
+                // expressions and the arms' gestures stay in view (the view is wider than high).
+                let a = &s.character.avatar;
+                let upm = a.units_per_metre;
+                let hips = ["l_hip", "r_hip", "sacroiliac"]
+                    .iter()
+                    .filter_map(|j| a.joint_for(j))
+                    .map(|k| a.joints[k].rest_position.y)
+                    .fold(f32::NAN, f32::min);
+                let (rest_lo, rest_hi) = a.bounds();
+                let top = rest_hi.y + 0.12 * upm;
+                let floor = if hips.is_finite() {
+                    hips + 0.1 * upm
+                } else {
+                    rest_lo.y
+                };
+                let centre = Vec3::new(
+                    0.5 * (rest_lo.x + rest_hi.x),
+                    0.5 * (floor + top),
+                    0.5 * (rest_lo.z + rest_hi.z),
+                );
+                let radius = 0.5 * (top - floor).max(1e-3);
+                Orbit::from_camera(&crate::render::Camera::face(centre, radius, aspect))
+            }
             CameraPreset::Side => Orbit::framing(lo, hi, ViewDirection::Side, aspect),
             CameraPreset::Face => {
                 let (centre, radius) = stage::face_sphere(&s.character, &s.posed);
@@ -474,12 +503,13 @@ impl App {
                 t.clear_range();
             }
         });
-        let (f12, f3, wire, front, side, face, reset, follow) = ctx.input_mut(|i| {
+        let (f12, f3, wire, front, upper, side, face, reset, follow) = ctx.input_mut(|i| {
             (
                 i.consume_key(Modifiers::NONE, Key::F12),
                 i.consume_key(Modifiers::NONE, Key::F3),
                 i.consume_key(Modifiers::NONE, Key::W),
                 i.consume_key(Modifiers::NONE, Key::Num1),
+                i.consume_key(Modifiers::NONE, Key::Num2),
                 i.consume_key(Modifiers::NONE, Key::Num3),
                 i.consume_key(Modifiers::NONE, Key::F),
                 i.consume_key(Modifiers::NONE, Key::R),
@@ -493,6 +523,7 @@ impl App {
         let aspect = self.viewport_aspect();
         for (on, preset) in [
             (front, CameraPreset::Front),
+            (upper, CameraPreset::Upper),
             (side, CameraPreset::Side),
             (face, CameraPreset::Face),
             (reset, self.preset),

@@ -15,6 +15,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         let aspect = app.viewport_aspect();
         for (label, preset, key) in [
             ("Front", CameraPreset::Front, "1"),
+            ("Upper", CameraPreset::Upper, "2"),
             ("Side", CameraPreset::Side, "3"),
             ("Face", CameraPreset::Face, "F"),
         ] {
