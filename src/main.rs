@@ -37,7 +37,7 @@ struct Cli {
 enum Command {
     /// Open the viewer: the avatar playing the files (same-named .fap + .bap, .fba; .wav and
     /// .epf beside them are listed), or the bundled demo with no file. Keys: Space play/pause,
-    /// ←/→ one frame, ↑/↓ ten, Home/End, L loop, I/O play range, 1/3/F camera presets, R reset,
+    /// ←/→ one frame, ↑/↓ ten, Home/End, L loop, I/O play range, 1/2/3/F camera presets, R reset,
     /// C follow, F3 frame times, F12 screenshot.
     View(ViewArgs),
     /// Summarise files: format, version, name, fps, frames, parameters ever set, value ranges,
@@ -112,6 +112,20 @@ enum Command {
     /// Render frames of the animated avatar offscreen to a PNG, a PNG sequence or a video.
     /// With no file, the neutral avatar.
     Render(RenderArgs),
+    /// Write a contact sheet of the face presets: the neutral face, the six Annex 3
+    /// expressions at full intensity and the fourteen Annex 2 visemes, each labelled (the
+    /// README's docs/expressions.png: `fbaview sheet -o docs/expressions.png`).
+    Sheet {
+        /// The PNG to write.
+        #[arg(short, long)]
+        output: PathBuf,
+        /// Tile size in pixels (square).
+        #[arg(long, default_value_t = 240)]
+        tile: u32,
+        /// The avatar (default: the embedded one).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
     /// Print the posed skeleton of one frame: world position (metres) and rotation (quaternion)
     /// of every joint. With no file, the neutral pose.
     Pose {
@@ -403,6 +417,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
             convert(&inputs, &output, &enc, epf.as_deref())
         }
         Some(Command::Render(args)) => render(args),
+        Some(Command::Sheet {
+            output,
+            tile,
+            model,
+        }) => sheet(&output, tile, model.as_deref()),
         Some(Command::Pose {
             files,
             frame,
@@ -741,6 +760,32 @@ fn convert_gltf(
 }
 
 /// The avatar of `--model`, or the embedded one, reading files with `reading` and `pose`.
+/// `sheet -o OUT.png`: the face presets' contact sheet.
+fn sheet(output: &Path, tile: u32, model: Option<&Path>) -> Result<(), Failure> {
+    if !(32..=1024).contains(&tile) {
+        return Err(bad_input(format!(
+            "--tile {tile}: expected 32 to 1024 pixels"
+        )));
+    }
+    let character = load_character(model, Reading::default(), PoseOptions::default())?;
+    let img = fbaview::render_job::presets_sheet(&character, tile)
+        .map_err(|e| internal(anyhow::anyhow!(e)))?;
+    fbaview::export::images::write_png(output, &img).map_err(|e| {
+        if e.is_bad_input() {
+            bad_input(e.to_string())
+        } else {
+            internal(e.into())
+        }
+    })?;
+    eprintln!(
+        "fbaview: wrote {} ({}x{}: neutral, 6 expressions, 14 visemes)",
+        output.display(),
+        img.width(),
+        img.height()
+    );
+    Ok(())
+}
+
 fn load_character(
     model: Option<&Path>,
     reading: Reading,

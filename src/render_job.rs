@@ -158,3 +158,59 @@ pub fn render_to(
     }
     last.ok_or_else(|| RenderJobError::Request("no frames selected".into()))
 }
+
+/// The high-level face presets on `c`, seen by the face camera at `tile`×`tile` pixels and laid
+/// out as a labelled contact sheet: the neutral face, the six Annex 3 expressions at full
+/// intensity (FAP 2, 63/63) and the fourteen Annex 2 visemes (FAP 1, blend 63), seven a row.
+pub fn presets_sheet(c: &Character, tile: u32) -> Result<RgbaImage, RenderError> {
+    use crate::anim::{Expression, Frame, Viseme};
+    use crate::export::sheet::{Tile, compose};
+    use crate::standard::{expression::EXPRESSIONS, viseme::VISEMES};
+    let mut r = Renderer::new(c, tile, tile)?;
+    let mut posed = c.new_posed();
+    let bounds = c.avatar.bounds();
+    let mut shot = |frame: &Frame, lines: Vec<String>| -> Result<Tile, RenderError> {
+        c.pose_into(frame, &mut posed);
+        let view = View {
+            camera: stage::CameraPreset::Face,
+            overlays: stage::Overlays::default(),
+        };
+        Ok(Tile {
+            image: r.render(c, &posed, view, bounds)?,
+            lines,
+        })
+    };
+    let mut tiles = vec![shot(
+        &Frame::neutral(0.0),
+        vec!["neutral".into(), "no FAP set".into()],
+    )?];
+    for e in EXPRESSIONS.iter().skip(1) {
+        let mut f = Frame::neutral(0.0);
+        f.expression = Expression {
+            select1: e.number,
+            intensity1: 63,
+            ..Expression::default()
+        };
+        tiles.push(shot(
+            &f,
+            vec![e.name.into(), format!("expression {} at 63/63", e.number)],
+        )?);
+    }
+    for v in VISEMES.iter().skip(1) {
+        let mut f = Frame::neutral(0.0);
+        f.viseme = Viseme {
+            select1: v.number,
+            select2: 0,
+            blend: 63,
+            def: false,
+        };
+        tiles.push(shot(
+            &f,
+            vec![
+                format!("viseme {}: {}", v.number, v.name),
+                format!("as in {}", v.phonemes),
+            ],
+        )?);
+    }
+    Ok(compose(&tiles, 7, (tile as f32 / 14.0).clamp(11.0, 22.0)))
+}

@@ -308,3 +308,20 @@ fn convert_with_an_epf() {
     assert_eq!(code, 2);
     assert!(err.contains("--epf applies only to .fba output"), "{err}");
 }
+
+/// `sheet` writes the presets' contact sheet: 21 labelled tiles, seven a row.
+#[test]
+fn sheet_writes_the_presets_contact_sheet() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sheet.png");
+    let (code, _, err) = run(&["sheet", "-o", s(&out), "--tile", "64"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("6 expressions, 14 visemes"), "{err}");
+    let img = image::open(&out).unwrap().to_rgba8();
+    // Seven columns of 64 px with 6 px gaps; three rows.
+    assert_eq!(img.width(), 7 * (64 + 6) + 6);
+    assert!(img.height() > 3 * 64);
+    let (code, _, err) = run(&["sheet", "-o", s(&out), "--tile", "8"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--tile 8"), "{err}");
+}

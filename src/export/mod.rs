@@ -5,6 +5,7 @@ pub mod bvh;
 pub mod glb;
 pub mod gltf;
 pub mod images;
+pub mod sheet;
 
 /// Why an export failed.
 #[derive(Debug, thiserror::Error)]
