@@ -80,8 +80,8 @@ fn draw_text(img: &mut RgbaImage, font: &FontRef, px: f32, text: &str, at: (u32,
             }
             let p = img.get_pixel_mut(px_x as u32, px_y as u32);
             let a = coverage.clamp(0.0, 1.0);
-            for k in 0..3 {
-                p.0[k] = (f32::from(p.0[k]) * (1.0 - a) + f32::from(TEXT[k]) * a).round() as u8;
+            for (c, t) in p.0.iter_mut().zip(TEXT) {
+                *c = (f32::from(*c) * (1.0 - a) + f32::from(t) * a).round() as u8;
             }
         });
     }
