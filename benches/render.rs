@@ -71,6 +71,7 @@ fn sphere() -> MeshData {
     m.primitives = vec![Primitive {
         indices,
         base_color: [0.8, 0.55, 0.45, 1.0],
+        roughness: 0.6,
     }];
     m
 }

@@ -6,6 +6,17 @@
 struct Material {
     // Linear RGBA (glTF baseColorFactor convention); alpha is ignored (opaque).
     base_color: vec4<f32>,
+    // x: glTF roughnessFactor (0 glossy .. 1 matte).
+    surface: vec4<f32>,
+}
+
+// Wrapped diffuse: light reaches a little past the terminator, as it does through skin.
+const WRAP: f32 = 0.2;
+// The warm tint of the light that wraps (scattered under the surface, its blue absorbed).
+const SCATTER: vec3<f32> = vec3<f32>(0.22, 0.06, 0.03);
+
+fn wrapped(n_dot_l: f32) -> f32 {
+    return max((n_dot_l + WRAP) / (1.0 + WRAP), 0.0);
 }
 
 @group(1) @binding(0) var<uniform> material: Material;
@@ -42,13 +53,20 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let ambient = mix(globals.ground.rgb, globals.sky.rgb, n.y * 0.5 + 0.5);
     let key_l = globals.key_dir.xyz;
     let n_key = max(dot(n, key_l), 0.0);
-    let diffuse = globals.key_color.rgb * n_key
-        + globals.fill_color.rgb * max(dot(n, globals.fill_dir.xyz), 0.0);
-    // A soft Blinn-Phong highlight from the key light shows curvature.
+    let key_wrap = wrapped(dot(n, key_l));
+    let diffuse = globals.key_color.rgb * key_wrap
+        + globals.fill_color.rgb * wrapped(dot(n, globals.fill_dir.xyz));
+    // Where the wrap adds light beyond the plain Lambert term it comes out warmer.
+    let scatter = globals.key_color.rgb * SCATTER * max(key_wrap - n_key, 0.0);
+    // A Blinn-Phong highlight from the key light: smaller and brighter the smoother the
+    // material (glossy eyes, matte skin; roughness 0.6 gives the old exponent 40 and 0.12).
+    let rough = clamp(material.surface.x, 0.15, 1.0);
+    let shininess = 40.0 * (0.6 / rough) * (0.6 / rough);
+    let strength = 0.12 * (0.6 / rough);
     let h = normalize(key_l + v);
-    let specular = globals.key_color.rgb * (0.12 * pow(max(dot(n, h), 0.0), 40.0) * step(1e-4, n_key));
+    let specular = globals.key_color.rgb * (strength * pow(max(dot(n, h), 0.0), shininess) * step(1e-4, n_key));
     // Rim: grazing angles lit from behind separate the silhouette from the background.
     let fresnel = pow(1.0 - max(dot(n, v), 0.0), 3.0);
     let rim = globals.rim_color.rgb * fresnel * (0.4 + 0.6 * max(dot(n, globals.rim_dir.xyz), 0.0));
-    return vec4<f32>(base * (ambient + diffuse) + specular + rim, 1.0);
+    return vec4<f32>(base * (ambient + diffuse + scatter) + specular + rim, 1.0);
 }

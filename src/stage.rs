@@ -87,6 +87,7 @@ pub fn mesh_data(avatar: &Avatar) -> Vec<MeshData> {
                 .map(|p| Primitive {
                     indices: p.indices.clone(),
                     base_color: p.base_color,
+                    roughness: p.roughness,
                 })
                 .collect(),
         })

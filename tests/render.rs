@@ -105,10 +105,12 @@ fn arm(skinned: bool) -> MeshData {
         Primitive {
             indices: upper,
             base_color: UPPER,
+            roughness: 0.6,
         },
         Primitive {
             indices: fore,
             base_color: FORE,
+            roughness: 0.6,
         },
     ];
     m
@@ -760,6 +762,7 @@ fn srgb_mid_grey_reads_back_as_expected() {
         primitives: vec![Primitive {
             indices: vec![0, 1, 2, 0, 2, 3],
             base_color: c,
+            roughness: 0.6,
         }],
         ..Default::default()
     };
@@ -810,6 +813,7 @@ fn triangles_are_single_sided() {
         primitives: vec![Primitive {
             indices: vec![0, 1, 2, 0, 2, 3],
             base_color: [1.0; 4],
+            roughness: 0.6,
         }],
         ..Default::default()
     };

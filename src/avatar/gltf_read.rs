@@ -315,6 +315,7 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
             out.primitives.push(Primitive {
                 indices: indices[..whole].iter().map(|i| i + base).collect(),
                 base_color: prim.material().pbr_metallic_roughness().base_color_factor(),
+                roughness: prim.material().pbr_metallic_roughness().roughness_factor(),
             });
         }
         if out.positions.is_empty() {

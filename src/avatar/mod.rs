@@ -65,6 +65,8 @@ pub struct Primitive {
     pub indices: Vec<u32>,
     /// Linear RGBA base colour.
     pub base_color: [f32; 4],
+    /// glTF `roughnessFactor` (0 glossy to 1 matte).
+    pub roughness: f32,
 }
 
 /// A morph target: sparse position deltas (rest space, model units).

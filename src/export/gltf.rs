@@ -176,7 +176,7 @@ pub fn gltf_bytes(
 
     // Materials and meshes.
     let mut materials: Vec<Value> = Vec::new();
-    let mut material_of: HashMap<[u32; 4], usize> = HashMap::new();
+    let mut material_of: HashMap<[u32; 5], usize> = HashMap::new();
     let mut meshes_json = Vec::new();
     let mut mesh_nodes = Vec::new();
     let mut target_counts = vec![0usize; nm];
@@ -222,13 +222,19 @@ pub fn gltf_bytes(
             let a_i = b
                 .push_accessor(&p.indices, AccessorOptions::indices())
                 .map_err(glb_err)?;
-            let key = p.base_color.map(f32::to_bits);
+            let key = [
+                p.base_color[0].to_bits(),
+                p.base_color[1].to_bits(),
+                p.base_color[2].to_bits(),
+                p.base_color[3].to_bits(),
+                p.roughness.to_bits(),
+            ];
             let mat = *material_of.entry(key).or_insert_with(|| {
                 materials.push(json!({
                     "pbrMetallicRoughness": {
                         "baseColorFactor": p.base_color,
                         "metallicFactor": 0.0,
-                        "roughnessFactor": 0.6,
+                        "roughnessFactor": p.roughness,
                     }
                 }));
                 materials.len() - 1

@@ -149,6 +149,7 @@ pub(crate) fn reduced_first(data: &MeshData, r: &Reduction) -> (MeshData, Reduct
             .map(|p| super::mesh::Primitive {
                 indices: renumber(&p.indices),
                 base_color: p.base_color,
+                roughness: p.roughness,
             })
             .collect(),
     };
@@ -199,6 +200,7 @@ mod tests {
             primitives: vec![Primitive {
                 indices,
                 base_color: [1.0; 4],
+                roughness: 0.6,
             }],
             ..Default::default()
         }
@@ -319,6 +321,7 @@ mod tests {
             .map(|h| Primitive {
                 indices: h.concat(),
                 base_color: [1.0; 4],
+                roughness: 0.6,
             })
             .collect();
         let r = reduce(&m).expect("reduces");

@@ -42,6 +42,9 @@ pub struct Primitive {
     pub indices: Vec<u32>,
     /// Linear RGBA base colour (glTF `baseColorFactor`); alpha is ignored, meshes are opaque.
     pub base_color: [f32; 4],
+    /// glTF `roughnessFactor`, 0 (glossy) to 1 (matte): the key light's highlight is smaller
+    /// and brighter the smoother the surface (`shaders/mesh.wgsl`).
+    pub roughness: f32,
 }
 
 /// Names an uploaded mesh in [`FrameInput`](super::FrameInput).
@@ -264,7 +267,7 @@ impl MeshPipeline {
                 ty: wgpu::BindingType::Buffer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(16),
+                    min_binding_size: wgpu::BufferSize::new(32),
                 },
                 count: None,
             }],
@@ -389,7 +392,7 @@ impl MeshPipeline {
                 let end = start + p.indices.len() as u32;
                 let material = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
-                    contents: bytemuck::cast_slice(&p.base_color),
+                    contents: bytemuck::cast_slice(&[p.base_color, [p.roughness, 0.0, 0.0, 0.0]]),
                     usage: wgpu::BufferUsages::UNIFORM,
                 });
                 let material = device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -493,12 +496,14 @@ mod tests {
                 Primitive {
                     indices: vec![0, 1, 2],
                     base_color: [1.0; 4],
+                    roughness: 0.6,
                 },
                 // The second triangle in another primitive, sharing the diagonal 0-2 the
                 // other way round, plus a degenerate triangle that adds nothing new.
                 Primitive {
                     indices: vec![2, 3, 0, 1, 1, 2],
                     base_color: [1.0; 4],
+                    roughness: 0.6,
                 },
             ],
             ..MeshData::default()

@@ -13,7 +13,7 @@
 //! let mesh = renderer.upload_mesh(&MeshData {
 //!     positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
 //!     normals: vec![[0.0, 0.0, 1.0]; 3],
-//!     primitives: vec![Primitive { indices: vec![0, 1, 2], base_color: [0.8, 0.5, 0.3, 1.0] }],
+//!     primitives: vec![Primitive { indices: vec![0, 1, 2], base_color: [0.8, 0.5, 0.3, 1.0], roughness: 0.6 }],
 //!     ..Default::default()
 //! })?;
 //! let meshes = [MeshInstance::new(mesh)];

@@ -175,7 +175,7 @@ pub fn body_colors(body: &Mesh, face: &FaceBinding, head: &Head) -> Result<Vec<[
         // Flush on cheeks, nose tip and ears.
         let mut flush = 0.0f32;
         for ch in cheeks {
-            flush = flush.max(0.55 * (1.0 - smoothstep(0.0, 0.030, (p - ch).length())));
+            flush = flush.max(0.4 * (1.0 - smoothstep(0.0, 0.030, (p - ch).length())));
         }
         flush = flush.max(0.45 * (1.0 - smoothstep(0.0, 0.016, (p - nose_tip).length())));
         c = c.lerp(tint(FLUSH), flush);
