@@ -551,24 +551,8 @@ fn neutral_wrists() -> f32 {
     centre("l_wrist").distance(centre("r_wrist"))
 }
 
-/// VREng's `clap.bap`: the hands come together (smallest wrist-to-wrist distance under half the
-/// neutral one) under the default preset. They do not, under either preset: see
-/// `clap_numbers_under_both_presets` and `clap_signs_bring_the_hands_together_in_front`, and
-/// `docs/FORMATS.md`, "BAP signs and axes".
-#[test]
-#[ignore = "contradicted by the data under R = Rz·Ry·Rx: min wrist distance visage 279.3 mm \
-            (0.708 of the neutral 394.4 mm, frame 35), greta 257.3 mm (0.652, frame 35). clap.bap \
-            twists both elbows by -1.45 rad (same sign both sides), which swings the bent forearms \
-            about the upper-arm axis toward the same side. Mirroring the left elbow-twist sign \
-            dips to 64.1 mm at frame 33 only to cross the forearms (wrists 240 mm apart, on the \
-            wrong sides) during the clap; without the elbow twist visage gives 85.4 mm in front"]
-fn clap_brings_the_hands_together() {
-    let (d, _, _, _) = clap_wrists(SignPreset::default(), |_| {});
-    let n = neutral_wrists();
-    assert!(d < n / 2.0, "min {d} m, neutral {n} m");
-}
-
-/// The numbers behind the ignored assertion above, pinned so that a change shows.
+/// `clap.bap` under the standard table composed `Rz·Ry·Rx` (the order before the conventions;
+/// the issue's clap test under `vreng` is `tests/conventions.rs`), pinned so that a change shows.
 #[test]
 fn clap_numbers_under_both_presets() {
     let n = neutral_wrists();

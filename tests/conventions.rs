@@ -159,7 +159,7 @@ fn wrist_distances(name: &str, over: Option<ConventionId>) -> (f32, f32, usize) 
 /// smallest distance is 0.565 of the neutral one (frame 49): the issue's "within half" is not met
 /// yet (`docs/FORMATS.md`, "Producer conventions").
 #[test]
-fn clap_brings_the_wrists_together_under_vreng() {
+fn clap_wrist_distance_under_vreng() {
     let (neutral, min, frame) = wrist_distances("clap.bap", Some(ConventionId::Vreng));
     let (_, min_mpeg4, frame_mpeg4) = wrist_distances("clap.bap", None);
     eprintln!(
@@ -169,6 +169,21 @@ fn clap_brings_the_wrists_together_under_vreng() {
     );
     assert!((min / neutral - 0.565).abs() < 5e-3, "{min} vs {neutral}");
     assert_eq!(frame, 49);
+}
+
+/// Issue #12's clap criterion: under `vreng` the wrists come within half the neutral distance.
+/// Not on the Annex 5 skeleton (0.565, pinned above); `docs/FORMATS.md`, "Producer conventions",
+/// open point (1), says why no faithful reading gets there.
+#[test]
+#[ignore = "issue #12: under vreng clap.bap's wrists come to 0.565 of the neutral distance on the \
+            Annex 5 skeleton (VREng's own body: 0.40, or 0.14 with its arm turn, which would move \
+            our hanging arms' elbows apart); docs/FORMATS.md, Producer conventions, open points"]
+fn clap_brings_the_wrists_within_half_under_vreng() {
+    let (neutral, min, frame) = wrist_distances("clap.bap", Some(ConventionId::Vreng));
+    assert!(
+        min < neutral / 2.0,
+        "min {min} m at frame {frame}, neutral {neutral} m"
+    );
 }
 
 /// VREng's `show.bap`: `r_shoulder_flexion` 0 → π/2 points the right arm forward.
