@@ -145,23 +145,29 @@ pub const EXPRESSION_PRESETS: [Preset; 7] = [
     // 0 neutral.
     &[],
     // 1 joy: eyebrows relaxed, mouth open, corners pulled back toward the ears; cheeks lifted,
-    // lower lids raised.
+    // lower lids raised. The lips part over the teeth (upper lip up, lower lip down) so that the
+    // open mouth Annex 3 names shows at a glance.
     &[
-        (3, 100.0),
-        (6, 90.0),
-        (7, 90.0),
-        (53, 100.0),
-        (54, 100.0),
-        (12, 260.0),
-        (13, 260.0),
-        (59, 280.0),
-        (60, 280.0),
+        (3, 220.0),
+        (4, -80.0),
+        (51, -80.0),
+        (5, -100.0),
+        (52, -80.0),
+        (6, 160.0),
+        (7, 160.0),
+        (53, 170.0),
+        (54, 170.0),
+        (12, 300.0),
+        (13, 300.0),
+        (59, 320.0),
+        (60, 320.0),
         (41, 150.0),
         (42, 150.0),
         (21, 150.0),
         (22, 150.0),
     ],
-    // 2 sadness: inner eyebrows bent upward, eyes slightly closed, mouth relaxed (corners down).
+    // 2 sadness: inner eyebrows bent upward, eyes slightly closed, mouth relaxed (the corners
+    // only a little down).
     &[
         (31, 200.0),
         (32, 200.0),
@@ -171,10 +177,10 @@ pub const EXPRESSION_PRESETS: [Preset; 7] = [
         (36, -60.0),
         (19, 250.0),
         (20, 250.0),
-        (12, -150.0),
-        (13, -150.0),
-        (59, -180.0),
-        (60, -180.0),
+        (12, -80.0),
+        (13, -80.0),
+        (59, -100.0),
+        (60, -100.0),
     ],
     // 3 anger: inner eyebrows pulled down and together, eyes wide open, lips pressed.
     &[
@@ -312,7 +318,7 @@ mod tests {
         };
         assert_eq!(
             expand(&Viseme::default(), &mixed)[2],
-            520.0 + 100.0,
+            520.0 + 220.0,
             "joy adds"
         );
     }
