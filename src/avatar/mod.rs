@@ -104,6 +104,32 @@ impl AvatarMesh {
     pub fn triangle_count(&self) -> usize {
         self.primitives.iter().map(|p| p.indices.len() / 3).sum()
     }
+
+    /// The vertices joined to each vertex by a triangle edge, over every primitive.
+    pub fn neighbours(&self) -> Vec<Vec<u32>> {
+        let triangles = self
+            .primitives
+            .iter()
+            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+        vertex_neighbours(self.positions.len(), triangles)
+    }
+}
+
+/// For each of `n` vertices, the vertices `triangles` join it to by an edge (sorted, once each).
+pub fn vertex_neighbours(n: usize, triangles: impl IntoIterator<Item = [u32; 3]>) -> Vec<Vec<u32>> {
+    let mut out: Vec<Vec<u32>> = vec![Vec::new(); n];
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            out[a as usize].push(b);
+            out[b as usize].push(a);
+        }
+    }
+    for list in &mut out {
+        list.sort_unstable();
+        list.dedup();
+    }
+    out
 }
 
 /// A feature point's vertex: mesh (index into [`Avatar::meshes`]) and vertex.

@@ -665,20 +665,7 @@ struct RegionFields {
 impl RegionFields {
     fn new(avatar: &Avatar, body: usize, regions: &BTreeMap<String, Vec<u32>>, reach: f32) -> Self {
         let m = &avatar.meshes[body];
-        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); m.positions.len()];
-        for p in &m.primitives {
-            for t in p.indices.chunks_exact(3) {
-                for k in 0..3 {
-                    let (a, b) = (t[k], t[(k + 1) % 3]);
-                    neighbours[a as usize].push(b);
-                    neighbours[b as usize].push(a);
-                }
-            }
-        }
-        for list in &mut neighbours {
-            list.sort_unstable();
-            list.dedup();
-        }
+        let neighbours = m.neighbours();
         let fields = regions
             .iter()
             .map(|(name, list)| {

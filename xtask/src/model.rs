@@ -74,18 +74,7 @@ const BLEND_SMOOTHING: usize = 8;
 /// the rig's weights.
 fn blend_weights(mh: &MakeHuman, iterations: usize) -> Vec<Vec<(usize, f32)>> {
     let mut w = mh.rig.weights.clone();
-    let mut nb: Vec<Vec<u32>> = vec![Vec::new(); mh.positions.len()];
-    for t in &mh.body {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            nb[a as usize].push(b);
-            nb[b as usize].push(a);
-        }
-    }
-    for list in &mut nb {
-        list.sort_unstable();
-        list.dedup();
-    }
+    let nb = fbaview::avatar::vertex_neighbours(mh.positions.len(), mh.body.iter().copied());
     let mut scratch = vec![0f32; mh.rig.bones.len()];
     for _ in 0..iterations {
         let mut next = w.clone();
