@@ -36,6 +36,40 @@ fn face(c: &mut Criterion) {
             )
         })
     });
+    // The fold guard's work (`face::fold_guard`): Greta's blink with the mouth open (the lids
+    // closed by 1024 IRISD, the inner lower lip 344 MNS down), and the jaw at the far end of
+    // its Annex 1 range.
+    let greta =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/greta_cpp_bari21_1.fap");
+    let blink = fbaview::load::load_file(&greta)
+        .expect("greta_cpp_bari21_1.fap")
+        .animation
+        .frame(203);
+    g.bench_function("deform_greta_blink_frame_203", |b| {
+        b.iter(|| {
+            rig.deform(
+                black_box(&blink.faps),
+                &blink.viseme,
+                &blink.expression,
+                &mut deform,
+            )
+        })
+    });
+    let mut wide = fbaview::anim::Frame::neutral(0.0);
+    wide.faps[2] = fbaview::standard::fap::fap(3)
+        .expect("open_jaw")
+        .value_range()
+        .1;
+    g.bench_function("deform_open_jaw_at_range_end", |b| {
+        b.iter(|| {
+            rig.deform(
+                black_box(&wide.faps),
+                &wide.viseme,
+                &wide.expression,
+                &mut deform,
+            )
+        })
+    });
     let mut posed = ch.new_posed();
     g.bench_function("pose_face_and_body", |b| {
         b.iter(|| ch.pose_into(black_box(&busiest), &mut posed))

@@ -13,6 +13,7 @@
 //! GPU.
 
 mod fapu;
+mod fold_guard;
 pub mod highlevel;
 mod regions;
 mod rig;

@@ -1,22 +1,25 @@
 //! [`FaceRig`]: what each low-level FAP moves on one avatar, and the per-frame deformation
-//! (`body-and-face.md` §3, §4.3, §4.6).
+//! (`body-and-face.md` §3, §4.3, §4.6; `docs/AVATAR.md`, "Deformation near region borders").
 //!
 //! * Translation FAPs move their feature point by `value × FAPU` along the signed axis of
 //!   Annex 1 (`standard::fap`), exactly: the point's own weight is 1. The surrounding skin
 //!   follows with a raised-cosine weight `½(1 + cos(π d / R))` (d: rest distance to the point,
 //!   R: the zone radius of the point's region, a fraction of the model's FAPU distances), over the
-//!   vertices the face regions allow ([`super::regions`]).
+//!   vertices the face regions allow ([`super::regions`]), smoothed over the mesh's edges and
+//!   made to interpolate between the points of one region (each point 1 at itself, 0 at the
+//!   others).
 //! * The jaw (FAPs 3, 14, 15 on point 2.1) is a rigid motion of what is skinned to
 //!   `temporomandibular`: a rotation about the jaw pivot that opens the mouth, plus the
-//!   translation that puts 2.1 exactly where the FAPs say. Lower-lip FAPs then add to the
-//!   jaw-driven lip (§3).
+//!   translation that puts 2.1 where the FAPs say, within what a jaw can do. Lower-lip FAPs then
+//!   add to the jaw-driven lip (§3).
 //! * Eyeball FAPs 23–26 rotate the eyes about their centres (yaw + = gaze to the face's left for
 //!   both eyes, pitch + = down); 27–28 push them along +Z (ES); 29–30 scale the pupil rims
 //!   (IRISD, on the pupil diameter).
 //! * Head FAPs 48–50 rotate the head on top of the skullbase BAPs (§3): `Rz · Ry · Rx`.
-//! * Eyelids: the lid vertices translate with their FAPs and are kept on the eyeball's surface
-//!   so that top + bottom = 1024 IRISD closes the eye without the lid sinking into the eye.
+//! * Eyelids (FAPs 19–22) turn over the eyeball about the eye's horizontal axis, so that
+//!   top + bottom = 1024 IRISD closes the eye; what other zones push into the eye is put back.
 //! * Tongue roll (47) turns the tongue's sides about its midline.
+//! * Last, the fold guard ([`super::fold_guard`]) unfolds what strong values fold.
 
 use std::collections::BTreeMap;
 
@@ -24,6 +27,7 @@ use glam::{EulerRot, Mat4, Quat, Vec3};
 
 use super::FaceError;
 use super::fapu::Fapu0;
+use super::fold_guard::{FoldGuard, FoldScratch};
 use super::highlevel;
 use super::regions::{FpRegion, confined, excluded, fp_region};
 use crate::anim::{Expression, Viseme};
@@ -44,6 +48,17 @@ enum Channel {
     },
     /// Displacement of point 2.1 per unit value.
     Jaw(Vec3),
+    /// An eyelid of the body mesh turning over its eyeball about the eye's horizontal axis:
+    /// the feature point turns so that its height changes by `step` (model units per value,
+    /// positive up) on the circle of `radius` about the eye's centre where it stands at `elevation`
+    /// (radians above the eye's horizontal plane); every vertex of `zone` turns by its share
+    /// of that angle (its rest position relative to the eye's centre beside it).
+    Lid {
+        elevation: f32,
+        radius: f32,
+        step: f32,
+        zone: Vec<(u32, f32, Vec3)>,
+    },
     /// Eye rotation: side and axis (radians per unit value along the axis).
     EyeRotate(usize, Vec3),
     /// Eye thrust along +Z per unit value.
@@ -104,6 +119,8 @@ pub struct FaceRig {
     /// Eyelid vertices of the body mesh with their rest positions, per eye, kept outside the
     /// eyeball.
     lids: [Vec<(u32, Vec3)>; 2],
+    /// The last pass over the face's offsets (no folds, no crushed edges).
+    fold_guard: Option<FoldGuard>,
     body_mesh: usize,
     mesh_sizes: Vec<usize>,
 }
@@ -118,6 +135,8 @@ pub struct FaceDeform {
     pub joints: FaceJoints,
     /// The low-level FAP values applied (visemes and expressions expanded), FAP n at `[n-1]`.
     pub faps: [f32; NUM_FAPS],
+    /// Buffers of the fold guard, kept between frames.
+    scratch: FoldScratch,
 }
 
 impl FaceDeform {
@@ -127,6 +146,7 @@ impl FaceDeform {
             offsets: vec![Vec::new(); meshes],
             joints: FaceJoints::default(),
             faps: [0.0; NUM_FAPS],
+            scratch: FoldScratch::default(),
         }
     }
 }
@@ -148,7 +168,13 @@ impl FaceRig {
 
         // Region name → geodesic distance of every body vertex from the region, for the zone
         // rules (0 inside; beyond `REGION_REACH` ES0, infinite).
-        let in_region = RegionFields::new(avatar, body, &binding.regions, REGION_REACH * fapu.es);
+        let neighbours = avatar.meshes[body].neighbours();
+        let in_region = RegionFields::new(
+            &avatar.meshes[body].positions,
+            &neighbours,
+            &binding.regions,
+            REGION_REACH * fapu.es,
+        );
 
         // The jaw.
         let jaw_joint = avatar.joint_for("temporomandibular");
@@ -269,6 +295,7 @@ impl FaceRig {
             pupils,
             tongue,
             lids,
+            fold_guard: None,
             body_mesh: body,
             mesh_sizes: avatar.meshes.iter().map(|m| m.positions.len()).collect(),
         };
@@ -276,6 +303,9 @@ impl FaceRig {
             let ch = rig.channel(def, avatar, &in_region);
             rig.channels.push(ch);
         }
+        rig.smooth_zones(&avatar.meshes[body].positions, &neighbours, ZONE_SMOOTHING);
+        rig.interpolate_zones();
+        rig.fold_guard = rig.bind_fold_guard(avatar, binding.regions.get("face"), jaw_joint);
         Ok(rig)
     }
 
@@ -339,6 +369,17 @@ impl FaceRig {
                 };
                 let region = fp_region(label);
                 let zone = self.zone(avatar, *fpv, *centre, region, in_region);
+                if let Some(eye) = self.lid_eye(label).filter(|_| fpv.mesh == self.body_mesh)
+                    && let Some(zone) = self.lid_zone(avatar, *fpv, region, eye, in_region)
+                {
+                    let q = *centre - eye;
+                    return Channel::Lid {
+                        elevation: q.y.atan2(q.z),
+                        radius: q.y.hypot(q.z),
+                        step: a.vector().y * self.fapu.unit(def.units),
+                        zone,
+                    };
+                }
                 Channel::Zone {
                     mesh: fpv.mesh,
                     step: a.vector() * unit,
@@ -347,6 +388,307 @@ impl FaceRig {
             }
             _ => Channel::None,
         }
+    }
+
+    /// The fold guard over what the face moves on the body mesh: the `face` region and every
+    /// vertex a zone or an eyelid reaches (the ears lie outside the face region).
+    fn bind_fold_guard(
+        &self,
+        avatar: &Avatar,
+        face: Option<&Vec<u32>>,
+        jaw_joint: Option<usize>,
+    ) -> Option<FoldGuard> {
+        let m = &avatar.meshes[self.body_mesh];
+        let mut moved: Vec<u32> = face?.clone();
+        for ch in &self.channels {
+            match ch {
+                Channel::Zone { mesh, zone, .. } if *mesh == self.body_mesh => {
+                    moved.extend(zone.iter().map(|z| z.0));
+                }
+                Channel::Lid { zone, .. } => moved.extend(zone.iter().map(|z| z.0)),
+                _ => {}
+            }
+        }
+        moved.sort_unstable();
+        moved.dedup();
+        let triangles = m
+            .primitives
+            .iter()
+            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
+        let jaw_weight = (0..m.positions.len())
+            .map(|i| match jaw_joint {
+                Some(k) => (0..4)
+                    .filter(|&c| m.joints[i][c] == k as u16)
+                    .map(|c| m.weights[i][c])
+                    .sum(),
+                None => 0.0,
+            })
+            .collect();
+        let points: Vec<u32> = self
+            .points
+            .values()
+            .filter(|(v, _)| v.mesh == self.body_mesh)
+            .map(|(v, _)| v.vertex)
+            .collect();
+        Some(FoldGuard::new(
+            &m.positions,
+            &moved,
+            triangles,
+            &points,
+            jaw_weight,
+        ))
+    }
+
+    /// Smooths the weights of every body-mesh zone (and eyelid turn) by `rounds` umbrella
+    /// steps over the mesh's edges, then scales them back to the feature point's own weight: where a zone is
+    /// cut by a region's border or ends at its radius the weight bends over a few edges instead
+    /// of breaking. The mouth's slit and the eyes' openings have no edges across them, so the
+    /// lips and lids stay apart.
+    fn smooth_zones(&mut self, positions: &[Vec3], neighbours: &[Vec<u32>], rounds: usize) {
+        let n = self.mesh_sizes[self.body_mesh];
+        let mut w = vec![0f32; n];
+        let mut next = vec![0f32; n];
+        let mut live = vec![false; n];
+        for k in 0..self.channels.len() {
+            // The feature point's vertex comes first in a zone and in a lid's turn.
+            let list: Vec<(u32, f32)> = match &self.channels[k] {
+                Channel::Zone { mesh, zone, .. } if *mesh == self.body_mesh => zone.clone(),
+                Channel::Lid { zone, .. } => zone.iter().map(|z| (z.0, z.1)).collect(),
+                _ => continue,
+            };
+            let Some(&(fixed, held)) = list.first() else {
+                continue;
+            };
+            let mut support: Vec<u32> = Vec::new();
+            for &(i, x) in &list {
+                w[i as usize] = x;
+                if !live[i as usize] {
+                    live[i as usize] = true;
+                    support.push(i);
+                }
+            }
+            for _ in 0..rounds {
+                let grown = support.len();
+                for s in 0..grown {
+                    for &j in &neighbours[support[s] as usize] {
+                        if !live[j as usize] {
+                            live[j as usize] = true;
+                            support.push(j);
+                        }
+                    }
+                }
+                for &i in &support {
+                    let ns = &neighbours[i as usize];
+                    next[i as usize] = if ns.is_empty() {
+                        w[i as usize]
+                    } else {
+                        let mean = ns.iter().map(|&j| w[j as usize]).sum::<f32>() / ns.len() as f32;
+                        w[i as usize] + 0.5 * (mean - w[i as usize])
+                    };
+                }
+                for &i in &support {
+                    w[i as usize] = next[i as usize];
+                }
+            }
+            // Scaled back so that the point keeps its weight (holding it during the steps would
+            // leave a spike at the point).
+            let scale = if w[fixed as usize] > 1e-3 {
+                held / w[fixed as usize]
+            } else {
+                1.0
+            };
+            let mut smoothed: Vec<(u32, f32)> = vec![(fixed, held)];
+            smoothed.extend(
+                support
+                    .iter()
+                    .filter(|&&i| i != fixed && w[i as usize] * scale > 1e-4)
+                    .map(|&i| (i, w[i as usize] * scale)),
+            );
+            for &i in &support {
+                w[i as usize] = 0.0;
+                live[i as usize] = false;
+            }
+            match &mut self.channels[k] {
+                Channel::Zone { zone, .. } => *zone = smoothed,
+                Channel::Lid { zone, .. } => {
+                    // The eye's centre, from any vertex's rest position and its offset from it.
+                    let Some(&(i0, _, q0)) = zone.first() else {
+                        continue;
+                    };
+                    let centre = positions[i0 as usize] - q0;
+                    *zone = smoothed
+                        .into_iter()
+                        .map(|(i, x)| (i, x, positions[i as usize] - centre))
+                        .collect();
+                }
+                _ => {}
+            }
+        }
+    }
+
+    /// Makes the zones of the feature points of one region interpolate: each point's zone is
+    /// replaced by its cardinal combination of the region's raised cosines, 1 at the point and 0
+    /// at the region's other points, so that overlapping zones (inner and outer lip) move each
+    /// point by exactly its own FAPs and the skin between them in between, without the sum
+    /// overshooting.
+    fn interpolate_zones(&mut self) {
+        // A group: the points of one region on one contour (the inner lip's 2.x, the outer
+        // lip's 8.x) whose FAPs move them along the same axis.
+        type Key = (usize, String, String, usize);
+        let mut groups: BTreeMap<Key, Vec<(u32, usize)>> = BTreeMap::new();
+        for (k, def) in FAPS.iter().enumerate() {
+            if let (Channel::Zone { mesh, zone, step }, Some(label)) =
+                (&self.channels[k], def.feature_point)
+            {
+                let contour = label.split('.').next().unwrap_or("").to_string();
+                let axis = (0..3)
+                    .max_by(|&a, &b| step[a].abs().total_cmp(&step[b].abs()))
+                    .unwrap_or(0);
+                let key = (*mesh, format!("{:?}", fp_region(label)), contour, axis);
+                groups.entry(key).or_default().push((zone[0].0, k));
+            }
+        }
+        for ((mesh, ..), members) in groups {
+            let mut points: Vec<u32> = members.iter().map(|m| m.0).collect();
+            points.sort_unstable();
+            points.dedup();
+            if points.len() < 2 {
+                continue;
+            }
+            let n = self.mesh_sizes[mesh];
+            // Dense raised cosine per point (any FAP on the point has the same zone).
+            let phi: Vec<Vec<f32>> = points
+                .iter()
+                .map(|p| {
+                    let k = members.iter().find(|m| m.0 == *p).unwrap().1;
+                    let mut f = vec![0f32; n];
+                    if let Channel::Zone { zone, .. } = &self.channels[k] {
+                        for &(i, w) in zone {
+                            f[i as usize] = w;
+                        }
+                    }
+                    f
+                })
+                .collect();
+            let k = points.len();
+            // Points that nearly coincide (a mouth corner's inner and outer points, a
+            // millimetre apart) cannot hold each other still: they are left out of each
+            // other's conditions and move together.
+            let mut a: Vec<Vec<f64>> = (0..k)
+                .map(|r| {
+                    (0..k)
+                        .map(|c| {
+                            let x = phi[c][points[r] as usize];
+                            if r == c || x < COINCIDENT_WEIGHT {
+                                f64::from(x)
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect()
+                })
+                .collect();
+            let Some(inv) = invert(&mut a) else { continue };
+            for (pa, &p) in points.iter().enumerate() {
+                let mut w = vec![0f32; n];
+                for (b, f) in phi.iter().enumerate() {
+                    let c = inv[b][pa] as f32;
+                    if c != 0.0 {
+                        for (wi, fi) in w.iter_mut().zip(f) {
+                            *wi += c * fi;
+                        }
+                    }
+                }
+                let own = w[p as usize];
+                if own.is_nan() || own <= 0.1 {
+                    continue;
+                }
+                let mut zone = vec![(p, 1.0)];
+                zone.extend(
+                    w.iter()
+                        .enumerate()
+                        .filter(|(i, x)| *i as u32 != p && (*x / own).abs() > 1e-4)
+                        .map(|(i, x)| (i as u32, *x / own)),
+                );
+                for m in members.iter().filter(|m| m.0 == p) {
+                    if let Channel::Zone { zone: z, .. } = &mut self.channels[m.1] {
+                        *z = zone.clone();
+                    }
+                }
+            }
+        }
+    }
+
+    /// For an eyelid point (3.1–3.4) in front of a bound eye: the eye's centre.
+    fn lid_eye(&self, label: &str) -> Option<Vec3> {
+        let side = match label {
+            "3.1" | "3.3" => 0,
+            "3.2" | "3.4" => 1,
+            _ => return None,
+        };
+        let eye = self.eyes[side].as_ref()?;
+        let q = self.points.get(label)?.1 - eye.centre;
+        (q.z > 0.0).then_some(eye.centre)
+    }
+
+    /// The vertices of an eyelid's region that turn with it, each with its share of the turn
+    /// at the feature point and its rest position relative to the eye's centre: the share
+    /// rises from 0 at the region's border (the crease, the eye's corners, where the other lid
+    /// begins) to 1 at the feature point's geodesic depth, and follows the lids' opening along
+    /// the eye, a raised cosine from the feature point to 0 at the eye's corners.
+    fn lid_zone(
+        &self,
+        avatar: &Avatar,
+        fpv: FpVertex,
+        region: FpRegion,
+        eye: Vec3,
+        in_region: &RegionFields,
+    ) -> Option<Vec<(u32, f32, Vec3)>> {
+        let (this, other) = match region {
+            FpRegion::UpperEyelid(s) => (confined(region)?, confined(FpRegion::LowerEyelid(s))?),
+            FpRegion::LowerEyelid(s) => (confined(region)?, confined(FpRegion::UpperEyelid(s))?),
+            _ => return None,
+        };
+        let (field, across) = (in_region.fields.get(this)?, in_region.fields.get(other)?);
+        let ps = &avatar.meshes[fpv.mesh].positions;
+        let depth = field.inside[fpv.vertex as usize];
+        if !(depth.is_finite() && depth > 0.0) {
+            return None;
+        }
+        let members = |f: &RegionField| -> Vec<u32> {
+            (0..ps.len() as u32)
+                .filter(|&i| f.outside[i as usize] == 0.0)
+                .collect()
+        };
+        let (mine, theirs) = (members(field), members(across));
+        let upper = matches!(region, FpRegion::UpperEyelid(_));
+        let (top, bottom) = if upper {
+            (&mine, &theirs)
+        } else {
+            (&theirs, &mine)
+        };
+        let profile = LidOpening::measure(ps, top, bottom, eye)?;
+        let x_point = ps[fpv.vertex as usize].x;
+        let fade = self.fapu.es * LID_FADE;
+        let point = (fpv.vertex, 1.0, ps[fpv.vertex as usize] - eye);
+        Some(
+            std::iter::once(point)
+                .chain(
+                    (0..ps.len() as u32)
+                        .filter(|&i| i != fpv.vertex)
+                        .filter_map(|i| {
+                            let s = field.signed(i as usize);
+                            if s >= fade {
+                                return None;
+                            }
+                            let q = ps[i as usize] - eye;
+                            let depth_share = 1.0 - smoothstep(-depth, fade, s);
+                            let w = depth_share * profile.share(ps[i as usize].x, x_point);
+                            (w > 1e-4).then_some((i, w, q))
+                        }),
+                )
+                .collect(),
+        )
     }
 
     fn pupil_ok(&self, side: usize) -> bool {
@@ -397,7 +739,8 @@ impl FaceRig {
         let on_body = fpv.mesh == self.body_mesh;
         let field = |name: &str| in_region.fields.get(name).filter(|_| on_body);
         let confine = confined(region).and_then(field);
-        let face = field("face");
+        // The ears lie outside the face region: their zones are not held to it.
+        let face = field("face").filter(|_| !matches!(region, FpRegion::Ear(_)));
         let exclude: Vec<&RegionField> = if on_body {
             excluded(region).iter().filter_map(|n| field(n)).collect()
         } else {
@@ -504,6 +847,27 @@ impl FaceRig {
                     }
                 }
                 Channel::Jaw(step) => jaw_d += *step * v,
+                Channel::Lid {
+                    elevation,
+                    radius,
+                    step,
+                    zone,
+                } => {
+                    let buf = &mut out.offsets[self.body_mesh];
+                    if buf.is_empty() {
+                        buf.resize(self.mesh_sizes[self.body_mesh], Vec3::ZERO);
+                    }
+                    // The turn that puts the point's height where the FAP says (Annex 1: top
+                    // + bottom = 1024 IRISD, IRISD0 being 3.1's height over 3.3, closes the
+                    // eye), at most to the top or bottom of its circle.
+                    let height = (radius * elevation.sin() + step * v).clamp(-*radius, *radius);
+                    let turn = elevation - (height / radius).asin();
+                    for &(i, w, q) in zone {
+                        let (s, c) = (turn * w).sin_cos();
+                        let turned = Vec3::new(q.x, q.y * c - q.z * s, q.y * s + q.z * c);
+                        buf[i as usize] += turned - q;
+                    }
+                }
                 Channel::EyeRotate(s, a) => eye_rot[*s] += *a * v,
                 Channel::EyeThrust(s, u) => eye_thrust[*s] += u * v,
                 Channel::Pupil(s, u) => pupil[*s] += u * v,
@@ -513,6 +877,15 @@ impl FaceRig {
         }
         self.keep_lids_on_eyes(out);
         out.joints.jaw = self.jaw_motion(jaw_d);
+        if let Some(g) = &self.fold_guard {
+            let body = &mut out.offsets[self.body_mesh];
+            if body.is_empty() && out.joints.jaw != Mat4::IDENTITY {
+                body.resize(self.mesh_sizes[self.body_mesh], Vec3::ZERO);
+            }
+            if !body.is_empty() {
+                g.apply(body, out.joints.jaw, &mut out.scratch);
+            }
+        }
         for s in 0..2 {
             out.joints.eyes[s] = self.eye_motion(s, eye_rot[s], eye_thrust[s]);
             self.dilate(s, pupil[s], out);
@@ -536,12 +909,13 @@ impl FaceRig {
         // Opening (chin down) is a positive rotation about +X for a chin below and in front of
         // the pivot; the angle is the arc the chin's downward motion spans on the lever.
         let open = (-d.y / j.chin_weight).max(0.0);
-        let angle = (open / lever.length().max(1e-6)).min(0.6);
+        let angle = (open / lever.length().max(1e-6)).min(JAW_OPENING_LIMIT);
         let r = Mat4::from_translation(j.pivot)
             * Mat4::from_rotation_x(angle)
             * Mat4::from_translation(-j.pivot);
         let moved = r.transform_point3(j.chin);
-        Mat4::from_translation(target - moved) * r
+        let slide = (target - moved).clamp_length_max(JAW_SLIDE_LIMIT * self.fapu.mns);
+        Mat4::from_translation(slide) * r
     }
 
     fn eye_motion(&self, side: usize, rot: Vec3, thrust: f32) -> Mat4 {
@@ -551,6 +925,11 @@ impl FaceRig {
         if rot == Vec3::ZERO && thrust == 0.0 {
             return Mat4::IDENTITY;
         }
+        let rot = rot.clamp(Vec3::splat(-EYE_TURN_LIMIT), Vec3::splat(EYE_TURN_LIMIT));
+        let thrust = thrust.clamp(
+            -EYE_THRUST_LIMIT * self.fapu.es,
+            EYE_THRUST_LIMIT * self.fapu.es,
+        );
         // Yaw about Y then pitch about the turned X axis: gaze = Ry(yaw) · Rx(pitch) · +Z.
         let q = Quat::from_rotation_y(rot.y)
             * Quat::from_rotation_x(rot.x)
@@ -579,6 +958,9 @@ impl FaceRig {
         }
     }
 
+    /// Keeps the lids off the eyeball: a moved lid vertex that comes nearer the eye's centre
+    /// than the eyeball's surface (or than it was at rest, where it was already nearer) is
+    /// pushed back out along the radius, so that nothing moves at zero offset.
     fn keep_lids_on_eyes(&self, out: &mut FaceDeform) {
         let body = &mut out.offsets[self.body_mesh];
         if body.is_empty() {
@@ -595,11 +977,11 @@ impl FaceRig {
                 if off == Vec3::ZERO {
                     continue;
                 }
-                let p = rest + off;
-                let q = p - e.centre;
-                let inside = r * r - q.x * q.x - q.y * q.y;
-                if inside > 0.0 && q.z > 0.0 && q.z * q.z < inside {
-                    body[v as usize].z += inside.sqrt() - q.z;
+                let need = r.min(rest.distance(e.centre));
+                let q = rest + off - e.centre;
+                let d = q.length();
+                if q.z > 0.0 && d < need && d > 1e-9 {
+                    body[v as usize] += q * (need / d - 1.0);
                 }
             }
         }
@@ -627,18 +1009,149 @@ impl FaceRig {
 /// How far (ES0) a confining region's influence reaches past its border.
 const CONFINE_FADE: f32 = 0.12;
 
+/// Over how much geodesic distance (ES0) outside its region an eyelid's turn dies out (the lid
+/// itself is thin: its skin above the crease follows a closing lid).
+const LID_FADE: f32 = 0.2;
+
 /// Over how much (ES0) an excluded region's stillness gives way outside its border.
-const EXCLUDE_FADE: f32 = 0.12;
+const EXCLUDE_FADE: f32 = 0.06;
 
 /// How far (ES0) inside an excluded region's border a zone still moves the skin a little.
-const EXCLUDE_INTO: f32 = 0.05;
+const EXCLUDE_INTO: f32 = 0.12;
+
+/// The widest the jaw opens (radians about its pivot, about 26°: a mouth opened as far as a
+/// person can). Annex 1 lets open_jaw reach 4320 MNS (four mouth-nose separations); the chin
+/// goes no further than this rotation takes it.
+const JAW_OPENING_LIMIT: f32 = 0.45;
+
+/// How far (MNS0) the jaw slides beyond its rotation (thrust_jaw, shift_jaw, and the part of
+/// open_jaw the rotation does not cover): about 10 mm, a jaw's reach forward or sideways.
+const JAW_SLIDE_LIMIT: f32 = 0.5;
+
+/// The farthest an eyeball turns (radians, per axis: about 40°, the eye's range in its
+/// socket); Annex 1 lets yaw reach ±1.5 rad.
+const EYE_TURN_LIMIT: f32 = 0.7;
+
+/// How far (ES0) an eyeball moves along its axis (FAPs 27–28): about 7 mm, beyond what an eye
+/// bulges or sinks.
+const EYE_THRUST_LIMIT: f32 = 0.1;
+
+/// A zone weight at another point of its region above which the two points count as one
+/// ([`FaceRig::interpolate_zones`]).
+const COINCIDENT_WEIGHT: f32 = 0.8;
+
+/// Umbrella smoothing steps over every zone's weights at binding ([`FaceRig::smooth_zones`]).
+const ZONE_SMOOTHING: usize = 10;
 
 /// How far (ES0) the region distance fields are computed.
 const REGION_REACH: f32 = 0.25;
 
+/// The inverse of a small square matrix by Gauss-Jordan elimination with partial pivoting, or
+/// `None` when it is singular.
+fn invert(a: &mut [Vec<f64>]) -> Option<Vec<Vec<f64>>> {
+    let n = a.len();
+    let mut inv: Vec<Vec<f64>> = (0..n)
+        .map(|r| (0..n).map(|c| f64::from(u8::from(r == c))).collect())
+        .collect();
+    for col in 0..n {
+        let pivot = (col..n).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+        if a[pivot][col].abs() < 1e-9 {
+            return None;
+        }
+        a.swap(col, pivot);
+        inv.swap(col, pivot);
+        let d = a[col][col];
+        for c in 0..n {
+            a[col][c] /= d;
+            inv[col][c] /= d;
+        }
+        for r in 0..n {
+            if r != col {
+                let f = a[r][col];
+                if f != 0.0 {
+                    for c in 0..n {
+                        a[r][c] -= f * a[col][c];
+                        inv[r][c] -= f * inv[col][c];
+                    }
+                }
+            }
+        }
+    }
+    Some(inv)
+}
+
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
+}
+
+/// Where along the eye (x) the eyelids stand open: between the corners, found as the ends of
+/// the span where the upper lid's margin stands above the lower lid's (both seen as angles
+/// about the eye's centre in the vertical plane, in bins across the eye's width).
+struct LidOpening {
+    corners: (f32, f32),
+}
+
+impl LidOpening {
+    const BINS: usize = 24;
+
+    fn measure(ps: &[Vec3], top: &[u32], bottom: &[u32], eye: Vec3) -> Option<LidOpening> {
+        let xs = top.iter().chain(bottom).map(|&i| ps[i as usize].x);
+        let (lo, hi) = xs.fold((f32::MAX, f32::MIN), |(l, h), x| (l.min(x), h.max(x)));
+        if hi <= lo {
+            return None;
+        }
+        let width = (hi - lo) / Self::BINS as f32;
+        let bin = |x: f32| (((x - lo) / width) as usize).min(Self::BINS - 1);
+        let angle = |i: u32| {
+            let q = ps[i as usize] - eye;
+            (q.z > 0.0).then(|| q.y.atan2(q.z))
+        };
+        let mut upper = [f32::MAX; Self::BINS];
+        let mut lower = [f32::MIN; Self::BINS];
+        for &i in top {
+            if let Some(a) = angle(i) {
+                let b = bin(ps[i as usize].x);
+                upper[b] = upper[b].min(a);
+            }
+        }
+        for &i in bottom {
+            if let Some(a) = angle(i) {
+                let b = bin(ps[i as usize].x);
+                lower[b] = lower[b].max(a);
+            }
+        }
+        let open: Vec<f32> = upper
+            .iter()
+            .zip(&lower)
+            .map(|(u, l)| {
+                if *u < f32::MAX && *l > f32::MIN {
+                    (u - l).max(0.0)
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let most = open.iter().copied().fold(0.0, f32::max);
+        let first = open.iter().position(|&a| a > 0.05 * most)?;
+        let last = open.iter().rposition(|&a| a > 0.05 * most)?;
+        Some(LidOpening {
+            corners: (lo + first as f32 * width, lo + (last + 1) as f32 * width),
+        })
+    }
+
+    /// The share of the turn at `x` for a lid whose feature point is at `x_point`: 1 there,
+    /// falling as a raised cosine to 0 at each corner.
+    fn share(&self, x: f32, x_point: f32) -> f32 {
+        let (a, b) = self.corners;
+        if x <= a || x >= b {
+            return 0.0;
+        }
+        let corner = if x < x_point { a } else { b };
+        let span = (corner - x_point).abs().max(1e-6);
+        let u = ((x - x_point).abs() / span).min(1.0);
+        0.5 * (1.0 + (std::f32::consts::PI * u).cos())
+    }
 }
 
 /// One face region's geodesic distance fields over the body, along the mesh's edges up to a
@@ -663,24 +1176,27 @@ struct RegionFields {
 }
 
 impl RegionFields {
-    fn new(avatar: &Avatar, body: usize, regions: &BTreeMap<String, Vec<u32>>, reach: f32) -> Self {
-        let m = &avatar.meshes[body];
-        let neighbours = m.neighbours();
+    fn new(
+        positions: &[Vec3],
+        neighbours: &[Vec<u32>],
+        regions: &BTreeMap<String, Vec<u32>>,
+        reach: f32,
+    ) -> Self {
         let fields = regions
             .iter()
             .map(|(name, list)| {
-                let mut member = vec![false; m.positions.len()];
+                let mut member = vec![false; positions.len()];
                 for &v in list {
                     if let Some(x) = member.get_mut(v as usize) {
                         *x = true;
                     }
                 }
-                let rest: Vec<u32> = (0..m.positions.len() as u32)
+                let rest: Vec<u32> = (0..positions.len() as u32)
                     .filter(|&v| !member[v as usize])
                     .collect();
                 let field = RegionField {
-                    outside: geodesic(&m.positions, &neighbours, list, reach),
-                    inside: geodesic(&m.positions, &neighbours, &rest, reach),
+                    outside: geodesic(positions, neighbours, list, reach),
+                    inside: geodesic(positions, neighbours, &rest, reach),
                 };
                 (name.clone(), field)
             })

@@ -1,0 +1,394 @@
+//! [`FoldGuard`]: the last step of a face frame, which keeps the face's skin from folding over
+//! or being crushed (`docs/AVATAR.md`, "Deformation near region borders").
+//!
+//! The FAP zones ([`super::rig`]) are smooth, but strong real values can still ask for more
+//! than a skin can give: Greta lowers the inner lower lip by 297 MNS while the outer lip moves
+//! 33 (the inner lip would pass below the outer one), closes the lids by a whole 1024 IRISD
+//! at every blink (the dense rows at the eye's corners would pass over each other). For every
+//! face triangle whose deformed normal turns more than [`TURN_LIMIT`] from its rest normal,
+//! or whose edge leaves [`STRETCH_LIMITS`] of its rest length, the guard draws the
+//! displacements of its three vertices most of the way ([`PULL`]) towards their mean, the
+//! jaw's motion counted in; then it looks again at the triangles around what moved, round
+//! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. A frame that
+//! asks for nothing the skin cannot give is left exactly as the zones made it (the guard
+//! touches no vertex). Feature points keep their FAP displacements (Annex 1): for the first
+//! [`POINTS_HELD_ROUNDS`] rounds the skin around a point gives way and the point stays; only
+//! a point that still folds its skin after that (an inner lip drawn past its outer lip) moves.
+//!
+//! The mouth's slit and the eyes' openings are holes in the mesh: no triangle couples the
+//! lips or the lids across them.
+
+use glam::{Mat4, Vec3, Vec3A};
+
+/// Cosine of the largest turn of a triangle's normal the guard lets pass: 60°, two thirds of
+/// the 90° of a fold.
+const TURN_LIMIT_COS: f32 = 0.5;
+
+/// Shortest and longest edge, as a fraction of its rest length, the guard lets pass.
+const STRETCH_LIMITS: (f32, f32) = (0.35, 2.6);
+
+/// How far a strained triangle's vertices move towards their mean displacement per round.
+const PULL: f32 = 0.8;
+
+/// Rounds in which feature points stay where their FAPs put them (the skin around them gives
+/// way); after these, a point that still folds its skin gives way too.
+const POINTS_HELD_ROUNDS: usize = 100;
+
+/// At most this many rounds per frame.
+const GUARD_ROUNDS: usize = 400;
+
+/// The face's triangles on the body mesh, bound once.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct FoldGuard {
+    /// Rest positions of the body.
+    positions: Vec<Vec3>,
+    /// The same, SIMD-aligned for the scan.
+    positions_a: Vec<Vec3A>,
+    /// Face vertices (body-mesh indices).
+    vertices: Vec<u32>,
+    /// Face triangles (body-mesh indices), their rest unit normals and squared rest edge
+    /// lengths (edges 0→1, 1→2, 2→0).
+    triangles: Vec<[u32; 3]>,
+    rest_normals: Vec<Vec3A>,
+    rest_edges: Vec<[f32; 3]>,
+    /// Per body vertex `v`: the face triangles it belongs to,
+    /// `vertex_triangles[tri_start[v]..tri_start[v + 1]]`.
+    tri_start: Vec<u32>,
+    vertex_triangles: Vec<u32>,
+    /// Per body vertex: its skin weight on the jaw joint.
+    jaw_weight: Vec<f32>,
+    /// Per body vertex: a feature point, held while the skin around it can give way.
+    point: Vec<bool>,
+}
+
+/// Per-frame buffers of [`FoldGuard`], kept between frames.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct FoldScratch {
+    /// Per body vertex: offset plus the jaw's displacement.
+    total: Vec<Vec3A>,
+    /// Per body vertex: moved this round.
+    moved: Vec<bool>,
+    /// Per face triangle: queued for the next look.
+    queued: Vec<bool>,
+    active: Vec<u32>,
+    next: Vec<u32>,
+    touched: Vec<u32>,
+    /// Per body vertex: moved in any round; and the list of those.
+    changed: Vec<bool>,
+    changed_list: Vec<u32>,
+}
+
+impl FoldGuard {
+    /// Binds the face of the body mesh: its rest `positions`, the `face` region's vertices,
+    /// the mesh's `triangles` (those with a corner off the face are left out) and every
+    /// vertex's skin weight on the jaw.
+    pub(super) fn new(
+        positions: &[Vec3],
+        face: &[u32],
+        triangles: impl Iterator<Item = [u32; 3]>,
+        points: &[u32],
+        jaw_weight: Vec<f32>,
+    ) -> FoldGuard {
+        let n = positions.len();
+        let mut point = vec![false; n];
+        for &v in points {
+            if let Some(x) = point.get_mut(v as usize) {
+                *x = true;
+            }
+        }
+        let mut in_face = vec![false; n];
+        for &v in face {
+            if let Some(x) = in_face.get_mut(v as usize) {
+                *x = true;
+            }
+        }
+        let vertices: Vec<u32> = (0..n as u32).filter(|&v| in_face[v as usize]).collect();
+        let triangles: Vec<[u32; 3]> = triangles
+            .filter(|t| t.iter().all(|&v| in_face.get(v as usize) == Some(&true)))
+            .collect();
+        let triangles: Vec<[u32; 3]> = triangles
+            .into_iter()
+            .filter(|t| {
+                let p = |k: usize| positions[t[k] as usize];
+                (p(1) - p(0)).cross(p(2) - p(0)).length_squared() > 0.0
+            })
+            .collect();
+        // In vertex order, so that a scan walks the vertex buffers forward.
+        let mut triangles = triangles;
+        triangles.sort_unstable_by_key(|t| *t.iter().min().unwrap_or(&0));
+        let rest_normals = triangles
+            .iter()
+            .map(|t| {
+                let p = |k: usize| positions[t[k] as usize];
+                Vec3A::from((p(1) - p(0)).cross(p(2) - p(0)).normalize())
+            })
+            .collect();
+        let rest_edges = triangles
+            .iter()
+            .map(|t| {
+                let p = |k: usize| positions[t[k] as usize];
+                [
+                    p(0).distance_squared(p(1)),
+                    p(1).distance_squared(p(2)),
+                    p(2).distance_squared(p(0)),
+                ]
+            })
+            .collect();
+        let mut count = vec![0u32; n + 1];
+        for t in &triangles {
+            for &v in t {
+                count[v as usize + 1] += 1;
+            }
+        }
+        for v in 0..n {
+            count[v + 1] += count[v];
+        }
+        let tri_start = count.clone();
+        let mut fill = count;
+        let mut vertex_triangles = vec![0u32; triangles.len() * 3];
+        for (k, t) in triangles.iter().enumerate() {
+            for &v in t {
+                vertex_triangles[fill[v as usize] as usize] = k as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        FoldGuard {
+            positions: positions.to_vec(),
+            positions_a: positions.iter().map(|p| Vec3A::from(*p)).collect(),
+            vertices,
+            triangles,
+            rest_normals,
+            rest_edges,
+            tri_start,
+            vertex_triangles,
+            jaw_weight,
+            point,
+        }
+    }
+
+    /// Unfolds the body's rest-frame `offsets` in place (see the module's doc), with the jaw's
+    /// rigid motion `jaw` (rest frame) counted in the strain.
+    pub(super) fn apply(&self, offsets: &mut [Vec3], jaw: Mat4, s: &mut FoldScratch) {
+        if offsets.len() != self.positions.len() || self.triangles.is_empty() {
+            return;
+        }
+        self.totals(offsets, jaw, s);
+        s.moved.resize(self.positions.len(), false);
+        s.changed.resize(self.positions.len(), false);
+        s.queued.resize(self.triangles.len(), false);
+        s.active.clear();
+        s.active.extend(
+            (0..self.triangles.len() as u32).filter(|&k| self.strained(&s.total, k as usize)),
+        );
+        for round in 0..GUARD_ROUNDS {
+            if s.active.is_empty() {
+                break;
+            }
+            self.relax_active(s, round < POINTS_HELD_ROUNDS);
+            self.queue_around_moved(s);
+        }
+        self.write_back(offsets, jaw, s);
+    }
+
+    /// Offsets plus, to first order, what the jaw adds (its rigid motion on the offset
+    /// position, by the vertex's jaw weight).
+    fn totals(&self, offsets: &[Vec3], jaw: Mat4, s: &mut FoldScratch) {
+        s.total.clear();
+        s.total.extend(offsets.iter().map(|o| Vec3A::from(*o)));
+        if jaw == Mat4::IDENTITY {
+            return;
+        }
+        for &v in &self.vertices {
+            let w = self.jaw_weight[v as usize];
+            if w > 0.0 {
+                let p = self.positions[v as usize] + offsets[v as usize];
+                s.total[v as usize] += Vec3A::from((jaw.transform_point3(p) - p) * w);
+            }
+        }
+    }
+
+    /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`.
+    fn strained(&self, total: &[Vec3A], k: usize) -> bool {
+        let t = self.triangles[k];
+        let d = [
+            total[t[0] as usize],
+            total[t[1] as usize],
+            total[t[2] as usize],
+        ];
+        if d[0] == d[1] && d[1] == d[2] {
+            return false; // moved as a whole
+        }
+        let p = |i: usize| self.positions_a[t[i] as usize] + d[i];
+        let (a, b, c) = (p(0), p(1), p(2));
+        let (e0, e1, e2) = (b - a, c - b, a - c);
+        let n1 = e0.cross(-e2);
+        let along = self.rest_normals[k].dot(n1);
+        if along <= 0.0 || along * along < TURN_LIMIT_COS * TURN_LIMIT_COS * n1.length_squared() {
+            return true;
+        }
+        let (short, long) = (
+            STRETCH_LIMITS.0 * STRETCH_LIMITS.0,
+            STRETCH_LIMITS.1 * STRETCH_LIMITS.1,
+        );
+        let r = self.rest_edges[k];
+        [e0, e1, e2].iter().zip(r).any(|(e, r0)| {
+            let r1 = e.length_squared();
+            r1 < short * r0 || r1 > long * r0
+        })
+    }
+
+    /// One round: each strained triangle's vertices move towards their mean displacement
+    /// (Gauss–Seidel: a vertex shared by two strained triangles sees the first move).
+    fn relax_active(&self, s: &mut FoldScratch, hold_points: bool) {
+        s.touched.clear();
+        for &k in &s.active {
+            let t = self.triangles[k as usize];
+            let held = |v: u32| hold_points && self.point[v as usize];
+            let free = t.iter().filter(|&&v| !held(v)).count();
+            if free == 0 {
+                continue;
+            }
+            let mean = t.iter().map(|&v| s.total[v as usize]).sum::<Vec3A>() / 3.0;
+            // A held point's share of the pull goes to the other corners.
+            let carried = t
+                .iter()
+                .filter(|&&v| held(v))
+                .map(|&v| (mean - s.total[v as usize]) * PULL)
+                .sum::<Vec3A>()
+                / free as f32;
+            for &v in t.iter().filter(|&&v| !held(v)) {
+                let c = (mean - s.total[v as usize]) * PULL - carried;
+                s.total[v as usize] += c;
+                if !std::mem::replace(&mut s.moved[v as usize], true) {
+                    s.touched.push(v);
+                }
+                if !std::mem::replace(&mut s.changed[v as usize], true) {
+                    s.changed_list.push(v);
+                }
+            }
+        }
+    }
+
+    /// The offsets that give the moved vertices their new total displacements under the jaw:
+    /// a vertex of jaw weight `w` lands at `(1 − w)(p + o) + w J(p + o)`, so
+    /// `p + o = ((1 − w) I + w R)⁻¹ (p + total − w t)` for `J = (R, t)`.
+    fn write_back(&self, offsets: &mut [Vec3], jaw: Mat4, s: &mut FoldScratch) {
+        let rotation = glam::Mat3::from_mat4(jaw);
+        let shift = jaw.w_axis.truncate();
+        for &v in &s.changed_list {
+            let i = v as usize;
+            s.changed[i] = false;
+            let (p, total, w) = (
+                self.positions[i],
+                Vec3::from(s.total[i]),
+                self.jaw_weight[i],
+            );
+            offsets[i] = if jaw == Mat4::IDENTITY || w <= 0.0 {
+                total
+            } else {
+                let blend = glam::Mat3::IDENTITY * (1.0 - w) + rotation * w;
+                blend.inverse() * (p + total - shift * w) - p
+            };
+        }
+        s.changed_list.clear();
+    }
+
+    /// The next round's triangles: those around what moved that are (still) strained.
+    fn queue_around_moved(&self, s: &mut FoldScratch) {
+        s.next.clear();
+        for &v in &s.touched {
+            s.moved[v as usize] = false;
+            let range =
+                self.tri_start[v as usize] as usize..self.tri_start[v as usize + 1] as usize;
+            for &k in &self.vertex_triangles[range] {
+                if !std::mem::replace(&mut s.queued[k as usize], true) {
+                    s.next.push(k);
+                }
+            }
+        }
+        s.active.clear();
+        for i in 0..s.next.len() {
+            let k = s.next[i];
+            s.queued[k as usize] = false;
+            if self.strained(&s.total, k as usize) {
+                s.active.push(k);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A strip of two triangles in the xy plane, (0,0) (1,0) (0,1) (1,1).
+    fn strip() -> FoldGuard {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(1.0, 1.0, 0.0),
+        ];
+        FoldGuard::new(
+            &positions,
+            &[0, 1, 2, 3],
+            [[0, 1, 2], [1, 3, 2]].into_iter(),
+            &[],
+            vec![0.0; 4],
+        )
+    }
+
+    #[test]
+    fn a_gentle_frame_is_left_exactly_as_it_is() {
+        let g = strip();
+        let mut offsets = vec![Vec3::ZERO, Vec3::new(0.0, 0.2, 0.0), Vec3::ZERO, Vec3::ZERO];
+        let before = offsets.clone();
+        g.apply(&mut offsets, Mat4::IDENTITY, &mut FoldScratch::default());
+        assert_eq!(offsets, before);
+    }
+
+    #[test]
+    fn a_vertex_pulled_across_its_neighbours_is_unfolded() {
+        let g = strip();
+        // Vertex 3 dragged to (-0.5, -0.5): both triangles fold over.
+        let mut offsets = vec![
+            Vec3::ZERO,
+            Vec3::ZERO,
+            Vec3::ZERO,
+            Vec3::new(-1.5, -1.5, 0.0),
+        ];
+        let mut s = FoldScratch::default();
+        g.totals(&offsets, Mat4::IDENTITY, &mut s);
+        assert!(g.strained(&s.total, 1));
+        g.apply(&mut offsets, Mat4::IDENTITY, &mut s);
+        g.totals(&offsets, Mat4::IDENTITY, &mut s);
+        assert!((0..2).all(|k| !g.strained(&s.total, k)), "{offsets:?}");
+        // It still moves in the direction it was pulled.
+        assert!(offsets[3].x < -0.1 && offsets[3].y < -0.1, "{offsets:?}");
+    }
+
+    #[test]
+    fn the_jaw_counts_in_the_strain() {
+        let positions = vec![
+            Vec3::new(0.0, 0.0, 0.0),
+            Vec3::new(1.0, 0.0, 0.0),
+            Vec3::new(0.0, 1.0, 0.0),
+        ];
+        let g = FoldGuard::new(
+            &positions,
+            &[0, 1, 2],
+            [[0, 1, 2]].into_iter(),
+            &[],
+            vec![0.0, 0.0, 1.0],
+        );
+        // The jaw drops vertex 2 by 1.5: the triangle turns over unless the guard acts.
+        let jaw = Mat4::from_translation(Vec3::new(0.0, -1.5, 0.0));
+        let mut offsets = vec![Vec3::ZERO; 3];
+        let mut s = FoldScratch::default();
+        g.totals(&offsets, jaw, &mut s);
+        assert!(g.strained(&s.total, 0));
+        g.apply(&mut offsets, jaw, &mut s);
+        g.totals(&offsets, jaw, &mut s);
+        assert!(!g.strained(&s.total, 0), "{offsets:?}");
+    }
+}
