@@ -175,9 +175,9 @@ struct ViewArgs {
     #[arg(long)]
     convention: Option<ConventionId>,
     /// Camera preset to start with: upper (hips up, the default), front (the whole figure),
-    /// side or face.
-    #[arg(long, value_parser = ["front", "upper", "side", "face"])]
-    camera: Option<String>,
+    /// side, three-quarter, face or follow.
+    #[arg(long, value_enum)]
+    camera: Option<fbaview::stage::CameraPreset>,
     /// Show the FAP displacement vectors (feature points from neutral to moved).
     #[arg(long)]
     fap_vectors: bool,
@@ -192,8 +192,8 @@ struct ViewArgs {
     screenshot: Option<PathBuf>,
     /// Anti-aliasing of the 3D view: always (4× MSAA), still (4× only while the view stands
     /// still) or off (default: still on a CPU rasteriser, always on a GPU).
-    #[arg(long, value_parser = ["always", "still", "off"])]
-    antialiasing: Option<String>,
+    #[arg(long, value_enum)]
+    antialiasing: Option<fbaview::ui::Antialiasing>,
 }
 
 /// A failure and whether the input is to blame.
@@ -475,20 +475,11 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         every_frame: a.every_frame,
         overlays,
         stats: a.stats,
-        camera: a.camera.as_deref().map(|c| match c {
-            "side" => fbaview::ui::app::CameraPreset::Side,
-            "face" => fbaview::ui::app::CameraPreset::Face,
-            "front" => fbaview::ui::app::CameraPreset::Front,
-            _ => fbaview::ui::app::CameraPreset::Upper,
-        }),
+        camera: a.camera,
         fap_vectors: a.fap_vectors,
         exit_after_frames: a.exit_after_frames,
         screenshot: a.screenshot,
-        antialiasing: a.antialiasing.as_deref().map(|c| match c {
-            "still" => fbaview::ui::Antialiasing::WhenStill,
-            "off" => fbaview::ui::Antialiasing::Off,
-            _ => fbaview::ui::Antialiasing::Always,
-        }),
+        antialiasing: a.antialiasing,
         convention: a.convention,
     })
     .map_err(|e| internal(anyhow::anyhow!(e)))
@@ -536,7 +527,7 @@ struct RenderArgs {
     /// Image size WxH.
     #[arg(long, default_value = "640x480")]
     size: Size,
-    /// Camera: front, side, three-quarter, face or follow.
+    /// Camera: front, upper, side, three-quarter, face or follow.
     #[arg(long, value_enum, default_value = "front")]
     camera: fbaview::stage::CameraPreset,
     /// Overlays: any of skeleton,joints,feature-points,grid,wireframe (or none).

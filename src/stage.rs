@@ -11,12 +11,16 @@ use crate::render::{
     Camera, LineSegment, MeshData, MeshId, MeshInstance, Point, Primitive, ViewDirection,
 };
 
-/// Where the camera looks from.
+/// Where the camera looks from: the presets of `fbaview render --camera`, of the viewer's
+/// toolbar and keys, and of `fbaview view --camera`. [`camera`] frames each of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum CameraPreset {
     /// From the front (+Z), the whole figure.
     #[default]
     Front,
+    /// From the front, the figure from the hips up: gestures and the face both read (where the
+    /// viewer starts).
+    Upper,
     /// From the figure's left.
     Side,
     /// From the front-left, slightly above.
@@ -216,7 +220,7 @@ pub fn flesh(avatar: &Avatar) -> f32 {
 
 /// The camera of a preset for an image of `aspect`. `bounds` is what the whole-figure presets
 /// frame (the union over the frames being rendered, so that the camera stays put); `posed` is the
-/// frame itself, which `Face` and `Follow` look at.
+/// frame itself, which `Face` and `Follow` look at; `Upper` frames the rest pose.
 pub fn camera(
     preset: CameraPreset,
     c: &Character,
@@ -226,6 +230,10 @@ pub fn camera(
 ) -> Camera {
     match preset {
         CameraPreset::Front => Camera::frame_box(bounds.0, bounds.1, ViewDirection::Front, aspect),
+        CameraPreset::Upper => {
+            let (centre, radius) = upper_body_sphere(&c.avatar);
+            Camera::face(centre, radius, aspect)
+        }
         CameraPreset::Side => Camera::frame_box(bounds.0, bounds.1, ViewDirection::Side, aspect),
         CameraPreset::ThreeQuarter => {
             Camera::frame_box(bounds.0, bounds.1, ViewDirection::ThreeQuarter, aspect)
@@ -239,6 +247,31 @@ pub fn camera(
             Camera::face(centre, radius, aspect)
         }
     }
+}
+
+/// What [`CameraPreset::Upper`] frames: from just above the hip joints to a hand's length over
+/// the head (a wave still shows), on the rest pose, so that the framing stays put while the
+/// figure moves.
+fn upper_body_sphere(a: &Avatar) -> (Vec3, f32) {
+    let upm = a.units_per_metre;
+    let hips = ["l_hip", "r_hip", "sacroiliac"]
+        .iter()
+        .filter_map(|j| a.joint_for(j))
+        .map(|k| a.joints[k].rest_position.y)
+        .fold(f32::NAN, f32::min);
+    let (rest_lo, rest_hi) = a.bounds();
+    let top = rest_hi.y + 0.12 * upm;
+    let floor = if hips.is_finite() {
+        hips + 0.1 * upm
+    } else {
+        rest_lo.y
+    };
+    let centre = Vec3::new(
+        0.5 * (rest_lo.x + rest_hi.x),
+        0.5 * (floor + top),
+        0.5 * (rest_lo.z + rest_hi.z),
+    );
+    (centre, 0.5 * (top - floor).max(1e-3))
 }
 
 /// Centre and radius of the head: from the feature points when bound, else around the skullbase.

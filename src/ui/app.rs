@@ -20,22 +20,9 @@ use super::transport::Transport;
 use crate::anim::Frame;
 use crate::character::{Character, Posed};
 use crate::convention::{Choice, Reading};
-use crate::render::ViewDirection;
 use crate::stage::{self, Overlays};
 
-/// Camera presets of the toolbar and the keys 1, 3 and F.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum CameraPreset {
-    /// The whole figure from the front.
-    Front,
-    /// The figure from the hips up, from the front: gestures and the face both read (where the
-    /// viewer starts).
-    Upper,
-    /// The whole figure from its left.
-    Side,
-    /// A close-up of the face.
-    Face,
-}
+pub use crate::stage::CameraPreset;
 
 /// What the 3D view shows besides the avatar.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -347,41 +334,8 @@ impl App {
             self.orbit = Orbit::default();
             return;
         };
-        let (lo, hi) = s.bounds;
-        self.orbit = match preset {
-            CameraPreset::Front => Orbit::framing(lo, hi, ViewDirection::Front, aspect),
-            CameraPreset::Upper => {
-                // From just above the hip joints to a hand's length over the head (a wave still
-                // shows), seen from the front: the face is large enough to read its speech and
-                // expressions and the arms' gestures stay in view (the view is wider than high).
-                let a = &s.character.avatar;
-                let upm = a.units_per_metre;
-                let hips = ["l_hip", "r_hip", "sacroiliac"]
-                    .iter()
-                    .filter_map(|j| a.joint_for(j))
-                    .map(|k| a.joints[k].rest_position.y)
-                    .fold(f32::NAN, f32::min);
-                let (rest_lo, rest_hi) = a.bounds();
-                let top = rest_hi.y + 0.12 * upm;
-                let floor = if hips.is_finite() {
-                    hips + 0.1 * upm
-                } else {
-                    rest_lo.y
-                };
-                let centre = Vec3::new(
-                    0.5 * (rest_lo.x + rest_hi.x),
-                    0.5 * (floor + top),
-                    0.5 * (rest_lo.z + rest_hi.z),
-                );
-                let radius = 0.5 * (top - floor).max(1e-3);
-                Orbit::from_camera(&crate::render::Camera::face(centre, radius, aspect))
-            }
-            CameraPreset::Side => Orbit::framing(lo, hi, ViewDirection::Side, aspect),
-            CameraPreset::Face => {
-                let (centre, radius) = stage::face_sphere(&s.character, &s.posed);
-                Orbit::from_camera(&crate::render::Camera::face(centre, radius, aspect))
-            }
-        };
+        let camera = stage::camera(preset, &s.character, &s.posed, s.bounds, aspect);
+        self.orbit = Orbit::from_camera(&camera);
     }
 
     /// Frames the figure once per document and view shape (the first layout, a new file).

@@ -3,7 +3,7 @@
 
 use glam::Vec3;
 
-use crate::render::{Camera, ViewDirection};
+use crate::render::Camera;
 
 /// Steepest pitch (radians): just short of the poles, where the view would flip.
 const MAX_PITCH: f32 = 1.5;
@@ -42,11 +42,6 @@ impl Orbit {
             yaw: back.x.atan2(back.z),
             pitch: back.y.clamp(-1.0, 1.0).asin(),
         }
-    }
-
-    /// Frames the box `lo..hi` from `direction` for a view of `aspect`.
-    pub fn framing(lo: Vec3, hi: Vec3, direction: ViewDirection, aspect: f32) -> Orbit {
-        Orbit::from_camera(&Camera::frame_box(lo, hi, direction, aspect))
     }
 
     /// The renderer's camera; near and far follow the distance.

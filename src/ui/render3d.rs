@@ -56,7 +56,7 @@ fn srgb_of(format: wgpu::TextureFormat) -> Option<wgpu::TextureFormat> {
 
 /// When the 3D view is multisampled ([`SAMPLE_COUNT`] samples per pixel) rather than drawn
 /// with one sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
 pub enum Antialiasing {
     /// Always multisampled.
     #[default]
@@ -64,6 +64,7 @@ pub enum Antialiasing {
     /// One sample while the view moves (playing, scrubbing, dragging the camera), multisampled
     /// again as soon as it stands still: on a software rasteriser a 4× frame of the avatar
     /// costs about twice a 1× one (docs/PERFORMANCE.md).
+    #[value(name = "still")]
     WhenStill,
     /// Never multisampled.
     Off,
