@@ -7,6 +7,7 @@
 
 pub mod anim;
 pub mod avatar;
+pub mod blame;
 pub mod body;
 pub mod character;
 pub mod codec;

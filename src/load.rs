@@ -30,9 +30,9 @@ pub enum LoadError {
     },
 }
 
-impl LoadError {
+impl crate::blame::BadInput for LoadError {
     /// True when the input is at fault (the CLI exits 2), false for machine failures.
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         match self {
             LoadError::Format(e) => e.is_bad_input(),
             _ => true,

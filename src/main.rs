@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 use fbaview::anim::{Animation, BapAngleUnit};
 use fbaview::avatar::Avatar;
+use fbaview::blame::BadInput;
 use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
 use fbaview::character::Character;
 use fbaview::codec::{self, BapSteps, EncodeOptions};
@@ -202,17 +203,12 @@ struct Failure {
     error: anyhow::Error,
 }
 
-impl From<LoadError> for Failure {
-    fn from(e: LoadError) -> Self {
-        Failure {
-            bad_input: e.is_bad_input(),
-            error: e.into(),
-        }
-    }
-}
-
-impl From<formats::Error> for Failure {
-    fn from(e: formats::Error) -> Self {
+/// The one conversion of the library's errors: exit 2 when the input is at fault.
+impl<E> From<E> for Failure
+where
+    E: BadInput + std::error::Error + Send + Sync + 'static,
+{
+    fn from(e: E) -> Self {
         Failure {
             bad_input: e.is_bad_input(),
             error: e.into(),
@@ -225,6 +221,14 @@ fn bad_input(msg: String) -> Failure {
         bad_input: true,
         error: anyhow::anyhow!(msg),
     }
+}
+
+/// `--epf` names the encoder's parameters: an error unless the output is a bitstream.
+fn only_fba_takes_epf(epf: Option<&Path>, output_is_fba: bool) -> Result<(), Failure> {
+    if epf.is_some() && !output_is_fba {
+        return Err(bad_input("--epf applies only to .fba output".into()));
+    }
+    Ok(())
 }
 
 fn internal(e: anyhow::Error) -> Failure {
@@ -685,10 +689,7 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
             }
         },
     )
-    .map_err(|e| Failure {
-        bad_input: e.is_bad_input(),
-        error: e.into(),
-    })?;
+    .map_err(Failure::from)?;
     if let Some(b) = bar {
         b.finish_and_clear();
     }
@@ -738,16 +739,11 @@ fn convert_gltf(
     model: Option<&Path>,
     conventions: ConventionArgs,
 ) -> Result<(), Failure> {
-    if epf.is_some() {
-        return Err(bad_input("--epf applies only to .fba output".into()));
-    }
+    only_fba_takes_epf(epf, false)?;
     let (loaded, anim) = load_inputs(inputs, &LoadOptions { bap_steps })?;
     let (reading, pose) = conventions.resolve(&loaded);
     let character = load_character(model, reading, pose)?;
-    fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(|e| Failure {
-        bad_input: e.is_bad_input(),
-        error: e.into(),
-    })
+    fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(Failure::from)
 }
 
 /// The avatar of `--model`, or the embedded one, reading files with `reading` and `pose`.
@@ -761,13 +757,7 @@ fn sheet(output: &Path, tile: u32, model: Option<&Path>) -> Result<(), Failure> 
     let character = load_character(model, Reading::default(), PoseOptions::default())?;
     let img = fbaview::render_job::presets_sheet(&character, tile)
         .map_err(|e| internal(anyhow::anyhow!(e)))?;
-    fbaview::export::images::write_png(output, &img).map_err(|e| {
-        if e.is_bad_input() {
-            bad_input(e.to_string())
-        } else {
-            internal(e.into())
-        }
-    })?;
+    fbaview::export::images::write_png(output, &img)?;
     eprintln!(
         "fbaview: wrote {} ({}x{}: neutral, 6 expressions, 14 visemes)",
         output.display(),
@@ -797,15 +787,10 @@ fn convert_bvh(
     epf: Option<&Path>,
     conventions: ConventionArgs,
 ) -> Result<(), Failure> {
-    if epf.is_some() {
-        return Err(bad_input("--epf applies only to .fba output".into()));
-    }
+    only_fba_takes_epf(epf, false)?;
     let (loaded, anim) = load_inputs(inputs, &LoadOptions { bap_steps })?;
     let rig = PoseRig::full(conventions.resolve(&loaded).1);
-    fbaview::export::bvh::write_bvh_file(&anim, &rig, output).map_err(|e| Failure {
-        bad_input: e.is_bad_input(),
-        error: e.into(),
-    })
+    fbaview::export::bvh::write_bvh_file(&anim, &rig, output).map_err(Failure::from)
 }
 
 /// `pose`: one frame's joint positions and rotations, as JSON or a table.
@@ -1046,9 +1031,7 @@ fn convert(
     enc: &EncodeOptions,
     epf: Option<&Path>,
 ) -> Result<(), Failure> {
-    if epf.is_some() && FileType::from_path(output) != Some(FileType::Fba) {
-        return Err(bad_input("--epf applies only to .fba output".into()));
-    }
+    only_fba_takes_epf(epf, FileType::from_path(output) == Some(FileType::Fba))?;
     let out_type = FileType::from_path(output).ok_or_else(|| {
         bad_input(format!(
             "{}: unknown output type (expected .fap, .bap, .fba, .epf or .bvh)",

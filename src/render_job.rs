@@ -21,9 +21,9 @@ pub enum RenderJobError {
     Request(String),
 }
 
-impl RenderJobError {
+impl crate::blame::BadInput for RenderJobError {
     /// True when the request is at fault (exit 2).
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         match self {
             RenderJobError::Render(_) => false,
             RenderJobError::Output(e) => e.is_bad_input(),

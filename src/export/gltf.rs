@@ -39,9 +39,9 @@ pub enum GltfExportError {
     Write(#[from] crate::formats::Error),
 }
 
-impl GltfExportError {
+impl crate::blame::BadInput for GltfExportError {
     /// True when the input is at fault.
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         match self {
             GltfExportError::Empty { .. } => true,
             GltfExportError::Glb { .. } => false,

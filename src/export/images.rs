@@ -27,9 +27,9 @@ pub enum ImageExportError {
     Ffmpeg { file: String, detail: String },
 }
 
-impl ImageExportError {
+impl crate::blame::BadInput for ImageExportError {
     /// True when the user's request is at fault (exit 2) rather than the machine.
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         matches!(
             self,
             ImageExportError::Pattern(_) | ImageExportError::NoFfmpeg(_)
@@ -276,6 +276,7 @@ impl Drop for VideoWriter {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::blame::BadInput;
 
     #[test]
     fn frame_patterns() {

@@ -18,9 +18,9 @@ pub enum ExportError {
     Write(#[from] crate::formats::Error),
 }
 
-impl ExportError {
+impl crate::blame::BadInput for ExportError {
     /// True when the input is at fault (the CLI exits 2), false for machine failures.
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         match self {
             ExportError::NoBody { .. } => true,
             ExportError::Write(e) => e.is_bad_input(),

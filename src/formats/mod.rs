@@ -126,9 +126,11 @@ impl Error {
             kind,
         }
     }
+}
 
+impl crate::blame::BadInput for Error {
     /// True when the input (not the machine) is at fault: the CLI exits 2 for these.
-    pub fn is_bad_input(&self) -> bool {
+    fn is_bad_input(&self) -> bool {
         matches!(self, Error::Syntax { .. } | Error::Unwritable { .. })
             || matches!(self, Error::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound || source.kind() == std::io::ErrorKind::InvalidData)
     }
