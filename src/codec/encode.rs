@@ -238,7 +238,7 @@ impl PartPlan {
                 ));
             }
         }
-        let first = if kind == PartKind::Fap { 2 } else { 0 };
+        let first = kind.first_low_level();
         for i in first..kind.params() {
             if self.input.mask[i] {
                 mask.set(i, true);
@@ -312,7 +312,7 @@ impl Sim {
     }
 
     fn coded<'a>(&self, input: &'a PartInput) -> impl Iterator<Item = usize> + 'a {
-        let first = if self.kind == PartKind::Fap { 2 } else { 0 };
+        let first = self.kind.first_low_level();
         (first..self.kind.params()).filter(move |&i| input.mask[i])
     }
 
@@ -866,7 +866,7 @@ fn for_each_plane_auto(
 /// per parameter index.
 fn epf_codes(kind: PartKind, lists: [&Option<Vec<i32>>; 4]) -> ([bool; 4], Vec<[u8; 4]>) {
     let n = kind.params();
-    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    let first = kind.first_low_level();
     let mut given = [false; 4];
     let mut codes = vec![[0u8; 4]; n];
     for (t, list) in lists.iter().enumerate() {
@@ -1081,7 +1081,7 @@ fn check_epf_ranges(
     plane: usize,
 ) -> Result<(), EncodeError> {
     let d = kind.divisor(plan.quant);
-    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    let first = kind.first_low_level();
     for i in (first..kind.params()).filter(|&i| plan.input.mask[i]) {
         let l = plan.levels[i];
         let c = codes[i];
@@ -1117,7 +1117,7 @@ fn frame_input(track: &Track, kind: PartKind, frame: u32) -> (PartInput, Vec<boo
     let state = track.state_at_number(u64::from(frame));
     let tk = track.kind();
     let mut input = PartInput::empty(kind);
-    let first = if kind == PartKind::Fap { 2 } else { 0 };
+    let first = kind.first_low_level();
     for i in first..kind.params() {
         input.values[i] = f64::from(state.slots[tk.slot_start(i)]);
     }

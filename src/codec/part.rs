@@ -17,6 +17,15 @@ pub enum PartKind {
 }
 
 impl PartKind {
+    /// Index of the first parameter coded as a low-level value: FAPs 1–2 (viseme and
+    /// expression) have their own syntax (`fba-bitstream.md` §6.3), BAPs have none.
+    pub fn first_low_level(self) -> usize {
+        match self {
+            PartKind::Fap => 2,
+            PartKind::Bap => 0,
+        }
+    }
+
     pub fn params(self) -> usize {
         match self {
             PartKind::Fap => NUM_FAPS,
