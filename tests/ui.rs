@@ -12,10 +12,10 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 
 use fbaview::character::Character;
+use fbaview::formats::wav::Pcm;
 use fbaview::ui::audio::{AudioPlayer, AudioSink};
 use fbaview::ui::audio_out::AudioError;
 use fbaview::ui::curves::Param;
-use fbaview::ui::wav::Pcm;
 use fbaview::ui::{App, Document, inspector, timeline, transport_bar};
 
 /// One character for every test in this process (loading the avatar takes a while).

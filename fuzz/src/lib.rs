@@ -396,7 +396,7 @@ pub const WAV_NAME: &str = "fuzz.wav";
 /// success the samples are whole frames, the envelope lies in −1..1 with min ≤ max, and the
 /// length agrees with the samples.
 pub fn check_wav(data: &[u8]) -> Result<(), String> {
-    let sound = fbaview::ui::wav::decode(data)?;
+    let sound = fbaview::formats::wav::decode(data)?;
     let (pcm, w) = (&sound.pcm, &sound.waveform);
     assert!(pcm.channels >= 1 && pcm.rate >= 1, "channels and rate set");
     assert_eq!(

@@ -1,5 +1,6 @@
 //! The ASCII formats: `.fap` (overview Annex A), `.bap` (Annex B) and `.epf` (Annex C), as
-//! `fba-bitstream.md` §8 describes them, with every variant seen in real files.
+//! `fba-bitstream.md` §8 describes them, with every variant seen in real files; and [`wav`],
+//! the sound a `.fap`/`.bap` pair is often delivered with.
 //!
 //! Readers produce an [`anim::Animation`](crate::anim::Animation) (or, for `.epf`, the per-plane
 //! [`EncoderParams`](epf::EncoderParams)) plus positioned warnings; writers consume one. Nothing
@@ -10,6 +11,7 @@ pub mod epf;
 pub mod fap;
 pub mod lex;
 mod text_track;
+pub mod wav;
 mod write;
 
 use std::fmt;

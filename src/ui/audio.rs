@@ -14,7 +14,7 @@ use std::sync::Arc;
 use super::audio_out::AudioError;
 use super::lanes::{LaneKind, Lanes};
 use super::transport::{Landing, PlayMode, Transport};
-use super::wav::Pcm;
+use crate::formats::wav::Pcm;
 
 /// How far from 1× the speed may be and still count as 1× (the speed reads out in hundredths).
 const SPEED_TOLERANCE: f64 = 0.005;

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
 use super::audio::AudioSink;
-use super::wav::Pcm;
+use crate::formats::wav::Pcm;
 
 /// The ALSA library looked for.
 pub const LIBRARY: &str = "libasound.so.2";

@@ -33,9 +33,9 @@ pub struct Document {
     /// A `.wav` beside the animation (played in sync, its waveform shown).
     pub audio: Option<PathBuf>,
     /// The `.wav`'s waveform, or why it could not be read.
-    pub waveform: Option<Result<super::wav::Waveform, String>>,
+    pub waveform: Option<Result<crate::formats::wav::Waveform, String>>,
     /// The `.wav`'s samples, when it could be read.
-    pub pcm: Option<Arc<super::wav::Pcm>>,
+    pub pcm: Option<Arc<crate::formats::wav::Pcm>>,
     /// An `.epf` beside the animation (checked; shown).
     pub epf: Option<PathBuf>,
     /// The producer convention each animation file points to (`crate::convention`), in the
@@ -108,8 +108,8 @@ impl Document {
     pub fn demo() -> Result<Document, String> {
         let files = load::demo().map_err(|e| e.to_string())?;
         let mut doc = Document::from_loaded(&files, "demo".into())?;
-        let sound =
-            super::wav::decode(crate::demo::WAV).map_err(|e| format!("assets/demo.wav: {e}"))?;
+        let sound = crate::formats::wav::decode(crate::demo::WAV)
+            .map_err(|e| format!("assets/demo.wav: {e}"))?;
         doc.pcm = Some(sound.pcm);
         doc.waveform = Some(Ok(sound.waveform));
         doc.audio = Some(PathBuf::from("assets/demo.wav"));
@@ -141,7 +141,9 @@ impl Document {
         let sound = audio.as_ref().map(|p| {
             std::fs::read(p)
                 .map_err(|e| format!("{}: {e}", p.display()))
-                .and_then(|b| super::wav::decode(&b).map_err(|e| format!("{}: {e}", p.display())))
+                .and_then(|b| {
+                    crate::formats::wav::decode(&b).map_err(|e| format!("{}: {e}", p.display()))
+                })
         });
         doc.pcm = sound
             .as_ref()

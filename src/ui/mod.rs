@@ -11,7 +11,7 @@
 //! [`conventions`] (the producer convention per track, chosen live),
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
-//! into a texture), [`screenshot`] (F12), [`wav`] (a paired `.wav`: samples and waveform),
+//! into a texture), [`screenshot`] (F12) (a paired `.wav` is read by `formats::wav`),
 //! [`audio`] (playback in sync: the audio clock drives the playhead), [`audio_out`] (ALSA,
 //! loaded at run time), [`window`].
 
@@ -35,7 +35,6 @@ pub mod toolbar;
 pub mod transport;
 pub mod transport_bar;
 pub mod viewport;
-pub mod wav;
 pub mod window;
 
 pub use app::App;

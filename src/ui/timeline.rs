@@ -434,7 +434,7 @@ fn paint_waveform(
 fn paint_envelope(
     painter: &egui::Painter,
     app: &App,
-    w: &super::wav::Waveform,
+    w: &crate::formats::wav::Waveform,
     strip: Rect,
     geo: TimelineGeometry,
 ) {

@@ -1,6 +1,6 @@
 //! A `.wav` beside the animation, read for playback and for its waveform (the timeline's audio
 //! lane): RIFF/WAVE with PCM 8/16/24/32-bit integer or 32-bit float samples, any channel count,
-//! decoded to 16-bit [`Pcm`] (what [`super::audio_out`] plays) and reduced to a min/max envelope.
+//! decoded to 16-bit [`Pcm`] (what the viewer's `ui::audio_out` plays) and reduced to a min/max envelope.
 
 use std::sync::Arc;
 
