@@ -5,9 +5,11 @@
 //! and [`Animation::sample`] return the full 68 + 296 values in effect ([`Frame`]).
 
 mod mask;
+mod stream;
 mod track;
 
 pub use mask::ParamMask;
+pub use stream::{FrameRate, GroupMask, TimeCode};
 pub use track::{
     CHECKPOINT_EVERY, EXPRESSION_SLOTS, FACE_SLOTS, FrameRef, MAX_SLOTS, Track, TrackBuilder,
     TrackError, TrackKind, TrackState, VISEME_SLOTS,

@@ -15,7 +15,7 @@ use super::part::{
 use super::quant::{BapSteps, dequant};
 use super::{Decoded, Error, ErrorKind, PlaneInfo};
 use crate::anim::{Animation, ParamMask, TrackBuilder, TrackKind};
-use crate::formats::epf::{FrameRate, TimeCode};
+use crate::anim::{FrameRate, TimeCode};
 
 /// Frame rate assumed before any I-plane sends one (the reference decoder's default).
 pub const DEFAULT_FRAME_RATE: f64 = 30.0;

@@ -21,7 +21,8 @@ use super::quant::{self, BapSteps, SymRange, code_for, dequant, max_level};
 use crate::anim::{
     Animation, EXPRESSION_SLOTS, ParamMask, Track, TrackBuilder, TrackKind, VISEME_SLOTS,
 };
-use crate::formats::epf::{EncoderParams, FrameRate, GroupMask, TimeCode};
+use crate::anim::{FrameRate, GroupMask, TimeCode};
+use crate::formats::epf::EncoderParams;
 
 /// Encoder settings.
 #[derive(Debug, Clone, Copy)]

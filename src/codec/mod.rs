@@ -22,7 +22,7 @@ pub use encode::{EncodeError, EncodeOptions, EncodeReport, encode, encode_with_e
 pub use quant::BapSteps;
 
 use crate::anim::Animation;
-use crate::formats::epf::{FrameRate, TimeCode};
+use crate::anim::{FrameRate, TimeCode};
 
 /// What went wrong in a stream.
 #[derive(Debug, Clone, PartialEq, Eq)]

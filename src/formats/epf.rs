@@ -11,55 +11,13 @@ use std::path::Path;
 use super::lex::{self, LineReader, Token};
 use super::write::write_atomically;
 use super::{Error, Loaded, Pos, SourceInfo, SyntaxError, Warnings};
+use crate::anim::{FrameRate, GroupMask, TimeCode};
 use crate::standard::bap::BAP_GROUPS;
 use crate::standard::fap::FAP_GROUPS;
 use crate::standard::{NUM_BAP_GROUPS, NUM_BAPS, NUM_FAP_GROUPS, NUM_FAPS};
 
 /// Number of low-level FAPs carried by `FIX`/`FIN`/`FPX`/`FPN` (FAPs 3–68).
 pub const LOW_LEVEL_FAPS: usize = NUM_FAPS - 2;
-
-/// `frame_rate seconds frequency_offset` (`FRR`, `BRR`; overview section 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct FrameRate {
-    /// `frame_rate`, 0–255.
-    pub rate: u8,
-    /// `seconds`, 0–15: the fractional part in sixteenths.
-    pub seconds: u8,
-    /// `frequency_offset`: multiply by 1000/1001 (NTSC).
-    pub frequency_offset: bool,
-}
-
-impl FrameRate {
-    /// `(frame_rate + seconds/16)`, times 1000/1001 with the frequency offset, in floating
-    /// point (the reference's integer division bug is not reproduced; `fba-bitstream.md` §9).
-    pub fn fps(&self) -> f64 {
-        let base = f64::from(self.rate) + f64::from(self.seconds) / 16.0;
-        if self.frequency_offset {
-            base * 1000.0 / 1001.0
-        } else {
-            base
-        }
-    }
-}
-
-/// `TC h m marker s`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct TimeCode {
-    pub hours: u8,
-    pub minutes: u8,
-    pub marker: bool,
-    pub seconds: u8,
-}
-
-/// A group's mask type and, for types 1 and 2, its group mask in member order.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct GroupMask {
-    /// `fap_mask_type` / `bap_mask_type`: 0 none, 1 masked (keep), 2 masked (interpolate;
-    /// FAPs only), 3 all.
-    pub mask_type: u8,
-    /// One flag per group member when `mask_type` is 1 or 2, empty otherwise.
-    pub mask: Vec<bool>,
-}
 
 /// The parameters of one plane (`FBM` … up to the next `FBM`).
 #[derive(Debug, Clone, PartialEq, Default)]
