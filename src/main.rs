@@ -836,71 +836,33 @@ fn pose(
         .into_iter()
         .map(|(l, v)| (l, (v / upm).to_array()))
         .collect();
-    let joints = rig.skeleton().joints();
-    // Rounded to 1e-6 (a micrometre; a millionth for quaternions), -0 written as 0.
-    let r = |v: f32| {
-        let x = (f64::from(v) * 1e6).round() / 1e6;
-        if x == 0.0 { 0.0 } else { x }
+    let report = report::PoseReport {
+        frame,
+        loa,
+        convention: found.body.0.to_string(),
+        joint_table: match opts.joints {
+            fbaview::body::JointTable::Standard { signs, .. } => format!("BAP signs {signs}"),
+            fbaview::body::JointTable::Listed(_) => "its own BAP table".to_string(),
+        },
+        angle_unit: opts.angle_unit.name().to_string(),
+        joints: rig
+            .skeleton()
+            .joints()
+            .iter()
+            .enumerate()
+            .map(|(i, j)| report::JointPose {
+                name: j.name.to_string(),
+                position: p.positions[i].to_array(),
+                rotation: p.rotations[i].to_array(),
+            })
+            .collect(),
+        model: character.avatar.source.to_string(),
+        feature_points: fps,
     };
     if json {
-        let mut map = serde_json::Map::new();
-        for (i, j) in joints.iter().enumerate() {
-            let q = p.rotations[i];
-            map.insert(
-                j.name.to_string(),
-                serde_json::json!({
-                    "p": p.positions[i].to_array().map(r),
-                    "q": [r(q.x), r(q.y), r(q.z), r(q.w)],
-                }),
-            );
-        }
-        let mut fmap = serde_json::Map::new();
-        for (l, v) in &fps {
-            fmap.insert(l.clone(), serde_json::json!(v.map(r)));
-        }
-        println_json(&serde_json::json!({ "frame": frame, "joints": map, "feature_points": fmap }))
+        println_json(&report::pose_json(&report))
     } else {
-        let mut text = format!(
-            "frame {frame}: {} joints (LOA {loa}), convention {}, {}, angle unit {}\n{:<20} {:>9} {:>9} {:>9}   {:>9} {:>9} {:>9} {:>9}\n",
-            joints.len(),
-            found.body.0,
-            match opts.joints {
-                fbaview::body::JointTable::Standard { signs, .. } => format!("BAP signs {signs}"),
-                fbaview::body::JointTable::Listed(_) => "its own BAP table".to_string(),
-            },
-            opts.angle_unit.name(),
-            "joint",
-            "x (m)",
-            "y (m)",
-            "z (m)",
-            "qx",
-            "qy",
-            "qz",
-            "qw"
-        );
-        for (i, j) in joints.iter().enumerate() {
-            let [x, y, z] = p.positions[i].to_array().map(r);
-            let q = p.rotations[i];
-            text.push_str(&format!(
-                "{:<20} {x:>9.4} {y:>9.4} {z:>9.4}   {:>9.5} {:>9.5} {:>9.5} {:>9.5}\n",
-                j.name,
-                r(q.x),
-                r(q.y),
-                r(q.z),
-                r(q.w)
-            ));
-        }
-        if !fps.is_empty() {
-            text.push_str(&format!(
-                "feature points of {} (m)\n",
-                character.avatar.source
-            ));
-            for (l, v) in &fps {
-                let [x, y, z] = v.map(r);
-                text.push_str(&format!("{l:<20} {x:>9.4} {y:>9.4} {z:>9.4}\n"));
-            }
-        }
-        print_out(&text)
+        print_out(&report::pose_text(&report))
     }
 }
 

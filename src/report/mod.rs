@@ -1,13 +1,15 @@
-//! What `fbaview info` and `fbaview dump` report, computed from loaded files. Plain data with
+//! What `fbaview info`, `fbaview dump` and `fbaview pose` report, computed from loaded files. Plain data with
 //! `serde` serialisation; the CLI decides how to print it.
 
 mod avatar;
 mod dump;
 mod info;
+mod pose;
 
 pub use avatar::{AvatarInfo, MeshInfo, avatar_info};
 pub use dump::{FrameRange, dump_json, dump_text};
 pub use info::{FileInfo, ParamStats, TrackInfo, file_info};
+pub use pose::{JointPose, PoseReport, pose_json, pose_text};
 
 /// A value as JSON: an integer when it is one, else a float.
 pub(crate) fn json_number(v: f32) -> serde_json::Value {
