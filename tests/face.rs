@@ -408,3 +408,196 @@ fn every_fap_sample_plays_with_finite_vertices() {
         }
     }
 }
+
+/// The six expression presets against the words of Annex 3 (overview, "Annex 3: expressions"),
+/// each clause measured on the posed feature points in millimetres: an independent statement
+/// of what each expression is, not our own numbers. Prints the measures (`--nocapture`).
+#[test]
+fn expressions_do_what_annex_3_says() {
+    let c = character();
+    let mut posed = c.new_posed();
+    let rest: BTreeMap<String, Vec3> = {
+        c.pose_into(&c.neutral_frame(), &mut posed);
+        c.feature_point_positions(&posed).into_iter().collect()
+    };
+    let mm = 1e3 / c.avatar.units_per_metre;
+    let pose = |e: u8| -> BTreeMap<String, Vec3> {
+        let mut f = c.neutral_frame();
+        f.expression = Expression {
+            select1: e,
+            intensity1: 63,
+            ..Expression::default()
+        };
+        let mut p = c.new_posed();
+        c.pose_into(&f, &mut p);
+        c.feature_point_positions(&p).into_iter().collect()
+    };
+    let rise = |m: &BTreeMap<String, Vec3>, l: &str| (m[l].y - rest[l].y) * mm;
+    let gap = |m: &BTreeMap<String, Vec3>, a: &str, b: &str| (m[a].y - m[b].y) * mm;
+    let apart = |m: &BTreeMap<String, Vec3>, a: &str, b: &str| (m[a].x - m[b].x).abs() * mm;
+    let brows = ["4.1", "4.2", "4.3", "4.4", "4.5", "4.6"];
+    let mut failures = Vec::new();
+    let mut clause = |name: &str, words: &str, ok: bool, measure: String| {
+        eprintln!(
+            "{name}: {words}: {measure} -> {}",
+            if ok { "yes" } else { "NO" }
+        );
+        if !ok {
+            failures.push(format!("{name}: {words} ({measure})"));
+        }
+    };
+    let lid_gap0 = gap(&rest, "3.1", "3.3");
+    let mouth_gap0 = gap(&rest, "2.2", "2.3");
+    let brow_gap0 = apart(&rest, "4.1", "4.2");
+
+    let joy = pose(1);
+    let brow_move = brows
+        .iter()
+        .map(|b| rise(&joy, b).abs())
+        .fold(0.0, f32::max);
+    clause(
+        "joy",
+        "the eyebrows are relaxed",
+        brow_move < 1.0,
+        format!("brows move at most {brow_move:.2} mm"),
+    );
+    let open = gap(&joy, "2.2", "2.3") - mouth_gap0;
+    clause(
+        "joy",
+        "the mouth is open",
+        open > 2.0,
+        format!("inner lips part by {open:.2} mm"),
+    );
+    let back = ((joy["8.3"].x - rest["8.3"].x) - (joy["8.4"].x - rest["8.4"].x)) * mm;
+    clause(
+        "joy",
+        "the mouth corners pulled back toward the ears",
+        back > 2.0,
+        format!("corners {back:.2} mm further apart"),
+    );
+
+    let sad = pose(2);
+    let (inner, outer) = (rise(&sad, "4.1"), rise(&sad, "4.5"));
+    clause(
+        "sadness",
+        "the inner eyebrows are bent upward",
+        inner > 1.0 && inner > outer + 1.0,
+        format!("inner brow +{inner:.2} mm, outer {outer:+.2} mm"),
+    );
+    let lids = gap(&sad, "3.1", "3.3") / lid_gap0;
+    clause(
+        "sadness",
+        "the eyes are slightly closed",
+        (0.5..0.95).contains(&lids),
+        format!("lids open {:.0} % of neutral", lids * 100.0),
+    );
+    let lips = (gap(&sad, "2.2", "2.3") - mouth_gap0).abs();
+    clause(
+        "sadness",
+        "the mouth is relaxed",
+        lips < 1.0,
+        format!("inner lips move {lips:.2} mm apart"),
+    );
+
+    let anger = pose(3);
+    let down = rise(&anger, "4.1");
+    let together = brow_gap0 - apart(&anger, "4.1", "4.2");
+    clause(
+        "anger",
+        "the inner eyebrows are pulled downward and together",
+        down < -1.0 && together > 0.5,
+        format!("inner brow {down:+.2} mm, {together:.2} mm closer"),
+    );
+    let lids = gap(&anger, "3.1", "3.3") / lid_gap0;
+    clause(
+        "anger",
+        "the eyes are wide open",
+        lids > 1.05,
+        format!("lids open {:.0} % of neutral", lids * 100.0),
+    );
+    let pressed = gap(&anger, "2.2", "2.3") - mouth_gap0;
+    clause(
+        "anger",
+        "the lips are pressed against each other",
+        pressed <= 0.0,
+        format!("inner lips {pressed:+.2} mm"),
+    );
+
+    let fear = pose(4);
+    let raised = ["4.1", "4.3", "4.5"]
+        .iter()
+        .map(|b| rise(&fear, b))
+        .fold(f32::MAX, f32::min);
+    let together = brow_gap0 - apart(&fear, "4.1", "4.2");
+    clause(
+        "fear",
+        "the eyebrows are raised and pulled together",
+        raised > 1.0 && together > 0.5,
+        format!("brows up at least {raised:.2} mm, {together:.2} mm closer"),
+    );
+    let (inner, outer) = (rise(&fear, "4.1"), rise(&fear, "4.5"));
+    clause(
+        "fear",
+        "the inner eyebrows are bent upward",
+        inner > outer,
+        format!("inner +{inner:.2} mm, outer +{outer:.2} mm"),
+    );
+    let lids = gap(&fear, "3.1", "3.3") / lid_gap0;
+    clause(
+        "fear",
+        "the eyes are tense and alert",
+        lids > 1.05,
+        format!("lids open {:.0} % of neutral", lids * 100.0),
+    );
+
+    let disgust = pose(5);
+    let up = rise(&disgust, "8.1");
+    clause(
+        "disgust",
+        "the upper lip is raised",
+        up > 1.0,
+        format!("8.1 up {up:.2} mm"),
+    );
+    let (l, r) = (rise(&disgust, "8.5"), rise(&disgust, "8.6"));
+    clause(
+        "disgust",
+        "curled, often asymmetrically",
+        (l - r).abs() > 0.5,
+        format!("left {l:.2} mm, right {r:.2} mm"),
+    );
+    let lids = gap(&disgust, "3.1", "3.3") / lid_gap0;
+    clause(
+        "disgust",
+        "the eyelids are relaxed",
+        (0.6..1.0).contains(&lids),
+        format!("lids open {:.0} % of neutral", lids * 100.0),
+    );
+
+    let surprise = pose(6);
+    let raised = ["4.1", "4.3", "4.5"]
+        .iter()
+        .map(|b| rise(&surprise, b))
+        .fold(f32::MAX, f32::min);
+    clause(
+        "surprise",
+        "the eyebrows are raised",
+        raised > 2.0,
+        format!("brows up at least {raised:.2} mm"),
+    );
+    let (top, bottom) = (rise(&surprise, "3.1"), rise(&surprise, "3.3"));
+    clause(
+        "surprise",
+        "the upper eyelids are wide open, the lower relaxed",
+        top > 1.0 && bottom.abs() < 0.5,
+        format!("upper lid +{top:.2} mm, lower {bottom:+.2} mm"),
+    );
+    let jaw = -rise(&surprise, "2.1");
+    clause(
+        "surprise",
+        "the jaw is opened",
+        jaw > 3.0,
+        format!("chin down {jaw:.2} mm"),
+    );
+
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
