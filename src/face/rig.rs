@@ -176,114 +176,21 @@ impl FaceRig {
             REGION_REACH * fapu.es,
         );
 
-        // The jaw.
         let jaw_joint = avatar.joint_for("temporomandibular");
-        let jaw = points.get("2.1").and_then(|(fpv, chin)| {
-            let k = jaw_joint? as u16;
-            let m = &avatar.meshes[fpv.mesh];
-            let (j, w) = (
-                m.joints[fpv.vertex as usize],
-                m.weights[fpv.vertex as usize],
-            );
-            let chin_weight: f32 = (0..4).filter(|&c| j[c] == k).map(|c| w[c]).sum();
-            (chin_weight >= 0.2).then(|| JawRig {
-                chin: *chin,
-                pivot: avatar.joints[k as usize].rest_position,
-                chin_weight,
-            })
-        });
-
-        // Eyes.
+        let jaw = bind_jaw(avatar, &points, jaw_joint);
         let eyes_mesh = binding.eyes_mesh;
-        let mut eyes: [Option<EyeRig>; 2] = [None, None];
-        for (side, name) in ["l_eyeball_joint", "r_eyeball_joint"].iter().enumerate() {
-            let Some(k) = avatar.joint_for(name) else {
-                continue;
-            };
-            let centre = avatar.joints[k].rest_position;
-            let mut rig = EyeRig {
-                centre,
-                ..EyeRig::default()
-            };
-            if let Some(em) = eyes_mesh {
-                let m = &avatar.meshes[em];
-                let mine: Vec<Vec3> = m
-                    .positions
-                    .iter()
-                    .zip(&m.joints)
-                    .filter(|(_, j)| j[0] == k as u16)
-                    .map(|(p, _)| *p)
-                    .collect();
-                rig.radius = mine.iter().map(|p| p.distance(centre)).fold(0.0, f32::max);
-                let pupil: Vec<Vec3> = binding.pupils[side]
-                    .iter()
-                    .map(|&v| m.positions[v as usize])
-                    .collect();
-                if !pupil.is_empty() {
-                    let c = pupil.iter().copied().sum::<Vec3>() / pupil.len() as f32;
-                    rig.pupil_centre = c;
-                    rig.pupil_radius = pupil
-                        .iter()
-                        .map(|p| (*p - c).truncate().length())
-                        .sum::<f32>()
-                        / pupil.len() as f32;
-                }
-            }
-            eyes[side] = Some(rig);
-        }
-
-        // Eyelid vertices to keep on the eyeball.
-        let lids = [
-            ("l_upper_eyelid", "l_lower_eyelid"),
-            ("r_upper_eyelid", "r_lower_eyelid"),
-        ]
-        .map(|(a, b)| {
-            let mut v: Vec<u32> = [a, b]
-                .iter()
-                .filter_map(|r| binding.regions.get(*r))
-                .flatten()
-                .copied()
-                .collect();
-            v.sort_unstable();
-            v.dedup();
-            let ps = &avatar.meshes[body].positions;
-            v.into_iter().map(|i| (i, ps[i as usize])).collect()
-        });
+        let eyes = bind_eyes(avatar, eyes_mesh, &binding.pupils);
+        let lids = lid_vertices(&avatar.meshes[body].positions, &binding.regions);
         let pupils = [0, 1].map(|side| match (eyes_mesh, &eyes[side]) {
-            (Some(em), Some(e)) => binding.pupils[side]
-                .iter()
-                .map(|&v| {
-                    let p = avatar.meshes[em].positions[v as usize];
-                    (v, (p - e.pupil_centre) * Vec3::new(1.0, 1.0, 0.0))
-                })
-                .collect(),
+            (Some(em), Some(e)) => {
+                pupil_rim(&avatar.meshes[em].positions, &binding.pupils[side], e)
+            }
             _ => Vec::new(),
         });
-
-        // The tongue: the mesh of 6.1 if it is not the body.
-        let tongue = points.get("6.1").and_then(|(fpv, tip)| {
-            if fpv.mesh == body {
-                return None;
-            }
-            let m = &avatar.meshes[fpv.mesh];
-            let mid_x = tip.x;
-            let (lo, hi) = m.positions.iter().fold(
-                (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
-                |(l, h), p| (l.min(*p), h.max(*p)),
-            );
-            let sides = m
-                .positions
-                .iter()
-                .enumerate()
-                .map(|(i, p)| (i as u32, p.x - mid_x, *p))
-                .filter(|(_, dx, _)| dx.abs() > 1e-6)
-                .collect();
-            Some(TongueRig {
-                mesh: fpv.mesh,
-                sides,
-                axis_point: Vec3::new(mid_x, (lo.y + hi.y) * 0.5, 0.0),
-            })
-        });
+        let tongue = points
+            .get("6.1")
+            .filter(|(fpv, _)| fpv.mesh != body)
+            .map(|(fpv, tip)| bind_tongue(&avatar.meshes[fpv.mesh].positions, fpv.mesh, *tip));
 
         let mut rig = FaceRig {
             fapu,
@@ -1083,6 +990,123 @@ fn invert(a: &mut [Vec<f64>]) -> Option<Vec<Vec<f64>>> {
 fn smoothstep(e0: f32, e1: f32, x: f32) -> f32 {
     let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
+}
+
+/// The jaw: point 2.1 and the pivot of `temporomandibular`, when the chin's vertex is skinned to
+/// the jaw by at least 0.2 (else the jaw FAPs are bound to nothing).
+fn bind_jaw(
+    avatar: &Avatar,
+    points: &BTreeMap<String, (FpVertex, Vec3)>,
+    jaw_joint: Option<usize>,
+) -> Option<JawRig> {
+    let (fpv, chin) = points.get("2.1")?;
+    let k = jaw_joint? as u16;
+    let m = &avatar.meshes[fpv.mesh];
+    let (j, w) = (
+        m.joints[fpv.vertex as usize],
+        m.weights[fpv.vertex as usize],
+    );
+    let chin_weight: f32 = (0..4).filter(|&c| j[c] == k).map(|c| w[c]).sum();
+    (chin_weight >= 0.2).then(|| JawRig {
+        chin: *chin,
+        pivot: avatar.joints[k as usize].rest_position,
+        chin_weight,
+    })
+}
+
+/// Each eye: its centre (the eyeball joint), its radius (the farthest vertex of the eyes mesh
+/// skinned to it) and its pupil rim's centre and radius.
+fn bind_eyes(
+    avatar: &Avatar,
+    eyes_mesh: Option<usize>,
+    pupils: &[Vec<u32>; 2],
+) -> [Option<EyeRig>; 2] {
+    let mut eyes: [Option<EyeRig>; 2] = [None, None];
+    for (side, name) in ["l_eyeball_joint", "r_eyeball_joint"].iter().enumerate() {
+        let Some(k) = avatar.joint_for(name) else {
+            continue;
+        };
+        let centre = avatar.joints[k].rest_position;
+        let mut rig = EyeRig {
+            centre,
+            ..EyeRig::default()
+        };
+        if let Some(em) = eyes_mesh {
+            let m = &avatar.meshes[em];
+            rig.radius = m
+                .positions
+                .iter()
+                .zip(&m.joints)
+                .filter(|(_, j)| j[0] == k as u16)
+                .map(|(p, _)| p.distance(centre))
+                .fold(0.0, f32::max);
+            let pupil: Vec<Vec3> = pupils[side]
+                .iter()
+                .map(|&v| m.positions[v as usize])
+                .collect();
+            if !pupil.is_empty() {
+                let c = pupil.iter().copied().sum::<Vec3>() / pupil.len() as f32;
+                rig.pupil_centre = c;
+                rig.pupil_radius = pupil
+                    .iter()
+                    .map(|p| (*p - c).truncate().length())
+                    .sum::<f32>()
+                    / pupil.len() as f32;
+            }
+        }
+        eyes[side] = Some(rig);
+    }
+    eyes
+}
+
+/// Per eye, the vertices of both its lids with their rest positions (kept off the eyeball).
+fn lid_vertices(positions: &[Vec3], regions: &BTreeMap<String, Vec<u32>>) -> [Vec<(u32, Vec3)>; 2] {
+    [
+        ("l_upper_eyelid", "l_lower_eyelid"),
+        ("r_upper_eyelid", "r_lower_eyelid"),
+    ]
+    .map(|(a, b)| {
+        let mut v: Vec<u32> = [a, b]
+            .iter()
+            .filter_map(|r| regions.get(*r))
+            .flatten()
+            .copied()
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v.into_iter().map(|i| (i, positions[i as usize])).collect()
+    })
+}
+
+/// A pupil's rim vertices and their rest offsets from the pupil's centre in the eye's xy plane.
+fn pupil_rim(positions: &[Vec3], rim: &[u32], eye: &EyeRig) -> Vec<(u32, Vec3)> {
+    rim.iter()
+        .map(|&v| {
+            let p = positions[v as usize];
+            (v, (p - eye.pupil_centre) * Vec3::new(1.0, 1.0, 0.0))
+        })
+        .collect()
+}
+
+/// The tongue (its own mesh): every vertex off the midline through the tip 6.1, with its side
+/// distance, and the roll axis's point (midway up the tongue).
+fn bind_tongue(positions: &[Vec3], mesh: usize, tip: Vec3) -> TongueRig {
+    let mid_x = tip.x;
+    let (lo, hi) = positions.iter().fold(
+        (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
+        |(l, h), p| (l.min(*p), h.max(*p)),
+    );
+    let sides = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (i as u32, p.x - mid_x, *p))
+        .filter(|(_, dx, _)| dx.abs() > 1e-6)
+        .collect();
+    TongueRig {
+        mesh,
+        sides,
+        axis_point: Vec3::new(mid_x, (lo.y + hi.y) * 0.5, 0.0),
+    }
 }
 
 /// Where along the eye (x) the eyelids stand open: between the corners, found as the ends of
