@@ -316,12 +316,11 @@ fn synthetic_extremes_deform_without_flips_or_tears() {
     );
 }
 
-/// Not met yet (issue #13): at the far ends of the Annex 1 ranges, where the fold guard holds
-/// the skin at its stretch limit, seven single-FAP cases (the lower lid raised 600 IRISD, the
-/// brows at ±1800 ENS or squeezed 900 ES, the ears raised 900 ES) put their largest neighbour
-/// step on an eyelid's or the face's border, 0.7–30 % above the largest beside it; and all
-/// FAPs at their extremes at once still fold. `docs/AVATAR.md`, "Deformation", has the
-/// numbers. Run it with `cargo test --test face_deform -- --ignored --nocapture`.
+/// Not met yet (issue #13): at the far ends of the Annex 1 ranges 26 single-FAP cases (the
+/// lids at ±1080 and ±600 IRISD, the brows at ±1800 ENS, the cheeks, the ears) put their largest
+/// neighbour step on an eyelid's or the face's border, above the largest beside it; and all FAPs
+/// at their extremes at once still fold. `docs/AVATAR.md`, "Deformation", has the numbers. Run
+/// it with `cargo test --test face_deform -- --ignored --nocapture`.
 #[test]
 #[ignore = "issue #13: border steps at the far ends of the Annex 1 ranges (docs/AVATAR.md)"]
 fn synthetic_extremes_have_no_border_steps() {
