@@ -5,8 +5,9 @@
 //! than a skin can give: Greta lowers the inner lower lip by 297 MNS while the outer lip moves
 //! 33 (the inner lip would pass below the outer one), closes the lids by a whole 1024 IRISD
 //! at every blink (the dense rows at the eye's corners would pass over each other). For every
-//! face triangle whose deformed normal turns more than [`TURN_LIMIT`] from its rest normal,
-//! or whose edge leaves [`STRETCH_LIMITS`] of its rest length, the guard draws the
+//! triangle of what the face moves whose deformed normal turns more than 60°
+//! ([`TURN_LIMIT_COS`]) from its rest normal, or whose edge leaves [`STRETCH_LIMITS`] of its
+//! rest length, the guard draws the
 //! displacements of its three vertices most of the way ([`PULL`]) towards their mean, the
 //! jaw's motion counted in; then it looks again at the triangles around what moved, round
 //! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. A frame that
@@ -44,9 +45,10 @@ pub(super) struct FoldGuard {
     positions: Vec<Vec3>,
     /// The same, SIMD-aligned for the scan.
     positions_a: Vec<Vec3A>,
-    /// Face vertices (body-mesh indices).
+    /// The vertices guarded: the face region and every vertex a zone reaches (body-mesh
+    /// indices).
     vertices: Vec<u32>,
-    /// Face triangles (body-mesh indices), their rest unit normals and squared rest edge
+    /// The triangles with all three corners guarded, their rest unit normals and squared rest edge
     /// lengths (edges 0→1, 1→2, 2→0).
     triangles: Vec<[u32; 3]>,
     rest_normals: Vec<Vec3A>,
@@ -190,8 +192,8 @@ impl FoldGuard {
         self.write_back(offsets, jaw, s);
     }
 
-    /// Offsets plus, to first order, what the jaw adds (its rigid motion on the offset
-    /// position, by the vertex's jaw weight).
+    /// Offsets plus what the jaw adds under linear-blend skinning (its rigid motion of the
+    /// offset position, by the vertex's jaw weight).
     fn totals(&self, offsets: &[Vec3], jaw: Mat4, s: &mut FoldScratch) {
         s.total.clear();
         s.total.extend(offsets.iter().map(|o| Vec3A::from(*o)));
