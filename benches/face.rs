@@ -26,16 +26,12 @@ fn face(c: &mut Criterion) {
         .expect("frames");
     let mut deform = rig.new_deform();
     let mut g = c.benchmark_group("face");
-    g.bench_function("deform_xface_anger_busiest_frame", |b| {
-        b.iter(|| {
-            rig.deform(
-                black_box(&busiest.faps),
-                &busiest.viseme,
-                &busiest.expression,
-                &mut deform,
-            )
-        })
-    });
+    let mut bench_deform = |name: &str, f: &fbaview::anim::Frame| {
+        g.bench_function(name, |b| {
+            b.iter(|| rig.deform(black_box(&f.faps), &f.viseme, &f.expression, &mut deform))
+        });
+    };
+    bench_deform("deform_xface_anger_busiest_frame", &busiest);
     // The fold guard's work (`face::fold_guard`): Greta's blink with the mouth open (the lids
     // closed by 1024 IRISD, the inner lower lip 344 MNS down), and the jaw at the far end of
     // its Annex 1 range.
@@ -45,31 +41,13 @@ fn face(c: &mut Criterion) {
         .expect("greta_cpp_bari21_1.fap")
         .animation
         .frame(203);
-    g.bench_function("deform_greta_blink_frame_203", |b| {
-        b.iter(|| {
-            rig.deform(
-                black_box(&blink.faps),
-                &blink.viseme,
-                &blink.expression,
-                &mut deform,
-            )
-        })
-    });
+    bench_deform("deform_greta_blink_frame_203", &blink);
     let mut wide = fbaview::anim::Frame::neutral(0.0);
     wide.faps[2] = fbaview::standard::fap::fap(3)
         .expect("open_jaw")
         .value_range()
         .1;
-    g.bench_function("deform_open_jaw_at_range_end", |b| {
-        b.iter(|| {
-            rig.deform(
-                black_box(&wide.faps),
-                &wide.viseme,
-                &wide.expression,
-                &mut deform,
-            )
-        })
-    });
+    bench_deform("deform_open_jaw_at_range_end", &wide);
     let mut posed = ch.new_posed();
     g.bench_function("pose_face_and_body", |b| {
         b.iter(|| ch.pose_into(black_box(&busiest), &mut posed))

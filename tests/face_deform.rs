@@ -63,11 +63,7 @@ impl Face {
         let set = |name: &str| -> BTreeSet<u32> { regions[name].iter().copied().collect() };
         let face = set("face");
         let mesh = &avatar.meshes[body];
-        let all: Vec<[u32; 3]> = mesh
-            .primitives
-            .iter()
-            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]))
-            .collect();
+        let all: Vec<[u32; 3]> = mesh.triangles().collect();
         let triangles: Vec<[u32; 3]> = all
             .iter()
             .filter(|t| t.iter().all(|v| face.contains(v)))
@@ -301,19 +297,7 @@ fn synthetic_cases() -> Vec<(String, Frame)> {
 /// are the ignored test below).
 #[test]
 fn synthetic_extremes_deform_without_flips_or_tears() {
-    let face = Face::new();
-    let c = face.default_character();
-    let mut failures = Vec::new();
-    for (label, frame) in synthetic_cases() {
-        let stats = face.measure(&c, std::iter::once((label.clone(), frame)));
-        failures.extend(face.judge(&label, &stats, false));
-    }
-    assert!(
-        failures.is_empty(),
-        "{} failures:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
+    check_cases(synthetic_cases(), false);
 }
 
 /// Not met yet (issue #13): at the far ends of the Annex 1 ranges 26 single-FAP cases (the
@@ -324,9 +308,6 @@ fn synthetic_extremes_deform_without_flips_or_tears() {
 #[test]
 #[ignore = "issue #13: border steps at the far ends of the Annex 1 ranges (docs/AVATAR.md)"]
 fn synthetic_extremes_have_no_border_steps() {
-    let face = Face::new();
-    let c = face.default_character();
-    let mut failures = Vec::new();
     let mut cases = synthetic_cases();
     for pick in [0usize, 1] {
         let all: Vec<(u8, f32)> = FAPS
@@ -340,9 +321,18 @@ fn synthetic_extremes_have_no_border_steps() {
         let label = ["every FAP at its minimum", "every FAP at its maximum"][pick];
         cases.push((label.to_string(), frame_with(&all)));
     }
+    check_cases(cases, true);
+}
+
+/// Each case posed alone on the default character (MPEG-4 reading), measured and judged;
+/// `steps_too` adds the border-step criterion.
+fn check_cases(cases: Vec<(String, Frame)>, steps_too: bool) {
+    let face = Face::new();
+    let c = face.default_character();
+    let mut failures = Vec::new();
     for (label, frame) in cases {
         let stats = face.measure(&c, std::iter::once((label.clone(), frame)));
-        failures.extend(face.judge(&label, &stats, true));
+        failures.extend(face.judge(&label, &stats, steps_too));
     }
     assert!(
         failures.is_empty(),

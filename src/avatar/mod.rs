@@ -105,13 +105,22 @@ impl AvatarMesh {
         self.primitives.iter().map(|p| p.indices.len() / 3).sum()
     }
 
+    /// Every triangle of every primitive, as vertex indices.
+    pub fn triangles(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.primitives
+            .iter()
+            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]))
+    }
+
     /// The vertices joined to each vertex by a triangle edge, over every primitive.
     pub fn neighbours(&self) -> Vec<Vec<u32>> {
-        let triangles = self
-            .primitives
-            .iter()
-            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
-        vertex_neighbours(self.positions.len(), triangles)
+        vertex_neighbours(self.positions.len(), self.triangles())
+    }
+
+    /// The skin weight of vertex `vertex` on palette joint `joint` (0 when it has none).
+    pub fn weight_on(&self, vertex: usize, joint: u16) -> f32 {
+        let (j, w) = (self.joints[vertex], self.weights[vertex]);
+        (0..4).filter(|&c| j[c] == joint).map(|c| w[c]).sum()
     }
 }
 

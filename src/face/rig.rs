@@ -318,18 +318,8 @@ impl FaceRig {
         }
         moved.sort_unstable();
         moved.dedup();
-        let triangles = m
-            .primitives
-            .iter()
-            .flat_map(|p| p.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]]));
         let jaw_weight = (0..m.positions.len())
-            .map(|i| match jaw_joint {
-                Some(k) => (0..4)
-                    .filter(|&c| m.joints[i][c] == k as u16)
-                    .map(|c| m.weights[i][c])
-                    .sum(),
-                None => 0.0,
-            })
+            .map(|i| jaw_joint.map_or(0.0, |k| m.weight_on(i, k as u16)))
             .collect();
         let points: Vec<u32> = self
             .points
@@ -340,7 +330,7 @@ impl FaceRig {
         Some(FoldGuard::new(
             &m.positions,
             &moved,
-            triangles,
+            m.triangles(),
             &points,
             jaw_weight,
         ))
@@ -556,23 +546,19 @@ impl FaceRig {
             FpRegion::LowerEyelid(s) => (confined(region)?, confined(FpRegion::UpperEyelid(s))?),
             _ => return None,
         };
-        let (field, across) = (in_region.fields.get(this)?, in_region.fields.get(other)?);
+        let field = in_region.fields.get(this)?;
         let ps = &avatar.meshes[fpv.mesh].positions;
         let depth = field.inside[fpv.vertex as usize];
         if !(depth.is_finite() && depth > 0.0) {
             return None;
         }
-        let members = |f: &RegionField| -> Vec<u32> {
-            (0..ps.len() as u32)
-                .filter(|&i| f.outside[i as usize] == 0.0)
-                .collect()
-        };
-        let (mine, theirs) = (members(field), members(across));
+        let regions = &avatar.face.as_ref()?.regions;
+        let (mine, theirs) = (regions.get(this)?, regions.get(other)?);
         let upper = matches!(region, FpRegion::UpperEyelid(_));
         let (top, bottom) = if upper {
-            (&mine, &theirs)
+            (mine, theirs)
         } else {
-            (&theirs, &mine)
+            (theirs, mine)
         };
         let profile = LidOpening::measure(ps, top, bottom, eye)?;
         let x_point = ps[fpv.vertex as usize].x;
@@ -1001,12 +987,7 @@ fn bind_jaw(
 ) -> Option<JawRig> {
     let (fpv, chin) = points.get("2.1")?;
     let k = jaw_joint? as u16;
-    let m = &avatar.meshes[fpv.mesh];
-    let (j, w) = (
-        m.joints[fpv.vertex as usize],
-        m.weights[fpv.vertex as usize],
-    );
-    let chin_weight: f32 = (0..4).filter(|&c| j[c] == k).map(|c| w[c]).sum();
+    let chin_weight = avatar.meshes[fpv.mesh].weight_on(fpv.vertex as usize, k);
     (chin_weight >= 0.2).then(|| JawRig {
         chin: *chin,
         pivot: avatar.joints[k as usize].rest_position,
