@@ -32,6 +32,9 @@ struct Cli {
     /// Animation files to open in the viewer (as `fbaview view FILES...`); with no files and no
     /// command, the viewer plays the bundled demo.
     files: Vec<PathBuf>,
+    /// Start the viewer clean: as `fbaview view --no-settings`.
+    #[arg(long)]
+    no_settings: bool,
 }
 
 #[derive(Subcommand, Debug)]
@@ -195,6 +198,14 @@ struct ViewArgs {
     /// still) or off (default: still on a CPU rasteriser, always on a GPU).
     #[arg(long, value_enum)]
     antialiasing: Option<fbaview::ui::Antialiasing>,
+    /// Start clean: neither read nor write the remembered settings (window size and position,
+    /// panel layout, camera preset, overlays, anti-aliasing, recent files). They live in
+    /// $FBAVIEW_CONFIG_DIR/settings.json, else $XDG_CONFIG_HOME/fbaview/settings.json, else
+    /// ~/.config/fbaview/settings.json, and are saved when the viewer closes; the options above
+    /// win over them. An unreadable file is ignored with a warning and kept as
+    /// settings.json.corrupt.
+    #[arg(long)]
+    no_settings: bool,
 }
 
 /// A failure and whether the input is to blame.
@@ -290,6 +301,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         }
         None => view(ViewArgs {
             files: cli.files,
+            no_settings: cli.no_settings,
             ..ViewArgs::default()
         }),
         Some(Command::View(args)) => view(args),
@@ -485,6 +497,7 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         screenshot: a.screenshot,
         antialiasing: a.antialiasing,
         convention: a.convention,
+        no_settings: a.no_settings,
     })
     .map_err(|e| internal(anyhow::anyhow!(e)))
 }

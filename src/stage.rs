@@ -13,7 +13,18 @@ use crate::render::{
 
 /// Where the camera looks from: the presets of `fbaview render --camera`, of the viewer's
 /// toolbar and keys, and of `fbaview view --camera`. [`camera`] frames each of them.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum CameraPreset {
     /// From the front (+Z), the whole figure.
     #[default]
@@ -31,8 +42,10 @@ pub enum CameraPreset {
     Follow,
 }
 
-/// Which overlays to draw.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// Which overlays to draw (remembered by the viewer's settings, issue #17: a missing field is
+/// off).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct Overlays {
     /// Bones between the bound joints.
     pub skeleton: bool,

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use egui::{Key, pos2, vec2};
 use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
+use egui_kittest::kittest::{NodeT, Queryable};
 
 use fbaview::character::Character;
 use fbaview::formats::wav::Pcm;
@@ -307,7 +307,7 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
 }
 
 #[test]
-fn f3_toggles_the_frame_times_and_f12_asks_for_a_screenshot() {
+fn f3_toggles_the_frame_times_f12_asks_for_a_screenshot_and_ctrl_q_to_close() {
     let mut h = window(demo_app());
     h.key_press(Key::F3);
     h.run_steps(1);
@@ -318,6 +318,11 @@ fn f3_toggles_the_frame_times_and_f12_asks_for_a_screenshot() {
     h.key_press(Key::F3);
     h.run_steps(1);
     assert!(!h.state().show_stats);
+    // Ctrl+Q asks the window to close (it then saves the settings, issue #17).
+    assert!(!h.state().quit_requested);
+    h.key_press_modifiers(egui::Modifiers::COMMAND, Key::Q);
+    h.run_steps(1);
+    assert!(h.state().quit_requested);
 }
 
 #[test]
@@ -658,4 +663,217 @@ fn the_inspector_shows_the_convention_and_switches_it_live() {
         h.query_by_label_contains("mpeg4 (chosen; the file points to vreng")
             .is_some()
     );
+}
+
+/// The demo's tracks copied as `NAME.fap` + `NAME.bap` into `dir`; the `.fap`'s path.
+fn copy_demo_as(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
+    let assets = concat!(env!("CARGO_MANIFEST_DIR"), "/assets");
+    std::fs::copy(
+        format!("{assets}/demo.bap"),
+        dir.join(format!("{name}.bap")),
+    )
+    .unwrap();
+    let fap = dir.join(format!("{name}.fap"));
+    std::fs::copy(format!("{assets}/demo.fap"), &fap).unwrap();
+    fap
+}
+
+/// Issue #17: the settings survive a restart. A viewer whose settings live in a temporary
+/// directory gets its camera preset, overlays, inspector and anti-aliasing changed through the
+/// UI and opens files; it is closed (the call the window makes on exit) and a new viewer on the
+/// same settings file comes back with all of it, its Recent menu listing the files: the one
+/// still there opens from the menu (paired with its `.bap`), the deleted one is disabled.
+#[test]
+fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
+    use egui::accesskit::Role;
+    use fbaview::stage::CameraPreset;
+    use fbaview::ui::settings::{FileStore, Settings};
+    use fbaview::ui::{Antialiasing, SettingsStore};
+
+    let dir = tempfile::tempdir().unwrap();
+    let settings = dir.path().join("config").join("settings.json");
+    let talk = copy_demo_as(dir.path(), "talk");
+    let gone = copy_demo_as(dir.path(), "gone");
+
+    let mut app = demo_app();
+    let warning = app.use_settings(Box::new(FileStore::new(&settings)));
+    assert_eq!(warning, None, "no file yet: defaults, silently");
+    assert_eq!(app.settings(), Settings::default());
+    let mut h = window(app);
+    h.run_steps(2);
+    let default_width = h.state().inspector.width.expect("inspector laid out");
+    h.get_by_label("Side").click();
+    for overlay in ["Skeleton", "Feature points", "Grid", "Labels", "Follow"] {
+        h.get_by_label(overlay).click();
+    }
+    h.get_by_label("FAP vectors").click();
+    h.get_by_label("Every parameter set so far").click();
+    h.run_steps(1);
+    h.get(
+        egui_kittest::kittest::by()
+            .role(Role::ComboBox)
+            .value("AA 4×"),
+    )
+    .click();
+    h.run_steps(2);
+    h.get_by_label("AA off").click();
+    h.run_steps(1);
+    // Drag the inspector's left edge 80 points to the left.
+    let edge = {
+        let app = h.state();
+        let view = app.viewport.rect.expect("3D view laid out");
+        pos2(view.right() + 1.0, view.center().y)
+    };
+    h.hover_at(edge);
+    h.run_steps(1);
+    h.drag_at(edge);
+    h.run_steps(1);
+    for k in 1..=4 {
+        h.hover_at(edge - vec2(20.0 * k as f32, 0.0));
+        h.run_steps(1);
+    }
+    h.drop_at(edge - vec2(80.0, 0.0));
+    h.run_steps(2);
+    let width = h.state().inspector.width.unwrap();
+    assert!(
+        (width - (default_width + 80.0)).abs() < 2.0,
+        "dragged from {default_width} to {width}"
+    );
+    for f in [&talk, &gone] {
+        h.state_mut().open(vec![f.clone()]);
+        h.state_mut().wait_for_loads(Duration::from_secs(20));
+        h.run_steps(1);
+        assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    }
+    // The recent list changed: saved at once, before the viewer closes.
+    let saved = FileStore::new(&settings).load().unwrap().expect("saved");
+    assert_eq!(saved.recent.entries().len(), 2);
+    h.state_mut().inspector.plotted = vec![Param::Fap(3), Param::Bap(39)];
+    let before = h.state().settings();
+    assert_eq!(before.camera, CameraPreset::Side);
+    assert_eq!(before.antialiasing, Some(Antialiasing::Off));
+    h.state_mut().save_settings().expect("saved on close");
+    drop(h);
+    std::fs::remove_file(&gone).unwrap();
+
+    // A new viewer on the same file.
+    let mut app = demo_app();
+    assert_eq!(app.use_settings(Box::new(FileStore::new(&settings))), None);
+    assert_eq!(app.settings(), before);
+    assert_eq!(app.preset, CameraPreset::Side);
+    let o = app.view.overlays;
+    assert!(o.skeleton && o.feature_points && !o.grid && !o.joints && !o.wireframe);
+    assert!(!app.view.labels && app.view.fap_vectors && app.view.follow);
+    assert_eq!(app.view.antialiasing, Antialiasing::Off);
+    assert!(
+        app.antialiasing_chosen,
+        "the adapter's default does not replace it"
+    );
+    assert!(app.inspector.open && app.inspector.show_all_set);
+    assert_eq!(app.inspector.plotted, [Param::Fap(3), Param::Bap(39)]);
+    let recent: Vec<_> = app
+        .recent
+        .entries()
+        .iter()
+        .map(|r| r.files.clone())
+        .collect();
+    assert_eq!(recent, [vec![gone.clone()], vec![talk.clone()]]);
+    let mut h = window(app);
+    h.run_steps(2);
+    // Laid out as remembered: the inspector as wide, the camera from the side.
+    let laid_out = h.state().inspector.width.unwrap();
+    assert!((laid_out - width).abs() < 1.0, "{laid_out} vs {width}");
+    assert!((h.state().orbit.yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-3);
+    assert!(
+        h.query(
+            egui_kittest::kittest::by()
+                .role(Role::ComboBox)
+                .value("AA off")
+        )
+        .is_some()
+    );
+
+    h.get_by_label("Recent").click();
+    h.run_steps(2);
+    let entry = h.get_by_role_and_label(Role::Button, "gone.fap");
+    assert!(
+        entry.accesskit_node().is_disabled(),
+        "a file that is gone cannot be opened"
+    );
+    let entry = h.get_by_role_and_label(Role::Button, "talk.fap");
+    assert!(!entry.accesskit_node().is_disabled());
+    entry.click();
+    h.run_steps(2);
+    assert!(h.query_by_label("gone.fap").is_none(), "the menu closed");
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(1);
+    let app = h.state();
+    assert!(app.error.is_none(), "{:?}", app.error);
+    assert_eq!(app.doc.title, "talk");
+    assert_eq!(
+        app.doc.files.len(),
+        2,
+        "paired with talk.bap as when dropped"
+    );
+    assert_eq!(app.recent.entries()[0].files, std::slice::from_ref(&talk));
+
+    // Closed with the inspector hidden: it stays hidden.
+    h.get_by_role_and_label(Role::Button, "Inspector").click();
+    h.run_steps(1);
+    h.state_mut().save_settings().unwrap();
+    drop(h);
+    let mut app = demo_app();
+    app.use_settings(Box::new(FileStore::new(&settings)));
+    assert!(!app.inspector.open);
+    assert_eq!(app.recent.entries()[0].files, [talk]);
+}
+
+/// Issue #17: a settings file that cannot be read (cut short, or valid JSON of the wrong shape)
+/// gives one warning line naming file:line:column and the default settings; the viewer runs,
+/// and the next save keeps the unreadable file as `settings.json.corrupt`.
+#[test]
+fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
+    use fbaview::ui::settings::{FileStore, Settings};
+
+    for (text, at, message) in [
+        ("{\"camera\": ", "1:11", "EOF while parsing a value"),
+        (
+            "{\n  \"camera\": \"side\",\n  \"overlays\": \"all\"\n}\n",
+            "3:19",
+            "invalid type: string \"all\", expected struct Overlays",
+        ),
+        (
+            "\"side\"\n",
+            "1:6",
+            "invalid type: string \"side\", expected struct Settings",
+        ),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("settings.json");
+        std::fs::write(&path, text).unwrap();
+        let store = FileStore::new(&path);
+        let kept = store.corrupt_path();
+        let mut app = demo_app();
+        let warning = app.use_settings(Box::new(store)).expect("a warning");
+        assert_eq!(
+            warning,
+            format!(
+                "fbaview: ignoring settings {}:{at}: {message}; starting with defaults",
+                path.display()
+            )
+        );
+        assert!(!warning.contains('\n'));
+        assert_eq!(app.settings(), Settings::default());
+        let mut h = window(app);
+        h.run_steps(2);
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            text,
+            "untouched until saved"
+        );
+        h.state_mut().save_settings().unwrap();
+        assert_eq!(std::fs::read_to_string(&kept).unwrap(), text);
+        let mut again = demo_app();
+        assert_eq!(again.use_settings(Box::new(FileStore::new(&path))), None);
+    }
 }

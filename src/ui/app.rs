@@ -1,7 +1,8 @@
 //! [`App`]: the viewer's state (document, transport, lanes, camera, overlays, inspector,
 //! selection, messages) and the one place that lays out the panels. Drawing lives in the other
 //! files of `ui/`, each given the part of the state it shows; the state itself needs no window,
-//! so tests drive it through egui_kittest.
+//! so tests drive it through egui_kittest. What it remembers between runs (issue #17) goes through
+//! [`App::use_settings`] and [`App::save_settings`] to a [`SettingsStore`].
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -15,6 +16,7 @@ use super::lanes::{self, Lanes};
 use super::loading::{Document, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
+use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
 use super::transport::Transport;
 use crate::anim::Frame;
@@ -63,6 +65,9 @@ pub struct InspectorState {
     pub show_all_set: bool,
     /// Parameters drawn in the curve plot.
     pub plotted: Vec<Param>,
+    /// The panel's width (margins included) as last laid out, or remembered (issue #17) and
+    /// given to the panel as its width when it is first laid out.
+    pub width: Option<f32>,
 }
 
 /// The posed character at the playhead.
@@ -112,6 +117,8 @@ pub struct App {
     pub show_stats: bool,
     /// A screenshot was asked for (F12); the window takes it after drawing.
     pub screenshot_requested: bool,
+    /// Closing was asked for (Ctrl+Q); the window closes after drawing, as for a close request.
+    pub quit_requested: bool,
     /// Where the last screenshot went, or why it failed.
     pub notice: Option<String>,
     /// The texture the window renders the 3D view into, and the view's size in points.
@@ -122,6 +129,18 @@ pub struct App {
     pub timeline_drag: Option<super::timeline::DragTarget>,
     /// Sampled curves of the plotted parameters.
     pub curves: super::curves::CurveCache,
+    /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
+    pub recent: RecentFiles,
+    /// The window's size and position as the window last reported them, or as remembered (the
+    /// window opens with them; issue #17).
+    pub window: WindowSettings,
+    /// [`ViewOptions::antialiasing`] was chosen (in the toolbar, on the command line or in the
+    /// remembered settings) rather than left to the adapter's default.
+    pub antialiasing_chosen: bool,
+    /// Where the settings are remembered (`None`: they are not; `--no-settings`, tests).
+    settings_store: Option<Box<dyn SettingsStore>>,
+    /// A failed save was reported (once a session is enough).
+    settings_warned: bool,
     loader: Loader,
     posed_for: Option<(u64, Lanes, usize)>,
     framed_for: Option<(usize, f32)>,
@@ -175,11 +194,17 @@ impl App {
             stats: FrameStats::default(),
             show_stats: false,
             screenshot_requested: false,
+            quit_requested: false,
             notice: None,
             viewport: ViewportLink::default(),
             timeline: None,
             timeline_drag: None,
             curves: Default::default(),
+            recent: RecentFiles::default(),
+            window: WindowSettings::default(),
+            antialiasing_chosen: false,
+            settings_store: None,
+            settings_warned: false,
             loader: Loader::default(),
             posed_for: None,
             framed_for: None,
@@ -226,8 +251,13 @@ impl App {
         }
     }
 
-    /// Shows a new document: playhead to its start, lanes reset, the camera reframed.
+    /// Shows a new document: playhead to its start, lanes reset, the camera reframed. The files
+    /// it was opened from go first in the recent list, and the settings are saved when the list
+    /// changed.
     pub fn install(&mut self, doc: Arc<Document>) {
+        if self.recent.add(doc.opened.clone()) {
+            let _ = self.save_settings();
+        }
         self.transport
             .reset_grid(doc.animation.frame_count(), doc.animation.fps());
         self.doc = doc;
@@ -239,6 +269,82 @@ impl App {
         self.apply_reading();
         self.install_bounds();
         self.update_frame();
+    }
+
+    /// Remembers settings in `store` from now on: reads what it holds and applies it. Returns the
+    /// warning to print (one line, `fbaview: ignoring settings PATH:LINE:COLUMN: …; starting with
+    /// defaults`) when what it holds cannot be read; the viewer then starts with the defaults and
+    /// the next save replaces it ([`super::settings::FileStore`] keeps the unreadable file aside).
+    pub fn use_settings(&mut self, mut store: Box<dyn SettingsStore>) -> Option<String> {
+        let warning = match store.load() {
+            Ok(Some(s)) => {
+                self.apply_settings(&s);
+                None
+            }
+            Ok(None) => None,
+            Err(e) => Some(format!(
+                "fbaview: ignoring settings {e}; starting with defaults"
+            )),
+        };
+        self.settings_store = Some(store);
+        warning
+    }
+
+    /// The settings as they are now.
+    pub fn settings(&self) -> Settings {
+        Settings {
+            window: self.window,
+            inspector: super::settings::InspectorSettings {
+                open: self.inspector.open,
+                width: self.inspector.width,
+                show_all_set: self.inspector.show_all_set,
+                plotted: self.inspector.plotted.clone(),
+            },
+            camera: self.preset,
+            overlays: self.view.overlays,
+            labels: self.view.labels,
+            fap_vectors: self.view.fap_vectors,
+            follow: self.view.follow,
+            antialiasing: self.antialiasing_chosen.then_some(self.view.antialiasing),
+            recent: self.recent.clone(),
+        }
+    }
+
+    /// Takes over `s`: camera preset (framed at the next layout), overlays, inspector layout,
+    /// anti-aliasing when one was chosen, the window's geometry, the recent list.
+    pub fn apply_settings(&mut self, s: &Settings) {
+        self.window = s.window;
+        self.inspector.open = s.inspector.open;
+        self.inspector.width = s.inspector.width;
+        self.inspector.show_all_set = s.inspector.show_all_set;
+        self.inspector.plotted = s.inspector.plotted.clone();
+        self.preset = s.camera;
+        self.framed_for = None;
+        self.view.overlays = s.overlays;
+        self.view.labels = s.labels;
+        self.view.fap_vectors = s.fap_vectors;
+        self.view.follow = s.follow;
+        if let Some(a) = s.antialiasing {
+            self.view.antialiasing = a;
+            self.antialiasing_chosen = true;
+        }
+        self.recent = s.recent.clone();
+        self.refresh_pose();
+    }
+
+    /// Saves the settings to the store given to [`App::use_settings`] (none: nothing to do). The
+    /// window calls this when it closes; [`App::install`] when the recent list changed. A failure
+    /// is returned and printed as one line on stderr (the first one of a session only).
+    pub fn save_settings(&mut self) -> Result<(), String> {
+        let settings = self.settings();
+        let Some(store) = &mut self.settings_store else {
+            return Ok(());
+        };
+        store.save(&settings).inspect_err(|e| {
+            if !std::mem::replace(&mut self.settings_warned, true) {
+                eprintln!("fbaview: cannot save settings: {e}");
+            }
+        })
     }
 
     /// The conventions the document plays with: what its files point to, each track replaced
@@ -386,11 +492,12 @@ impl App {
                 super::timeline::show(ui, self);
             });
         if self.inspector.open {
-            egui::Panel::right("inspector")
+            let panel = egui::Panel::right("inspector")
                 .frame(frame)
-                .default_size(400.0)
+                .default_size(self.inspector.width.unwrap_or(400.0).max(260.0))
                 .min_size(260.0)
                 .show(ui, |ui| super::inspector::show(ui, self));
+            self.inspector.width = Some(panel.response.rect.width());
         }
         egui::CentralPanel::no_frame().show(ui, |ui| super::viewport::show(ui, self));
 
@@ -457,7 +564,7 @@ impl App {
                 t.clear_range();
             }
         });
-        let (f12, f3, wire, front, upper, side, face, reset, follow) = ctx.input_mut(|i| {
+        let (f12, f3, wire, front, upper, side, face, reset, follow, quit) = ctx.input_mut(|i| {
             (
                 i.consume_key(Modifiers::NONE, Key::F12),
                 i.consume_key(Modifiers::NONE, Key::F3),
@@ -468,9 +575,11 @@ impl App {
                 i.consume_key(Modifiers::NONE, Key::F),
                 i.consume_key(Modifiers::NONE, Key::R),
                 i.consume_key(Modifiers::NONE, Key::C),
+                i.consume_key(Modifiers::COMMAND, Key::Q),
             )
         });
         self.screenshot_requested |= f12;
+        self.quit_requested |= quit;
         self.show_stats ^= f3;
         self.view.overlays.wireframe ^= wire;
         self.view.follow ^= follow;

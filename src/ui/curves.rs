@@ -12,8 +12,9 @@ use crate::standard;
 /// Samples per curve at most (long animations are decimated evenly).
 const MAX_SAMPLES: u64 = 2000;
 
-/// A plottable parameter.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+/// A plottable parameter (in settings files, issue #17: `{"fap": 3}`, `{"bap": 39}`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Param {
     /// Low-level FAP 3–68.
     Fap(u8),

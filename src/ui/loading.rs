@@ -20,6 +20,9 @@ pub struct Document {
     pub title: String,
     /// The animation files it came from.
     pub files: Vec<PathBuf>,
+    /// The paths it was opened from, as named or dropped (before pairing; empty for the demo):
+    /// what the recent list remembers (issue #17).
+    pub opened: Vec<PathBuf>,
     /// The combined animation.
     pub animation: Animation,
     /// Reader warnings (`file:line:col: warning: ...`).
@@ -88,6 +91,7 @@ impl Document {
         Ok(Document {
             title,
             files: files.iter().map(|f| f.path.clone()).collect(),
+            opened: Vec::new(),
             face_markers: markers(animation.face.as_ref()),
             body_markers: markers(animation.body.as_ref()),
             warnings: files
@@ -155,6 +159,7 @@ impl Document {
         }
         doc.audio = audio;
         doc.epf = epf;
+        doc.opened = paths.to_vec();
         Ok(doc)
     }
 }

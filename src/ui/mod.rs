@@ -12,6 +12,7 @@
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
 //! into a texture), [`screenshot`] (F12) (a paired `.wav` is read by `formats::wav`),
+//! [`settings`] (what the viewer remembers between runs, issue #17),
 //! [`audio`] (playback in sync: the audio clock drives the playhead), [`audio_out`] (ALSA,
 //! loaded at run time), [`window`].
 
@@ -29,6 +30,7 @@ pub mod picking;
 pub mod presenter;
 pub mod render3d;
 pub mod screenshot;
+pub mod settings;
 pub mod stats;
 pub mod timeline;
 pub mod toolbar;
@@ -40,4 +42,5 @@ pub mod window;
 pub use app::App;
 pub use loading::Document;
 pub use render3d::Antialiasing;
+pub use settings::{FileStore, Settings, SettingsStore};
 pub use window::{ViewOptions as WindowOptions, run};

@@ -55,8 +55,20 @@ fn srgb_of(format: wgpu::TextureFormat) -> Option<wgpu::TextureFormat> {
 }
 
 /// When the 3D view is multisampled ([`SAMPLE_COUNT`] samples per pixel) rather than drawn
-/// with one sample.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, clap::ValueEnum)]
+/// with one sample. Named in settings files (issue #17) as on the command line: `always`,
+/// `still`, `off`.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    clap::ValueEnum,
+    serde::Serialize,
+    serde::Deserialize,
+)]
+#[serde(rename_all = "kebab-case")]
 pub enum Antialiasing {
     /// Always multisampled.
     #[default]
@@ -65,6 +77,7 @@ pub enum Antialiasing {
     /// again as soon as it stands still: on a software rasteriser a 4× frame of the avatar
     /// costs about twice a 1× one (docs/PERFORMANCE.md).
     #[value(name = "still")]
+    #[serde(rename = "still")]
     WhenStill,
     /// Never multisampled.
     Off,

@@ -1,4 +1,5 @@
-//! The toolbar above the 3D view: the document, camera presets, overlay switches, panels.
+//! The toolbar above the 3D view: the document and the Recent menu (issue #17), camera presets,
+//! overlay switches, panels.
 
 use super::app::{App, CameraPreset};
 use super::render3d::Antialiasing;
@@ -7,6 +8,7 @@ use super::render3d::Antialiasing;
 pub fn show(ui: &mut egui::Ui, app: &mut App) {
     ui.horizontal_wrapped(|ui| {
         ui.strong(format!("fbaview — {}", app.doc.title));
+        recent_menu(ui, app);
         if app.loading() {
             ui.spinner();
             ui.label("loading…");
@@ -55,7 +57,13 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             .selected_text(app.view.antialiasing.label())
             .show_ui(ui, |ui| {
                 for a in Antialiasing::ALL {
-                    ui.selectable_value(&mut app.view.antialiasing, a, a.label());
+                    if ui
+                        .selectable_value(&mut app.view.antialiasing, a, a.label())
+                        .clicked()
+                    {
+                        // Remembered from now on; the adapter's default no longer applies.
+                        app.antialiasing_chosen = true;
+                    }
                 }
             })
             .response
@@ -67,5 +75,49 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         ui.toggle_value(&mut app.inspector.open, "Inspector");
         ui.toggle_value(&mut app.show_stats, "Stats")
             .on_hover_text("Frame times (F3)");
+    });
+}
+
+/// The Recent menu: the files opened last by file name (full paths on hover), most recent first;
+/// one that is gone is shown disabled. A click opens the entry as a dropped file would be
+/// (its same-named companions paired again).
+fn recent_menu(ui: &mut egui::Ui, app: &mut App) {
+    ui.menu_button("Recent", |ui| {
+        if app.recent.is_empty() {
+            ui.weak("No recent files");
+            return;
+        }
+        let entries = app.recent.entries().to_vec();
+        let labels: Vec<String> = entries.iter().map(|e| e.label()).collect();
+        let mut open = None;
+        for (entry, label) in entries.iter().zip(&labels) {
+            // Two entries of the same name: the folder tells them apart.
+            let text = if labels.iter().filter(|l| *l == label).count() > 1 {
+                let folder = entry.files[0]
+                    .parent()
+                    .map(|d| d.display().to_string())
+                    .unwrap_or_default();
+                format!("{label}  ({folder})")
+            } else {
+                label.clone()
+            };
+            let exists = entry.exists();
+            let r = ui
+                .add_enabled(exists, egui::Button::new(text))
+                .on_hover_text(entry.paths())
+                .on_disabled_hover_text(format!("No longer there:\n{}", entry.paths()));
+            if r.clicked() {
+                open = Some(entry.files.clone());
+            }
+        }
+        ui.separator();
+        if ui.button("Clear recent").clicked() {
+            app.recent.clear();
+            let _ = app.save_settings();
+        }
+        if let Some(files) = open {
+            app.open(files);
+            ui.close();
+        }
     });
 }

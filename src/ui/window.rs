@@ -1,7 +1,8 @@
 //! The window: a winit 0.30 [`ApplicationHandler`] driving egui-winit for input and our
 //! [`GuiPainter`] for drawing, with the 3D view rendered by [`ViewportRenderer`] into a texture first
 //! (graphics-stack.md §4.1). Everything the viewer knows lives in [`App`]; this file only moves
-//! events in and pixels out.
+//! events in and pixels out, and tells the app where the window is so that it is remembered
+//! (issue #17).
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -49,17 +50,37 @@ pub struct ViewOptions {
     pub antialiasing: Option<Antialiasing>,
     /// Read every file with this producer convention (`--convention`; default: detected).
     pub convention: Option<crate::convention::ConventionId>,
+    /// Neither read nor write the remembered settings (`--no-settings`; issue #17). Otherwise
+    /// they come from [`super::settings::FileStore::from_env`], and the options above win over
+    /// them.
+    pub no_settings: bool,
 }
 
 /// Opens the viewer window and runs until it is closed.
 pub fn run(options: ViewOptions) -> Result<(), String> {
     let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
     let mut app = App::demo();
+    if !options.no_settings {
+        match super::settings::FileStore::from_env() {
+            Some(store) => {
+                if let Some(warning) = app.use_settings(Box::new(store)) {
+                    eprintln!("{warning}");
+                }
+            }
+            None => eprintln!(
+                "fbaview: no settings directory (set HOME, XDG_CONFIG_HOME or {}); settings are not remembered",
+                super::settings::CONFIG_DIR_VAR
+            ),
+        }
+    }
     app.set_conventions(crate::convention::Choice::both(options.convention));
     if !options.files.is_empty() {
+        // A new document clears the plot: the remembered parameters stay plotted on it.
+        let plotted = app.inspector.plotted.clone();
         app.open(options.files.clone());
         // Start on the files rather than flashing the demo: wait briefly for the load.
         app.wait_for_loads(Duration::from_secs(20));
+        app.inspector.plotted = plotted;
     }
     if let Some(o) = options.overlays {
         app.view.overlays = o;
@@ -71,9 +92,10 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
     if let Some(c) = options.camera {
         app.preset = c;
     }
-    app.view.fap_vectors = options.fap_vectors;
+    app.view.fap_vectors |= options.fap_vectors;
     if let Some(a) = options.antialiasing {
         app.view.antialiasing = a;
+        app.antialiasing_chosen = true;
     }
     if options.every_frame {
         app.transport.mode = super::transport::PlayMode::EveryFrame;
@@ -87,6 +109,7 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         error: None,
         frames: 0,
         last_start: None,
+        destroyed: false,
     };
     event_loop
         .run_app(&mut handler)
@@ -104,6 +127,9 @@ struct Handler {
     error: Option<String>,
     frames: u64,
     last_start: Option<Instant>,
+    /// The window was destroyed from outside (not closed through the window manager): it can no
+    /// longer be asked for its geometry.
+    destroyed: bool,
 }
 
 struct WindowState {
@@ -155,11 +181,81 @@ impl Offscreen {
     }
 }
 
+/// Where the window opens: its inner size in logical pixels, its outer position in physical
+/// ones (`None`: where the platform puts it), maximised or not.
+struct Geometry {
+    size: (u32, u32),
+    position: Option<winit::dpi::PhysicalPosition<i32>>,
+    maximized: bool,
+}
+
+impl Geometry {
+    /// `--size` over the remembered size over 1280×720; the remembered position when enough of
+    /// the window would be on a monitor there (a monitor unplugged since: the platform's choice).
+    fn new(event_loop: &ActiveEventLoop, options: &ViewOptions, app: &App) -> Geometry {
+        let remembered = app.window;
+        let size = options
+            .size
+            .or(remembered
+                .size
+                .filter(|s| s.is_sensible())
+                .map(|s| (s.width, s.height)))
+            .unwrap_or((1280, 720));
+        let position = remembered.position.filter(|p| {
+            let monitors: Vec<_> = event_loop.available_monitors().collect();
+            // At least 64×16 pixels of the window's top strip (where it is grabbed) on a monitor.
+            let (w, h) = (i64::from(size.0), 32i64);
+            let (x, y) = (i64::from(p.x), i64::from(p.y));
+            monitors.is_empty()
+                || monitors.iter().any(|m| {
+                    let (mp, ms) = (m.position(), m.size());
+                    let (mx, my) = (i64::from(mp.x), i64::from(mp.y));
+                    let (mw, mh) = (i64::from(ms.width), i64::from(ms.height));
+                    let overlap_x = (x + w).min(mx + mw) - x.max(mx);
+                    let overlap_y = (y + h).min(my + mh) - y.max(my);
+                    overlap_x >= 64 && overlap_y >= 16
+                })
+        });
+        Geometry {
+            size,
+            position: position.map(|p| winit::dpi::PhysicalPosition::new(p.x, p.y)),
+            maximized: remembered.maximized && options.size.is_none(),
+        }
+    }
+}
+
+/// Tells `app` the window's size and position, to be remembered (issue #17). A maximised or
+/// fullscreen window keeps the size and position from before.
+fn remember_geometry(window: &Window, app: &mut App) {
+    let maximized = window.is_maximized();
+    app.window.maximized = maximized;
+    if maximized || window.fullscreen().is_some() || window.is_minimized() == Some(true) {
+        return;
+    }
+    let size = window.inner_size().to_logical::<f64>(window.scale_factor());
+    let size = super::settings::WindowSize {
+        width: size.width.round() as u32,
+        height: size.height.round() as u32,
+    };
+    if size.is_sensible() {
+        app.window.size = Some(size);
+    }
+    // Wayland does not say where a window is: the position stays as it was.
+    if let Ok(p) = window.outer_position() {
+        app.window.position = Some(super::settings::WindowPosition { x: p.x, y: p.y });
+    }
+}
+
 impl WindowState {
-    fn new(event_loop: &ActiveEventLoop, app: &App, size: (u32, u32)) -> Result<Self, String> {
-        let attrs = Window::default_attributes()
+    fn new(event_loop: &ActiveEventLoop, app: &App, geometry: &Geometry) -> Result<Self, String> {
+        let size = geometry.size;
+        let mut attrs = Window::default_attributes()
             .with_title("fbaview")
-            .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1));
+            .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1))
+            .with_maximized(geometry.maximized);
+        if let Some(p) = geometry.position {
+            attrs = attrs.with_position(p);
+        }
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
@@ -461,6 +557,10 @@ impl WindowState {
 /// Waits until the frame in flight has been presented (wgpu hands out one surface image at a
 /// time), then acquires the surface's next image. A lost or outdated surface is reconfigured
 /// and gives `None`: the frame is drawn again next time.
+///
+/// A window destroyed from outside (`xdotool windowclose`) loses its surface before winit
+/// reports it destroyed; reconfiguring then fails wgpu's validation, which would panic. That
+/// error is caught here: the frame is skipped until the `Destroyed` event closes the viewer.
 fn acquire(
     presenter: &mut Presenter,
     surface: &wgpu::Surface<'_>,
@@ -473,7 +573,10 @@ fn acquire(
             Some(f)
         }
         _ => {
+            let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
             surface.configure(device, config);
+            // The pop takes effect at once; what it caught is dropped with the future.
+            drop(scope.pop());
             None
         }
     }
@@ -550,6 +653,11 @@ impl Handler {
             event_loop.exit();
             return;
         }
+        if std::mem::take(&mut self.app.quit_requested) {
+            // Ctrl+Q: closes as a close request does (`exiting` saves the settings).
+            event_loop.exit();
+            return;
+        }
         match outcome.repaint {
             Some(d) if d.is_zero() || self.options.exit_after_frames.is_some() => {
                 w.window.request_redraw();
@@ -567,10 +675,10 @@ impl ApplicationHandler for Handler {
         if self.window.is_some() {
             return;
         }
-        let size = self.options.size.unwrap_or((1280, 720));
-        match WindowState::new(event_loop, &self.app, size) {
+        let geometry = Geometry::new(event_loop, &self.options, &self.app);
+        match WindowState::new(event_loop, &self.app, &geometry) {
             Ok(w) => {
-                if self.options.antialiasing.is_none() {
+                if !self.app.antialiasing_chosen {
                     self.app.view.antialiasing = w.antialiasing;
                 }
                 w.window.request_redraw();
@@ -582,19 +690,43 @@ impl ApplicationHandler for Handler {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(w) = &mut self.window else { return };
+        if self.destroyed {
+            return;
+        }
         let response = w.egui_state.on_window_event(&w.window, &event);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
+            // Destroyed from outside (`xdotool windowclose`, a dying window manager): nothing
+            // left to draw into, so close as for a close request.
+            WindowEvent::Destroyed => {
+                self.destroyed = true;
+                event_loop.exit();
+            }
             WindowEvent::Resized(s) => {
                 w.resize(s.width, s.height);
+                remember_geometry(&w.window, &mut self.app);
                 w.window.request_redraw();
             }
+            WindowEvent::Moved(_) => remember_geometry(&w.window, &mut self.app),
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {
                 if response.repaint {
                     w.window.request_redraw();
                 }
             }
+        }
+    }
+
+    /// However the viewer closes (the window closed, `--exit-after-frames` reached, a failure
+    /// once the window was open), the settings are saved with the window's last geometry.
+    fn exiting(&mut self, _event_loop: &ActiveEventLoop) {
+        if let Some(w) = &self.window {
+            // Destroyed: the geometry from its last resize or move stands.
+            if !self.destroyed {
+                remember_geometry(&w.window, &mut self.app);
+            }
+            // A failure is printed by `save_settings`; closing goes on.
+            let _ = self.app.save_settings();
         }
     }
 
