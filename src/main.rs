@@ -7,6 +7,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod cli_docs;
+
 use fbaview::anim::{Animation, BapAngleUnit};
 use fbaview::avatar::Avatar;
 use fbaview::blame::BadInput;
@@ -24,7 +26,12 @@ use fbaview::report::{self, FrameRange};
     name = "fbaview",
     version,
     about,
-    args_conflicts_with_subcommands = true
+    args_conflicts_with_subcommands = true,
+    after_long_help = "Exit status: 0 on success, 2 when the input is at fault (the message names \
+file:line:column, or the frame and bit offset of a bitstream), 1 on any other failure.\n\n\
+Files: the viewer remembers its window, panels, camera and recent files in \
+$FBAVIEW_CONFIG_DIR/settings.json, else $XDG_CONFIG_HOME/fbaview/settings.json, else \
+~/.config/fbaview/settings.json; `fbaview view --no-settings` starts clean."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -150,6 +157,19 @@ enum Command {
         /// "feature_points":{"2.1":[x,y,z],..}}.
         #[arg(long)]
         json: bool,
+    },
+    /// Print a shell completion script: `fbaview completions bash > /etc/bash_completion.d/fbaview`
+    /// (zsh: a `_fbaview` file on $fpath; fish: ~/.config/fish/completions/fbaview.fish).
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), or with --dir write fbaview.1 and one fbaview-COMMAND.1 per
+    /// command there.
+    Man {
+        /// Directory to write every page into.
+        #[arg(long)]
+        dir: Option<PathBuf>,
     },
 }
 
@@ -305,6 +325,25 @@ fn run(cli: Cli) -> Result<(), Failure> {
             ..ViewArgs::default()
         }),
         Some(Command::View(args)) => view(args),
+        Some(Command::Completions { shell }) => {
+            let mut out = std::io::stdout().lock();
+            cli_docs::completions(shell, &mut out);
+            out.flush().map_err(|e| internal(e.into()))
+        }
+        Some(Command::Man { dir: None }) => {
+            let mut out = std::io::stdout().lock();
+            cli_docs::man_page(&mut out).map_err(|e| internal(e.into()))
+        }
+        Some(Command::Man { dir: Some(dir) }) => {
+            let pages = cli_docs::man_pages(&dir)
+                .map_err(|e| internal(anyhow::anyhow!("{}: {e}", dir.display())))?;
+            eprintln!(
+                "fbaview: wrote {} man pages to {}",
+                pages.len(),
+                dir.display()
+            );
+            Ok(())
+        }
         Some(Command::Info {
             files,
             json,

@@ -1,6 +1,9 @@
-//! The CLI on good input: info, dump and convert.
+//! The CLI on good input: info, dump and convert; installing (completions, man pages, the Debian
+//! package) in [`install`].
 
 mod common;
+#[path = "cli/install.rs"]
+mod install;
 
 use common::run;
 

@@ -339,5 +339,6 @@ fn the_cli_names_and_overrides_the_convention() {
     }
     let (code, _, err) = common::run(&["info", hi, "--convention", "visage"]);
     assert_eq!(code, 2);
-    assert!(err.contains("unknown convention"), "{err}");
+    assert!(err.contains("invalid value 'visage'"), "{err}");
+    assert!(err.contains("mpeg4, greta, vreng, xface"), "{err}");
 }

@@ -71,6 +71,18 @@ impl std::str::FromStr for ConventionId {
     }
 }
 
+/// The command line's `--convention NAME`: the names and, in `--help` and shell completions, whose
+/// reading each is. An unknown name is refused by clap with the list of known ones.
+impl clap::ValueEnum for ConventionId {
+    fn value_variants<'a>() -> &'a [Self] {
+        &ConventionId::ALL
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()).help(self.convention().player))
+    }
+}
+
 /// A value that depends on the header's version token.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ByVersion<T: 'static> {

@@ -110,6 +110,7 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         frames: 0,
         last_start: None,
         destroyed: false,
+        title: String::new(),
     };
     event_loop
         .run_app(&mut handler)
@@ -130,6 +131,18 @@ struct Handler {
     /// The window was destroyed from outside (not closed through the window manager): it can no
     /// longer be asked for its geometry.
     destroyed: bool,
+    /// The title bar as last set: `fbaview — <the document's title>`.
+    title: String,
+}
+
+/// The window's title for a document: the program first (window lists and the smoke test find
+/// it by that), then what is open, as desktop viewers show it.
+fn window_title(document: &str) -> String {
+    if document.is_empty() {
+        "fbaview".to_owned()
+    } else {
+        format!("fbaview — {document}")
+    }
 }
 
 struct WindowState {
@@ -612,6 +625,11 @@ impl Handler {
         }
         self.last_start = Some(start);
         self.frames += 1;
+        let title = window_title(&self.app.doc.title);
+        if title != self.title {
+            w.window.set_title(&title);
+            self.title = title;
+        }
         if self.frames == 1 {
             let s = w.window.inner_size();
             eprintln!("fbaview: first frame presented ({}x{})", s.width, s.height);

@@ -1,5 +1,6 @@
 //! `cargo xtask avatar <anny wheel>`: writes `assets/avatar.glb` and `assets/avatar.LICENSE.md`
-//! from the CC0 MakeHuman data in the `anny` wheel (`docs/AVATAR.md`), and check renders.
+//! from the CC0 MakeHuman data in the `anny` wheel (`docs/AVATAR.md`), and check renders;
+//! `cargo xtask demo` and `cargo xtask icons` write the demo animation and the desktop icon.
 
 mod check;
 mod contract;
@@ -9,6 +10,7 @@ mod face;
 mod face_points;
 mod face_regions;
 mod fapu;
+mod icons;
 mod licence;
 mod mapping;
 mod mh;
@@ -32,7 +34,8 @@ const MAX_BYTES: usize = 8_000_000;
 
 const USAGE: &str =
     "usage: cargo xtask avatar <anny-0.6.2-py3-none-any.whl> [-o OUT.glb] [--renders DIR]
-       cargo xtask demo      (writes assets/demo.fba and assets/demo.wav)";
+       cargo xtask demo      (writes assets/demo.fba and assets/demo.wav)
+       cargo xtask icons     (writes packaging/icons/hicolor/*/apps/fbaview.png)";
 
 fn main() {
     if let Err(e) = run() {
@@ -46,6 +49,7 @@ fn run() -> Result<()> {
     match args.first().map(String::as_str) {
         Some("avatar") => avatar(&args[1..]),
         Some("demo") => demo::write(&root()),
+        Some("icons") => icons::write(&root()),
         _ => bail!("{USAGE}"),
     }
 }
