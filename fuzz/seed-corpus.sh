@@ -17,6 +17,20 @@ for t in fap bap epf fba glb wav; do
     fi
     echo "corpus/$t: $(ls "corpus/$t" | wc -l) files"
 done
+# The live take reads datagrams: the text seeds and samples, each frame's two lines joined into
+# one datagram (VREng's way) and the datagrams cut apart by NUL bytes (check_live).
+mkdir -p corpus/live
+for f in seeds/fap/* seeds/bap/* "$samples"/*.fap "$samples"/*.bap; do
+    [ -f "$f" ] || continue
+    tr -d '\r' <"$f" | awk '
+        /^[ \t]*$/ || /^[ \t]*#/ { next }
+        { n = split($0, t, /[ \t]+/); run = 0
+          for (i = 1; i <= n; i++) { if (t[i] == "0" || t[i] == "1") run++; else if (t[i] != "") break }
+          if (mask != "") { printf "%s %s%c", mask, $0, 0; mask = ""; next }
+          if (run >= 60) { mask = $0; next }
+          printf "%s%c", $0, 0 }' >"corpus/live/$(basename "$f")"
+done
+echo "corpus/live: $(ls corpus/live | wc -l) files"
 # .fba streams encoded from the samples, when a built fbaview is at hand (`cargo build`).
 fbaview=""
 for b in ../target/release/fbaview ../target/debug/fbaview; do

@@ -15,6 +15,7 @@ pub mod convention;
 pub mod export;
 pub mod face;
 pub mod formats;
+pub mod live;
 pub mod load;
 pub mod render;
 pub mod render_job;

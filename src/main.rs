@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cli_docs;
+mod cli_live;
 
 use fbaview::anim::{Animation, BapAngleUnit};
 use fbaview::avatar::Avatar;
@@ -158,6 +159,12 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Receive a live .fap/.bap stream (udp:// or tcp://) until the take ends, printing a status
+    /// line (frames, late, lost, bad) once a second; --record writes what arrived.
+    Listen(cli_live::ListenArgs),
+    /// Stream a .fap or .bap file to a listener at its frame rate (udp:// as VREng's vaps
+    /// server sends, tcp:// as the file's text).
+    Send(cli_live::SendArgs),
     /// Print a shell completion script: `fbaview completions bash > /etc/bash_completion.d/fbaview`
     /// (zsh: a `_fbaview` file on $fpath; fish: ~/.config/fish/completions/fbaview.fish).
     Completions {
@@ -325,6 +332,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             ..ViewArgs::default()
         }),
         Some(Command::View(args)) => view(args),
+        Some(Command::Listen(args)) => cli_live::listen(args),
+        Some(Command::Send(args)) => cli_live::send(args),
         Some(Command::Completions { shell }) => {
             let mut out = std::io::stdout().lock();
             cli_docs::completions(shell, &mut out);

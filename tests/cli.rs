@@ -1,9 +1,11 @@
 //! The CLI on good input: info, dump and convert; installing (completions, man pages, the Debian
-//! package) in [`install`].
+//! package) in [`install`]; live streams sent and received over loopback in [`live`].
 
 mod common;
 #[path = "cli/install.rs"]
 mod install;
+#[path = "cli/live.rs"]
+mod live;
 
 use common::run;
 

@@ -46,6 +46,11 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
                 let _ = checks::check_glb(data);
                 Ok(())
             })),
+            // A take without frames is an outcome too.
+            "live" => Some(("live", {
+                let _ = checks::check_live(data);
+                Ok(())
+            })),
             // So is a WAV error.
             "wav" => Some((checks::WAV_NAME, {
                 let _ = checks::check_wav(data);

@@ -420,3 +420,47 @@ pub fn check_wav(data: &[u8]) -> Result<(), String> {
     );
     Ok(())
 }
+
+/// The live text take (`live::TextTake`, issue #15): `data` is cut into datagrams at every NUL
+/// byte and fed as datagrams to one take and, line by line, to another. Neither may panic,
+/// every refused line must be counted, and a take that ends with frames must record a text that
+/// the file readers read back to the same tracks.
+pub fn check_live(data: &[u8]) -> Result<(), String> {
+    use fbaview::live::TextTake;
+    use fbaview::live::take::LineOutcome;
+    let mut by_datagram = TextTake::new("udp://fuzz");
+    let mut refused = 0u64;
+    for d in data.split(|&b| b == 0) {
+        if d.is_empty() {
+            continue;
+        }
+        let (_, outcomes) = by_datagram.datagram(d);
+        refused += outcomes
+            .iter()
+            .filter(|o| matches!(o, LineOutcome::Bad { .. }))
+            .count() as u64;
+    }
+    assert_eq!(
+        by_datagram.status().bad_total(),
+        refused,
+        "every refused line counted"
+    );
+    let mut by_line = TextTake::new("tcp://fuzz");
+    for l in data.split(|&b| b == b'\n' || b == 0) {
+        by_line.line(l);
+    }
+    for take in [by_datagram.finish(), by_line.finish()] {
+        let take = take.map_err(|e| e.to_string())?;
+        let again = match take.format {
+            formats::TextFormat::Bap => bap::read_bap(&take.text[..], BAP_NAME),
+            _ => fap::read_fap(&take.text[..], FAP_NAME),
+        }
+        .unwrap_or_else(|e| panic!("the recorded text does not read back: {e}"));
+        assert!(
+            again.value.face == take.animation.value.face
+                && again.value.body == take.animation.value.body,
+            "the recorded text reads back to other tracks"
+        );
+    }
+    Ok(())
+}

@@ -16,7 +16,7 @@ use crate::anim::{Animation, Track, TrackKind};
 use crate::standard::bap::{OLD169_TO_BAP, bap};
 use crate::standard::{NUM_BAPS, NUM_STANDARD_BAPS};
 
-struct BapFormat;
+pub(crate) struct BapFormat;
 
 impl TrackFormat for BapFormat {
     const KIND: TrackKind = TrackKind::Body;
@@ -93,9 +93,17 @@ impl TrackFormat for BapFormat {
 
 /// Reads a `.bap` stream. `file` names the source in errors and warnings.
 pub fn read_bap<R: BufRead>(reader: R, file: &str) -> Result<Loaded<Animation>, Error> {
-    let loaded = text_track::read::<BapFormat, R>(reader, file)?;
+    Ok(body_animation(
+        text_track::read::<BapFormat, R>(reader, file)?,
+        file,
+    ))
+}
+
+/// The animation of a body track read from `file` (named after the file when the header has no
+/// name).
+pub(crate) fn body_animation(loaded: Loaded<(String, Track)>, file: &str) -> Loaded<Animation> {
     let (name, track) = loaded.value;
-    Ok(Loaded {
+    Loaded {
         value: Animation {
             name: if name.is_empty() {
                 super::fap::stem(file)
@@ -107,7 +115,7 @@ pub fn read_bap<R: BufRead>(reader: R, file: &str) -> Result<Loaded<Animation>, 
         },
         source: loaded.source,
         warnings: loaded.warnings,
-    })
+    }
 }
 
 /// Reads a `.bap` file.

@@ -12,14 +12,14 @@ use super::lex::Token;
 use super::text_track::{self, MaskLayout, TrackFormat, read_number};
 use super::write::{expect_kind, write_text_track, write_text_track_file};
 use super::{Error, Loaded, Pos, SyntaxError, Warnings};
-use crate::anim::{Animation, TrackKind};
+use crate::anim::{Animation, Track, TrackKind};
 use crate::standard::NUM_FAPS;
 use crate::standard::fap::fap;
 
 /// The FAP file version we write.
 pub const WRITE_VERSION: &str = "2.1";
 
-struct FapFormat;
+pub(crate) struct FapFormat;
 
 impl TrackFormat for FapFormat {
     const KIND: TrackKind = TrackKind::Face;
@@ -119,9 +119,17 @@ impl TrackFormat for FapFormat {
 
 /// Reads a `.fap` stream. `file` names the source in errors and warnings.
 pub fn read_fap<R: BufRead>(reader: R, file: &str) -> Result<Loaded<Animation>, Error> {
-    let loaded = text_track::read::<FapFormat, R>(reader, file)?;
+    Ok(face_animation(
+        text_track::read::<FapFormat, R>(reader, file)?,
+        file,
+    ))
+}
+
+/// The animation of a face track read from `file` (named after the file when the header has no
+/// name).
+pub(crate) fn face_animation(loaded: Loaded<(String, Track)>, file: &str) -> Loaded<Animation> {
     let (name, track) = loaded.value;
-    Ok(Loaded {
+    Loaded {
         value: Animation {
             name: if name.is_empty() { stem(file) } else { name },
             face: Some(track),
@@ -129,7 +137,7 @@ pub fn read_fap<R: BufRead>(reader: R, file: &str) -> Result<Loaded<Animation>, 
         },
         source: loaded.source,
         warnings: loaded.warnings,
-    })
+    }
 }
 
 /// Reads a `.fap` file.

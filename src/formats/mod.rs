@@ -10,6 +10,7 @@ pub mod bap;
 pub mod epf;
 pub mod fap;
 pub mod lex;
+pub mod stream;
 mod text_track;
 pub mod wav;
 mod write;
@@ -118,6 +119,28 @@ pub enum Error {
     /// The animation cannot be written in the requested format.
     #[error("{file}: cannot write: {reason}")]
     Unwritable { file: String, reason: String },
+}
+
+impl SyntaxError {
+    /// A short name of the kind of mistake (live streams count and show each kind once).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SyntaxError::Empty => "empty",
+            SyntaxError::LineTooLong { .. } => "line-too-long",
+            SyntaxError::Binary { .. } => "binary",
+            SyntaxError::Expected { .. } => "unexpected-token",
+            SyntaxError::MissingToken { .. } => "missing-token",
+            SyntaxError::MaskDigit { .. } => "mask-digit",
+            SyntaxError::MaskLength { .. } => "mask-length",
+            SyntaxError::ValueCount { .. } => "value-count",
+            SyntaxError::MissingFrameLine { .. } => "missing-values",
+            SyntaxError::BadFrameRate { .. } => "frame-rate",
+            SyntaxError::OutOfRange { .. } => "out-of-range",
+            SyntaxError::TooManyFrames { .. } => "too-many-frames",
+            SyntaxError::Track(_) => "track",
+            SyntaxError::UnknownTag { .. } => "unknown-tag",
+        }
+    }
 }
 
 impl Error {

@@ -168,190 +168,242 @@ fn parse_header(line: &Line<'_>, file: &str) -> Result<Header, Error> {
 /// of all 186 standard BAPs at 25 fps).
 const MAX_RESERVED_VALUES: usize = 1 << 24;
 
-/// Reads a whole `.fap` or `.bap` text into a track.
-pub(crate) fn read<F: TrackFormat, R: BufRead>(
-    reader: R,
-    file: &str,
-) -> Result<Loaded<(String, Track)>, Error> {
-    let mut lines = LineReader::new(reader, file);
-    let mut warnings = Warnings::new(file);
-    let mut source = SourceInfo {
-        format: F::FORMAT.to_string(),
-        ..SourceInfo::default()
-    };
+/// What a mask line gave: the parameters it sets, the tokens the frame line needs for them
+/// (standard layout, one-token FAP 1/2 layout), and whether every value is one token read with
+/// [`read_number`] (see [`TrackFormat::tokens_for`]).
+#[derive(Debug, Clone, Copy)]
+struct MaskInfo {
+    mask: ParamMask,
+    costs: (usize, usize),
+    simple: bool,
+}
 
-    // The header, or the first mask line of a header-less stream.
-    let (header, mut pending_mask) = {
-        let Some(first) = lines.next_content_line()? else {
-            return Err(Error::syntax(
-                file,
-                Pos { line: 1, col: 1 },
-                SyntaxError::Empty,
-            ));
-        };
-        if looks_like_mask(&first) {
+/// A `.fap` / `.bap` reader fed one content line at a time: a header (or the first mask line of
+/// a header-less stream), then per frame a mask line and a frame line. [`read`] drives it from a
+/// file; the live receivers (`crate::live`) from lines and datagrams as they arrive, so a stream
+/// is read exactly as the same text in a file would be.
+pub(crate) struct TrackReader<F: TrackFormat> {
+    file: String,
+    warnings: Warnings,
+    source: SourceInfo,
+    header: Option<Header>,
+    builder: TrackBuilder,
+    /// The layout taken from the first mask line, and that line's number.
+    layout: Option<(MaskLayout, u64)>,
+    values: Vec<f32>,
+    warned_single: bool,
+    /// The mask entries set by [`TrackReader::last_mask_line`].
+    set_entries: Vec<usize>,
+    /// Whether mask entries map to ascending parameters (all layouts but the old 169-BAP one).
+    entries_in_param_order: bool,
+    reorder: Vec<(usize, f32)>,
+    warned_dropped: bool,
+    fast: bool,
+    /// The last mask line parsed and what it gave: a mask line with the same bytes gives the same
+    /// result (most files repeat one mask line throughout), so it is not parsed again.
+    last_mask_line: Vec<u8>,
+    last_mask: Option<MaskInfo>,
+    /// A mask line read and waiting for its frame line: its number and what it gave.
+    awaiting_frame: Option<(u64, MaskInfo)>,
+    _format: std::marker::PhantomData<F>,
+}
+
+impl<F: TrackFormat> TrackReader<F> {
+    /// Starts on the first content line: the header, or the first mask line of a header-less
+    /// stream (read as such, with a warning and the default frame rate).
+    pub(crate) fn start(first: &Line<'_>, file: &str) -> Result<Self, Error> {
+        let mut warnings = Warnings::new(file);
+        let headerless = looks_like_mask(first);
+        let header = if headerless {
             warnings.push(
                 "no-header",
                 first.pos(1),
                 format!("no header line; assuming {DEFAULT_FPS} fps"),
             );
-            (None, Some((first.number, first.bytes.to_vec())))
+            None
         } else {
-            (Some(parse_header(&first, file)?), None)
-        }
-    };
-    let fps = header.as_ref().map_or(DEFAULT_FPS, |h| h.fps);
-    if fps < 5.0 {
-        warnings.push(
-            "fps",
-            Pos { line: 1, col: 1 },
-            format!("frame rate {fps} fps is implausibly low; kept as written"),
-        );
-    }
-    if let Some(h) = &header {
-        source.version = Some(h.version.clone());
-        source.header_frames = Some(h.frames);
-    }
-
-    let mut builder = TrackBuilder::new(F::KIND, fps);
-    if let Some(h) = &header {
-        // Trust the header only as a hint, and only up to a sane size.
-        builder.reserve(h.frames.min(1 << 20) as usize, 0);
-    }
-    let mut layout: Option<(MaskLayout, u64)> = None;
-    let mut values: Vec<f32> = Vec::with_capacity(400);
-    let mut warned_single = false;
-    let mut set_entries: Vec<usize> = Vec::with_capacity(296);
-    // Whether mask entries map to ascending parameters (all layouts but the old 169-BAP one).
-    let mut entries_in_param_order = true;
-    let mut reorder: Vec<(usize, f32)> = Vec::new();
-    let mut warned_dropped = false;
-    let fast = fast_paths();
-    // The last mask line parsed and what it gave: a mask line with the same bytes gives the same
-    // result (most files repeat one mask line throughout), so it is not parsed again.
-    // `set_entries` always belongs to this line.
-    let mut last_mask_line: Vec<u8> = Vec::with_capacity(1024);
-    let mut last_mask: Option<(ParamMask, (usize, usize), bool)> = None;
-    loop {
-        // 1. The mask line.
-        let (mask_line_no, mask, costs, simple) = {
-            let owned;
-            let line = match pending_mask.take() {
-                Some((n, bytes)) => {
-                    owned = bytes;
-                    Line {
-                        number: n,
-                        bytes: &owned,
-                    }
-                }
-                None => match lines.next_content_line()? {
-                    Some(l) => l,
-                    None => break,
-                },
-            };
-            if let Some((mask, costs, simple)) = last_mask
-                && fast
-                && line.bytes == &last_mask_line[..]
-            {
-                (line.number, mask, costs, simple)
-            } else {
-                let n_tokens = line.tokens().count();
-                if layout.is_none() {
-                    let l =
-                        F::layout(n_tokens, &mut warnings, line.pos(1)).map_err(|expected| {
-                            Error::syntax(
-                                file,
-                                line.pos(1),
-                                SyntaxError::MaskLength {
-                                    found: n_tokens,
-                                    expected,
-                                },
-                            )
-                        })?;
-                    source.mask_len = Some(l.len);
-                    entries_in_param_order = l.params.iter().flatten().is_sorted();
-                    layout = Some((l, line.number));
-                }
-                let (lay, first_line) = layout.as_ref().expect("layout set above");
-                if n_tokens != lay.len {
-                    let pos = if n_tokens < lay.len {
-                        line.end_pos()
-                    } else {
-                        line.tokens().nth(lay.len).map_or(line.end_pos(), |t| t.pos)
-                    };
-                    return Err(Error::syntax(
-                        file,
-                        pos,
-                        SyntaxError::MaskLength {
-                            found: n_tokens,
-                            expected: format!(
-                                "expected {} like the first mask line (line {first_line})",
-                                lay.len
-                            ),
-                        },
-                    ));
-                }
-                let mut mask = ParamMask::EMPTY;
-                // Tokens the value line needs: (standard layout, one-token FAP 1/2 layout).
-                let mut costs = (0usize, 0usize);
-                // Every value is one token read with `read_number` (see `TrackFormat::tokens_for`).
-                let mut simple = true;
-                set_entries.clear();
-                for (entry, t) in line.tokens().enumerate() {
-                    match t.bytes {
-                        b"0" => {}
-                        b"1" => {
-                            let p = lay.params[entry];
-                            if let Some(p) = p {
-                                mask.set(p, true);
-                            }
-                            set_entries.push(entry);
-                            let (a, b) = F::tokens_for(p);
-                            simple &= p.is_some() && (a, b) == (1, 1);
-                            costs.0 += a;
-                            costs.1 += b;
-                        }
-                        _ => {
-                            return Err(Error::syntax(
-                                file,
-                                t.pos,
-                                SyntaxError::MaskDigit { found: t.display() },
-                            ));
-                        }
-                    }
-                }
-                if last_mask.is_none()
-                    && let Some(h) = &header
-                {
-                    // The first mask: room for the values of the frames the header announces
-                    // if they all carry as many, so that the value store need not grow (by
-                    // doubling, up to twice the values, and a copy). Again only up to a sane
-                    // size, since the header may lie.
-                    let per_frame = F::KIND.values_for(&mask).max(1);
-                    let frames = h.frames.min(1 << 20) as usize;
-                    builder.reserve(frames.min(MAX_RESERVED_VALUES / per_frame), per_frame);
-                }
-                last_mask_line.clear();
-                last_mask_line.extend_from_slice(line.bytes);
-                last_mask = Some((mask, costs, simple));
-                (line.number, mask, costs, simple)
-            }
+            Some(parse_header(first, file)?)
         };
-        let (lay, _) = layout.as_ref().expect("layout set");
+        let fps = header.as_ref().map_or(DEFAULT_FPS, |h| h.fps);
+        if fps < 5.0 {
+            warnings.push(
+                "fps",
+                Pos { line: 1, col: 1 },
+                format!("frame rate {fps} fps is implausibly low; kept as written"),
+            );
+        }
+        let mut source = SourceInfo {
+            format: F::FORMAT.to_string(),
+            ..SourceInfo::default()
+        };
+        let mut builder = TrackBuilder::new(F::KIND, fps);
+        if let Some(h) = &header {
+            source.version = Some(h.version.clone());
+            source.header_frames = Some(h.frames);
+            // Trust the header only as a hint, and only up to a sane size.
+            builder.reserve(h.frames.min(1 << 20) as usize, 0);
+        }
+        let mut reader = TrackReader {
+            file: file.to_string(),
+            warnings,
+            source,
+            header,
+            builder,
+            layout: None,
+            values: Vec::with_capacity(400),
+            warned_single: false,
+            set_entries: Vec::with_capacity(296),
+            entries_in_param_order: true,
+            reorder: Vec::new(),
+            warned_dropped: false,
+            fast: fast_paths(),
+            last_mask_line: Vec::with_capacity(1024),
+            last_mask: None,
+            awaiting_frame: None,
+            _format: std::marker::PhantomData,
+        };
+        if headerless {
+            reader.line(first)?;
+        }
+        Ok(reader)
+    }
 
-        // 2. The frame line: frame number and values.
-        let Some(line) = lines.next_content_line()? else {
+    /// Reads the next content line: a mask line, or the frame line of the mask line before it.
+    /// Returns true when a frame was added.
+    pub(crate) fn line(&mut self, line: &Line<'_>) -> Result<bool, Error> {
+        match self.awaiting_frame.take() {
+            None => {
+                let info = self.mask_line(line)?;
+                self.awaiting_frame = Some((line.number, info));
+                Ok(false)
+            }
+            Some((mask_line_no, info)) => {
+                self.frame_line(mask_line_no, info, line)?;
+                Ok(true)
+            }
+        }
+    }
+
+    /// The frame rate (the header's, or the default for a header-less stream).
+    pub(crate) fn fps(&self) -> f64 {
+        self.header.as_ref().map_or(DEFAULT_FPS, |h| h.fps)
+    }
+
+    /// Frames read so far.
+    pub(crate) fn frames(&self) -> usize {
+        self.builder.len()
+    }
+
+    /// Mask entries per mask line, once the first mask line has been read.
+    pub(crate) fn mask_len(&self) -> Option<usize> {
+        self.layout.as_ref().map(|(l, _)| l.len)
+    }
+
+    /// Whether the next line is to be a frame line.
+    pub(crate) fn awaiting_frame(&self) -> bool {
+        self.awaiting_frame.is_some()
+    }
+
+    /// The mask line: its layout (the first one sets it), the parameters it sets.
+    fn mask_line(&mut self, line: &Line<'_>) -> Result<MaskInfo, Error> {
+        if let Some(info) = self.last_mask
+            && self.fast
+            && line.bytes == &self.last_mask_line[..]
+        {
+            return Ok(info);
+        }
+        // `set_entries` is about to change: until this line is read whole, no cached mask.
+        self.last_mask = None;
+        let file = self.file.as_str();
+        let n_tokens = line.tokens().count();
+        if self.layout.is_none() {
+            let l = F::layout(n_tokens, &mut self.warnings, line.pos(1)).map_err(|expected| {
+                Error::syntax(
+                    file,
+                    line.pos(1),
+                    SyntaxError::MaskLength {
+                        found: n_tokens,
+                        expected,
+                    },
+                )
+            })?;
+            self.source.mask_len = Some(l.len);
+            self.entries_in_param_order = l.params.iter().flatten().is_sorted();
+            self.layout = Some((l, line.number));
+        }
+        let (lay, first_line) = self.layout.as_ref().expect("layout set above");
+        if n_tokens != lay.len {
+            let pos = if n_tokens < lay.len {
+                line.end_pos()
+            } else {
+                line.tokens().nth(lay.len).map_or(line.end_pos(), |t| t.pos)
+            };
             return Err(Error::syntax(
                 file,
-                Pos {
-                    line: mask_line_no + 1,
-                    col: 1,
-                },
-                SyntaxError::MissingFrameLine {
-                    mask_line: mask_line_no,
+                pos,
+                SyntaxError::MaskLength {
+                    found: n_tokens,
+                    expected: format!(
+                        "expected {} like the first mask line (line {first_line})",
+                        lay.len
+                    ),
                 },
             ));
+        }
+        let mut info = MaskInfo {
+            mask: ParamMask::EMPTY,
+            costs: (0, 0),
+            simple: true,
         };
+        self.set_entries.clear();
+        for (entry, t) in line.tokens().enumerate() {
+            match t.bytes {
+                b"0" => {}
+                b"1" => {
+                    let p = lay.params[entry];
+                    if let Some(p) = p {
+                        info.mask.set(p, true);
+                    }
+                    self.set_entries.push(entry);
+                    let (a, b) = F::tokens_for(p);
+                    info.simple &= p.is_some() && (a, b) == (1, 1);
+                    info.costs.0 += a;
+                    info.costs.1 += b;
+                }
+                _ => {
+                    return Err(Error::syntax(
+                        file,
+                        t.pos,
+                        SyntaxError::MaskDigit { found: t.display() },
+                    ));
+                }
+            }
+        }
+        if self.builder.is_empty()
+            && let Some(h) = &self.header
+        {
+            // The first mask: room for the values of the frames the header announces if they
+            // all carry as many, so that the value store need not grow (by doubling, up to twice
+            // the values, and a copy). Again only up to a sane size, since the header may lie.
+            let per_frame = F::KIND.values_for(&info.mask).max(1);
+            let frames = h.frames.min(1 << 20) as usize;
+            self.builder
+                .reserve(frames.min(MAX_RESERVED_VALUES / per_frame), per_frame);
+        }
+        self.last_mask_line.clear();
+        self.last_mask_line.extend_from_slice(line.bytes);
+        self.last_mask = Some(info);
+        Ok(info)
+    }
+
+    /// The frame line: frame number and values, in parameter order, added to the track.
+    fn frame_line(
+        &mut self,
+        mask_line_no: u64,
+        info: MaskInfo,
+        line: &Line<'_>,
+    ) -> Result<(), Error> {
+        let file = self.file.as_str();
         let mut toks = line.tokens();
         let Some(num_tok) = toks.next() else {
             return Err(Error::syntax(
@@ -364,104 +416,138 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
         };
         let number =
             parse_frame_number(&num_tok).map_err(|k| Error::syntax(file, num_tok.pos, k))?;
-        values.clear();
+        self.values.clear();
         // Fast path: the right number of tokens, all finite numbers, one per parameter. Anything
         // else goes the general way, which then finds and reports the problem.
-        if !(fast && simple && lex::parse_finite_values(toks.rest(), costs.0, &mut values)) {
-            let found = line.tokens().count() - 1;
-            let single = if found == costs.0 {
-                false
-            } else if found == costs.1 {
-                if !warned_single {
-                    warned_single = true;
-                    warnings.push(
-                        "one-token-high-level",
-                        line.pos(1),
-                        "FAP 1/2 written as one value each (Greta Java layout); read as \
-                     viseme_select1 / expression_select1 at full blend/intensity",
-                    );
-                }
-                true
-            } else {
-                let expected = if costs.0 == costs.1 {
-                    costs.0.to_string()
-                } else {
-                    format!(
-                        "{} (or {} with FAP 1/2 as one value each)",
-                        costs.0, costs.1
-                    )
-                };
-                let pos = if found > costs.0.max(costs.1) {
-                    line.tokens()
-                        .nth(costs.0.max(costs.1) + 1)
-                        .map_or(line.end_pos(), |t| t.pos)
-                } else {
-                    line.end_pos()
-                };
-                return Err(Error::syntax(
-                    file,
-                    pos,
-                    SyntaxError::ValueCount {
-                        expected,
-                        found,
-                        mask_line: mask_line_no,
-                    },
-                ));
-            };
+        if !(self.fast
+            && info.simple
+            && lex::parse_finite_values(toks.rest(), info.costs.0, &mut self.values))
+        {
+            self.read_values_generally(mask_line_no, info.costs, line, &mut toks)?;
+        }
+        self.put_in_param_order();
+        let number = self.renumber(number, &num_tok)?;
+        self.builder
+            .push(number, info.mask, &self.values)
+            .map_err(|e| Error::syntax(&self.file, num_tok.pos, SyntaxError::Track(e.to_string())))
+    }
 
-            values.clear();
-            for &entry in &set_entries {
-                match lay.params[entry] {
-                    Some(p) => F::read_value(p, &mut toks, single, &mut values, &mut warnings)
-                        .map_err(|(pos, kind)| Error::syntax(file, pos, kind))?,
-                    None => {
-                        let t = toks.next().expect("value count checked above");
-                        if !warned_dropped {
-                            warned_dropped = true;
-                            warnings.push(
-                                "dropped-entry",
-                                t.pos,
-                                format!(
-                                    "mask entry {} names no {} parameter; its value is ignored",
-                                    entry + 1,
-                                    F::FORMAT.to_uppercase()
-                                ),
-                            );
-                        }
+    /// The values of a frame line the fast path did not take: counted against the mask (either
+    /// layout of FAPs 1 and 2), then read entry by entry with their checks and warnings.
+    fn read_values_generally<'a>(
+        &mut self,
+        mask_line_no: u64,
+        costs: (usize, usize),
+        line: &Line<'a>,
+        toks: &mut lex::Tokens<'a>,
+    ) -> Result<(), Error> {
+        let file = self.file.as_str();
+        let found = line.tokens().count() - 1;
+        let single = if found == costs.0 {
+            false
+        } else if found == costs.1 {
+            if !self.warned_single {
+                self.warned_single = true;
+                self.warnings.push(
+                    "one-token-high-level",
+                    line.pos(1),
+                    "FAP 1/2 written as one value each (Greta Java layout); read as \
+                     viseme_select1 / expression_select1 at full blend/intensity",
+                );
+            }
+            true
+        } else {
+            let expected = if costs.0 == costs.1 {
+                costs.0.to_string()
+            } else {
+                format!(
+                    "{} (or {} with FAP 1/2 as one value each)",
+                    costs.0, costs.1
+                )
+            };
+            let pos = if found > costs.0.max(costs.1) {
+                line.tokens()
+                    .nth(costs.0.max(costs.1) + 1)
+                    .map_or(line.end_pos(), |t| t.pos)
+            } else {
+                line.end_pos()
+            };
+            return Err(Error::syntax(
+                file,
+                pos,
+                SyntaxError::ValueCount {
+                    expected,
+                    found,
+                    mask_line: mask_line_no,
+                },
+            ));
+        };
+        let (lay, _) = self.layout.as_ref().expect("a mask line came first");
+        self.values.clear();
+        for &entry in &self.set_entries {
+            match lay.params[entry] {
+                Some(p) => F::read_value(p, toks, single, &mut self.values, &mut self.warnings)
+                    .map_err(|(pos, kind)| Error::syntax(file, pos, kind))?,
+                None => {
+                    let t = toks.next().expect("value count checked above");
+                    if !self.warned_dropped {
+                        self.warned_dropped = true;
+                        self.warnings.push(
+                            "dropped-entry",
+                            t.pos,
+                            format!(
+                                "mask entry {} names no {} parameter; its value is ignored",
+                                entry + 1,
+                                F::FORMAT.to_uppercase()
+                            ),
+                        );
                     }
                 }
             }
         }
+        Ok(())
+    }
 
-        // Values stand in the file in mask-entry order; the track wants them in parameter order.
-        // Only the old 169-BAP layout maps entries out of order (old 48-97 are fingers, new
-        // 125-180; old 98-169 the spine, new 51-122), and its values are one token each.
-        if !entries_in_param_order {
-            reorder.clear();
-            reorder.extend(
-                set_entries
-                    .iter()
-                    .filter_map(|&e| lay.params[e])
-                    .zip(values.iter().copied()),
-            );
-            debug_assert_eq!(reorder.len(), values.len(), "one value per reordered entry");
-            reorder.sort_unstable_by_key(|&(p, _)| p);
-            values.clear();
-            values.extend(reorder.iter().map(|&(_, v)| v));
+    /// Values stand in the file in mask-entry order; the track wants them in parameter order.
+    /// Only the old 169-BAP layout maps entries out of order (old 48-97 are fingers, new 125-180;
+    /// old 98-169 the spine, new 51-122), and its values are one token each.
+    fn put_in_param_order(&mut self) {
+        if self.entries_in_param_order {
+            return;
         }
+        let (lay, _) = self.layout.as_ref().expect("a mask line came first");
+        self.reorder.clear();
+        self.reorder.extend(
+            self.set_entries
+                .iter()
+                .filter_map(|&e| lay.params[e])
+                .zip(self.values.iter().copied()),
+        );
+        debug_assert_eq!(
+            self.reorder.len(),
+            self.values.len(),
+            "one value per reordered entry"
+        );
+        self.reorder.sort_unstable_by_key(|&(p, _)| p);
+        self.values.clear();
+        self.values.extend(self.reorder.iter().map(|&(_, v)| v));
+    }
 
-        let number = match builder.last_number() {
+    /// The frame number as the track takes it: one that does not follow the last is renumbered
+    /// after it, a gap is kept; both with a warning.
+    fn renumber(&mut self, number: u32, num_tok: &lex::Token<'_>) -> Result<u32, Error> {
+        Ok(match self.builder.last_number() {
             Some(prev) if number <= prev => {
                 let renumbered = prev.checked_add(1).ok_or_else(|| {
                     Error::syntax(
-                        file,
+                        &self.file,
                         num_tok.pos,
                         SyntaxError::TooManyFrames {
                             limit: u32::MAX as usize,
                         },
                     )
                 })?;
-                warnings.push(
+                self.warnings.push(
                     "frame-order",
                     num_tok.pos,
                     format!("frame number {number} does not follow {prev}; read as {renumbered}"),
@@ -469,7 +555,7 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
                 renumbered
             }
             Some(prev) if number > prev + 1 => {
-                warnings.push(
+                self.warnings.push(
                     "frame-gap",
                     num_tok.pos,
                     format!(
@@ -479,32 +565,93 @@ pub(crate) fn read<F: TrackFormat, R: BufRead>(
                 number
             }
             _ => number,
-        };
-        builder
-            .push(number, mask, &values)
-            .map_err(|e| Error::syntax(file, num_tok.pos, SyntaxError::Track(e.to_string())))?;
+        })
     }
 
-    if let Some(h) = &header
-        && h.frames != builder.len() as u64
-    {
-        warnings.push(
-            "frame-count",
-            Pos { line: 1, col: 1 },
-            format!(
-                "header says {} frames but the file has {}; the data wins",
-                h.frames,
-                builder.len()
-            ),
-        );
+    /// The end of the text: the track, its name and what was learnt on the way. A mask line
+    /// without its frame line is an error; a header whose frame count differs is a warning.
+    pub(crate) fn finish(mut self, comment_lines: u64) -> Result<Loaded<(String, Track)>, Error> {
+        if let Some((mask_line_no, _)) = self.awaiting_frame {
+            return Err(Error::syntax(
+                &self.file,
+                Pos {
+                    line: mask_line_no + 1,
+                    col: 1,
+                },
+                SyntaxError::MissingFrameLine {
+                    mask_line: mask_line_no,
+                },
+            ));
+        }
+        if let Some(h) = &self.header
+            && h.frames != self.builder.len() as u64
+        {
+            self.warnings.push(
+                "frame-count",
+                Pos { line: 1, col: 1 },
+                format!(
+                    "header says {} frames but the file has {}; the data wins",
+                    h.frames,
+                    self.builder.len()
+                ),
+            );
+        }
+        let name = self.header.map(|h| h.name).unwrap_or_default();
+        self.source.comment_lines = comment_lines;
+        Ok(Loaded {
+            value: (name, self.builder.finish()),
+            source: self.source,
+            warnings: self.warnings.finish(),
+        })
     }
-    let name = header.map(|h| h.name).unwrap_or_default();
-    source.comment_lines = lines.comments();
-    Ok(Loaded {
-        value: (name, builder.finish()),
-        source,
-        warnings: warnings.finish(),
-    })
+}
+
+/// Whether a line of `tokens` is a mask of `len` entries of format `F` joined with its frame
+/// line (a frame number, then as many values as the mask asks for, in either layout of FAPs 1
+/// and 2), as VREng sends a frame in one datagram.
+pub(crate) fn joins_mask_of<F: TrackFormat>(tokens: &[&[u8]], len: usize) -> bool {
+    if tokens.len() <= len || !tokens[..len].iter().all(|t| is_mask_token(t)) {
+        return false;
+    }
+    let mut scratch = Warnings::new("");
+    let Ok(layout) = F::layout(len, &mut scratch, Pos::default()) else {
+        return false;
+    };
+    let mut costs = (0, 0);
+    for (t, p) in tokens[..len].iter().zip(&layout.params) {
+        if *t == b"1" {
+            let (a, b) = F::tokens_for(*p);
+            costs.0 += a;
+            costs.1 += b;
+        }
+    }
+    let values = tokens.len() - len - 1;
+    values == costs.0 || values == costs.1
+}
+
+/// Whether `len` is a mask length of format `F`.
+pub(crate) fn is_mask_len<F: TrackFormat>(len: usize) -> bool {
+    F::layout(len, &mut Warnings::new(""), Pos::default()).is_ok()
+}
+
+/// Reads a whole `.fap` or `.bap` text into a track.
+pub(crate) fn read<F: TrackFormat, R: BufRead>(
+    reader: R,
+    file: &str,
+) -> Result<Loaded<(String, Track)>, Error> {
+    let mut lines = LineReader::new(reader, file);
+    let Some(first) = lines.next_content_line()? else {
+        return Err(Error::syntax(
+            file,
+            Pos { line: 1, col: 1 },
+            SyntaxError::Empty,
+        ));
+    };
+    let mut track = TrackReader::<F>::start(&first, file)?;
+    while let Some(line) = lines.next_content_line()? {
+        track.line(&line)?;
+    }
+    track.finish(lines.comments())
 }
 
 fn parse_frame_number(t: &lex::Token<'_>) -> Result<u32, SyntaxError> {

@@ -1,0 +1,163 @@
+//! `fbaview listen` and `fbaview send` (issue #15): the command-line side of [`fbaview::live`].
+//! Part of the binary (declared in `main.rs`).
+
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use fbaview::codec::EncodeOptions;
+use fbaview::formats::TextFormat;
+use fbaview::live::{self, Endpoint, ListenOptions, SendOptions, receive::Report};
+use fbaview::load::FileType;
+
+use crate::{Failure, bad_input};
+
+/// `fbaview listen` options.
+#[derive(clap::Args, Debug)]
+pub struct ListenArgs {
+    /// Where the stream arrives: udp://HOST:PORT (one datagram per frame; an empty datagram
+    /// ends the take) or tcp://HOST:PORT (the .fap/.bap text; the end of the connection ends the
+    /// take). Port 0 takes any free port and prints it.
+    pub url: String,
+    /// Write what arrived to OUT when the take ends: .fap or .bap (the stream's own text), or
+    /// .fba (encoded).
+    #[arg(long, value_name = "OUT")]
+    pub record: Option<PathBuf>,
+    /// End the take after this many seconds, whatever arrives.
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Receive without a window (the viewer's live mode is not built yet: listen always runs
+    /// headless for now, printing its status line once a second).
+    #[arg(long)]
+    pub headless: bool,
+}
+
+/// `fbaview send` options.
+#[derive(clap::Args, Debug)]
+pub struct SendArgs {
+    /// The .fap or .bap file to stream.
+    pub file: PathBuf,
+    /// Where to: udp://HOST:PORT (VREng's way: one datagram per frame, mask and values joined)
+    /// or tcp://HOST:PORT (the text, two lines per frame).
+    #[arg(long, value_name = "URL")]
+    pub to: String,
+    /// Speed: 1 at the file's frame rate, 10 ten times as fast, 0 as fast as the socket takes.
+    #[arg(long, default_value_t = 1.0)]
+    pub rate: f64,
+    /// Times through the file (frame numbers go on counting from pass to pass).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub passes: u32,
+}
+
+fn endpoint(url: &str) -> Result<Endpoint, Failure> {
+    url.parse::<Endpoint>().map_err(Failure::from)
+}
+
+/// `fbaview listen`.
+pub fn listen(a: ListenArgs) -> Result<(), Failure> {
+    let to = endpoint(&a.url)?;
+    if let Some(out) = &a.record {
+        record_format(out)?;
+    }
+    let duration = match a.duration {
+        Some(s) if s.is_finite() && s > 0.0 => Some(Duration::from_secs_f64(s)),
+        Some(s) => return Err(bad_input(format!("--duration {s}: expected seconds > 0"))),
+        None => None,
+    };
+    if !a.headless && crate::display_available() {
+        eprintln!("fbaview: the viewer's live mode is not built yet; receiving headless");
+    }
+    let options = ListenOptions {
+        duration,
+        ..ListenOptions::default()
+    };
+    let take = live::listen(&to, &options, |r| match r {
+        Report::Bound(addr) => eprintln!("fbaview: listening on {to} ({addr})"),
+        Report::Connected(peer) => eprintln!("fbaview: {to}: sender {peer} connected"),
+        Report::Status(s) => eprintln!("fbaview: {to}: {}", s.line()),
+        Report::Bad(m) => eprintln!("fbaview: {m}"),
+    })?;
+    for w in &take.animation.warnings {
+        eprintln!("{w}");
+    }
+    if let Some(out) = &a.record {
+        record(&take, out)?;
+        eprintln!(
+            "fbaview: recorded {} frames to {}",
+            take.status.frames,
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+/// What `--record OUT` writes, from its extension.
+fn record_format(out: &Path) -> Result<FileType, Failure> {
+    match FileType::from_path(out) {
+        Some(t @ (FileType::Text(TextFormat::Fap | TextFormat::Bap) | FileType::Fba)) => Ok(t),
+        _ => Err(bad_input(format!(
+            "--record {}: expected a .fap, .bap or .fba file",
+            out.display()
+        ))),
+    }
+}
+
+/// Writes the take to `out`: its own text for the stream's format, encoded for `.fba`.
+fn record(take: &live::Take, out: &Path) -> Result<(), Failure> {
+    let ext = match take.format {
+        TextFormat::Bap => "bap",
+        _ => "fap",
+    };
+    match record_format(out)? {
+        FileType::Text(f) if f == take.format => {
+            fbaview::formats::write_atomically(out, |w| w.write_all(&take.text))?;
+            Ok(())
+        }
+        FileType::Fba => {
+            let dir = tempfile_dir()?;
+            let text = dir.join(format!("take.{ext}"));
+            std::fs::write(&text, &take.text)
+                .map_err(|e| crate::internal(anyhow::anyhow!("{}: {e}", text.display())))?;
+            let done = crate::convert(
+                std::slice::from_ref(&text),
+                out,
+                &EncodeOptions::default(),
+                None,
+            );
+            let _ = std::fs::remove_dir_all(&dir);
+            done
+        }
+        _ => Err(bad_input(format!(
+            "--record {}: the take is a .{ext} stream; record it to .{ext} or .fba",
+            out.display()
+        ))),
+    }
+}
+
+/// A private temporary folder for a take's text on its way to the encoder.
+fn tempfile_dir() -> Result<PathBuf, Failure> {
+    let dir = std::env::temp_dir().join(format!("fbaview-take-{}", std::process::id()));
+    std::fs::create_dir_all(&dir)
+        .map_err(|e| crate::internal(anyhow::anyhow!("{}: {e}", dir.display())))?;
+    Ok(dir)
+}
+
+/// `fbaview send`.
+pub fn send(a: SendArgs) -> Result<(), Failure> {
+    let to = endpoint(&a.to)?;
+    if !(a.rate.is_finite() && a.rate >= 0.0) {
+        return Err(bad_input(format!("--rate {}: expected 0 or more", a.rate)));
+    }
+    let options = SendOptions {
+        rate: a.rate,
+        passes: a.passes,
+        ..SendOptions::default()
+    };
+    let sent = live::send(&a.file, &to, &options, |_| {})?;
+    eprintln!(
+        "fbaview: sent {} frames ({} bytes) of {} to {to}",
+        sent.frames,
+        sent.bytes,
+        a.file.display()
+    );
+    Ok(())
+}

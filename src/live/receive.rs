@@ -1,0 +1,221 @@
+//! The receivers (`fbaview listen`, issue #15): bind the endpoint, take what arrives until the
+//! take ends (an empty datagram, the end of the TCP stream, or the duration), and report as it
+//! goes. Sockets poll with a short timeout, so a silent sender never stalls the duration or the
+//! status reports.
+
+use std::io::{BufRead, BufReader, ErrorKind};
+use std::net::{SocketAddr, TcpListener, UdpSocket};
+use std::time::{Duration, Instant};
+
+use super::take::{LineOutcome, Take, TakeStatus, TextTake};
+use super::{Endpoint, LiveError};
+use crate::formats::lex::MAX_LINE_LEN;
+
+/// How long a socket waits before the receiver looks at the clock again.
+const POLL: Duration = Duration::from_millis(50);
+
+/// How often a TCP receiver looks for its sender while none has connected.
+const ACCEPT_POLL: Duration = Duration::from_millis(5);
+
+/// The largest datagram (UDP's own limit).
+const MAX_DATAGRAM: usize = 65_536;
+
+/// How a take is received.
+#[derive(Debug, Clone)]
+pub struct ListenOptions {
+    /// End the take after this long, whatever arrives (`None`: when the stream ends).
+    pub duration: Option<Duration>,
+    /// How often [`Report::Status`] is given.
+    pub status_every: Duration,
+}
+
+impl Default for ListenOptions {
+    fn default() -> Self {
+        ListenOptions {
+            duration: None,
+            status_every: Duration::from_secs(1),
+        }
+    }
+}
+
+/// What the receiver has to say while it runs.
+#[derive(Debug)]
+pub enum Report<'a> {
+    /// Listening on this address (the port chosen when the URL gave 0).
+    Bound(SocketAddr),
+    /// A TCP sender connected from this address.
+    Connected(SocketAddr),
+    /// The counters, every [`ListenOptions::status_every`].
+    Status(&'a TakeStatus),
+    /// The first line of a kind the take refused (later ones are only counted).
+    Bad(&'a str),
+}
+
+/// Receives one take from `endpoint`.
+pub fn listen(
+    endpoint: &Endpoint,
+    options: &ListenOptions,
+    mut report: impl FnMut(Report<'_>),
+) -> Result<Take, LiveError> {
+    let addr = endpoint.resolve()?;
+    let io = |what: String| move |source| LiveError::Io { what, source };
+    let mut take = TextTake::new(&endpoint.to_string());
+    let start = Instant::now();
+    let mut clock = Clock {
+        start,
+        deadline: options.duration.map(|d| start + d),
+        next_status: start + options.status_every,
+        every: options.status_every,
+    };
+    match endpoint {
+        Endpoint::Udp(_) => {
+            let socket = UdpSocket::bind(addr).map_err(io(format!("{endpoint}: cannot bind")))?;
+            report(Report::Bound(
+                socket.local_addr().map_err(io(endpoint.to_string()))?,
+            ));
+            socket
+                .set_read_timeout(Some(POLL))
+                .map_err(io(endpoint.to_string()))?;
+            let mut buf = vec![0u8; MAX_DATAGRAM];
+            while !clock.tick(&take, &mut report) {
+                match socket.recv_from(&mut buf) {
+                    Ok((n, _)) => {
+                        let (ended, outcomes) = take.datagram(&buf[..n]);
+                        tell(&outcomes, &mut report);
+                        if ended {
+                            break;
+                        }
+                    }
+                    Err(e) if is_timeout(&e) => {}
+                    Err(e) => {
+                        return Err(LiveError::Io {
+                            what: format!("{endpoint}: receiving"),
+                            source: e,
+                        });
+                    }
+                }
+            }
+        }
+        Endpoint::Tcp(_) => {
+            let listener =
+                TcpListener::bind(addr).map_err(io(format!("{endpoint}: cannot bind")))?;
+            report(Report::Bound(
+                listener.local_addr().map_err(io(endpoint.to_string()))?,
+            ));
+            listener
+                .set_nonblocking(true)
+                .map_err(io(endpoint.to_string()))?;
+            let stream = loop {
+                if clock.tick(&take, &mut report) {
+                    break None;
+                }
+                match listener.accept() {
+                    Ok((s, peer)) => {
+                        report(Report::Connected(peer));
+                        break Some(s);
+                    }
+                    Err(e) if is_timeout(&e) => std::thread::sleep(ACCEPT_POLL),
+                    Err(e) => {
+                        return Err(LiveError::Io {
+                            what: format!("{endpoint}: accepting"),
+                            source: e,
+                        });
+                    }
+                }
+            };
+            if let Some(stream) = stream {
+                stream
+                    .set_nonblocking(false)
+                    .and_then(|()| stream.set_read_timeout(Some(POLL)))
+                    .map_err(io(endpoint.to_string()))?;
+                let mut reader = BufReader::with_capacity(1 << 16, stream);
+                let mut line = Vec::with_capacity(4096);
+                // Inside a line longer than the readers take: its bytes are dropped.
+                let mut skipping = false;
+                while !clock.tick(&take, &mut report) {
+                    match reader.read_until(b'\n', &mut line) {
+                        Ok(0) => {
+                            // The end of the stream; a last line without its newline counts.
+                            if !line.is_empty() {
+                                let outcome = take.line(strip_newline(&line));
+                                tell(&[outcome], &mut report);
+                            }
+                            break;
+                        }
+                        Ok(_) if line.ends_with(b"\n") => {
+                            if !std::mem::take(&mut skipping) {
+                                let outcome = take.line(strip_newline(&line));
+                                tell(&[outcome], &mut report);
+                            }
+                            line.clear();
+                        }
+                        // A timeout leaves the bytes read so far in `line`; read on.
+                        Ok(_) => {}
+                        Err(e) if is_timeout(&e) => {}
+                        Err(e) => {
+                            return Err(LiveError::Io {
+                                what: format!("{endpoint}: receiving"),
+                                source: e,
+                            });
+                        }
+                    }
+                    if line.len() > MAX_LINE_LEN && !skipping {
+                        // A runaway line: refused, and skipped up to its newline.
+                        let outcome = take.refuse_overlong(MAX_LINE_LEN);
+                        tell(&[outcome], &mut report);
+                        skipping = true;
+                    }
+                    if skipping {
+                        line.clear();
+                    }
+                }
+            }
+        }
+    }
+    report(Report::Status(take.status()));
+    take.finish()
+}
+
+/// The take's clock: reports the status when due and says when the duration is over.
+struct Clock {
+    start: Instant,
+    deadline: Option<Instant>,
+    next_status: Instant,
+    every: Duration,
+}
+
+impl Clock {
+    fn tick(&mut self, take: &TextTake, report: &mut impl FnMut(Report<'_>)) -> bool {
+        let now = Instant::now();
+        if now >= self.next_status {
+            report(Report::Status(take.status()));
+            let periods = ((now - self.start).as_secs_f64() / self.every.as_secs_f64()).floor();
+            self.next_status = self.start + self.every.mul_f64(periods + 1.0);
+        }
+        self.deadline.is_some_and(|d| now >= d)
+    }
+}
+
+fn tell(outcomes: &[LineOutcome], report: &mut impl FnMut(Report<'_>)) {
+    for o in outcomes {
+        if let LineOutcome::Bad {
+            first: Some(message),
+            ..
+        } = o
+        {
+            report(Report::Bad(message));
+        }
+    }
+}
+
+fn strip_newline(line: &[u8]) -> &[u8] {
+    let line = line.strip_suffix(b"\n").unwrap_or(line);
+    line.strip_suffix(b"\r").unwrap_or(line)
+}
+
+fn is_timeout(e: &std::io::Error) -> bool {
+    matches!(
+        e.kind(),
+        ErrorKind::WouldBlock | ErrorKind::TimedOut | ErrorKind::Interrupted
+    )
+}

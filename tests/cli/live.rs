@@ -1,0 +1,174 @@
+//! Live streams end to end over loopback (issue #15): `fbaview send` → `fbaview listen --record`
+//! over UDP (VREng's datagrams) and TCP (the text) reproduces every frame of every sample, as
+//! `dump --json` prints them; a datagram sender written here from the protocol's description
+//! (not with our sender) is taken the same way, with its late, lost and bad datagrams counted.
+
+use std::io::{BufRead, BufReader};
+use std::net::UdpSocket;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use super::common;
+
+/// A `listen` running in the background, and the address it bound.
+struct Listener {
+    child: Child,
+    port: u16,
+    stderr: BufReader<std::process::ChildStderr>,
+}
+
+impl Listener {
+    fn start(scheme: &str, record: &Path) -> Listener {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fbaview"))
+            .args(["listen", &format!("{scheme}://127.0.0.1:0"), "--record"])
+            .arg(record)
+            .args(["--duration", "60", "--headless"])
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("run fbaview listen");
+        let mut stderr = BufReader::new(child.stderr.take().unwrap());
+        let mut line = String::new();
+        stderr.read_line(&mut line).unwrap();
+        // `fbaview: listening on udp://127.0.0.1:0 (127.0.0.1:PORT)`
+        let port = line
+            .rsplit_once(':')
+            .and_then(|(_, p)| p.trim().trim_end_matches(')').parse().ok())
+            .unwrap_or_else(|| panic!("no port in {line:?}"));
+        Listener {
+            child,
+            port,
+            stderr,
+        }
+    }
+
+    /// Waits for the take to end; returns the exit code and everything it printed.
+    fn wait(mut self) -> (i32, String) {
+        let mut rest = String::new();
+        let start = Instant::now();
+        let status = loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                break s;
+            }
+            assert!(
+                start.elapsed() < Duration::from_secs(90),
+                "listen did not end"
+            );
+            std::thread::sleep(Duration::from_millis(20));
+        };
+        std::io::Read::read_to_string(&mut self.stderr, &mut rest).unwrap();
+        (status.code().unwrap_or(-1), rest)
+    }
+}
+
+fn dump(path: &Path) -> String {
+    let (code, out, err) = common::run(&["dump", path.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    out
+}
+
+#[test]
+fn send_to_listen_reproduces_every_sample_over_udp_and_tcp() {
+    let dir = tempfile::tempdir().unwrap();
+    for sample in common::all_samples() {
+        let ext = sample.extension().unwrap().to_str().unwrap().to_owned();
+        let want = dump(&sample);
+        for scheme in ["udp", "tcp"] {
+            let record = dir.path().join(format!("take.{ext}"));
+            let _ = std::fs::remove_file(&record);
+            let listener = Listener::start(scheme, &record);
+            // UDP is paced (50× real time) so that loopback's socket buffer never overflows;
+            // TCP goes as fast as it takes.
+            let rate = if scheme == "udp" { "50" } else { "0" };
+            let (code, _, err) = common::run(&[
+                "send",
+                sample.to_str().unwrap(),
+                "--to",
+                &format!("{scheme}://127.0.0.1:{}", listener.port),
+                "--rate",
+                rate,
+            ]);
+            assert_eq!(code, 0, "{}: {err}", sample.display());
+            let (code, said) = listener.wait();
+            let what = format!("{} over {scheme}", sample.display());
+            assert_eq!(code, 0, "{what}: {said}");
+            assert!(said.contains("0 late, 0 lost, 0 bad"), "{what}: {said}");
+            assert_eq!(dump(&record), want, "{what}");
+        }
+    }
+}
+
+#[test]
+fn a_hand_written_vreng_sender_is_taken_with_its_late_lost_and_bad_datagrams() {
+    // VREng's vaps (src/servers/vaps/vaps.cpp) as its protocol is described: the header line in
+    // one datagram, each frame's mask and value lines in one datagram with the newlines turned
+    // into spaces, an empty datagram at the end. Written here without fbaview's own sender.
+    let text = std::fs::read_to_string(common::sample("hi.bap")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty());
+    let header = lines.next().unwrap().to_owned();
+    let rest: Vec<&str> = lines.collect();
+    let frames: Vec<String> = rest
+        .chunks(2)
+        .map(|pair| format!("{} {}", pair[0].trim_end(), pair[1]))
+        .collect();
+    assert_eq!(frames.len(), 49);
+
+    let dir = tempfile::tempdir().unwrap();
+    let record = dir.path().join("take.bap");
+    let listener = Listener::start("udp", &record);
+    let socket = UdpSocket::bind("127.0.0.1:0").unwrap();
+    socket.connect(("127.0.0.1", listener.port)).unwrap();
+    let send = |d: &str| {
+        socket.send(d.as_bytes()).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    send(&header);
+    for (i, f) in frames.iter().enumerate() {
+        match i {
+            // Frame 10 is lost; frame 20 comes after frame 21.
+            10 | 20 => {}
+            21 => {
+                send(f);
+                send(&frames[20]);
+            }
+            // A datagram cut short, and one of garbage.
+            30 => {
+                send(&f[..f.len() / 2]);
+                send("hello, world");
+            }
+            _ => send(f),
+        }
+    }
+    send("");
+    let (code, said) = listener.wait();
+    assert_eq!(code, 0, "{said}");
+    // 49 frames less the one never sent, the late one and the cut one (each missing from the
+    // frame numbers when the next came: 3 lost; the late one is dropped when it comes).
+    assert!(
+        said.contains("46 frames (bap, 15 fps), 1 late, 3 lost, 2 bad"),
+        "{said}"
+    );
+    // The cut datagram is told with its number (the 31st: the header, 30 frames before it).
+    assert!(said.contains("udp://127.0.0.1:0:31"), "{said}");
+
+    // The recording holds the frames taken: the sample's, without frames 10, 20 and 30.
+    let recorded = dump(&record);
+    let v: serde_json::Value = serde_json::from_str(&recorded).unwrap();
+    let numbers: Vec<u64> = v["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["frame"].as_u64().unwrap())
+        .collect();
+    assert_eq!(numbers.len(), 49, "the frame grid keeps every number");
+    let original: serde_json::Value =
+        serde_json::from_str(&dump(&common::sample("hi.bap"))).unwrap();
+    // Before the first drop every frame is the sample's (later ones hold values of the frames
+    // before them, so they differ where a dropped frame set something).
+    for n in 0..10 {
+        assert_eq!(v["frames"][n], original["frames"][n], "frame {n}");
+    }
+    // A lost frame holds the frame before it (mask semantics: nothing new arrived).
+    assert_eq!(v["frames"][10]["bap"], original["frames"][9]["bap"]);
+    assert_eq!(v["convention"], original["convention"]);
+}
