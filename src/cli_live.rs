@@ -25,8 +25,9 @@ pub struct ListenArgs {
     /// End the take after this many seconds, whatever arrives.
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// Receive without a window (the viewer's live mode is not built yet: listen always runs
-    /// headless for now, printing its status line once a second).
+    /// Receive without a window, printing the status line once a second and exiting when the
+    /// take ends (the default without a display). With a display, the viewer shows the take as
+    /// it grows.
     #[arg(long)]
     pub headless: bool,
 }
@@ -64,7 +65,26 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
         None => None,
     };
     if !a.headless && crate::display_available() {
-        eprintln!("fbaview: the viewer's live mode is not built yet; receiving headless");
+        // In the viewer: the take is shown as it grows and recorded when it ends.
+        let record = a.record.clone();
+        let on_end: fbaview::ui::live::OnEnd = std::sync::Arc::new(move |take| match &record {
+            Some(out) => record_take(take, out)
+                .map(|()| {
+                    format!(
+                        "recorded {} frames to {}",
+                        take.status.frames,
+                        out.display()
+                    )
+                })
+                .map_err(|f| format!("{:#}", f.error)),
+            None => Ok("the take ended".into()),
+        });
+        let spec = fbaview::ui::live::LiveSpec {
+            endpoint: to,
+            duration,
+            on_end: Some(on_end),
+        };
+        return crate::view_with(crate::ViewArgs::default(), Some(spec));
     }
     let options = ListenOptions {
         duration,
@@ -73,14 +93,14 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
     let take = live::listen(&to, &options, |r| match r {
         Report::Bound(addr) => eprintln!("fbaview: listening on {to} ({addr})"),
         Report::Connected(peer) => eprintln!("fbaview: {to}: sender {peer} connected"),
-        Report::Status(s) => eprintln!("fbaview: {to}: {}", s.line()),
+        Report::Status(take) => eprintln!("fbaview: {to}: {}", take.status().line()),
         Report::Bad(m) => eprintln!("fbaview: {m}"),
     })?;
     for w in &take.animation.warnings {
         eprintln!("{w}");
     }
     if let Some(out) = &a.record {
-        record(&take, out)?;
+        record_take(&take, out)?;
         eprintln!(
             "fbaview: recorded {} frames to {}",
             take.status.frames,
@@ -102,7 +122,7 @@ fn record_format(out: &Path) -> Result<FileType, Failure> {
 }
 
 /// Writes the take to `out`: its own text for the stream's format, encoded for `.fba`.
-fn record(take: &live::Take, out: &Path) -> Result<(), Failure> {
+pub fn record_take(take: &live::Take, out: &Path) -> Result<(), Failure> {
     let ext = match take.format {
         TextFormat::Bap => "bap",
         _ => "fap",

@@ -233,6 +233,11 @@ struct ViewArgs {
     /// settings.json.corrupt.
     #[arg(long)]
     no_settings: bool,
+    /// Play a live .fap/.bap stream as it arrives (udp://HOST:PORT or tcp://HOST:PORT, as
+    /// `fbaview listen` takes them): the timeline grows, "Live" keeps the playhead on the newest
+    /// frame.
+    #[arg(long, value_name = "URL")]
+    listen: Option<String>,
 }
 
 /// A failure and whether the input is to blame.
@@ -517,6 +522,22 @@ fn display_available() -> bool {
 
 /// `view` (and bare files): check the files, then run the viewer until its window closes.
 fn view(a: ViewArgs) -> Result<(), Failure> {
+    let live = a
+        .listen
+        .as_deref()
+        .map(|url| {
+            url.parse().map(|endpoint| fbaview::ui::live::LiveSpec {
+                endpoint,
+                duration: None,
+                on_end: None,
+            })
+        })
+        .transpose()?;
+    view_with(a, live)
+}
+
+/// The viewer, with a live take to show when `live` says so.
+fn view_with(a: ViewArgs, live: Option<fbaview::ui::live::LiveSpec>) -> Result<(), Failure> {
     for f in &a.files {
         if !f.exists() {
             return Err(bad_input(format!(
@@ -546,6 +567,7 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         antialiasing: a.antialiasing,
         convention: a.convention,
         no_settings: a.no_settings,
+        listen: live,
     })
     .map_err(|e| internal(anyhow::anyhow!(e)))
 }

@@ -877,3 +877,94 @@ fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
         assert_eq!(again.use_settings(Box::new(FileStore::new(&path))), None);
     }
 }
+
+#[test]
+fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_back() {
+    use fbaview::live::{Endpoint, SendOptions};
+    use fbaview::ui::live::{LiveFeed, LiveSpec, LiveState};
+
+    let sample = common::sample("xface_anger.fap");
+    let file = fbaview::formats::fap::read_fap_file(&sample).unwrap().value;
+    let frames = file.frame_count();
+    let mut h = window(demo_app());
+    h.state_mut().listen(LiveFeed::start(LiveSpec {
+        endpoint: Endpoint::Udp("127.0.0.1:0".into()),
+        duration: Some(Duration::from_secs(60)),
+        on_end: None,
+    }));
+    // Wait for the socket.
+    let start = std::time::Instant::now();
+    let addr = loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            break a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    h.get_by_label_contains("no frame yet");
+    // The sender at its real frame rate (25 fps: 4.3 s for 108 frames).
+    let sender = std::thread::spawn(move || {
+        fbaview::live::send(
+            &sample,
+            &Endpoint::Udp(addr.to_string()),
+            &SendOptions::default(),
+            |_| {},
+        )
+        .unwrap()
+    });
+    let mut seen = Vec::new();
+    let mut scrubbed_back = None;
+    while h.state().live.as_ref().is_some_and(|l| l.running()) {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(20));
+        let app = h.state();
+        let n = app.transport.frame_count();
+        if app.doc.title.starts_with("udp://") && seen.last() != Some(&n) {
+            seen.push(n);
+            if scrubbed_back.is_none() {
+                // While "Live" is on, the playhead sits on the newest frame.
+                assert_eq!(app.transport.frame(), n - 1, "following the newest frame");
+            }
+        }
+        if scrubbed_back.is_none() && n > frames / 2 && app.doc.title.starts_with("udp://") {
+            // Back to the start: the take goes on growing, the playhead stays.
+            h.key_press(Key::Home);
+            h.run_steps(1);
+            scrubbed_back = Some(h.state().transport.frame_count());
+        }
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the take never ended"
+        );
+    }
+    let sent = sender.join().unwrap();
+    assert_eq!(sent.frames, frames);
+    let app = h.state();
+    assert!(matches!(
+        app.live.as_ref().unwrap().state,
+        LiveState::Ended(_)
+    ));
+    assert!(
+        seen.len() >= 5 && seen.windows(2).all(|w| w[0] < w[1]),
+        "the timeline grew step by step: {seen:?}"
+    );
+    assert_eq!(app.transport.frame_count(), frames, "every frame arrived");
+    assert!(scrubbed_back.is_some_and(|n| n < frames));
+    assert_eq!(
+        app.transport.frame(),
+        0,
+        "the playhead stayed where it was scrubbed to"
+    );
+    assert!(
+        !app.live.as_ref().unwrap().follow,
+        "moving the playhead left Live"
+    );
+    // The take is the file.
+    assert!(app.doc.animation.face == file.face);
+    h.get_by_label_contains("108 frames (fap, 25 fps), 0 late, 0 lost, 0 bad");
+    // Live again: to the newest frame.
+    h.get_by_label("Live").click();
+    h.run_steps(2);
+    assert_eq!(h.state().transport.frame(), frames - 1);
+}

@@ -423,12 +423,37 @@ impl TrackBuilder {
         self.records.shrink_to_fit();
         self.values.shrink_to_fit();
         self.masks.shrink_to_fit();
+        Track::with_checkpoints(self.kind, self.fps, self.records, self.masks, self.values)
+    }
+
+    /// The track of the frames pushed so far, the builder going on (a live take shown while it
+    /// grows, issue #15). Copies the frames: O(frames).
+    pub fn snapshot(&self) -> Track {
+        Track::with_checkpoints(
+            self.kind,
+            self.fps,
+            self.records.clone(),
+            self.masks.clone(),
+            self.values.clone(),
+        )
+    }
+}
+
+impl Track {
+    /// A track of `records` over `masks` and `values`, with its checkpoints computed.
+    fn with_checkpoints(
+        kind: TrackKind,
+        fps: f64,
+        records: Vec<Record>,
+        masks: Vec<ParamMask>,
+        values: Vec<f32>,
+    ) -> Track {
         let mut track = Track {
-            kind: self.kind,
-            fps: self.fps,
-            records: self.records,
-            masks: self.masks,
-            values: self.values,
+            kind,
+            fps,
+            records,
+            masks,
+            values,
             checkpoints: Vec::new(),
         };
         let n = track.len();

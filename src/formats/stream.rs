@@ -84,6 +84,15 @@ impl TextStream {
         }
     }
 
+    /// The animation of the frames read so far (no warnings: [`TextStream::finish`] gives
+    /// them); the stream goes on.
+    pub fn snapshot(&self) -> Loaded<Animation> {
+        match &self.reader {
+            Reader::Face(r) => super::fap::face_animation(r.snapshot(), &self.source),
+            Reader::Body(r) => super::bap::body_animation(r.snapshot(), &self.source),
+        }
+    }
+
     /// The animation read, as [`super::fap::read_fap`] / [`super::bap::read_bap`] would give
     /// it for the same text with `comment_lines` comment lines in it.
     pub fn finish(self, comment_lines: u64) -> Result<Loaded<Animation>, Error> {

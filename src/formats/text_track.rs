@@ -294,6 +294,21 @@ impl<F: TrackFormat> TrackReader<F> {
         self.builder.len()
     }
 
+    /// The track of the frames read so far, and the header's name (the reader goes on).
+    pub(crate) fn snapshot(&self) -> Loaded<(String, Track)> {
+        Loaded {
+            value: (
+                self.header
+                    .as_ref()
+                    .map(|h| h.name.clone())
+                    .unwrap_or_default(),
+                self.builder.snapshot(),
+            ),
+            source: self.source.clone(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// Mask entries per mask line, once the first mask line has been read.
     pub(crate) fn mask_len(&self) -> Option<usize> {
         self.layout.as_ref().map(|(l, _)| l.len)

@@ -7,7 +7,7 @@ use std::io::{BufRead, BufReader, ErrorKind};
 use std::net::{SocketAddr, TcpListener, UdpSocket};
 use std::time::{Duration, Instant};
 
-use super::take::{LineOutcome, Take, TakeStatus, TextTake};
+use super::take::{LineOutcome, Take, TextTake};
 use super::{Endpoint, LiveError};
 use crate::formats::lex::MAX_LINE_LEN;
 
@@ -39,14 +39,14 @@ impl Default for ListenOptions {
 }
 
 /// What the receiver has to say while it runs.
-#[derive(Debug)]
 pub enum Report<'a> {
     /// Listening on this address (the port chosen when the URL gave 0).
     Bound(SocketAddr),
     /// A TCP sender connected from this address.
     Connected(SocketAddr),
-    /// The counters, every [`ListenOptions::status_every`].
-    Status(&'a TakeStatus),
+    /// The take so far (its counters, [`TextTake::status`], and frames, [`TextTake::snapshot`]),
+    /// every [`ListenOptions::status_every`] and when it ends.
+    Status(&'a TextTake),
     /// The first line of a kind the take refused (later ones are only counted).
     Bad(&'a str),
 }
@@ -172,7 +172,7 @@ pub fn listen(
             }
         }
     }
-    report(Report::Status(take.status()));
+    report(Report::Status(&take));
     take.finish()
 }
 
@@ -188,7 +188,7 @@ impl Clock {
     fn tick(&mut self, take: &TextTake, report: &mut impl FnMut(Report<'_>)) -> bool {
         let now = Instant::now();
         if now >= self.next_status {
-            report(Report::Status(take.status()));
+            report(Report::Status(take));
             let periods = ((now - self.start).as_secs_f64() / self.every.as_secs_f64()).floor();
             self.next_status = self.start + self.every.mul_f64(periods + 1.0);
         }

@@ -133,6 +133,20 @@ impl TextTake {
         &self.status
     }
 
+    /// The source's URL.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The animation of the frames taken so far (`None` before the first), the take going on.
+    pub fn snapshot(&self) -> Option<Loaded<Animation>> {
+        self.stream.as_ref().map(|s| {
+            let mut a = s.snapshot();
+            a.source.comment_lines = self.comment_lines;
+            a
+        })
+    }
+
     /// One datagram: its lines in order (a datagram holds whole frames: a line that could be a
     /// mask alone or a mask joined with its values is read as joined). An empty datagram ends
     /// the take: true.

@@ -137,6 +137,8 @@ pub struct App {
     /// [`ViewOptions::antialiasing`] was chosen (in the toolbar, on the command line or in the
     /// remembered settings) rather than left to the adapter's default.
     pub antialiasing_chosen: bool,
+    /// A live take being shown (issue #15; `view --listen`, `fbaview listen`).
+    pub live: Option<super::live::LiveFeed>,
     /// Where the settings are remembered (`None`: they are not; `--no-settings`, tests).
     settings_store: Option<Box<dyn SettingsStore>>,
     /// A failed save was reported (once a session is enough).
@@ -203,6 +205,7 @@ impl App {
             recent: RecentFiles::default(),
             window: WindowSettings::default(),
             antialiasing_chosen: false,
+            live: None,
             settings_store: None,
             settings_warned: false,
             loader: Loader::default(),
@@ -268,6 +271,42 @@ impl App {
         self.inspector.plotted.clear();
         self.apply_reading();
         self.install_bounds();
+        self.update_frame();
+    }
+
+    /// Shows the live take `feed` as it arrives: its first frames replace the document, later
+    /// ones grow it (the playhead stays, or follows the newest frame while "Live" is on).
+    pub fn listen(&mut self, feed: super::live::LiveFeed) {
+        self.live = Some(feed);
+    }
+
+    /// Takes what the live take brought since the last frame.
+    fn poll_live(&mut self) {
+        let Some(feed) = &mut self.live else { return };
+        let Some(doc) = feed.poll() else { return };
+        let first = self.doc.files != doc.files;
+        // A playhead moved off the newest frame (scrubbed, stepped) stops following it.
+        if !first && feed.follow && self.transport.frame() + 1 < self.transport.frame_count() {
+            feed.follow = false;
+        }
+        let follow = feed.follow;
+        let doc = Arc::new(doc);
+        if first {
+            // The take's first frames.
+            self.install(doc);
+        } else {
+            // The framing bounds stay those of the first frames: posing a hundred frames again
+            // at every snapshot would cost the viewer its frame rate, and the camera should not
+            // move while the take grows.
+            self.transport.grow_grid(doc.animation.frame_count());
+            self.doc = doc;
+            self.posed_for = None;
+            self.apply_reading();
+        }
+        if follow {
+            let last = self.transport.frame_count().saturating_sub(1);
+            self.transport.seek(last as f64);
+        }
         self.update_frame();
     }
 
@@ -458,6 +497,7 @@ impl App {
         let ctx = ui.ctx().clone();
         let results = self.loader.poll();
         self.take_results(results);
+        self.poll_live();
         let dropped: Vec<PathBuf> = ctx.input(|i| {
             i.raw
                 .dropped_files
@@ -503,6 +543,8 @@ impl App {
 
         if self.transport.playing {
             ctx.request_repaint();
+        } else if self.live.as_ref().is_some_and(|l| l.running()) {
+            ctx.request_repaint_after(super::live::SNAPSHOT_EVERY);
         } else if self.loading() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }

@@ -8,7 +8,8 @@
 //!
 //! Files: [`app`] (the model and the layout), [`transport`] (playhead and playback),
 //! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
-//! [`conventions`] (the producer convention per track, chosen live),
+//! [`conventions`] (the producer convention per track, chosen live), [`live`] (a live take
+//! shown as it grows),
 //! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
 //! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
 //! into a texture), [`screenshot`] (F12) (a paired `.wav` is read by `formats::wav`),
@@ -24,6 +25,7 @@ pub mod curves;
 pub mod gui_painter;
 pub mod inspector;
 pub mod lanes;
+pub mod live;
 pub mod loading;
 pub mod orbit;
 pub mod picking;

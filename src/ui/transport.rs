@@ -91,6 +91,20 @@ impl Transport {
         *self = keep;
     }
 
+    /// The same animation grown (a live take, issue #15): the grid now has `frame_count`
+    /// frames; the playhead stays, and a play range that ended at the old last frame grows with
+    /// it.
+    pub fn grow_grid(&mut self, frame_count: u64) {
+        let frame_count = frame_count.max(1);
+        let to_end = self.range.1 + 1 >= self.frame_count;
+        self.frame_count = frame_count;
+        if to_end || self.range.1 >= frame_count {
+            self.range.1 = frame_count - 1;
+        }
+        self.range.0 = self.range.0.min(self.range.1);
+        self.position = self.position.min((frame_count - 1) as f64);
+    }
+
     /// Frames on the grid.
     pub fn frame_count(&self) -> u64 {
         self.frame_count

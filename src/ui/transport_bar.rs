@@ -1,5 +1,6 @@
 //! The transport row above the timeline: play/pause, direction, steps, loop, speed, mode,
-//! play range and the playhead read out in frames and seconds.
+//! play range and the playhead read out in frames and seconds; for a live take the Live
+//! toggle and its status line.
 
 use super::app::App;
 use super::transport::{PlayMode, SPEED_PRESETS, SPEED_RANGE};
@@ -108,4 +109,27 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             t.fps()
         ));
     });
+    if let Some(feed) = &mut app.live {
+        ui.horizontal(|ui| {
+            let text = egui::RichText::new("Live").strong();
+            let text = if feed.follow && feed.running() {
+                text.color(egui::Color32::from_rgb(230, 70, 60))
+            } else {
+                text
+            };
+            let live = ui
+                .selectable_label(feed.follow, text)
+                .on_hover_text("Keep the playhead on the newest frame (moving it turns this off)");
+            if live.clicked() {
+                feed.follow = !feed.follow;
+                if feed.follow {
+                    t.seek((t.frame_count() - 1) as f64);
+                }
+            }
+            let status = ui.label(feed.line());
+            if !feed.bad.is_empty() {
+                status.on_hover_text(feed.bad.join("\n"));
+            }
+        });
+    }
 }

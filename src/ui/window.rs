@@ -48,6 +48,8 @@ pub struct ViewOptions {
     pub screenshot: Option<PathBuf>,
     /// Anti-aliasing of the 3D view (default: chosen for the adapter).
     pub antialiasing: Option<Antialiasing>,
+    /// Show a live take as it arrives (`view --listen`, `fbaview listen`; issue #15).
+    pub listen: Option<super::live::LiveSpec>,
     /// Read every file with this producer convention (`--convention`; default: detected).
     pub convention: Option<crate::convention::ConventionId>,
     /// Neither read nor write the remembered settings (`--no-settings`; issue #17). Otherwise
@@ -74,6 +76,9 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
         }
     }
     app.set_conventions(crate::convention::Choice::both(options.convention));
+    if let Some(spec) = options.listen.clone() {
+        app.listen(super::live::LiveFeed::start(spec));
+    }
     if !options.files.is_empty() {
         // A new document clears the plot: the remembered parameters stay plotted on it.
         let plotted = app.inspector.plotted.clone();
