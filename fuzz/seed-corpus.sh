@@ -31,6 +31,15 @@ for f in seeds/fap/* seeds/bap/* "$samples"/*.fap "$samples"/*.bap; do
           printf "%s%c", $0, 0 }' >"corpus/live/$(basename "$f")"
 done
 echo "corpus/live: $(ls corpus/live | wc -l) files"
+# The live bitstream take: each .fba seed behind a byte that picks the piece size.
+mkdir -p corpus/live_fba
+i=0
+for f in seeds/fba/* ../assets/demo.fba; do
+    [ -f "$f" ] || continue
+    { printf "\\$(printf %03o $((i * 7 % 64)))"; cat "$f"; } >"corpus/live_fba/$(basename "$f")"
+    i=$((i + 1))
+done
+echo "corpus/live_fba: $(ls corpus/live_fba | wc -l) files"
 # .fba streams encoded from the samples, when a built fbaview is at hand (`cargo build`).
 fbaview=""
 for b in ../target/release/fbaview ../target/debug/fbaview; do

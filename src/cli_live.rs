@@ -14,12 +14,14 @@ use crate::{Failure, bad_input};
 /// `fbaview listen` options.
 #[derive(clap::Args, Debug)]
 pub struct ListenArgs {
-    /// Where the stream arrives: udp://HOST:PORT (one datagram per frame; an empty datagram
-    /// ends the take) or tcp://HOST:PORT (the .fap/.bap text; the end of the connection ends the
-    /// take). Port 0 takes any free port and prints it.
+    /// Where the stream arrives: udp://HOST:PORT (.fap/.bap text, one datagram per frame; an
+    /// empty datagram ends the take) or tcp://HOST:PORT (.fap/.bap text, or .fba bytes, told
+    /// apart by the first bytes; the end of the connection ends the take). Port 0 takes any free
+    /// port and prints it.
     pub url: String,
-    /// Write what arrived to OUT when the take ends: .fap or .bap (the stream's own text), or
-    /// .fba (encoded).
+    /// Write what arrived to OUT when the take ends: in the stream's own format as it came
+    /// (.fap or .bap text, .fba bytes), or converted (text encoded to .fba; a bitstream decoded
+    /// to .fap or .bap).
     #[arg(long, value_name = "OUT")]
     pub record: Option<PathBuf>,
     /// End the take after this many seconds, whatever arrives.
@@ -35,7 +37,7 @@ pub struct ListenArgs {
 /// `fbaview send` options.
 #[derive(clap::Args, Debug)]
 pub struct SendArgs {
-    /// The .fap or .bap file to stream.
+    /// The .fap, .bap or .fba file to stream (.fba over tcp:// only).
     pub file: PathBuf,
     /// Where to: udp://HOST:PORT (VREng's way: one datagram per frame, mask and values joined)
     /// or tcp://HOST:PORT (the text, two lines per frame).
@@ -121,36 +123,37 @@ fn record_format(out: &Path) -> Result<FileType, Failure> {
     }
 }
 
-/// Writes the take to `out`: its own text for the stream's format, encoded for `.fba`.
+/// Writes the take to `out`: as it came when `out` has the take's format (its text, or its
+/// bytes), converted otherwise (text encoded to `.fba`, a bitstream decoded to `.fap` / `.bap`).
 pub fn record_take(take: &live::Take, out: &Path) -> Result<(), Failure> {
     let ext = match take.format {
-        TextFormat::Bap => "bap",
+        FileType::Text(TextFormat::Bap) => "bap",
+        FileType::Fba => "fba",
         _ => "fap",
     };
-    match record_format(out)? {
-        FileType::Text(f) if f == take.format => {
-            fbaview::formats::write_atomically(out, |w| w.write_all(&take.text))?;
-            Ok(())
-        }
-        FileType::Fba => {
-            let dir = tempfile_dir()?;
-            let text = dir.join(format!("take.{ext}"));
-            std::fs::write(&text, &take.text)
-                .map_err(|e| crate::internal(anyhow::anyhow!("{}: {e}", text.display())))?;
-            let done = crate::convert(
-                std::slice::from_ref(&text),
-                out,
-                &EncodeOptions::default(),
-                None,
-            );
-            let _ = std::fs::remove_dir_all(&dir);
-            done
-        }
-        _ => Err(bad_input(format!(
+    let wanted = record_format(out)?;
+    if wanted == take.format {
+        fbaview::formats::write_atomically(out, |w| w.write_all(&take.bytes))?;
+        return Ok(());
+    }
+    if matches!(take.format, FileType::Text(_)) && wanted != FileType::Fba {
+        return Err(bad_input(format!(
             "--record {}: the take is a .{ext} stream; record it to .{ext} or .fba",
             out.display()
-        ))),
+        )));
     }
+    let dir = tempfile_dir()?;
+    let taken = dir.join(format!("take.{ext}"));
+    std::fs::write(&taken, &take.bytes)
+        .map_err(|e| crate::internal(anyhow::anyhow!("{}: {e}", taken.display())))?;
+    let done = crate::convert(
+        std::slice::from_ref(&taken),
+        out,
+        &EncodeOptions::default(),
+        None,
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+    done
 }
 
 /// A private temporary folder for a take's text on its way to the encoder.

@@ -51,6 +51,10 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
                 let _ = checks::check_live(data);
                 Ok(())
             })),
+            "live_fba" => Some(("live_fba", {
+                checks::check_live_fba(data);
+                Ok(())
+            })),
             // So is a WAV error.
             "wav" => Some((checks::WAV_NAME, {
                 let _ = checks::check_wav(data);

@@ -452,8 +452,10 @@ pub fn check_live(data: &[u8]) -> Result<(), String> {
     for take in [by_datagram.finish(), by_line.finish()] {
         let take = take.map_err(|e| e.to_string())?;
         let again = match take.format {
-            formats::TextFormat::Bap => bap::read_bap(&take.text[..], BAP_NAME),
-            _ => fap::read_fap(&take.text[..], FAP_NAME),
+            load::FileType::Text(formats::TextFormat::Bap) => {
+                bap::read_bap(&take.bytes[..], BAP_NAME)
+            }
+            _ => fap::read_fap(&take.bytes[..], FAP_NAME),
         }
         .unwrap_or_else(|e| panic!("the recorded text does not read back: {e}"));
         assert!(
@@ -463,4 +465,36 @@ pub fn check_live(data: &[u8]) -> Result<(), String> {
         );
     }
     Ok(())
+}
+
+/// The live bitstream take (`live::FbaTake`, issue #15): `data` fed in pieces of 1 to 64 bytes
+/// (the first byte picks the size) must decode exactly as the whole of it does.
+pub fn check_live_fba(data: &[u8]) {
+    use fbaview::live::{FbaTake, TakeSoFar};
+    let Some((&first, rest)) = data.split_first() else {
+        return;
+    };
+    let step = usize::from(first % 64) + 1;
+    let mut take = FbaTake::new("tcp://fuzz", Default::default());
+    for piece in rest.chunks(step) {
+        take.bytes(piece);
+        let _ = take.snapshot();
+    }
+    let whole = codec::decode(rest, Default::default());
+    match take.finish() {
+        Ok(t) => {
+            assert!(
+                t.animation.value.face == whole.animation.face,
+                "face differs"
+            );
+            assert!(
+                t.animation.value.body == whole.animation.body,
+                "body differs"
+            );
+        }
+        Err(_) => assert!(
+            whole.planes.is_empty(),
+            "a take without frames, a stream with some"
+        ),
+    }
 }

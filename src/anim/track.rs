@@ -440,6 +440,11 @@ impl TrackBuilder {
 }
 
 impl Track {
+    /// Changes the frame rate (a stream decoder learns it after its first records).
+    pub(crate) fn set_fps(&mut self, fps: f64) {
+        self.fps = fps;
+    }
+
     /// A track of `records` over `masks` and `values`, with its checkpoints computed.
     fn with_checkpoints(
         kind: TrackKind,

@@ -527,54 +527,245 @@ fn check_high_level(
 /// Decodes an FBA elementary stream. Never fails as a whole: the result holds every plane
 /// decoded before an error, and the error itself.
 pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
-    let mut d = Decoder {
-        r: BitReader::new(data),
-        aa: ArithDecoder::new(),
-        opts,
-        fap_groups: PartKind::Fap.groups(),
-        bap_groups: PartKind::Bap.groups(),
-        face: PartState::new(PartKind::Fap),
-        high: HighLevelState::default(),
-        body: PartState::new(PartKind::Bap),
-        face_layout: Layout::default(),
-        body_layout: Layout::default(),
-        plane: 0,
-        plane_start: 0,
-    };
-    let mut planes: Vec<PlaneInfo> = Vec::new();
-    let mut face: Option<TrackBuilder> = None;
-    let mut body: Option<TrackBuilder> = None;
-    let mut fps: Option<f64> = None;
-    let mut warnings = Vec::new();
-    let mut values = Vec::with_capacity(300);
-    let error = (|| -> Res<()> {
-        // Find the fba_object start code (VOS / VO headers before it are skipped).
+    let mut s = StreamDecoder::new(opts);
+    s.feed(data, true);
+    s.finish(data.len())
+}
+
+/// What a [`Decoder`] keeps between planes, without its reader: a [`StreamDecoder`] holds it
+/// while it waits for more bytes.
+struct PlaneState {
+    aa: ArithDecoder,
+    opts: DecodeOptions,
+    fap_groups: Vec<Vec<usize>>,
+    bap_groups: Vec<Vec<usize>>,
+    face: PartState,
+    high: HighLevelState,
+    body: PartState,
+    face_layout: Layout,
+    body_layout: Layout,
+}
+
+/// What a plane changes in the decoder's state (restored when a plane is cut short by the end
+/// of the bytes received so far, to be decoded again when more have come).
+type Saved = (PartState, HighLevelState, PartState, Layout, Layout);
+
+/// An FBA stream decoded as its bytes arrive (issue #15): [`StreamDecoder::feed`] is given
+/// everything received so far and decodes the planes that lie whole in it; a plane cut short by
+/// the end of the bytes is taken again from its start on the next call. [`decode`] is the same
+/// code fed a whole file once, so a stream and its recording decode alike.
+pub struct StreamDecoder {
+    state: Option<PlaneState>,
+    /// The fba_object start code has been read.
+    started: bool,
+    /// Bit offset of the next plane (or of the start-code search).
+    pos: u64,
+    /// The object ended (an end code or another start code), or an error stopped it.
+    done: bool,
+    planes: Vec<PlaneInfo>,
+    face: Option<TrackBuilder>,
+    body: Option<TrackBuilder>,
+    fps: Option<f64>,
+    warnings: Vec<String>,
+    values: Vec<f32>,
+    next_frame: u64,
+    next_time: f64,
+    error: Option<Error>,
+}
+
+/// Why [`StreamDecoder::run`] stopped.
+enum Flow {
+    /// The object ended.
+    Ended,
+    /// The bytes so far end inside a plane (or before the start code): more are needed.
+    NeedMore,
+}
+
+impl StreamDecoder {
+    /// A decoder waiting for the stream's first bytes.
+    pub fn new(opts: DecodeOptions) -> StreamDecoder {
+        StreamDecoder {
+            state: Some(PlaneState {
+                aa: ArithDecoder::new(),
+                opts,
+                fap_groups: PartKind::Fap.groups(),
+                bap_groups: PartKind::Bap.groups(),
+                face: PartState::new(PartKind::Fap),
+                high: HighLevelState::default(),
+                body: PartState::new(PartKind::Bap),
+                face_layout: Layout::default(),
+                body_layout: Layout::default(),
+            }),
+            started: false,
+            pos: 0,
+            done: false,
+            planes: Vec::new(),
+            face: None,
+            body: None,
+            fps: None,
+            warnings: Vec::new(),
+            values: Vec::with_capacity(300),
+            next_frame: 0,
+            next_time: 0.0,
+            error: None,
+        }
+    }
+
+    /// Decodes what `data` (the stream from its first byte, as received so far) holds beyond
+    /// the planes decoded already; `complete` when no more bytes will come (a plane cut short
+    /// is then an error, as in a file). Returns the planes added.
+    pub fn feed(&mut self, data: &[u8], complete: bool) -> usize {
+        if self.done {
+            return 0;
+        }
+        let before = self.planes.len();
+        let state = self
+            .state
+            .take()
+            .expect("the state is put back after every feed");
+        let mut d = Decoder {
+            r: BitReader::new(data),
+            aa: state.aa,
+            opts: state.opts,
+            fap_groups: state.fap_groups,
+            bap_groups: state.bap_groups,
+            face: state.face,
+            high: state.high,
+            body: state.body,
+            face_layout: state.face_layout,
+            body_layout: state.body_layout,
+            plane: self.planes.len(),
+            plane_start: self.pos,
+        };
+        d.r.seek(self.pos);
+        match self.run(&mut d, complete) {
+            Ok(Flow::Ended) => self.done = true,
+            Ok(Flow::NeedMore) => {}
+            Err(e) => {
+                self.error = Some(e);
+                self.done = true;
+            }
+        }
+        self.state = Some(PlaneState {
+            aa: d.aa,
+            opts: d.opts,
+            fap_groups: d.fap_groups,
+            bap_groups: d.bap_groups,
+            face: d.face,
+            high: d.high,
+            body: d.body,
+            face_layout: d.face_layout,
+            body_layout: d.body_layout,
+        });
+        self.planes.len() - before
+    }
+
+    /// The object ended, or an error stopped it: nothing more will be decoded.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The error that stopped decoding, if one did.
+    pub fn error(&self) -> Option<&Error> {
+        self.error.as_ref()
+    }
+
+    /// Planes decoded so far.
+    pub fn planes(&self) -> &[PlaneInfo] {
+        &self.planes
+    }
+
+    /// The animation of the planes decoded so far (the decoder goes on).
+    pub fn snapshot(&self) -> Animation {
+        let rate = self.fps.unwrap_or(DEFAULT_FRAME_RATE);
+        let track = |b: &Option<TrackBuilder>| {
+            b.as_ref().map(|b| {
+                let mut t = b.snapshot();
+                t.set_fps(rate);
+                t
+            })
+        };
+        Animation {
+            name: String::new(),
+            face: track(&self.face),
+            body: track(&self.body),
+        }
+    }
+
+    /// Everything decoded, as [`decode`] gives it; `bytes` is the stream's length.
+    pub fn finish(self, bytes: usize) -> Decoded {
+        // A track's rate is the stream's (the first one sent), also for records made before it.
+        let rate = self.fps.unwrap_or(DEFAULT_FRAME_RATE);
+        let finish = |b: Option<TrackBuilder>| {
+            b.map(|mut b| {
+                b.set_fps(rate);
+                b.finish()
+            })
+        };
+        Decoded {
+            animation: Animation {
+                name: String::new(),
+                face: finish(self.face),
+                body: finish(self.body),
+            },
+            planes: self.planes,
+            frame_rate: self.fps,
+            bytes,
+            error: self.error,
+            warnings: self.warnings,
+        }
+    }
+
+    /// Finds the fba_object start code (VOS / VO headers before it are skipped).
+    fn start(&mut self, d: &mut Decoder<'_>, complete: bool) -> Res<Option<Flow>> {
         loop {
+            let at = d.r.pos();
             match d.r.find_start_code() {
                 Some(bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD) => {
                     d.r.read_bits(32);
-                    break;
+                    self.started = true;
+                    self.pos = d.r.pos();
+                    return Ok(None);
                 }
                 Some(_) => {
                     d.r.read_bits(32);
                 }
-                None => return Err(d.err_at(0, ErrorKind::NoStartCode)),
+                None if complete => return Err(d.err_at(0, ErrorKind::NoStartCode)),
+                None => {
+                    // Look again from here when more bytes have come (a start code may be cut).
+                    self.pos = at.max(d.r.len_bits().saturating_sub(24) / 8 * 8);
+                    return Ok(Some(Flow::NeedMore));
+                }
             }
         }
-        let mut next_frame: u64 = 0;
-        let mut next_time = 0.0f64;
+    }
+
+    fn run(&mut self, d: &mut Decoder<'_>, complete: bool) -> Res<Flow> {
+        if !self.started
+            && let Some(flow) = self.start(d, complete)?
+        {
+            return Ok(flow);
+        }
         loop {
             // End of the object: end of data, or a start code other than a plane start code
             // (a new fba_object start code continues the stream).
             if d.r.at_end() {
-                warnings.push(format!(
+                if !complete {
+                    return Ok(Flow::NeedMore);
+                }
+                self.warnings.push(format!(
                     "the stream ends after plane {} without an end code (00 00 01 B1); it may be \
                      truncated",
-                    planes.len().saturating_sub(1)
+                    self.planes.len().saturating_sub(1)
                 ));
-                return Ok(());
+                return Ok(Flow::Ended);
             }
-            if let Some(code) = d.r.nextbits_bytealigned_32()
+            let code = d.r.nextbits_bytealigned_32();
+            if code.is_none() && !complete {
+                // Fewer than 32 bits after the boundary: a start code may be arriving.
+                return Ok(Flow::NeedMore);
+            }
+            if let Some(code) = code
                 && code >> 8 == 1
             {
                 match code {
@@ -585,131 +776,249 @@ pub fn decode(data: &[u8], opts: DecodeOptions) -> Decoded {
                     bits::FBA_OBJECT_START_CODE | bits::FBA_OBJECT_START_CODE_OLD => {
                         d.r.next_start_code();
                         d.r.read_bits(32);
+                        self.pos = d.r.pos();
                         continue;
                     }
-                    bits::VISUAL_OBJECT_SEQUENCE_END_CODE => return Ok(()),
+                    bits::VISUAL_OBJECT_SEQUENCE_END_CODE => return Ok(Flow::Ended),
                     other => {
-                        warnings.push(format!(
+                        self.warnings.push(format!(
                             "the object ends after plane {} at start code {other:#010x}, not at \
                              the end code 0x000001b1; what follows is not read",
-                            planes.len().saturating_sub(1)
+                            self.planes.len().saturating_sub(1)
                         ));
-                        return Ok(());
+                        return Ok(Flow::Ended);
                     }
                 }
             }
-            d.plane = planes.len();
-            d.plane_start = d.r.pos();
-            d.r.clear_past_end();
-            let is_intra = d.flag()?;
-            let mask = d.bits(2)? as u8;
-            let (rate, tc, skip) = d.temporal_header(is_intra)?;
-            if mask & 1 != 0 {
-                d.face_part(is_intra)?;
-            }
-            if mask & 2 != 0 {
-                d.body_part(is_intra)?;
-            }
-            // A plane whose decoding read past the end of the data (even in an arithmetic
-            // run's look-ahead) may have decoded the missing bits as zeros: it is not kept.
-            // Complete streams end with stuffing and an end code, so this only hits truncation.
-            if d.r.read_past_end() {
-                return Err(d.err_at(d.r.len_bits(), ErrorKind::Truncated));
-            }
-            // The plane is complete: record it.
-            if let Some(r) = rate.filter(|r| {
-                let usable = r.fps() > 0.0;
-                if !usable {
-                    warnings.push(format!(
-                        "plane {}: frame rate 0 sent (frame_rate and seconds both 0); ignored",
-                        d.plane
-                    ));
+            let saved: Saved = (
+                d.face.clone(),
+                d.high.clone(),
+                d.body.clone(),
+                d.face_layout.clone(),
+                d.body_layout.clone(),
+            );
+            match self.plane(d) {
+                // (Zeros read past the end can also look like a bad value: any error of a plane
+                // that read past the bytes so far waits for more.)
+                Err(e) if !complete && (e.kind == ErrorKind::Truncated || d.r.read_past_end()) => {
+                    // Cut short by the bytes so far: from the plane's start next time.
+                    (d.face, d.high, d.body, d.face_layout, d.body_layout) = saved;
+                    return Ok(Flow::NeedMore);
                 }
-                usable
-            }) {
-                let f = r.fps();
-                match fps {
-                    None => fps = Some(f),
-                    Some(prev) if (prev - f).abs() > 1e-9 => warnings.push(format!(
-                        "plane {}: frame rate changes from {prev} to {f}; the track keeps {prev}",
-                        d.plane
-                    )),
-                    _ => {}
-                }
+                Err(e) => return Err(e),
+                Ok(()) => self.pos = d.r.pos(),
             }
-            let rate_now = fps.unwrap_or(DEFAULT_FRAME_RATE);
-            let time = match tc {
-                Some(t) => {
-                    f64::from(t.hours) * 3600.0 + f64::from(t.minutes) * 60.0 + f64::from(t.seconds)
-                }
-                None => next_time,
-            };
-            let number = u32::try_from(next_frame).map_err(|_| d.err(ErrorKind::TooManyFrames))?;
-            let track_fps = rate_now;
-            if mask & 1 != 0 {
-                let m = d.face_record(&mut values);
-                face.get_or_insert_with(|| TrackBuilder::new(TrackKind::Face, track_fps))
-                    .push(number, m, &values)
-                    .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
-            }
-            if mask & 2 != 0 {
-                let m = d.body_record(&mut values);
-                body.get_or_insert_with(|| TrackBuilder::new(TrackKind::Body, track_fps))
-                    .push(number, m, &values)
-                    .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
-            }
-            planes.push(PlaneInfo {
-                index: d.plane,
-                bit_offset: d.plane_start,
-                bits: d.r.pos() - d.plane_start,
-                is_intra,
-                fba_object_mask: mask,
-                frame_number: number,
-                time_s: time,
-                frame_rate: rate,
-                time_code: tc,
-                skip_frames: skip,
-                fap_quant: (mask & 1 != 0).then_some(d.face.quant),
-                bap_quant: (mask & 2 != 0).then_some(d.body.quant),
-                coding_type: 0,
-            });
-            if planes.len() == RESERVE_AFTER {
-                let (face_values, body_values) = (
-                    TrackKind::Face.values_for(&d.face_layout.mask),
-                    TrackKind::Body.values_for(&d.body_layout.mask),
-                );
-                let left = d.r.len_bits().saturating_sub(d.r.pos());
-                for (track, values) in [(&mut face, face_values), (&mut body, body_values)] {
-                    if let Some(b) = track {
-                        reserve(b, &planes, left, values);
-                    }
-                }
-            }
-            // The current plane's skip count pushes back the next plane (§2.2, as the
-            // reference-derived decoder does).
-            next_frame = next_frame + skip + 1;
-            next_time = time + (skip as f64 + 1.0) / rate_now;
         }
-    })()
-    .err();
-    // A track's rate is the stream's (the first one sent), also for records made before it.
-    let rate = fps.unwrap_or(DEFAULT_FRAME_RATE);
-    let finish = |b: Option<TrackBuilder>| {
-        b.map(|mut b| {
-            b.set_fps(rate);
-            b.finish()
-        })
-    };
-    Decoded {
-        animation: Animation {
-            name: String::new(),
-            face: finish(face),
-            body: finish(body),
-        },
-        planes,
-        frame_rate: fps,
-        bytes: data.len(),
-        error,
-        warnings,
+    }
+
+    /// One plane: header, parts, record.
+    fn plane(&mut self, d: &mut Decoder<'_>) -> Res<()> {
+        d.plane = self.planes.len();
+        d.plane_start = self.pos;
+        d.r.clear_past_end();
+        let is_intra = d.flag()?;
+        let mask = d.bits(2)? as u8;
+        let (rate, tc, skip) = d.temporal_header(is_intra)?;
+        if mask & 1 != 0 {
+            d.face_part(is_intra)?;
+        }
+        if mask & 2 != 0 {
+            d.body_part(is_intra)?;
+        }
+        // A plane whose decoding read past the end of the data (even in an arithmetic run's
+        // look-ahead) may have decoded the missing bits as zeros: it is not kept. Complete
+        // streams end with stuffing and an end code, so this only hits truncation.
+        if d.r.read_past_end() {
+            return Err(d.err_at(d.r.len_bits(), ErrorKind::Truncated));
+        }
+        self.record(d, is_intra, mask, rate, tc, skip)
+    }
+
+    /// Records a complete plane: its frame in the tracks, its facts in the plane list.
+    fn record(
+        &mut self,
+        d: &mut Decoder<'_>,
+        is_intra: bool,
+        mask: u8,
+        rate: Option<FrameRate>,
+        tc: Option<TimeCode>,
+        skip: u64,
+    ) -> Res<()> {
+        if let Some(r) = rate.filter(|r| {
+            let usable = r.fps() > 0.0;
+            if !usable {
+                self.warnings.push(format!(
+                    "plane {}: frame rate 0 sent (frame_rate and seconds both 0); ignored",
+                    d.plane
+                ));
+            }
+            usable
+        }) {
+            let f = r.fps();
+            match self.fps {
+                None => self.fps = Some(f),
+                Some(prev) if (prev - f).abs() > 1e-9 => self.warnings.push(format!(
+                    "plane {}: frame rate changes from {prev} to {f}; the track keeps {prev}",
+                    d.plane
+                )),
+                _ => {}
+            }
+        }
+        let rate_now = self.fps.unwrap_or(DEFAULT_FRAME_RATE);
+        let time = match tc {
+            Some(t) => {
+                f64::from(t.hours) * 3600.0 + f64::from(t.minutes) * 60.0 + f64::from(t.seconds)
+            }
+            None => self.next_time,
+        };
+        let number = u32::try_from(self.next_frame).map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+        if mask & 1 != 0 {
+            let m = d.face_record(&mut self.values);
+            self.face
+                .get_or_insert_with(|| TrackBuilder::new(TrackKind::Face, rate_now))
+                .push(number, m, &self.values)
+                .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+        }
+        if mask & 2 != 0 {
+            let m = d.body_record(&mut self.values);
+            self.body
+                .get_or_insert_with(|| TrackBuilder::new(TrackKind::Body, rate_now))
+                .push(number, m, &self.values)
+                .map_err(|_| d.err(ErrorKind::TooManyFrames))?;
+        }
+        self.planes.push(PlaneInfo {
+            index: d.plane,
+            bit_offset: d.plane_start,
+            bits: d.r.pos() - d.plane_start,
+            is_intra,
+            fba_object_mask: mask,
+            frame_number: number,
+            time_s: time,
+            frame_rate: rate,
+            time_code: tc,
+            skip_frames: skip,
+            fap_quant: (mask & 1 != 0).then_some(d.face.quant),
+            bap_quant: (mask & 2 != 0).then_some(d.body.quant),
+            coding_type: 0,
+        });
+        if self.planes.len() == RESERVE_AFTER {
+            let (face_values, body_values) = (
+                TrackKind::Face.values_for(&d.face_layout.mask),
+                TrackKind::Body.values_for(&d.body_layout.mask),
+            );
+            let left = d.r.len_bits().saturating_sub(d.r.pos());
+            for (track, values) in [(&mut self.face, face_values), (&mut self.body, body_values)] {
+                if let Some(b) = track {
+                    reserve(b, &self.planes, left, values);
+                }
+            }
+        }
+        // The current plane's skip count pushes back the next plane (§2.2, as the
+        // reference-derived decoder does).
+        self.next_frame = self.next_frame + skip + 1;
+        self.next_time = time + (skip as f64 + 1.0) / rate_now;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Streams to feed: the demo (face and body), and the text samples encoded by our encoder.
+    fn streams() -> Vec<(String, Vec<u8>)> {
+        let mut out = vec![("demo.fba".to_string(), crate::demo::FBA.to_vec())];
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../shared/samples");
+        for name in ["xface_anger.fap", "hi.bap", "greta_cpp_bari21_1.fap"] {
+            let text = std::fs::read(format!("{dir}/{name}")).unwrap();
+            let anim = if name.ends_with(".fap") {
+                crate::formats::fap::read_fap(&text[..], name)
+            } else {
+                crate::formats::bap::read_bap(&text[..], name)
+            }
+            .unwrap()
+            .value;
+            let report = super::super::encode(&anim, &Default::default()).unwrap();
+            out.push((name.to_string(), report.bytes));
+        }
+        out
+    }
+
+    fn same(a: &Decoded, b: &Decoded, what: &str) {
+        assert_eq!(a.planes, b.planes, "{what}: planes");
+        assert!(a.animation == b.animation, "{what}: animation");
+        assert_eq!(a.error, b.error, "{what}: error");
+        assert_eq!(a.warnings, b.warnings, "{what}: warnings");
+        assert_eq!(a.frame_rate, b.frame_rate, "{what}: frame rate");
+    }
+
+    #[test]
+    fn a_stream_fed_as_it_arrives_decodes_as_the_whole_file() {
+        for (name, bytes) in streams() {
+            let whole = decode(&bytes, DecodeOptions::default());
+            assert!(whole.error.is_none(), "{name}: {:?}", whole.error);
+            for step in [1usize, 7, 64, 1000] {
+                let mut s = StreamDecoder::new(DecodeOptions::default());
+                let mut n = 0;
+                while n < bytes.len() {
+                    n = (n + step).min(bytes.len());
+                    s.feed(&bytes[..n], false);
+                    // Each plane comes out as soon as its bits (and the arithmetic decoder's
+                    // look-ahead past them) have arrived.
+                    let arrived = whole
+                        .planes
+                        .iter()
+                        .filter(|p| p.bit_offset + p.bits + 64 <= 8 * n as u64)
+                        .count();
+                    assert!(
+                        s.planes().len() >= arrived,
+                        "{name}, step {step}, {n} bytes: {} planes out, {arrived} arrived",
+                        s.planes().len()
+                    );
+                    assert!(s.planes().len() <= whole.planes.len());
+                    // The frames so far are the file's first frames.
+                    let k = s.planes().len();
+                    assert_eq!(s.planes(), &whole.planes[..k], "{name}, step {step}");
+                }
+                s.feed(&bytes, true);
+                assert!(s.is_done());
+                same(
+                    &s.finish(bytes.len()),
+                    &whole,
+                    &format!("{name}, step {step}"),
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_broken_or_cut_stream_fed_as_it_arrives_stops_where_the_file_decoder_stops() {
+        let (_, bytes) = streams().remove(1);
+        let mut broken = bytes.clone();
+        let at = broken.len() / 2;
+        broken[at] ^= 0xA5;
+        let cut = bytes[..bytes.len() * 2 / 3].to_vec();
+        for (what, b) in [("broken", broken), ("cut", cut)] {
+            let whole = decode(&b, DecodeOptions::default());
+            let mut s = StreamDecoder::new(DecodeOptions::default());
+            for n in (0..=b.len()).step_by(13) {
+                s.feed(&b[..n], false);
+            }
+            s.feed(&b, true);
+            same(&s.finish(b.len()), &whole, what);
+        }
+        // The snapshot of a stream being fed is the decoded frames so far.
+        let mut s = StreamDecoder::new(DecodeOptions::default());
+        s.feed(&bytes[..bytes.len() / 2], false);
+        let snap = s.snapshot();
+        let face = snap.face.expect("face frames so far");
+        assert_eq!(face.len(), s.planes().len());
+        let whole = decode(&bytes, DecodeOptions::default())
+            .animation
+            .face
+            .unwrap();
+        for i in [0, face.len() / 2, face.len() - 1] {
+            assert_eq!(face.state_at(i).slots, whole.state_at(i).slots, "frame {i}");
+        }
     }
 }

@@ -6,6 +6,7 @@
 //!   reader as files ([`crate::formats::stream`]): frames placed by their numbers, late ones
 //!   dropped and counted, gaps counted as lost, bad lines counted per kind, the text kept for
 //!   recording;
+//! - [`fba_take`]: one take of an `.fba` bitstream over TCP, decoded as its bytes arrive;
 //! - [`receive`]: the UDP and TCP receivers (`fbaview listen`);
 //! - [`send`]: the sender (`fbaview send`), paced at the file's frame rate.
 //!
@@ -15,14 +16,16 @@
 //! the end of a TCP stream, ends the take. Nothing here knows about rendering.
 
 pub mod endpoint;
+pub mod fba_take;
 pub mod receive;
 pub mod send;
 pub mod take;
 
 pub use endpoint::Endpoint;
+pub use fba_take::FbaTake;
 pub use receive::{ListenOptions, listen};
 pub use send::{SendOptions, send};
-pub use take::{Take, TakeStatus, TextTake};
+pub use take::{Take, TakeSoFar, TakeStatus, TextTake};
 
 /// What can go wrong with a live stream (the take's own bad lines are counted, not errors).
 #[derive(Debug, thiserror::Error)]

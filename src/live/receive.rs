@@ -3,11 +3,12 @@
 //! goes. Sockets poll with a short timeout, so a silent sender never stalls the duration or the
 //! status reports.
 
-use std::io::{BufRead, BufReader, ErrorKind};
+use std::io::{ErrorKind, Read};
 use std::net::{SocketAddr, TcpListener, UdpSocket};
 use std::time::{Duration, Instant};
 
-use super::take::{LineOutcome, Take, TextTake};
+use super::fba_take::FbaTake;
+use super::take::{LineOutcome, Take, TakeSoFar, TextTake};
 use super::{Endpoint, LiveError};
 use crate::formats::lex::MAX_LINE_LEN;
 
@@ -44,9 +45,9 @@ pub enum Report<'a> {
     Bound(SocketAddr),
     /// A TCP sender connected from this address.
     Connected(SocketAddr),
-    /// The take so far (its counters, [`TextTake::status`], and frames, [`TextTake::snapshot`]),
-    /// every [`ListenOptions::status_every`] and when it ends.
-    Status(&'a TextTake),
+    /// The take so far (its counters, [`TakeSoFar::status`], and frames,
+    /// [`TakeSoFar::snapshot`]), every [`ListenOptions::status_every`] and when it ends.
+    Status(&'a dyn TakeSoFar),
     /// The first line of a kind the take refused (later ones are only counted).
     Bad(&'a str),
 }
@@ -128,52 +129,122 @@ pub fn listen(
                     .set_nonblocking(false)
                     .and_then(|()| stream.set_read_timeout(Some(POLL)))
                     .map_err(io(endpoint.to_string()))?;
-                let mut reader = BufReader::with_capacity(1 << 16, stream);
-                let mut line = Vec::with_capacity(4096);
-                // Inside a line longer than the readers take: its bytes are dropped.
-                let mut skipping = false;
-                while !clock.tick(&take, &mut report) {
-                    match reader.read_until(b'\n', &mut line) {
-                        Ok(0) => {
-                            // The end of the stream; a last line without its newline counts.
-                            if !line.is_empty() {
-                                let outcome = take.line(strip_newline(&line));
-                                tell(&[outcome], &mut report);
-                            }
-                            break;
-                        }
-                        Ok(_) if line.ends_with(b"\n") => {
-                            if !std::mem::take(&mut skipping) {
-                                let outcome = take.line(strip_newline(&line));
-                                tell(&[outcome], &mut report);
-                            }
-                            line.clear();
-                        }
-                        // A timeout leaves the bytes read so far in `line`; read on.
-                        Ok(_) => {}
-                        Err(e) if is_timeout(&e) => {}
-                        Err(e) => {
-                            return Err(LiveError::Io {
-                                what: format!("{endpoint}: receiving"),
-                                source: e,
-                            });
-                        }
+                if let Some(mut fba) =
+                    receive_tcp(stream, endpoint, &mut take, &mut clock, &mut report)?
+                {
+                    if let Some(message) = fba.end() {
+                        report(Report::Bad(&message));
                     }
-                    if line.len() > MAX_LINE_LEN && !skipping {
-                        // A runaway line: refused, and skipped up to its newline.
-                        let outcome = take.refuse_overlong(MAX_LINE_LEN);
-                        tell(&[outcome], &mut report);
-                        skipping = true;
-                    }
-                    if skipping {
-                        line.clear();
-                    }
+                    report(Report::Status(&fba));
+                    return fba.finish();
                 }
             }
         }
     }
     report(Report::Status(&take));
     take.finish()
+}
+
+/// Receives a TCP stream: `.fap` / `.bap` text into `take`, line by line, or, when its first
+/// bytes are a start code prefix (`00 00 01`, fba-bitstream.md §1), an `.fba` bitstream into the
+/// [`FbaTake`] returned.
+fn receive_tcp(
+    mut stream: std::net::TcpStream,
+    endpoint: &Endpoint,
+    take: &mut TextTake,
+    clock: &mut Clock,
+    report: &mut impl FnMut(Report<'_>),
+) -> Result<Option<FbaTake>, LiveError> {
+    let mut buf = vec![0u8; 1 << 16];
+    let mut fba: Option<FbaTake> = None;
+    let mut head: Vec<u8> = Vec::new();
+    let mut decided = false;
+    // The text of a line not ended yet; inside a line longer than the readers take, its bytes
+    // are dropped up to its newline.
+    let mut line: Vec<u8> = Vec::with_capacity(4096);
+    let mut skipping = false;
+    loop {
+        let so_far: &dyn TakeSoFar = match &fba {
+            Some(f) => f,
+            None => &*take,
+        };
+        if clock.tick(so_far, report) {
+            break;
+        }
+        let n = match stream.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if is_timeout(&e) => continue,
+            Err(e) => {
+                return Err(LiveError::Io {
+                    what: format!("{endpoint}: receiving"),
+                    source: e,
+                });
+            }
+        };
+        let chunk = &buf[..n];
+        if !decided {
+            // Told apart by the first three bytes.
+            head.extend_from_slice(chunk);
+            if head.len() < 3 {
+                continue;
+            }
+            decided = true;
+            if head.starts_with(&[0, 0, 1]) {
+                fba = Some(FbaTake::new(&endpoint.to_string(), Default::default()));
+            }
+            let start = std::mem::take(&mut head);
+            feed(&start, &mut fba, take, &mut line, &mut skipping, report);
+            continue;
+        }
+        feed(chunk, &mut fba, take, &mut line, &mut skipping, report);
+    }
+    if !decided {
+        // A stream of fewer than three bytes: text.
+        let start = std::mem::take(&mut head);
+        feed(&start, &mut fba, take, &mut line, &mut skipping, report);
+    }
+    if fba.is_none() && !line.is_empty() && !skipping {
+        // The end of the stream; a last line without its newline counts.
+        let outcome = take.line(strip_newline(&line));
+        tell(&[outcome], report);
+    }
+    Ok(fba)
+}
+
+/// Bytes of a TCP stream to the take they belong to.
+fn feed(
+    bytes: &[u8],
+    fba: &mut Option<FbaTake>,
+    take: &mut TextTake,
+    line: &mut Vec<u8>,
+    skipping: &mut bool,
+    report: &mut impl FnMut(Report<'_>),
+) {
+    if let Some(f) = fba {
+        if let Some(message) = f.bytes(bytes) {
+            report(Report::Bad(&message));
+        }
+        return;
+    }
+    for piece in bytes.split_inclusive(|&b| b == b'\n') {
+        if !*skipping {
+            line.extend_from_slice(piece);
+        }
+        if piece.ends_with(b"\n") {
+            if !std::mem::take(skipping) {
+                let outcome = take.line(strip_newline(line));
+                tell(&[outcome], report);
+            }
+            line.clear();
+        } else if line.len() > MAX_LINE_LEN && !*skipping {
+            // A runaway line: refused, and skipped up to its newline.
+            let outcome = take.refuse_overlong(MAX_LINE_LEN);
+            tell(&[outcome], report);
+            *skipping = true;
+            line.clear();
+        }
+    }
 }
 
 /// The take's clock: reports the status when due and says when the duration is over.
@@ -185,7 +256,7 @@ struct Clock {
 }
 
 impl Clock {
-    fn tick(&mut self, take: &TextTake, report: &mut impl FnMut(Report<'_>)) -> bool {
+    fn tick(&mut self, take: &dyn TakeSoFar, report: &mut impl FnMut(Report<'_>)) -> bool {
         let now = Instant::now();
         if now >= self.next_status {
             report(Report::Status(take));

@@ -1,5 +1,6 @@
-//! The sender (`fbaview send`, issue #15): a `.fap` or `.bap` file streamed at its frame rate, as
-//! a producer streams it. Over UDP as VREng's `vaps` server sends (philippedax/vreng
+//! The sender (`fbaview send`, issue #15): a `.fap`, `.bap` or `.fba` file streamed at its frame
+//! rate, as a producer streams it. An `.fba` goes over TCP, each plane's bytes when its time
+//! comes. Over UDP as VREng's `vaps` server sends (philippedax/vreng
 //! `src/servers/vaps/vaps.cpp`: the header line in one datagram, then one datagram per frame
 //! with the mask line and the value line joined by a space, then an empty datagram); over TCP
 //! as the file's text, a frame's two lines at a time, then the end of the stream.
@@ -63,6 +64,95 @@ pub struct Sent {
 
 /// Sends `file` (`.fap` or `.bap`) to `to`; `progress` hears the frames sent so far.
 pub fn send(
+    file: &Path,
+    to: &Endpoint,
+    options: &SendOptions,
+    progress: impl FnMut(u64),
+) -> Result<Sent, LiveError> {
+    if crate::load::FileType::from_path(file) == Some(crate::load::FileType::Fba) {
+        return send_fba(file, to, options, progress);
+    }
+    send_text(file, to, options, progress)
+}
+
+/// An `.fba` file over TCP: its bytes, each plane's as far as its last bit when its time comes
+/// (fba-bitstream.md §2: planes are bit-packed, so a plane's last byte is also the next one's
+/// first).
+fn send_fba(
+    file: &Path,
+    to: &Endpoint,
+    options: &SendOptions,
+    mut progress: impl FnMut(u64),
+) -> Result<Sent, LiveError> {
+    let name = file.display().to_string();
+    let Endpoint::Tcp(_) = to else {
+        return Err(LiveError::Url {
+            url: to.to_string(),
+            why: ".fba streams go over tcp:// (a bitstream has no datagram boundaries)".into(),
+        });
+    };
+    if options.passes > 1 {
+        return Err(LiveError::Url {
+            url: name,
+            why: "an .fba stream is sent once (--passes applies to text)".into(),
+        });
+    }
+    let bytes = std::fs::read(file).map_err(|source| LiveError::Io {
+        what: name.clone(),
+        source,
+    })?;
+    let decoded = crate::codec::decode(&bytes, Default::default());
+    if let Some(e) = decoded.error {
+        return Err(LiveError::Url {
+            url: name,
+            why: format!("not sent: {e}"),
+        });
+    }
+    let fps = decoded
+        .frame_rate
+        .unwrap_or(crate::codec::decode::DEFAULT_FRAME_RATE);
+    let interval = (options.rate > 0.0).then(|| 1.0 / (fps * options.rate));
+    let mut stream =
+        connect(to.resolve()?, options.connect_for).map_err(|source| LiveError::Io {
+            what: format!("{to}: cannot connect"),
+            source,
+        })?;
+    stream.set_nodelay(true).ok();
+    let mut sent = Sent {
+        frames: 0,
+        bytes: 0,
+    };
+    let start = Instant::now();
+    let mut put = |end: usize, sent: &mut Sent| -> Result<(), LiveError> {
+        let from = sent.bytes as usize;
+        if end > from {
+            stream
+                .write_all(&bytes[from..end])
+                .map_err(|source| LiveError::Io {
+                    what: format!("{to}: sending"),
+                    source,
+                })?;
+            sent.bytes = end as u64;
+        }
+        Ok(())
+    };
+    for p in &decoded.planes {
+        if let Some(dt) = interval {
+            let due = start + Duration::from_secs_f64(sent.frames as f64 * dt);
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+        }
+        put((p.bit_offset + p.bits).div_ceil(8) as usize, &mut sent)?;
+        sent.frames += 1;
+        progress(sent.frames);
+    }
+    put(bytes.len(), &mut sent)?;
+    Ok(sent)
+}
+
+/// A `.fap` or `.bap` file as text.
+fn send_text(
     file: &Path,
     to: &Endpoint,
     options: &SendOptions,
@@ -179,7 +269,7 @@ impl Script {
             _ => {
                 return Err(LiveError::Url {
                     url: name,
-                    why: "only .fap and .bap files can be sent (as text)".into(),
+                    why: "only .fap, .bap and .fba files can be sent".into(),
                 });
             }
         };

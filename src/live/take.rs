@@ -15,6 +15,7 @@ use crate::anim::Animation;
 use crate::formats::lex::{self, Line};
 use crate::formats::stream::{self, LineShape, TextStream, line_shape};
 use crate::formats::{Loaded, TextFormat};
+use crate::load::FileType;
 
 use super::LiveError;
 
@@ -57,18 +58,27 @@ impl TakeStatus {
     }
 }
 
-/// A take that ended: the animation, the text it was read from (a `.fap` / `.bap` file's worth:
-/// the header and two lines per frame taken) and the counters.
+/// A take that ended: what it was (`.fap` / `.bap` text, or an `.fba` bitstream), the
+/// animation, the take as a file of that format, and the counters.
 #[derive(Debug)]
 pub struct Take {
-    /// `Fap` or `Bap`.
-    pub format: TextFormat,
-    /// What was taken, as [`crate::formats::fap::read_fap`] reads [`Take::text`].
+    /// `Text(Fap)`, `Text(Bap)` or `Fba`.
+    pub format: FileType,
+    /// What was taken, as the file readers read [`Take::bytes`].
     pub animation: Loaded<Animation>,
-    /// The frames taken, as text.
-    pub text: Vec<u8>,
+    /// The take as a file: for text the header, the comments and two lines per frame taken;
+    /// for a bitstream the bytes as they came.
+    pub bytes: Vec<u8>,
     /// The counters.
     pub status: TakeStatus,
+}
+
+/// A take while it runs, whatever arrives: what the receivers report and the viewer shows.
+pub trait TakeSoFar {
+    /// The counters so far.
+    fn status(&self) -> &TakeStatus;
+    /// The animation of the frames taken so far (`None` before the first).
+    fn snapshot(&self) -> Option<Loaded<Animation>>;
 }
 
 /// What one line did.
@@ -394,11 +404,20 @@ impl TextTake {
         let format = self.format.unwrap_or(TextFormat::Fap);
         let animation = stream.finish(self.comment_lines)?;
         Ok(Take {
-            format,
+            format: FileType::Text(format),
             animation,
-            text: self.text,
+            bytes: self.text,
             status: self.status,
         })
+    }
+}
+
+impl TakeSoFar for TextTake {
+    fn status(&self) -> &TakeStatus {
+        &self.status
+    }
+    fn snapshot(&self) -> Option<Loaded<Animation>> {
+        TextTake::snapshot(self)
     }
 }
 
@@ -522,9 +541,9 @@ mod tests {
                 );
                 // The recorded text reads back to the same animation.
                 let again = if name.ends_with(".fap") {
-                    crate::formats::fap::read_fap(&take.text[..], name).unwrap()
+                    crate::formats::fap::read_fap(&take.bytes[..], name).unwrap()
                 } else {
-                    crate::formats::bap::read_bap(&take.text[..], name).unwrap()
+                    crate::formats::bap::read_bap(&take.bytes[..], name).unwrap()
                 };
                 assert!(again.value.face == file.value.face, "{name}");
                 assert!(again.value.body == file.value.body, "{name}");
@@ -608,7 +627,7 @@ mod tests {
         }
         let take = take.finish().unwrap();
         assert_eq!(take.status.frames as usize, d.len() - 2);
-        assert!(!take.text.starts_with(b"2.1 name"));
+        assert!(!take.bytes.starts_with(b"2.1 name"));
     }
 
     #[test]
@@ -624,6 +643,6 @@ mod tests {
             take.animation.source.comment_lines,
             read_file(name).source.comment_lines
         );
-        assert!(take.text.starts_with(b"# Empty FAP\n2.1 empty 25 1\n#\n"));
+        assert!(take.bytes.starts_with(b"# Empty FAP\n2.1 empty 25 1\n#\n"));
     }
 }

@@ -172,3 +172,74 @@ fn a_hand_written_vreng_sender_is_taken_with_its_late_lost_and_bad_datagrams() {
     assert_eq!(v["frames"][10]["bap"], original["frames"][9]["bap"]);
     assert_eq!(v["convention"], original["convention"]);
 }
+
+#[test]
+fn an_fba_stream_over_tcp_is_decoded_as_it_arrives_and_recorded_byte_for_byte() {
+    let demo = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/demo.fba");
+    let dir = tempfile::tempdir().unwrap();
+    for (record, exact) in [("take.fba", true), ("take.fap", false)] {
+        let record = dir.path().join(record);
+        let listener = Listener::start("tcp", &record);
+        let (code, _, err) = common::run(&[
+            "send",
+            demo.to_str().unwrap(),
+            "--to",
+            &format!("tcp://127.0.0.1:{}", listener.port),
+            "--rate",
+            "20",
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(err.contains("sent 250 frames"), "{err}");
+        let (code, said) = listener.wait();
+        assert_eq!(code, 0, "{said}");
+        assert!(
+            said.contains("250 frames (fba, 25 fps), 0 late, 0 lost, 0 bad"),
+            "{said}"
+        );
+        if exact {
+            assert_eq!(
+                std::fs::read(&record).unwrap(),
+                std::fs::read(&demo).unwrap()
+            );
+        } else {
+            // Decoded and written as a .fap: the face track's values are the stream's.
+            let v: serde_json::Value = serde_json::from_str(&dump(&record)).unwrap();
+            let d: serde_json::Value = serde_json::from_str(&dump(&demo)).unwrap();
+            assert_eq!(v["frames"].as_array().unwrap().len(), 250);
+            for n in [0, 100, 249] {
+                assert_eq!(v["frames"][n]["fap"], d["frames"][n]["fap"], "frame {n}");
+            }
+        }
+    }
+    // A bitstream cut in the middle of a plane and broken: the frames before it are kept.
+    let mut broken = std::fs::read(&demo).unwrap();
+    let n = broken.len();
+    broken.truncate(n / 2);
+    let cut = dir.path().join("cut.fba");
+    std::fs::write(&cut, &broken).unwrap();
+    let record = dir.path().join("cut-take.fba");
+    let listener = Listener::start("tcp", &record);
+    // Sent by hand (our sender refuses a file that does not decode).
+    let mut s = std::net::TcpStream::connect(("127.0.0.1", listener.port)).unwrap();
+    std::io::Write::write_all(&mut s, &broken).unwrap();
+    drop(s);
+    let (code, said) = listener.wait();
+    assert_eq!(code, 0, "{said}");
+    assert!(said.contains(", 0 late, 0 lost, 1 bad"), "{said}");
+    assert!(said.contains("bit offset"), "{said}");
+    assert_eq!(std::fs::read(&record).unwrap(), broken);
+    // As many frames as the file decoder keeps of the same bytes (`dump` prints them before
+    // its error).
+    let out = Command::new(env!("CARGO_BIN_EXE_fbaview"))
+        .args(["dump", "--json"])
+        .arg(&cut)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let kept = serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["frames"]
+        .as_array()
+        .unwrap()
+        .len();
+    assert!(kept > 50);
+    assert!(said.contains(&format!("{kept} frames (fba")), "{said}");
+}
