@@ -15,9 +15,10 @@ use crate::{Failure, bad_input};
 #[derive(clap::Args, Debug)]
 pub struct ListenArgs {
     /// Where the stream arrives: udp://HOST:PORT (.fap/.bap text, one datagram per frame; an
-    /// empty datagram ends the take) or tcp://HOST:PORT (.fap/.bap text, or .fba bytes, told
-    /// apart by the first bytes; the end of the connection ends the take). Port 0 takes any free
-    /// port and prints it.
+    /// empty datagram ends the take), tcp://HOST:PORT (.fap/.bap text, or .fba bytes, told
+    /// apart by the first bytes; the end of the connection ends the take; port 0 takes any free
+    /// port and prints it) or vreng://HOST[:4150]/FILE[?rate=R] (asks VREng's vaps server to
+    /// play FILE).
     pub url: String,
     /// Write what arrived to OUT when the take ends: in the stream's own format as it came
     /// (.fap or .bap text, .fba bytes), or converted (text encoded to .fba; a bitstream decoded
@@ -32,6 +33,51 @@ pub struct ListenArgs {
     /// it grows.
     #[arg(long)]
     pub headless: bool,
+}
+
+/// `fbaview serve` options.
+#[derive(clap::Args, Debug)]
+pub struct ServeArgs {
+    /// Answer VREng clients as VREng's vaps server does, on this TCP port (4150 when no port is
+    /// given): `setup p=PORT r=RATE f=FILE`, `play f=FILE`, `stop`, `teardown`; files play as
+    /// datagrams to the client.
+    #[arg(long, value_name = "PORT", num_args = 0..=1, default_missing_value = "4150", required = true)]
+    pub vreng: Option<u16>,
+    /// The address to listen on.
+    #[arg(long, default_value = "0.0.0.0")]
+    pub host: String,
+    /// The folder the files clients name are looked up in (nothing outside it is played).
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    pub dir: PathBuf,
+    /// End after this many sessions (default: serve until stopped).
+    #[arg(long, value_name = "N")]
+    pub sessions: Option<usize>,
+}
+
+/// `fbaview serve --vreng`.
+pub fn serve(a: ServeArgs) -> Result<(), Failure> {
+    if !a.dir.is_dir() {
+        return Err(bad_input(format!(
+            "--dir {}: not a folder",
+            a.dir.display()
+        )));
+    }
+    let port = a.vreng.unwrap_or(fbaview::live::endpoint::VAPS_PORT);
+    let options = fbaview::live::serve::ServeOptions {
+        dir: a.dir,
+        sessions: a.sessions,
+    };
+    use fbaview::live::serve::ServeReport as R;
+    fbaview::live::serve::serve_vreng(&format!("{}:{port}", a.host), &options, |r| match r {
+        R::Bound(addr) => eprintln!("fbaview: serving VREng clients on {addr}"),
+        R::Connected(peer) => eprintln!("fbaview: {peer} connected"),
+        R::Played { peer, file, frames } => {
+            eprintln!("fbaview: played {file} to {peer} ({frames} frames)")
+        }
+        R::Refused { peer, why } => eprintln!("fbaview: {peer}: {why}"),
+        R::Ended(peer) => eprintln!("fbaview: {peer} disconnected"),
+    })?;
+    Ok(())
 }
 
 /// `fbaview send` options.

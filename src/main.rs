@@ -165,6 +165,9 @@ enum Command {
     /// Stream a .fap or .bap file to a listener at its frame rate (udp:// as VREng's vaps
     /// server sends, tcp:// as the file's text).
     Send(cli_live::SendArgs),
+    /// Answer VREng clients as VREng's vaps server does (--vreng [PORT]), playing the .bap/.fap
+    /// files of a folder to them.
+    Serve(cli_live::ServeArgs),
     /// Print a shell completion script: `fbaview completions bash > /etc/bash_completion.d/fbaview`
     /// (zsh: a `_fbaview` file on $fpath; fish: ~/.config/fish/completions/fbaview.fish).
     Completions {
@@ -339,6 +342,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::View(args)) => view(args),
         Some(Command::Listen(args)) => cli_live::listen(args),
         Some(Command::Send(args)) => cli_live::send(args),
+        Some(Command::Serve(args)) => cli_live::serve(args),
         Some(Command::Completions { shell }) => {
             let mut out = std::io::stdout().lock();
             cli_docs::completions(shell, &mut out);

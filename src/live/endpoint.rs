@@ -1,11 +1,15 @@
 //! Where a live stream comes from or goes to (issue #15): `udp://HOST:PORT` (one datagram per
-//! frame, an empty datagram ends the take) and `tcp://HOST:PORT` (the text as a byte stream; its
-//! end ends the take). `listen` binds HOST:PORT (port 0: any free port, printed), `send`
-//! connects or sends to it.
+//! frame, an empty datagram ends the take), `tcp://HOST:PORT` (the text or bitstream as a byte
+//! stream; its end ends the take) and `vreng://HOST[:PORT]/FILE` (VREng's `vaps` server asked
+//! over TCP to play FILE, which comes back as datagrams). `listen` binds HOST:PORT (port 0: any
+//! free port, printed), `send` connects or sends to it.
 
 use std::net::{SocketAddr, ToSocketAddrs};
 
 use super::LiveError;
+
+/// VREng's `vaps` server port (`DEF_VAPS_PORT`, the port `vreng://` URLs default to).
+pub const VAPS_PORT: u16 = 4150;
 
 /// A live stream's address.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -14,13 +18,25 @@ pub enum Endpoint {
     Udp(String),
     /// `tcp://HOST:PORT`.
     Tcp(String),
+    /// `vreng://HOST[:PORT]/FILE[?rate=R]`: ask VREng's `vaps` server at HOST:PORT (default
+    /// 4150) to play FILE to us (philippedax/vreng `src/servers/vaps/vaps.cpp`).
+    Vreng {
+        /// `HOST:PORT` of the server.
+        server: String,
+        /// The file the server plays (a path on the server, relative to its directory).
+        file: String,
+        /// The rate asked for (`r=`): the server sends at most this many frames a second, and
+        /// never faster than the file's own rate.
+        rate: u32,
+    },
 }
 
 impl Endpoint {
-    /// `HOST:PORT`.
+    /// `HOST:PORT`: where to listen or send (for `vreng://`, the server's).
     pub fn host_port(&self) -> &str {
         match self {
             Endpoint::Udp(a) | Endpoint::Tcp(a) => a,
+            Endpoint::Vreng { server, .. } => server,
         }
     }
 
@@ -45,6 +61,7 @@ impl std::fmt::Display for Endpoint {
         match self {
             Endpoint::Udp(a) => write!(f, "udp://{a}"),
             Endpoint::Tcp(a) => write!(f, "tcp://{a}"),
+            Endpoint::Vreng { server, file, .. } => write!(f, "vreng://{server}/{file}"),
         }
     }
 }
@@ -59,7 +76,35 @@ impl std::str::FromStr for Endpoint {
         };
         let (scheme, rest) = url
             .split_once("://")
-            .ok_or_else(|| bad("expected udp://HOST:PORT or tcp://HOST:PORT"))?;
+            .ok_or_else(|| bad("expected udp://HOST:PORT, tcp://HOST:PORT or vreng://HOST/FILE"))?;
+        if scheme.eq_ignore_ascii_case("vreng") {
+            let (rest, query) = rest.split_once('?').unwrap_or((rest, ""));
+            let (server, file) = rest
+                .split_once('/')
+                .filter(|(h, f)| !h.is_empty() && !f.is_empty())
+                .ok_or_else(|| bad("expected vreng://HOST[:PORT]/FILE"))?;
+            let server = match server.rsplit_once(':') {
+                Some((_, port)) if port.parse::<u16>().is_ok() => server.to_string(),
+                Some((_, _)) if !server.ends_with(']') => {
+                    return Err(bad("expected a port number after the host"));
+                }
+                _ => format!("{server}:{VAPS_PORT}"),
+            };
+            let rate = match query.strip_prefix("rate=") {
+                Some(r) => r
+                    .parse::<u32>()
+                    .ok()
+                    .filter(|r| *r > 0)
+                    .ok_or_else(|| bad("expected ?rate=N with N frames a second (N > 0)"))?,
+                None if query.is_empty() => 1000,
+                None => return Err(bad("the only query vreng:// takes is ?rate=N")),
+            };
+            return Ok(Endpoint::Vreng {
+                server,
+                file: file.to_string(),
+                rate,
+            });
+        }
         let rest = rest.trim_end_matches('/');
         let host_port = match rest.rsplit_once(':') {
             Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => rest,
@@ -72,11 +117,10 @@ impl std::str::FromStr for Endpoint {
         match scheme.to_ascii_lowercase().as_str() {
             "udp" => Ok(Endpoint::Udp(host_port.to_string())),
             "tcp" => Ok(Endpoint::Tcp(host_port.to_string())),
-            "vreng" | "greta" => Err(bad(
-                "VREng's vaps and Greta's Thrift protocols are not implemented yet; \
-                 udp:// and tcp:// carry .fap/.bap text",
+            "greta" => Err(bad(
+                "Greta's Thrift protocol is not implemented yet; udp://, tcp:// and vreng:// are",
             )),
-            _ => Err(bad("unknown scheme: expected udp:// or tcp://")),
+            _ => Err(bad("unknown scheme: expected udp://, tcp:// or vreng://")),
         }
     }
 }
@@ -99,12 +143,34 @@ mod tests {
             "udp://[::1]:7".parse::<Endpoint>().unwrap().to_string(),
             "udp://[::1]:7"
         );
+        assert_eq!(
+            "vreng://example.org/bap/hi.bap"
+                .parse::<Endpoint>()
+                .unwrap(),
+            Endpoint::Vreng {
+                server: "example.org:4150".into(),
+                file: "bap/hi.bap".into(),
+                rate: 1000
+            }
+        );
+        assert_eq!(
+            "vreng://127.0.0.1:9999/hi.bap?rate=25"
+                .parse::<Endpoint>()
+                .unwrap(),
+            Endpoint::Vreng {
+                server: "127.0.0.1:9999".into(),
+                file: "hi.bap".into(),
+                rate: 25
+            }
+        );
         for (url, why) in [
             ("127.0.0.1:9000", "expected udp://"),
             ("udp://127.0.0.1", "expected HOST:PORT"),
             ("udp://127.0.0.1:99999", "expected HOST:PORT"),
             ("http://x:1", "unknown scheme"),
-            ("vreng://host:4150", "not implemented yet"),
+            ("greta://host:9090", "not implemented yet"),
+            ("vreng://host", "expected vreng://HOST[:PORT]/FILE"),
+            ("vreng://host/x.bap?rate=0", "?rate=N"),
         ] {
             let e = url.parse::<Endpoint>().unwrap_err().to_string();
             assert!(e.starts_with(url) && e.contains(why), "{url}: {e}");

@@ -8,7 +8,8 @@
 //!   recording;
 //! - [`fba_take`]: one take of an `.fba` bitstream over TCP, decoded as its bytes arrive;
 //! - [`receive`]: the UDP and TCP receivers (`fbaview listen`);
-//! - [`send`]: the sender (`fbaview send`), paced at the file's frame rate.
+//! - [`send`]: the sender (`fbaview send`), paced at the file's frame rate;
+//! - [`serve`]: `fbaview serve --vreng`, which answers VREng clients as VREng's `vaps` does.
 //!
 //! The wire format is the `.fap` / `.bap` text itself: a header line, then per frame a mask line
 //! and a value line, or both joined on one line as VREng's `vaps` server sends them (one
@@ -19,6 +20,7 @@ pub mod endpoint;
 pub mod fba_take;
 pub mod receive;
 pub mod send;
+pub mod serve;
 pub mod take;
 
 pub use endpoint::Endpoint;

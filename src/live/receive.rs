@@ -3,7 +3,7 @@
 //! goes. Sockets poll with a short timeout, so a silent sender never stalls the duration or the
 //! status reports.
 
-use std::io::{ErrorKind, Read};
+use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, UdpSocket};
 use std::time::{Duration, Instant};
 
@@ -74,28 +74,34 @@ pub fn listen(
             report(Report::Bound(
                 socket.local_addr().map_err(io(endpoint.to_string()))?,
             ));
-            socket
-                .set_read_timeout(Some(POLL))
-                .map_err(io(endpoint.to_string()))?;
-            let mut buf = vec![0u8; MAX_DATAGRAM];
-            while !clock.tick(&take, &mut report) {
-                match socket.recv_from(&mut buf) {
-                    Ok((n, _)) => {
-                        let (ended, outcomes) = take.datagram(&buf[..n]);
-                        tell(&outcomes, &mut report);
-                        if ended {
-                            break;
-                        }
-                    }
-                    Err(e) if is_timeout(&e) => {}
-                    Err(e) => {
-                        return Err(LiveError::Io {
-                            what: format!("{endpoint}: receiving"),
-                            source: e,
-                        });
-                    }
-                }
-            }
+            receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+        }
+        Endpoint::Vreng { file, rate, .. } => {
+            // VREng's vaps (philippedax/vreng src/servers/vaps/vaps.cpp): a TCP command
+            // `setup p=PORT r=RATE f=FILE` makes the server play FILE as datagrams to the
+            // connection's address at PORT; `teardown` ends the session.
+            let local: SocketAddr = if addr.is_ipv4() {
+                ([0, 0, 0, 0], 0).into()
+            } else {
+                (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
+            };
+            let socket = UdpSocket::bind(local).map_err(io(format!("{endpoint}: cannot bind")))?;
+            let port = socket
+                .local_addr()
+                .map_err(io(endpoint.to_string()))?
+                .port();
+            let mut control = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(5))
+                .map_err(io(format!("{endpoint}: cannot reach the vaps server")))?;
+            report(Report::Bound(
+                socket.local_addr().map_err(io(endpoint.to_string()))?,
+            ));
+            report(Report::Connected(addr));
+            control
+                .write_all(format!("setup p={port} r={rate} f={file}").as_bytes())
+                .map_err(io(format!("{endpoint}: sending setup")))?;
+            receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+            // The server may be gone already (it ends the session after the file).
+            let _ = control.write_all(b"teardown");
         }
         Endpoint::Tcp(_) => {
             let listener =
@@ -143,6 +149,42 @@ pub fn listen(
     }
     report(Report::Status(&take));
     take.finish()
+}
+
+/// Takes datagrams until an empty one, or the duration is over.
+fn receive_datagrams(
+    socket: &UdpSocket,
+    endpoint: &Endpoint,
+    take: &mut TextTake,
+    clock: &mut Clock,
+    report: &mut impl FnMut(Report<'_>),
+) -> Result<(), LiveError> {
+    socket
+        .set_read_timeout(Some(POLL))
+        .map_err(|source| LiveError::Io {
+            what: endpoint.to_string(),
+            source,
+        })?;
+    let mut buf = vec![0u8; MAX_DATAGRAM];
+    while !clock.tick(&*take, report) {
+        match socket.recv_from(&mut buf) {
+            Ok((n, _)) => {
+                let (ended, outcomes) = take.datagram(&buf[..n]);
+                tell(&outcomes, report);
+                if ended {
+                    break;
+                }
+            }
+            Err(e) if is_timeout(&e) => {}
+            Err(e) => {
+                return Err(LiveError::Io {
+                    what: format!("{endpoint}: receiving"),
+                    source: e,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Receives a TCP stream: `.fap` / `.bap` text into `take`, line by line, or, when its first

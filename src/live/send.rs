@@ -36,14 +36,14 @@ impl Default for SendOptions {
 }
 
 /// A text file cut into what goes on the wire.
-struct Script {
+pub(crate) struct Script {
     /// The header line, comment lines and frames, in the file's order.
-    items: Vec<Item>,
-    fps: f64,
+    pub(crate) items: Vec<Item>,
+    pub(crate) fps: f64,
 }
 
 /// One thing sent.
-enum Item {
+pub(crate) enum Item {
     /// The header, or a comment line (`#`): sent as it stands.
     Line(Vec<u8>),
     /// A frame: the mask line, the value line's frame number and the rest of the value line.
@@ -162,6 +162,14 @@ fn send_text(
     let addr = to.resolve()?;
     let interval = (options.rate > 0.0).then(|| 1.0 / (script.fps * options.rate));
     let io = |what: String| move |source| LiveError::Io { what, source };
+    if let Endpoint::Vreng { .. } = to {
+        return Err(LiveError::Url {
+            url: to.to_string(),
+            why: "vreng:// asks a vaps server to play its file; to play to VREng, run \
+                  `fbaview serve --vreng`"
+                .into(),
+        });
+    }
     let mut wire: Box<Wire> = match to {
         Endpoint::Udp(_) => {
             let local: SocketAddr = if addr.is_ipv4() {
@@ -175,7 +183,7 @@ fn send_text(
                 .map_err(io(format!("{to}: cannot address")))?;
             Box::new(move |b: &[u8]| socket.send(b))
         }
-        Endpoint::Tcp(_) => {
+        Endpoint::Tcp(_) | Endpoint::Vreng { .. } => {
             let mut stream =
                 connect(addr, options.connect_for).map_err(io(format!("{to}: cannot connect")))?;
             stream.set_nodelay(true).ok();
@@ -243,7 +251,7 @@ fn send_text(
 }
 
 /// Connects, retrying while the receiver is not listening yet.
-fn connect(addr: SocketAddr, patience: Duration) -> std::io::Result<TcpStream> {
+pub(crate) fn connect(addr: SocketAddr, patience: Duration) -> std::io::Result<TcpStream> {
     let start = Instant::now();
     loop {
         match TcpStream::connect_timeout(&addr, Duration::from_secs(1)) {
@@ -260,7 +268,7 @@ fn connect(addr: SocketAddr, patience: Duration) -> std::io::Result<TcpStream> {
 impl Script {
     /// Reads `file` whole first (a file the readers refuse is not sent), then cuts its content
     /// lines into the header and the frames.
-    fn read(file: &Path) -> Result<Script, LiveError> {
+    pub(crate) fn read(file: &Path) -> Result<Script, LiveError> {
         let name = file.display().to_string();
         let format = TextFormat::from_path(file).filter(|f| *f != TextFormat::Epf);
         let loaded = match format {

@@ -243,3 +243,174 @@ fn an_fba_stream_over_tcp_is_decoded_as_it_arrives_and_recorded_byte_for_byte() 
     assert!(kept > 50);
     assert!(said.contains(&format!("{kept} frames (fba")), "{said}");
 }
+
+/// `fbaview serve --vreng 0 --sessions N` in the background, and its port.
+fn vaps_server(dir: &Path, sessions: usize) -> (Child, u16) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_fbaview"))
+        .args(["serve", "--vreng", "0", "--host", "127.0.0.1", "--sessions"])
+        .arg(sessions.to_string())
+        .arg("--dir")
+        .arg(dir)
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run fbaview serve");
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    let port = line
+        .rsplit_once(':')
+        .and_then(|(_, p)| p.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no port in {line:?}"));
+    // Keep reading its stderr so that it never blocks on a full pipe.
+    std::thread::spawn(move || {
+        let mut rest = String::new();
+        let _ = std::io::Read::read_to_string(&mut stderr, &mut rest);
+    });
+    (child, port)
+}
+
+/// The content lines of a sample (no comments, no blanks), trimmed.
+fn content_lines(name: &str) -> Vec<String> {
+    std::fs::read_to_string(common::sample(name))
+        .unwrap()
+        .lines()
+        .map(|l| l.trim().to_owned())
+        .filter(|l| !l.is_empty() && !l.starts_with('#'))
+        .collect()
+}
+
+#[test]
+fn vreng_sessions_play_between_our_client_our_server_and_hand_written_peers() {
+    let samples = common::sample("");
+    let dir = tempfile::tempdir().unwrap();
+    let tokens = |s: &str| s.split_whitespace().map(str::to_owned).collect::<Vec<_>>();
+
+    // 1. Our client (listen vreng://) against our server (serve --vreng).
+    let (mut server, port) = vaps_server(&samples, 1);
+    let record = dir.path().join("show.bap");
+    let (code, out, err) = common::run(&[
+        "listen",
+        &format!("vreng://127.0.0.1:{port}/show.bap?rate=100"),
+        "--record",
+        record.to_str().unwrap(),
+        "--headless",
+        "--duration",
+        "30",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    assert!(
+        err.contains("10 frames (bap, 10 fps), 0 late, 0 lost, 0 bad"),
+        "{err}"
+    );
+    assert_eq!(dump(&record), dump(&common::sample("show.bap")));
+    assert!(server.wait().unwrap().success());
+
+    // 2. Our server against a client written here from the protocol: bind a UDP port, ask for
+    // the file over TCP, take datagrams until an empty one.
+    let (mut server, port) = vaps_server(&samples, 1);
+    let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
+    udp.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+    let mut control = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let udp_port = udp.local_addr().unwrap().port();
+    std::io::Write::write_all(
+        &mut control,
+        format!("setup p={udp_port} r=50 f=show.bap").as_bytes(),
+    )
+    .unwrap();
+    let mut datagrams = Vec::new();
+    let mut buf = [0u8; 65536];
+    loop {
+        let (n, _) = udp.recv_from(&mut buf).expect("a datagram within 10 s");
+        if n == 0 {
+            break;
+        }
+        datagrams.push(String::from_utf8_lossy(&buf[..n]).into_owned());
+    }
+    std::io::Write::write_all(&mut control, b"teardown").unwrap();
+    drop(control);
+    let lines = content_lines("show.bap");
+    assert_eq!(
+        datagrams.len(),
+        1 + (lines.len() - 1) / 2,
+        "header + one per frame"
+    );
+    assert_eq!(tokens(&datagrams[0]), tokens(&lines[0]), "the header");
+    for (d, pair) in datagrams[1..].iter().zip(lines[1..].chunks(2)) {
+        assert_eq!(tokens(d), tokens(&format!("{} {}", pair[0], pair[1])));
+    }
+    assert!(server.wait().unwrap().success());
+
+    // 3. Our client against a vaps-like server written here: it reads the setup command, and
+    // plays hi.bap to the port it names as vaps does (newlines turned into spaces).
+    let control = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = control.local_addr().unwrap().port();
+    let lines = content_lines("hi.bap");
+    let fake = std::thread::spawn(move || {
+        let (mut s, peer) = control.accept().unwrap();
+        let mut command = [0u8; 1024];
+        let n = std::io::Read::read(&mut s, &mut command).unwrap();
+        let command = String::from_utf8_lossy(&command[..n]).into_owned();
+        let p: u16 = command
+            .split_whitespace()
+            .find_map(|w| w.strip_prefix("p="))
+            .and_then(|p| p.parse().ok())
+            .unwrap();
+        assert!(
+            command.starts_with("setup ") && command.contains("f=hi.bap"),
+            "{command}"
+        );
+        let out = UdpSocket::bind("127.0.0.1:0").unwrap();
+        let to = (peer.ip(), p);
+        out.send_to(format!("{} ", lines[0]).as_bytes(), to)
+            .unwrap();
+        for pair in lines[1..].chunks(2) {
+            out.send_to(format!("{} {} ", pair[0], pair[1]).as_bytes(), to)
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        out.send_to(&[], to).unwrap();
+        command
+    });
+    let record = dir.path().join("hi.bap");
+    let (code, out, err) = common::run(&[
+        "listen",
+        &format!("vreng://127.0.0.1:{port}/hi.bap"),
+        "--record",
+        record.to_str().unwrap(),
+        "--headless",
+        "--duration",
+        "30",
+    ]);
+    assert_eq!(code, 0, "{out}{err}");
+    let command = fake.join().unwrap();
+    assert!(command.contains("r=1000"), "{command}");
+    assert!(
+        err.contains("49 frames (bap, 15 fps), 0 late, 0 lost, 0 bad"),
+        "{err}"
+    );
+    assert_eq!(dump(&record), dump(&common::sample("hi.bap")));
+}
+
+#[test]
+fn the_vreng_server_plays_nothing_outside_its_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(common::sample("show.bap"), dir.path().join("show.bap")).unwrap();
+    let (mut server, port) = vaps_server(dir.path(), 1);
+    let udp = UdpSocket::bind("127.0.0.1:0").unwrap();
+    udp.set_read_timeout(Some(Duration::from_millis(700)))
+        .unwrap();
+    let mut control = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+    let udp_port = udp.local_addr().unwrap().port();
+    for file in ["../show.bap", "/etc/passwd"] {
+        std::io::Write::write_all(
+            &mut control,
+            format!("setup p={udp_port} r=50 f={file}").as_bytes(),
+        )
+        .unwrap();
+        let mut buf = [0u8; 1024];
+        assert!(udp.recv_from(&mut buf).is_err(), "{file} was played");
+    }
+    std::io::Write::write_all(&mut control, b"teardown").unwrap();
+    drop(control);
+    assert!(server.wait().unwrap().success());
+}
