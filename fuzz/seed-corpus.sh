@@ -6,7 +6,7 @@
 set -eu
 cd "$(dirname "$0")"
 samples=../../shared/samples
-for t in fap bap epf fba glb wav; do
+for t in fap bap epf fba glb wav thrift; do
     mkdir -p "corpus/$t"
     cp seeds/"$t"/* "corpus/$t/"
     [ -f "../assets/demo.$t" ] && cp "../assets/demo.$t" "corpus/$t/"

@@ -55,6 +55,10 @@ fn replay(target: &str, data: &[u8]) -> Result<Outcome, String> {
                 checks::check_live_fba(data);
                 Ok(())
             })),
+            "thrift" => Some(("thrift", {
+                checks::check_thrift(data);
+                Ok(())
+            })),
             // So is a WAV error.
             "wav" => Some((checks::WAV_NAME, {
                 let _ = checks::check_wav(data);

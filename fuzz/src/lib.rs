@@ -498,3 +498,19 @@ pub fn check_live_fba(data: &[u8]) {
         ),
     }
 }
+
+/// Greta's Thrift call reader (`live::thrift`, issue #15): never panics; a call read reports no
+/// more bytes than it was given, and can be answered.
+pub fn check_thrift(data: &[u8]) {
+    use fbaview::live::thrift;
+    if let Ok(call) = thrift::read_call(data) {
+        assert!(call.len <= data.len(), "a call longer than its bytes");
+        let _ = thrift::reply(&call);
+        if let Some(m) = &call.message {
+            for f in &m.frames {
+                let (mask, _) = thrift::frame_lines(f, 68);
+                assert_eq!(mask.split(' ').count(), 68);
+            }
+        }
+    }
+}

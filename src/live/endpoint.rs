@@ -1,7 +1,8 @@
 //! Where a live stream comes from or goes to (issue #15): `udp://HOST:PORT` (one datagram per
 //! frame, an empty datagram ends the take), `tcp://HOST:PORT` (the text or bitstream as a byte
 //! stream; its end ends the take) and `vreng://HOST[:PORT]/FILE` (VREng's `vaps` server asked
-//! over TCP to play FILE, which comes back as datagrams). `listen` binds HOST:PORT (port 0: any
+//! over TCP to play FILE, which comes back as datagrams), `greta://[HOST]:PORT` (a Thrift server
+//! Greta's senders connect to). `listen` binds HOST:PORT (port 0: any
 //! free port, printed), `send` connects or sends to it.
 
 use std::net::{SocketAddr, ToSocketAddrs};
@@ -18,6 +19,9 @@ pub enum Endpoint {
     Udp(String),
     /// `tcp://HOST:PORT`.
     Tcp(String),
+    /// `greta://[HOST]:PORT`: a Thrift server for Greta's `FAPSender` / `BAPSender` (HOST
+    /// defaults to every address).
+    Greta(String),
     /// `vreng://HOST[:PORT]/FILE[?rate=R]`: ask VREng's `vaps` server at HOST:PORT (default
     /// 4150) to play FILE to us (philippedax/vreng `src/servers/vaps/vaps.cpp`).
     Vreng {
@@ -35,7 +39,7 @@ impl Endpoint {
     /// `HOST:PORT`: where to listen or send (for `vreng://`, the server's).
     pub fn host_port(&self) -> &str {
         match self {
-            Endpoint::Udp(a) | Endpoint::Tcp(a) => a,
+            Endpoint::Udp(a) | Endpoint::Tcp(a) | Endpoint::Greta(a) => a,
             Endpoint::Vreng { server, .. } => server,
         }
     }
@@ -61,6 +65,7 @@ impl std::fmt::Display for Endpoint {
         match self {
             Endpoint::Udp(a) => write!(f, "udp://{a}"),
             Endpoint::Tcp(a) => write!(f, "tcp://{a}"),
+            Endpoint::Greta(a) => write!(f, "greta://{a}"),
             Endpoint::Vreng { server, file, .. } => write!(f, "vreng://{server}/{file}"),
         }
     }
@@ -105,6 +110,22 @@ impl std::str::FromStr for Endpoint {
                 rate,
             });
         }
+        if scheme.eq_ignore_ascii_case("greta") {
+            let rest = rest.trim_end_matches('/');
+            let rest = if rest.starts_with(':') {
+                format!("0.0.0.0{rest}")
+            } else {
+                rest.to_string()
+            };
+            return match rest.rsplit_once(':') {
+                Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => {
+                    Ok(Endpoint::Greta(rest))
+                }
+                _ => Err(bad(
+                    "expected greta://[HOST]:PORT (Greta's Thrift port, e.g. :9090)",
+                )),
+            };
+        }
         let rest = rest.trim_end_matches('/');
         let host_port = match rest.rsplit_once(':') {
             Some((host, port)) if !host.is_empty() && port.parse::<u16>().is_ok() => rest,
@@ -117,10 +138,9 @@ impl std::str::FromStr for Endpoint {
         match scheme.to_ascii_lowercase().as_str() {
             "udp" => Ok(Endpoint::Udp(host_port.to_string())),
             "tcp" => Ok(Endpoint::Tcp(host_port.to_string())),
-            "greta" => Err(bad(
-                "Greta's Thrift protocol is not implemented yet; udp://, tcp:// and vreng:// are",
+            _ => Err(bad(
+                "unknown scheme: expected udp://, tcp://, vreng:// or greta://",
             )),
-            _ => Err(bad("unknown scheme: expected udp://, tcp:// or vreng://")),
         }
     }
 }
@@ -168,7 +188,7 @@ mod tests {
             ("udp://127.0.0.1", "expected HOST:PORT"),
             ("udp://127.0.0.1:99999", "expected HOST:PORT"),
             ("http://x:1", "unknown scheme"),
-            ("greta://host:9090", "not implemented yet"),
+            ("greta://host", "expected greta://[HOST]:PORT"),
             ("vreng://host", "expected vreng://HOST[:PORT]/FILE"),
             ("vreng://host/x.bap?rate=0", "?rate=N"),
         ] {

@@ -9,7 +9,8 @@
 //! - [`fba_take`]: one take of an `.fba` bitstream over TCP, decoded as its bytes arrive;
 //! - [`receive`]: the UDP and TCP receivers (`fbaview listen`);
 //! - [`send`]: the sender (`fbaview send`), paced at the file's frame rate;
-//! - [`serve`]: `fbaview serve --vreng`, which answers VREng clients as VREng's `vaps` does.
+//! - [`serve`]: `fbaview serve --vreng`, which answers VREng clients as VREng's `vaps` does;
+//! - [`thrift`]: Greta's Thrift messages (`greta://`), read from the binary protocol by hand.
 //!
 //! The wire format is the `.fap` / `.bap` text itself: a header line, then per frame a mask line
 //! and a value line, or both joined on one line as VREng's `vaps` server sends them (one
@@ -22,6 +23,7 @@ pub mod receive;
 pub mod send;
 pub mod serve;
 pub mod take;
+pub mod thrift;
 
 pub use endpoint::Endpoint;
 pub use fba_take::FbaTake;

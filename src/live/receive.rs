@@ -76,6 +76,16 @@ pub fn listen(
             ));
             receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
         }
+        Endpoint::Greta(_) => {
+            let listener =
+                TcpListener::bind(addr).map_err(io(format!("{endpoint}: cannot bind")))?;
+            report(Report::Bound(
+                listener.local_addr().map_err(io(endpoint.to_string()))?,
+            ));
+            if let Some(stream) = accept_one(&listener, endpoint, &take, &mut clock, &mut report)? {
+                receive_greta(stream, endpoint, &mut take, &mut clock, &mut report)?;
+            }
+        }
         Endpoint::Vreng { file, rate, .. } => {
             // VREng's vaps (philippedax/vreng src/servers/vaps/vaps.cpp): a TCP command
             // `setup p=PORT r=RATE f=FILE` makes the server play FILE as datagrams to the
@@ -149,6 +159,171 @@ pub fn listen(
     }
     report(Report::Status(&take));
     take.finish()
+}
+
+/// Waits for one TCP sender (or the end of the duration).
+fn accept_one(
+    listener: &TcpListener,
+    endpoint: &Endpoint,
+    take: &TextTake,
+    clock: &mut Clock,
+    report: &mut impl FnMut(Report<'_>),
+) -> Result<Option<std::net::TcpStream>, LiveError> {
+    let io = |what: String| move |source| LiveError::Io { what, source };
+    listener
+        .set_nonblocking(true)
+        .map_err(io(endpoint.to_string()))?;
+    loop {
+        if clock.tick(take, report) {
+            return Ok(None);
+        }
+        match listener.accept() {
+            Ok((s, peer)) => {
+                report(Report::Connected(peer));
+                s.set_nonblocking(false)
+                    .and_then(|()| s.set_read_timeout(Some(POLL)))
+                    .map_err(io(endpoint.to_string()))?;
+                return Ok(Some(s));
+            }
+            Err(e) if is_timeout(&e) => std::thread::sleep(ACCEPT_POLL),
+            Err(e) => return Err(io(format!("{endpoint}: accepting"))(e)),
+        }
+    }
+}
+
+/// Greta's Thrift sender (`live::thrift`): calls read off the connection (unframed, or in
+/// 4-byte length frames), answered, and each `send`'s frames given to `take` as the `.fap` /
+/// `.bap` lines Greta's Java writer would write (FAPs 1 and 2 one value each), after a header
+/// `2.1 greta 25 0` / `3.1|3.2 greta 25 0` (Greta plays at 25 fps). One kind of frame per take:
+/// frames of the other kind are counted as bad.
+fn receive_greta(
+    mut stream: std::net::TcpStream,
+    endpoint: &Endpoint,
+    take: &mut TextTake,
+    clock: &mut Clock,
+    report: &mut impl FnMut(Report<'_>),
+) -> Result<(), LiveError> {
+    use super::thrift;
+    let mut buf: Vec<u8> = Vec::new();
+    let mut chunk = vec![0u8; 1 << 16];
+    let mut kind: Option<(String, usize)> = None;
+    let mut told = std::collections::HashSet::new();
+    let mut say = |report: &mut dyn FnMut(Report<'_>), key: String, m: String| {
+        if told.insert(key) {
+            report(Report::Bad(&m));
+        }
+    };
+    while !clock.tick(&*take, report) {
+        let n = match stream.read(&mut chunk) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if is_timeout(&e) => continue,
+            Err(e) => {
+                return Err(LiveError::Io {
+                    what: format!("{endpoint}: receiving"),
+                    source: e,
+                });
+            }
+        };
+        buf.extend_from_slice(&chunk[..n]);
+        loop {
+            // A frame length first, unless the message starts right away (0x80 0x01).
+            let (body, frame_len) = match buf.first() {
+                None => break,
+                Some(0x80) => (&buf[..], None),
+                Some(_) if buf.len() < 4 => break,
+                Some(_) => {
+                    let len = u32::from_be_bytes(buf[..4].try_into().expect("4 bytes")) as usize;
+                    if len > MAX_DATAGRAM * 256 {
+                        let m = format!(
+                            "{endpoint}: a Thrift frame of {len} bytes; the connection is dropped"
+                        );
+                        say(report, "thrift-frame".into(), m);
+                        return Ok(());
+                    }
+                    if buf.len() < 4 + len {
+                        break;
+                    }
+                    (&buf[4..4 + len], Some(len))
+                }
+            };
+            let call = match thrift::read_call(body) {
+                Ok(c) => c,
+                Err(thrift::ThriftError::Truncated { .. }) if frame_len.is_none() => break,
+                Err(e) => {
+                    say(
+                        report,
+                        "thrift".into(),
+                        format!("{endpoint}: Thrift: {e}; the connection is dropped"),
+                    );
+                    return Ok(());
+                }
+            };
+            let used = frame_len.map_or(call.len, |l| l + 4);
+            if let Some(r) = thrift::reply(&call) {
+                let r = match frame_len {
+                    Some(_) => [&(r.len() as u32).to_be_bytes()[..], &r].concat(),
+                    None => r,
+                };
+                stream.write_all(&r).map_err(|source| LiveError::Io {
+                    what: format!("{endpoint}: replying"),
+                    source,
+                })?;
+            }
+            buf.drain(..used);
+            let Some(message) = call.message else {
+                continue;
+            };
+            let Some(first) = message.frames.first() else {
+                continue;
+            };
+            let (format, mask_len) = match message.kind.as_str() {
+                "FAPFrames" => ("fap", 68),
+                "BAPFrames" => ("bap", if first.entries > 187 { 296 } else { 186 }),
+                other => {
+                    say(
+                        report,
+                        format!("type {other}"),
+                        format!(
+                            "{endpoint}: a message of type {other:?}; only FAPFrames and BAPFrames are played"
+                        ),
+                    );
+                    continue;
+                }
+            };
+            match &kind {
+                None => {
+                    let version = match (format, mask_len) {
+                        ("fap", _) => "2.1",
+                        (_, 296) => "3.2",
+                        _ => "3.1",
+                    };
+                    take.line(format!("{version} greta 25 0").as_bytes());
+                    kind = Some((message.kind.clone(), mask_len));
+                }
+                Some((k, _)) if *k != message.kind => {
+                    say(
+                        report,
+                        "other-kind".into(),
+                        format!(
+                            "{endpoint}: {} after {k}: one kind of frame per take (listen on another port for the other)",
+                            message.kind
+                        ),
+                    );
+                    continue;
+                }
+                Some(_) => {}
+            }
+            let mask_len = kind.as_ref().map_or(mask_len, |(_, l)| *l);
+            for f in &message.frames {
+                let (mask, values) = thrift::frame_lines(f, mask_len);
+                take.line(mask.as_bytes());
+                let outcome = take.line(values.as_bytes());
+                tell(&[outcome], report);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Takes datagrams until an empty one, or the duration is over.

@@ -162,6 +162,12 @@ fn send_text(
     let addr = to.resolve()?;
     let interval = (options.rate > 0.0).then(|| 1.0 / (script.fps * options.rate));
     let io = |what: String| move |source| LiveError::Io { what, source };
+    if let Endpoint::Greta(_) = to {
+        return Err(LiveError::Url {
+            url: to.to_string(),
+            why: "greta:// is where Greta's own senders connect (fbaview listen greta://…)".into(),
+        });
+    }
     if let Endpoint::Vreng { .. } = to {
         return Err(LiveError::Url {
             url: to.to_string(),
@@ -183,7 +189,7 @@ fn send_text(
                 .map_err(io(format!("{to}: cannot address")))?;
             Box::new(move |b: &[u8]| socket.send(b))
         }
-        Endpoint::Tcp(_) | Endpoint::Vreng { .. } => {
+        Endpoint::Tcp(_) | Endpoint::Vreng { .. } | Endpoint::Greta(_) => {
             let mut stream =
                 connect(addr, options.connect_for).map_err(io(format!("{to}: cannot connect")))?;
             stream.set_nodelay(true).ok();

@@ -414,3 +414,137 @@ fn the_vreng_server_plays_nothing_outside_its_folder() {
     drop(control);
     assert!(server.wait().unwrap().success());
 }
+
+/// A `send(Message)` call of Greta's `SimpleCom` service in Thrift's binary protocol, written
+/// here from `ThriftGreta.thrift` (isir/greta tools/ThriftGreta), as Greta's `APSender` fills it:
+/// one `ThriftAnimParam {mask, value}` per parameter ordinal (0 is none), and the frame number.
+fn greta_send(seq: i32, kind: &str, frames: &[(i32, Vec<Option<i32>>)]) -> Vec<u8> {
+    let mut b = Vec::new();
+    let string = |b: &mut Vec<u8>, s: &str| {
+        b.extend_from_slice(&(s.len() as i32).to_be_bytes());
+        b.extend_from_slice(s.as_bytes());
+    };
+    b.extend_from_slice(&0x8001_0001u32.to_be_bytes()); // VERSION_1 | CALL
+    string(&mut b, "send");
+    b.extend_from_slice(&seq.to_be_bytes());
+    b.extend_from_slice(&[12, 0, 1]); // 1: Message m
+    b.extend_from_slice(&[11, 0, 1]); // 1: string type
+    string(&mut b, kind);
+    b.extend_from_slice(&[11, 0, 2]); // 2: string id
+    string(&mut b, "test-request");
+    b.extend_from_slice(&[10, 0, 3]); // 3: i64 time
+    b.extend_from_slice(&0i64.to_be_bytes());
+    b.extend_from_slice(&[15, 0, 4, 12]); // 4: list<ThriftAnimParamFrame>
+    b.extend_from_slice(&(frames.len() as i32).to_be_bytes());
+    for (number, params) in frames {
+        b.extend_from_slice(&[15, 0, 1, 12]); // 1: list<ThriftAnimParam>
+        b.extend_from_slice(&(params.len() as i32).to_be_bytes());
+        for p in params {
+            b.extend_from_slice(&[2, 0, 1, u8::from(p.is_some())]); // 1: bool mask
+            b.extend_from_slice(&[8, 0, 2]); // 2: i32 value
+            b.extend_from_slice(&p.unwrap_or(0).to_be_bytes());
+            b.push(0);
+        }
+        b.extend_from_slice(&[8, 0, 2]); // 2: i32 frameNumber
+        b.extend_from_slice(&number.to_be_bytes());
+        b.push(0);
+    }
+    b.push(0); // end of Message
+    b.push(0); // end of the arguments
+    b
+}
+
+#[test]
+fn a_greta_shaped_thrift_client_sends_fap_frames_that_arrive_as_the_same_frames() {
+    // The frames of xface_anger.fap as Greta's FAPFrame holds them: 69 ordinals, 0 unused.
+    let lines = content_lines("xface_anger.fap");
+    let frames: Vec<(i32, Vec<Option<i32>>)> = lines[1..]
+        .chunks(2)
+        .map(|pair| {
+            let mask: Vec<bool> = pair[0].split_whitespace().map(|t| t == "1").collect();
+            let mut values = pair[1].split_whitespace();
+            let number: i32 = values.next().unwrap().parse().unwrap();
+            let mut params = vec![None; 69];
+            for (i, on) in mask.iter().enumerate() {
+                if *on {
+                    params[i + 1] = Some(values.next().unwrap().parse().unwrap());
+                }
+            }
+            (number, params)
+        })
+        .collect();
+    let original: serde_json::Value =
+        serde_json::from_str(&dump(&common::sample("xface_anger.fap"))).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    for framed in [false, true] {
+        let record = dir.path().join(format!("greta-{framed}.fap"));
+        let mut listener = Command::new(env!("CARGO_BIN_EXE_fbaview"))
+            .args([
+                "listen",
+                "greta://127.0.0.1:0",
+                "--headless",
+                "--duration",
+                "20",
+            ])
+            .arg("--record")
+            .arg(&record)
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut stderr = BufReader::new(listener.stderr.take().unwrap());
+        let mut line = String::new();
+        stderr.read_line(&mut line).unwrap();
+        let port: u16 = line
+            .rsplit_once(':')
+            .and_then(|(_, p)| p.trim().trim_end_matches(')').parse().ok())
+            .unwrap();
+        let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
+        s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        // Ten frames a call, as Greta sends its frame lists; each call is answered.
+        for (seq, batch) in frames.chunks(10).enumerate() {
+            let call = greta_send(seq as i32, "FAPFrames", batch);
+            let wire = if framed {
+                [&(call.len() as u32).to_be_bytes()[..], &call].concat()
+            } else {
+                call
+            };
+            std::io::Write::write_all(&mut s, &wire).unwrap();
+            let mut head = [0u8; 4];
+            std::io::Read::read_exact(&mut s, &mut head).unwrap();
+            let reply_version = if framed {
+                let mut v = [0u8; 4];
+                std::io::Read::read_exact(&mut s, &mut v).unwrap();
+                v
+            } else {
+                head
+            };
+            assert_eq!(reply_version, [0x80, 0x01, 0, 2], "a REPLY");
+            // The rest of the reply: the name, the sequence id, an empty result.
+            let mut rest = [0u8; 4 + 4 + 4 + 1];
+            std::io::Read::read_exact(&mut s, &mut rest).unwrap();
+            assert_eq!(&rest[4..8], b"send");
+            assert_eq!(
+                i32::from_be_bytes(rest[8..12].try_into().unwrap()),
+                seq as i32
+            );
+        }
+        drop(s);
+        let status = listener.wait().unwrap();
+        let mut said = line;
+        std::io::Read::read_to_string(&mut stderr, &mut said).unwrap();
+        assert!(status.success(), "{said}");
+        assert!(
+            said.contains("108 frames (fap, 25 fps), 0 late, 0 lost, 0 bad"),
+            "{said}"
+        );
+        let got: serde_json::Value = serde_json::from_str(&dump(&record)).unwrap();
+        let (a, b) = (
+            got["frames"].as_array().unwrap(),
+            original["frames"].as_array().unwrap(),
+        );
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(b) {
+            assert_eq!(x["fap"], y["fap"], "frame {}", y["frame"]);
+        }
+    }
+}
