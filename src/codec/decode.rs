@@ -790,19 +790,26 @@ impl StreamDecoder {
                     }
                 }
             }
-            let saved: Saved = (
-                d.face.clone(),
-                d.high.clone(),
-                d.body.clone(),
-                d.face_layout.clone(),
-                d.body_layout.clone(),
-            );
+            // What the plane may change, kept while more bytes may come (a whole file needs no
+            // copy: its planes are never taken again, and the copy of the parts' models would
+            // cost the file decoder more than half its speed).
+            let saved: Option<Saved> = (!complete).then(|| {
+                (
+                    d.face.clone(),
+                    d.high.clone(),
+                    d.body.clone(),
+                    d.face_layout.clone(),
+                    d.body_layout.clone(),
+                )
+            });
             match self.plane(d) {
                 // (Zeros read past the end can also look like a bad value: any error of a plane
                 // that read past the bytes so far waits for more.)
                 Err(e) if !complete && (e.kind == ErrorKind::Truncated || d.r.read_past_end()) => {
                     // Cut short by the bytes so far: from the plane's start next time.
-                    (d.face, d.high, d.body, d.face_layout, d.body_layout) = saved;
+                    if let Some(saved) = saved {
+                        (d.face, d.high, d.body, d.face_layout, d.body_layout) = saved;
+                    }
                     return Ok(Flow::NeedMore);
                 }
                 Err(e) => return Err(e),
