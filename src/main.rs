@@ -159,8 +159,10 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Receive a live .fap/.bap stream (udp:// or tcp://) until the take ends, printing a status
-    /// line (frames, late, lost, bad) once a second; --record writes what arrived.
+    /// Receive a live stream (udp://, tcp://, vreng://, greta://) until the take ends: the
+    /// viewer shows it as it grows, or headless a status line (frames, late, lost, bad) comes
+    /// once a second; --record writes what arrived. A take keeps at most 360 000 frames (4 hours
+    /// at 25 fps; 64 MiB of an .fba): frames beyond are counted, not kept.
     Listen(cli_live::ListenArgs),
     /// Stream a .fap or .bap file to a listener at its frame rate (udp:// as VREng's vaps
     /// server sends, tcp:// as the file's text).

@@ -13,6 +13,9 @@ use crate::load::FileType;
 use super::LiveError;
 use super::take::{Take, TakeSoFar, TakeStatus};
 
+/// The most bytes of a bitstream a take keeps (`over_cap` counts the reads dropped beyond it).
+pub const MAX_FBA_BYTES: usize = 64 << 20;
+
 /// An `.fba` stream being taken.
 pub struct FbaTake {
     source: String,
@@ -40,6 +43,12 @@ impl FbaTake {
 
     /// Bytes as they came; the first message of a bitstream error, once.
     pub fn bytes(&mut self, chunk: &[u8]) -> Option<String> {
+        // The cap on kept frames, counted in bytes for a bitstream: a plane is a few hundred
+        // bits at most in practice, so 64 MiB hold more than the text takes' cap of frames.
+        if self.bytes.len() + chunk.len() > MAX_FBA_BYTES {
+            self.status.over_cap += 1;
+            return None;
+        }
         self.bytes.extend_from_slice(chunk);
         self.decoder.feed(&self.bytes, false);
         self.update()

@@ -34,7 +34,14 @@ pub struct TakeStatus {
     pub fps: Option<f64>,
     /// `"fap"` or `"bap"`, once the first mask line is known.
     pub format: Option<&'static str>,
+    /// Frames that came after the take held [`MAX_FRAMES`] (counted, not kept).
+    pub over_cap: u64,
 }
+
+/// The most frames a take keeps (4 hours at 25 fps: about 100 MB of 66-FAP values and as much
+/// text for the recording), so that a sender that floods or never stops cannot exhaust memory.
+/// Frames beyond it are counted, not kept.
+pub const MAX_FRAMES: u64 = 360_000;
 
 impl TakeStatus {
     /// Bad lines of every kind.
@@ -48,8 +55,16 @@ impl TakeStatus {
             (Some(f), Some(fps)) => format!(" ({f}, {fps} fps)"),
             _ => String::new(),
         };
+        let cap = if self.over_cap > 0 {
+            format!(
+                ", {} beyond the cap of {MAX_FRAMES} frames (not kept)",
+                self.over_cap
+            )
+        } else {
+            String::new()
+        };
         format!(
-            "{} frames{what}, {} late, {} lost, {} bad",
+            "{} frames{what}, {} late, {} lost, {} bad{cap}",
             self.frames,
             self.late,
             self.lost,
@@ -113,6 +128,8 @@ pub struct TextTake {
     status: TakeStatus,
     /// Comment lines received.
     comment_lines: u64,
+    /// The most frames kept ([`MAX_FRAMES`] unless a test says otherwise).
+    cap: u64,
     /// Where the header stands in `text`.
     header_text: std::ops::Range<usize>,
     /// Scratch: a value line with its mask blanked out, so that columns stay the line's own.
@@ -133,6 +150,7 @@ impl TextTake {
             text: Vec::new(),
             status: TakeStatus::default(),
             comment_lines: 0,
+            cap: MAX_FRAMES,
             header_text: 0..0,
             scratch: Vec::new(),
         }
@@ -141,6 +159,12 @@ impl TextTake {
     /// The counters so far.
     pub fn status(&self) -> &TakeStatus {
         &self.status
+    }
+
+    /// Keeps at most `cap` frames instead of [`MAX_FRAMES`].
+    pub fn with_cap(mut self, cap: u64) -> TextTake {
+        self.cap = cap;
+        self
     }
 
     /// The source's URL.
@@ -271,6 +295,10 @@ impl TextTake {
         {
             self.status.late += 1;
             return LineOutcome::Late { after: last };
+        }
+        if self.status.frames >= self.cap {
+            self.status.over_cap += 1;
+            return LineOutcome::Nothing;
         }
         if self.stream.is_none()
             && let Err(outcome) = self.start(mask_no, mask)
@@ -628,6 +656,24 @@ mod tests {
         let take = take.finish().unwrap();
         assert_eq!(take.status.frames as usize, d.len() - 2);
         assert!(!take.bytes.starts_with(b"2.1 name"));
+    }
+
+    #[test]
+    fn a_flood_beyond_the_cap_is_counted_not_kept() {
+        let d = datagrams(&sample("xface_anger.fap"));
+        let mut take = TextTake::new("udp://test").with_cap(40);
+        for f in &d {
+            take.datagram(f);
+        }
+        let take = take.finish().unwrap();
+        assert_eq!(take.status.frames, 40);
+        assert_eq!(take.status.over_cap, d.len() as u64 - 1 - 40);
+        assert!(
+            take.status.line().contains("68 beyond the cap"),
+            "{}",
+            take.status.line()
+        );
+        assert_eq!(take.animation.value.face.unwrap().len(), 40);
     }
 
     #[test]
