@@ -332,9 +332,14 @@ fn find_binary(bytes: &[u8]) -> Option<usize> {
         .map(|i| at + i)
 }
 
-/// A line as [`LineReader::next_line`] returns it, or the error for its first binary byte.
+/// A line as [`LineReader::next_line`] returns it, or the error for its first binary byte (also
+/// for lines that arrive one by one: `crate::live`).
 #[inline]
-fn check_text<'a>(file: &str, number: u64, bytes: &'a [u8]) -> Result<Option<Line<'a>>, Error> {
+pub(crate) fn check_text<'a>(
+    file: &str,
+    number: u64,
+    bytes: &'a [u8],
+) -> Result<Option<Line<'a>>, Error> {
     if let Some(i) = find_binary(bytes) {
         return Err(Error::syntax(
             file,

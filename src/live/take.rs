@@ -204,6 +204,12 @@ impl TextTake {
     fn take_line(&mut self, bytes: &[u8], in_datagram: bool) -> LineOutcome {
         self.lines += 1;
         let number = self.lines;
+        // As a file's line reader does: a line ending in CR is read without it, and control
+        // bytes are not text.
+        let bytes = bytes.strip_suffix(b"\r").unwrap_or(bytes);
+        if let Err(e) = lex::check_text(&self.source, number, bytes) {
+            return self.bad("binary", e.to_string(), number);
+        }
         let line = Line { number, bytes };
         if line.is_blank_or_comment() {
             // Comments are kept: they are part of the file's evidence (Greta C++ writes them
