@@ -119,41 +119,16 @@ pub fn listen(
             report(Report::Bound(
                 listener.local_addr().map_err(io(endpoint.to_string()))?,
             ));
-            listener
-                .set_nonblocking(true)
-                .map_err(io(endpoint.to_string()))?;
-            let stream = loop {
-                if clock.tick(&take, &mut report) {
-                    break None;
-                }
-                match listener.accept() {
-                    Ok((s, peer)) => {
-                        report(Report::Connected(peer));
-                        break Some(s);
-                    }
-                    Err(e) if is_timeout(&e) => std::thread::sleep(ACCEPT_POLL),
-                    Err(e) => {
-                        return Err(LiveError::Io {
-                            what: format!("{endpoint}: accepting"),
-                            source: e,
-                        });
-                    }
-                }
-            };
-            if let Some(stream) = stream {
-                stream
-                    .set_nonblocking(false)
-                    .and_then(|()| stream.set_read_timeout(Some(POLL)))
-                    .map_err(io(endpoint.to_string()))?;
-                if let Some(mut fba) =
+            let stream = accept_one(&listener, endpoint, &take, &mut clock, &mut report)?;
+            if let Some(stream) = stream
+                && let Some(mut fba) =
                     receive_tcp(stream, endpoint, &mut take, &mut clock, &mut report)?
-                {
-                    if let Some(message) = fba.end() {
-                        report(Report::Bad(&message));
-                    }
-                    report(Report::Status(&fba));
-                    return fba.finish();
+            {
+                if let Some(message) = fba.end() {
+                    report(Report::Bad(&message));
                 }
+                report(Report::Status(&fba));
+                return fba.finish();
             }
         }
     }
