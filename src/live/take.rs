@@ -429,7 +429,8 @@ impl TextTake {
                 n,
             );
         }
-        let Some(stream) = self.stream else {
+        // (A stream can have started on a first mask line whose frame was then refused.)
+        let Some(stream) = self.stream.filter(|_| self.status.frames > 0) else {
             return Err(LiveError::Empty {
                 url: self.source,
                 why: format!("{} lines, {}", self.lines, self.status.line()),
