@@ -3,8 +3,10 @@
 //! exercised by `scripts/window-smoke` under Xvfb, and here, where Xvfb and xdotool are
 //! installed, for the remembered window size and position (issue #17).
 
+mod common;
+
 use std::io::BufRead;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -91,72 +93,7 @@ fn view_help_names_no_settings_and_where_settings_live() {
     }
 }
 
-/// A virtual X server on a free display (stopped when dropped), with its own runtime directory.
-struct Xvfb {
-    child: Child,
-    display: String,
-    runtime: tempfile::TempDir,
-}
-
-impl Drop for Xvfb {
-    fn drop(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-fn installed(program: &str) -> bool {
-    Command::new("sh")
-        .args(["-c", &format!("command -v {program}")])
-        .stdout(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success())
-}
-
-/// Xvfb as `scripts/window-smoke` starts it; `None` when Xvfb or xdotool is not installed.
-fn xvfb() -> Option<Xvfb> {
-    if !installed("Xvfb") || !installed("xdotool") {
-        return None;
-    }
-    for n in 140..200 {
-        let socket = PathBuf::from(format!("/tmp/.X11-unix/X{n}"));
-        if socket.exists() || Path::new(&format!("/tmp/.X{n}-lock")).exists() {
-            continue;
-        }
-        let mut child = Command::new("Xvfb")
-            .args([
-                &format!(":{n}"),
-                "-screen",
-                "0",
-                "1280x800x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .ok()?;
-        let start = Instant::now();
-        while start.elapsed() < Duration::from_secs(10) {
-            if socket.exists() {
-                return Some(Xvfb {
-                    child,
-                    display: format!(":{n}"),
-                    runtime: tempfile::tempdir().unwrap(),
-                });
-            }
-            if child.try_wait().ok().flatten().is_some() {
-                break; // Taken meanwhile: try the next number.
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        let _ = child.kill();
-        let _ = child.wait();
-    }
-    None
-}
-
-impl Xvfb {
+impl common::xvfb::Xvfb {
     /// `fbaview ARGS` on this display with its settings in `config`.
     fn viewer(&self, config: &Path, args: &[&str]) -> Command {
         let mut c = Command::new(env!("CARGO_BIN_EXE_fbaview"));
@@ -248,7 +185,7 @@ impl Running {
     /// Its window, found by its process id.
     /// Closes it with Ctrl+Q (the window manager's close button goes the same way) and checks
     /// that it exited with 0.
-    fn close(self, x: &Xvfb) {
+    fn close(self, x: &common::xvfb::Xvfb) {
         let w = self.window(x);
         // No window manager: give the window the focus, then type through XTEST.
         x.xdotool(&["windowfocus", "--sync", &w]);
@@ -256,7 +193,7 @@ impl Running {
         self.exits_cleanly();
     }
 
-    fn window(&self, x: &Xvfb) -> String {
+    fn window(&self, x: &common::xvfb::Xvfb) -> String {
         let pid = self.child.id().to_string();
         for _ in 0..100 {
             if let Some(w) = x.xdotool(&["search", "--pid", &pid]).lines().next() {
@@ -281,7 +218,7 @@ fn remembered_window(config: &Path) -> (serde_json::Value, serde_json::Value) {
 /// size and position; `--no-settings` neither reads nor writes the file.
 #[test]
 fn the_window_comes_back_where_and_as_large_as_it_was() {
-    let Some(x) = xvfb() else {
+    let Some(x) = common::xvfb::start() else {
         eprintln!("skipped: Xvfb or xdotool not installed (scripts/test installs them)");
         return;
     };

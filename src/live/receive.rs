@@ -189,16 +189,10 @@ fn receive_greta(
         }
     };
     while !clock.tick(&*take, report) {
-        let n = match stream.read(&mut chunk) {
-            Ok(0) => break,
-            Ok(n) => n,
-            Err(e) if is_timeout(&e) => continue,
-            Err(e) => {
-                return Err(LiveError::Io {
-                    what: format!("{endpoint}: receiving"),
-                    source: e,
-                });
-            }
+        let n = match read_some(&mut stream, &mut chunk, endpoint)? {
+            Some(0) => break,
+            Some(n) => n,
+            None => continue,
         };
         buf.extend_from_slice(&chunk[..n]);
         loop {
@@ -363,16 +357,10 @@ fn receive_tcp(
         if clock.tick(so_far, report) {
             break;
         }
-        let n = match stream.read(&mut buf) {
-            Ok(0) => break,
-            Ok(n) => n,
-            Err(e) if is_timeout(&e) => continue,
-            Err(e) => {
-                return Err(LiveError::Io {
-                    what: format!("{endpoint}: receiving"),
-                    source: e,
-                });
-            }
+        let n = match read_some(&mut stream, &mut buf, endpoint)? {
+            Some(0) => break,
+            Some(n) => n,
+            None => continue,
         };
         let chunk = &buf[..n];
         if !decided {
@@ -468,6 +456,22 @@ fn tell(outcomes: &[LineOutcome], report: &mut impl FnMut(Report<'_>)) {
         {
             report(Report::Bad(message));
         }
+    }
+}
+
+/// One read of a TCP connection: `Some(0)` at its end, `None` when nothing came within the poll.
+fn read_some(
+    stream: &mut std::net::TcpStream,
+    buf: &mut [u8],
+    endpoint: &Endpoint,
+) -> Result<Option<usize>, LiveError> {
+    match stream.read(buf) {
+        Ok(n) => Ok(Some(n)),
+        Err(e) if is_timeout(&e) => Ok(None),
+        Err(e) => Err(LiveError::Io {
+            what: format!("{endpoint}: receiving"),
+            source: e,
+        }),
     }
 }
 

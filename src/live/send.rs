@@ -297,11 +297,6 @@ impl Script {
             what: name.clone(),
             source,
         })?;
-        let words = |l: &[u8]| {
-            l.split(|b| crate::formats::lex::is_space(*b))
-                .filter(|t| !t.is_empty())
-                .count()
-        };
         let is_mask = |l: &[u8]| {
             l.split(|b| crate::formats::lex::is_space(*b))
                 .filter(|t| !t.is_empty())
@@ -338,7 +333,6 @@ impl Script {
                         .position(|b| crate::formats::lex::is_space(*b))
                         .unwrap_or(trimmed.len());
                     let number = parse_int(&trimmed[..end]).unwrap_or(0).max(0) as u64;
-                    debug_assert!(words(trimmed) >= 1);
                     items.push(Item::Frame(m, number, trimmed[end..].to_vec()));
                 }
             }

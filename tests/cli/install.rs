@@ -9,7 +9,7 @@
 //! `scripts/test` installs them when missing.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
 fn bin() -> &'static str {
@@ -386,36 +386,8 @@ fn the_debian_package_installs_a_desktop_tool() {
 /// Starts Xvfb, runs `xdg-open file` in the scratch desktop and waits for a window named
 /// `title`; then closes everything.
 fn opens_in_the_viewer(u: &Unpacked, file: &Path, title: &str) {
-    let mut n = 120;
-    while Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
-        || Path::new(&format!("/tmp/.X{n}-lock")).exists()
-    {
-        n += 1;
-    }
-    let display = format!(":{n}");
-    let _xvfb = KillOnDrop(
-        Command::new("Xvfb")
-            .args([
-                display.as_str(),
-                "-screen",
-                "0",
-                "1280x800x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("Xvfb (scripts/test installs xvfb)"),
-    );
-    let start = Instant::now();
-    while !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists() {
-        assert!(
-            start.elapsed() < Duration::from_secs(20),
-            "Xvfb did not start"
-        );
-        std::thread::sleep(Duration::from_millis(100));
-    }
+    let xvfb = super::common::xvfb::start().expect("Xvfb and xdotool (scripts/test installs them)");
+    let display = xvfb.display.clone();
     let log = u.dir.path().join("viewer.log");
     let mut cmd = Command::new("xdg-open");
     cmd.arg(file)
@@ -469,14 +441,4 @@ fn opens_in_the_viewer(u: &Unpacked, file: &Path, title: &str) {
     let err = std::fs::read_to_string(u.dir.path().join("viewer.err")).unwrap_or_default();
     assert!(found, "no window titled {title:?} within 120 s:\n{err}");
     assert!(err.contains("first frame presented"), "{err}");
-}
-
-/// Kills a child process when the test ends, passing or failing.
-struct KillOnDrop(std::process::Child);
-
-impl Drop for KillOnDrop {
-    fn drop(&mut self) {
-        let _ = self.0.kill();
-        let _ = self.0.wait();
-    }
 }

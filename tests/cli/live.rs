@@ -11,6 +11,16 @@ use std::time::{Duration, Instant};
 
 use super::common;
 
+/// The port in the first line a `listen` or `serve` prints: `fbaview: listening on
+/// udp://127.0.0.1:0 (127.0.0.1:PORT)` or `fbaview: serving VREng clients on 127.0.0.1:PORT`.
+fn bound_port(stderr: &mut BufReader<std::process::ChildStderr>) -> u16 {
+    let mut line = String::new();
+    stderr.read_line(&mut line).unwrap();
+    line.rsplit_once(':')
+        .and_then(|(_, p)| p.trim().trim_end_matches(')').parse().ok())
+        .unwrap_or_else(|| panic!("no port in {line:?}"))
+}
+
 /// A `listen` running in the background, and the address it bound.
 struct Listener {
     child: Child,
@@ -20,21 +30,20 @@ struct Listener {
 
 impl Listener {
     fn start(scheme: &str, record: &Path) -> Listener {
+        Listener::start_for(scheme, record, "60")
+    }
+
+    /// `listen SCHEME://127.0.0.1:0 --record RECORD --duration SECONDS --headless`.
+    fn start_for(scheme: &str, record: &Path, seconds: &str) -> Listener {
         let mut child = Command::new(env!("CARGO_BIN_EXE_fbaview"))
             .args(["listen", &format!("{scheme}://127.0.0.1:0"), "--record"])
             .arg(record)
-            .args(["--duration", "60", "--headless"])
+            .args(["--duration", seconds, "--headless"])
             .stderr(Stdio::piped())
             .spawn()
             .expect("run fbaview listen");
         let mut stderr = BufReader::new(child.stderr.take().unwrap());
-        let mut line = String::new();
-        stderr.read_line(&mut line).unwrap();
-        // `fbaview: listening on udp://127.0.0.1:0 (127.0.0.1:PORT)`
-        let port = line
-            .rsplit_once(':')
-            .and_then(|(_, p)| p.trim().trim_end_matches(')').parse().ok())
-            .unwrap_or_else(|| panic!("no port in {line:?}"));
+        let port = bound_port(&mut stderr);
         Listener {
             child,
             port,
@@ -255,12 +264,7 @@ fn vaps_server(dir: &Path, sessions: usize) -> (Child, u16) {
         .spawn()
         .expect("run fbaview serve");
     let mut stderr = BufReader::new(child.stderr.take().unwrap());
-    let mut line = String::new();
-    stderr.read_line(&mut line).unwrap();
-    let port = line
-        .rsplit_once(':')
-        .and_then(|(_, p)| p.trim().parse().ok())
-        .unwrap_or_else(|| panic!("no port in {line:?}"));
+    let port = bound_port(&mut stderr);
     // Keep reading its stderr so that it never blocks on a full pipe.
     std::thread::spawn(move || {
         let mut rest = String::new();
@@ -478,26 +482,8 @@ fn a_greta_shaped_thrift_client_sends_fap_frames_that_arrive_as_the_same_frames(
     let dir = tempfile::tempdir().unwrap();
     for framed in [false, true] {
         let record = dir.path().join(format!("greta-{framed}.fap"));
-        let mut listener = Command::new(env!("CARGO_BIN_EXE_fbaview"))
-            .args([
-                "listen",
-                "greta://127.0.0.1:0",
-                "--headless",
-                "--duration",
-                "20",
-            ])
-            .arg("--record")
-            .arg(&record)
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
-        let mut stderr = BufReader::new(listener.stderr.take().unwrap());
-        let mut line = String::new();
-        stderr.read_line(&mut line).unwrap();
-        let port: u16 = line
-            .rsplit_once(':')
-            .and_then(|(_, p)| p.trim().trim_end_matches(')').parse().ok())
-            .unwrap();
+        let listener = Listener::start_for("greta", &record, "20");
+        let port = listener.port;
         let mut s = std::net::TcpStream::connect(("127.0.0.1", port)).unwrap();
         s.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
         // Ten frames a call, as Greta sends its frame lists; each call is answered.
@@ -529,10 +515,8 @@ fn a_greta_shaped_thrift_client_sends_fap_frames_that_arrive_as_the_same_frames(
             );
         }
         drop(s);
-        let status = listener.wait().unwrap();
-        let mut said = line;
-        std::io::Read::read_to_string(&mut stderr, &mut said).unwrap();
-        assert!(status.success(), "{said}");
+        let (code, said) = listener.wait();
+        assert_eq!(code, 0, "{said}");
         assert!(
             said.contains("108 frames (fap, 25 fps), 0 late, 0 lost, 0 bad"),
             "{said}"
