@@ -299,10 +299,28 @@ fn main() -> ExitCode {
             {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("fbaview: error: {:#}", f.error);
+            eprintln!("fbaview: error: {}", error_text(&f.error));
             ExitCode::from(if f.bad_input { 2 } else { 1 })
         }
     }
+}
+
+/// The error and its causes, `: `-joined as anyhow's `{:#}` does, less each cause that the
+/// message before it already ends with (the library's errors put their `#[source]` into their
+/// own text: `x.fap: No such file or directory (os error 2)`).
+fn error_text(e: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in e.chain() {
+        let part = cause.to_string();
+        if text.ends_with(&part) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&part);
+    }
+    text
 }
 
 /// Mesa's Vulkan driver probes Wayland through `XDG_RUNTIME_DIR` and prints two `error:` lines
