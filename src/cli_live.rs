@@ -30,9 +30,17 @@ pub struct ListenArgs {
     pub duration: Option<f64>,
     /// Receive without a window, printing the status line once a second and exiting when the
     /// take ends (the default without a display). With a display, the viewer shows the take as
-    /// it grows.
+    /// it grows, and when it ends listens again for the next (a TCP or Greta sender that
+    /// reconnects, a UDP sender that starts again); the takes after the first are recorded
+    /// beside OUT as OUT-2, OUT-3, ….
     #[arg(long)]
     pub headless: bool,
+    /// The viewer's jitter buffer: each frame is shown this long after its time (frames of the
+    /// stream, `2`, or a time, `80ms`), so that frames that arrive unevenly play evenly; a
+    /// frame later than that is counted as after its time. A take keeps at most 360000 frames
+    /// (4 hours at 25 fps) or 64 MiB of .fba; what comes beyond is counted, not kept.
+    #[arg(long, value_name = "DELAY", default_value = "2")]
+    pub delay: fbaview::live::playout::Delay,
 }
 
 /// `fbaview serve` options.
@@ -101,6 +109,20 @@ fn endpoint(url: &str) -> Result<Endpoint, Failure> {
     url.parse::<Endpoint>().map_err(Failure::from)
 }
 
+/// Where take `number` (1 for the first) is recorded: `OUT` for the first, `OUT-N` before the
+/// extension for the others (`take.fap`, `take-2.fap`).
+fn numbered(out: &Path, number: usize) -> PathBuf {
+    if number <= 1 {
+        return out.to_path_buf();
+    }
+    let stem = out.file_stem().unwrap_or_default().to_string_lossy();
+    let name = match out.extension() {
+        Some(e) => format!("{stem}-{number}.{}", e.to_string_lossy()),
+        None => format!("{stem}-{number}"),
+    };
+    out.with_file_name(name)
+}
+
 /// `fbaview listen`.
 pub fn listen(a: ListenArgs) -> Result<(), Failure> {
     let to = endpoint(&a.url)?;
@@ -115,22 +137,27 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
     if !a.headless && crate::display_available() {
         // In the viewer: the take is shown as it grows and recorded when it ends.
         let record = a.record.clone();
-        let on_end: fbaview::ui::live::OnEnd = std::sync::Arc::new(move |take| match &record {
-            Some(out) => record_take(take, out)
-                .map(|()| {
-                    format!(
-                        "recorded {} frames to {}",
-                        take.status.frames,
-                        out.display()
-                    )
-                })
-                .map_err(|f| format!("{:#}", f.error)),
-            None => Ok("the take ended".into()),
-        });
+        let on_end: fbaview::ui::live::OnEnd =
+            std::sync::Arc::new(move |take, number| match &record {
+                Some(out) => {
+                    let out = numbered(out, number);
+                    record_take(take, &out)
+                        .map(|()| {
+                            format!(
+                                "recorded {} frames to {}",
+                                take.status.frames,
+                                out.display()
+                            )
+                        })
+                        .map_err(|f| format!("{:#}", f.error))
+                }
+                None => Ok("the take ended".into()),
+            });
         let spec = fbaview::ui::live::LiveSpec {
-            endpoint: to,
             duration,
             on_end: Some(on_end),
+            delay: a.delay,
+            ..fbaview::ui::live::LiveSpec::new(to)
         };
         return crate::view_with(crate::ViewArgs::default(), Some(spec));
     }
@@ -143,6 +170,7 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
         Report::Connected(peer) => eprintln!("fbaview: {to}: sender {peer} connected"),
         Report::Status(take) => eprintln!("fbaview: {to}: {}", take.status().line()),
         Report::Bad(m) => eprintln!("fbaview: {m}"),
+        Report::Frames(_) => {}
     })?;
     for w in &take.animation.warnings {
         eprintln!("{w}");

@@ -243,6 +243,10 @@ struct ViewArgs {
     /// frame.
     #[arg(long, value_name = "URL")]
     listen: Option<String>,
+    /// With --listen: the jitter buffer, as `fbaview listen --delay` takes it (frames, `2`, or
+    /// a time, `80ms`).
+    #[arg(long, value_name = "DELAY", default_value = "2", requires = "listen")]
+    delay: fbaview::live::playout::Delay,
 }
 
 /// A failure and whether the input is to blame.
@@ -551,9 +555,8 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         .as_deref()
         .map(|url| {
             url.parse().map(|endpoint| fbaview::ui::live::LiveSpec {
-                endpoint,
-                duration: None,
-                on_end: None,
+                delay: a.delay,
+                ..fbaview::ui::live::LiveSpec::new(endpoint)
             })
         })
         .transpose()?;

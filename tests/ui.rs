@@ -888,9 +888,9 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     let frames = file.frame_count();
     let mut h = window(demo_app());
     h.state_mut().listen(LiveFeed::start(LiveSpec {
-        endpoint: Endpoint::Udp("127.0.0.1:0".into()),
         duration: Some(Duration::from_secs(60)),
-        on_end: None,
+        again: false,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
     }));
     // Wait for the socket.
     let start = std::time::Instant::now();
@@ -922,9 +922,11 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
         let n = app.transport.frame_count();
         if app.doc.title.starts_with("udp://") && seen.last() != Some(&n) {
             seen.push(n);
-            if scrubbed_back.is_none() {
-                // While "Live" is on, the playhead sits on the newest frame.
-                assert_eq!(app.transport.frame(), n - 1, "following the newest frame");
+            if scrubbed_back.is_none() && app.live.as_ref().unwrap().receiving() {
+                // While "Live" is on, the playhead follows the take's schedule: the buffer (two
+                // frames) behind the newest frame, and a few more for the test's own steps.
+                let behind = n - 1 - app.transport.frame();
+                assert!(behind <= 2 + 4, "{behind} frames behind the newest");
             }
         }
         if scrubbed_back.is_none() && n > frames / 2 && app.doc.title.starts_with("udp://") {
@@ -967,4 +969,68 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     h.get_by_label("Live").click();
     h.run_steps(2);
     assert_eq!(h.state().transport.frame(), frames - 1);
+}
+
+/// Issue #15: a TCP sender that disconnects and connects again begins a new take on the same
+/// port; each take is handed to `on_end` with its number, and the viewer shows the new one.
+#[test]
+fn a_tcp_sender_that_reconnects_begins_a_new_take() {
+    use fbaview::live::{Endpoint, SendOptions};
+    use fbaview::ui::live::{LiveFeed, LiveSpec, OnEnd};
+    use std::sync::{Arc, Mutex};
+
+    let ended: Arc<Mutex<Vec<(usize, u64)>>> = Arc::default();
+    let seen = ended.clone();
+    let on_end: OnEnd = Arc::new(move |take, number| {
+        seen.lock().unwrap().push((number, take.status.frames));
+        Ok(format!("take {number}"))
+    });
+    let mut h = window(demo_app());
+    h.state_mut().listen(LiveFeed::start(LiveSpec {
+        on_end: Some(on_end),
+        ..LiveSpec::new(Endpoint::Tcp("127.0.0.1:0".into()))
+    }));
+    let start = std::time::Instant::now();
+    let wait = |h: &mut Harness<'static, App>, what: &str, done: &dyn Fn(&App) -> bool| {
+        while !done(h.state()) {
+            h.run_steps(1);
+            std::thread::sleep(Duration::from_millis(10));
+            assert!(start.elapsed() < Duration::from_secs(60), "never {what}");
+        }
+    };
+    let bound = |app: &App| app.live.as_ref().and_then(|l| l.bound());
+    wait(&mut h, "bound", &|app| bound(app).is_some());
+    let addr = bound(h.state()).unwrap();
+    let fast = SendOptions {
+        rate: 0.0,
+        ..SendOptions::default()
+    };
+    let first = common::sample("xface_test.fap");
+    let second = common::sample("bof.bap");
+    fbaview::live::send(&first, &Endpoint::Tcp(addr.to_string()), &fast, |_| {}).unwrap();
+    wait(&mut h, "ended the first take", &|_| {
+        ended.lock().unwrap().len() == 1
+    });
+    // Listening again, on the same port.
+    wait(&mut h, "listened again", &|app| bound(app) == Some(addr));
+    fbaview::live::send(&second, &Endpoint::Tcp(addr.to_string()), &fast, |_| {}).unwrap();
+    wait(&mut h, "ended the second take", &|_| {
+        ended.lock().unwrap().len() == 2
+    });
+    wait(&mut h, "shown the second take", &|app| {
+        app.doc.animation.body.is_some()
+    });
+    let want = |p: &std::path::Path| fbaview::load::load_file(p).unwrap().animation;
+    let (a, b) = (want(&first), want(&second));
+    assert_eq!(
+        *ended.lock().unwrap(),
+        vec![
+            (1, a.face.as_ref().unwrap().len() as u64),
+            (2, b.body.as_ref().unwrap().len() as u64)
+        ]
+    );
+    let app = h.state();
+    assert_eq!(app.live.as_ref().unwrap().takes, 2);
+    assert!(app.doc.animation.body == b.body, "the second take is shown");
+    assert!(app.live.as_ref().unwrap().line().contains("take 2"));
 }

@@ -167,6 +167,15 @@ impl Frame {
     }
 }
 
+/// Records per track of an [`Animation`]: where a tail of it starts.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Records {
+    /// Records of the face track.
+    pub face: usize,
+    /// Records of the body track.
+    pub body: usize,
+}
+
 /// A face and body animation.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Animation {
@@ -226,6 +235,28 @@ impl Animation {
     /// (frame number n starts at n / fps). Before a track's first frame its values are neutral.
     pub fn sample(&self, time: f64) -> Frame {
         self.compose(time, |t: &Track| t.record_at_time(time))
+    }
+
+    /// How many records each track holds: where the next tail of a growing animation starts
+    /// (a live take, issue #15).
+    pub fn records(&self) -> Records {
+        Records {
+            face: self.face.as_ref().map_or(0, Track::len),
+            body: self.body.as_ref().map_or(0, Track::len),
+        }
+    }
+
+    /// Appends the frames of `tail` (the records of a growing animation since
+    /// [`Animation::records`]) to each track; a track this animation lacks is taken whole.
+    pub fn append(&mut self, tail: &Animation) -> Result<(), TrackError> {
+        for (mine, theirs) in [(&mut self.face, &tail.face), (&mut self.body, &tail.body)] {
+            match (mine.as_mut(), theirs) {
+                (Some(m), Some(t)) => m.append(t)?,
+                (None, Some(t)) => *mine = Some(t.clone()),
+                (_, None) => {}
+            }
+        }
+        Ok(())
     }
 
     fn compose(&self, time: f64, at: impl Fn(&Track) -> Option<usize>) -> Frame {

@@ -15,6 +15,9 @@ use crate::standard::{NUM_BAPS, NUM_FAPS};
 /// Records between stored full states.
 pub const CHECKPOINT_EVERY: usize = 64;
 
+/// The most masks [`Track::append`] looks through for one it has already.
+const MASK_SCAN_LIMIT: usize = 256;
+
 /// Values stored for FAP 1 (viseme): `viseme_select1, viseme_select2, viseme_blend, viseme_def`.
 pub const VISEME_SLOTS: usize = 4;
 /// Values stored for FAP 2 (expression): `expression_select1, expression_intensity1,
@@ -103,6 +106,8 @@ pub enum TrackError {
     MaskRange { index: usize, params: usize },
     #[error("track too large (more than {limit} values)")]
     TooLarge { limit: u64 },
+    #[error("frames of a {tail:?} track cannot be appended to a {track:?} track")]
+    KindMismatch { track: TrackKind, tail: TrackKind },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -268,7 +273,11 @@ impl Track {
 
     /// Number of distinct masks.
     pub fn distinct_masks(&self) -> usize {
-        self.masks.len()
+        // Appended frames may repeat a mask in the table (see `Track::mask_id`).
+        self.masks
+            .iter()
+            .collect::<std::collections::HashSet<_>>()
+            .len()
     }
 
     /// Bytes of heap memory the track holds.
@@ -437,12 +446,117 @@ impl TrackBuilder {
             self.values.clone(),
         )
     }
+
+    /// The frames pushed from record `from` on, as a track of their own (a live take hands
+    /// each new frame to the viewer this way, issue #15; [`Track::append`] puts them back
+    /// together). Its masks are the records' own: a parameter that a tail's first record does
+    /// not set is in effect from an earlier record, so a tail is only meaningful appended.
+    /// O(frames since `from`).
+    pub fn snapshot_since(&self, from: usize) -> Track {
+        let records = self.records.get(from..).unwrap_or_default();
+        let base = records.first().map_or(0, |r| r.start as usize);
+        let mut masks: Vec<ParamMask> = Vec::new();
+        let mut ids: HashMap<u32, u32> = HashMap::new();
+        let records = records
+            .iter()
+            .map(|r| Record {
+                number: r.number,
+                mask: *ids.entry(r.mask).or_insert_with(|| {
+                    masks.push(self.masks[r.mask as usize]);
+                    masks.len() as u32 - 1
+                }),
+                start: r.start - base as u32,
+            })
+            .collect();
+        Track::with_checkpoints(
+            self.kind,
+            self.fps,
+            records,
+            masks,
+            self.values[base.min(self.values.len())..].to_vec(),
+        )
+    }
 }
 
 impl Track {
     /// Changes the frame rate (a stream decoder learns it after its first records).
     pub(crate) fn set_fps(&mut self, fps: f64) {
         self.fps = fps;
+    }
+
+    /// Appends the frames of `tail` (from [`TrackBuilder::snapshot_since`]): the frames of a live
+    /// take as they arrive (issue #15). The checkpoints grow with the records, so random access
+    /// stays as cheap as in a track built whole. O(frames of `tail`), plus O(distinct masks) for
+    /// each mask not seen in the last few records.
+    pub fn append(&mut self, tail: &Track) -> Result<(), TrackError> {
+        if tail.kind != self.kind {
+            return Err(TrackError::KindMismatch {
+                track: self.kind,
+                tail: tail.kind,
+            });
+        }
+        if let (Some(previous), Some(first)) = (self.records.last(), tail.records.first())
+            && first.number <= previous.number
+        {
+            return Err(TrackError::NotIncreasing {
+                number: first.number,
+                previous: previous.number,
+            });
+        }
+        let base = u32::try_from(self.values.len())
+            .ok()
+            .filter(|b| b.checked_add(tail.values.len() as u32).is_some())
+            .ok_or(TrackError::TooLarge {
+                limit: u64::from(u32::MAX),
+            })?;
+        self.fps = tail.fps;
+        self.values.extend_from_slice(&tail.values);
+        for r in &tail.records {
+            let mask = tail.masks[r.mask as usize];
+            let id = self.mask_id(mask);
+            self.records.push(Record {
+                number: r.number,
+                mask: id,
+                start: base + r.start,
+            });
+            let i = self.records.len() - 1;
+            if i.is_multiple_of(CHECKPOINT_EVERY) {
+                let mut state = if i == 0 {
+                    TrackState::neutral()
+                } else {
+                    self.state_at(i - 1)
+                };
+                self.apply(i, &mut state);
+                if i == 0 {
+                    self.checkpoints.clear();
+                }
+                self.checkpoints.push(state);
+            }
+        }
+        Ok(())
+    }
+
+    /// The index of `mask` in the mask table, added when it is not there. A live take's frames
+    /// mostly repeat one of the last masks; only a new one scans the table.
+    fn mask_id(&mut self, mask: ParamMask) -> u32 {
+        let recent = self.records.iter().rev().take(8).map(|r| r.mask);
+        for id in recent {
+            if self.masks[id as usize] == mask {
+                return id;
+            }
+        }
+        // A table grown large (a stream whose every frame has its own mask) is not scanned: the
+        // mask is added again, which costs a mask's bytes, never a quadratic time.
+        let known = (self.masks.len() <= MASK_SCAN_LIMIT)
+            .then(|| self.masks.iter().position(|m| *m == mask))
+            .flatten();
+        match known {
+            Some(id) => id as u32,
+            None => {
+                self.masks.push(mask);
+                self.masks.len() as u32 - 1
+            }
+        }
     }
 
     /// A track of `records` over `masks` and `values`, with its checkpoints computed.
@@ -525,6 +639,47 @@ mod tests {
             }
             assert_eq!(t.state_at(n).slots, expect, "record {n}");
         }
+    }
+
+    /// A track grown from tails (cut at record counts on and off the checkpoint grid) equals
+    /// the track built whole, state by state.
+    #[test]
+    fn tails_appended_give_the_track_built_whole() {
+        let mut b = TrackBuilder::new(TrackKind::Face, 25.0);
+        let mut grown = b.snapshot();
+        let mut cut = 0;
+        for n in 0..300u32 {
+            let ids: Vec<usize> = (2..68)
+                .filter(|i| (n as usize * 7 + i).is_multiple_of(5 + (n as usize % 3)))
+                .collect();
+            let vals: Vec<f32> = ids.iter().map(|&i| (n * 100 + i as u32) as f32).collect();
+            b.push(n * 2, mask(&ids), &vals).unwrap();
+            // Cuts of 1, 2, 3, … records.
+            if b.len() - cut > (n as usize % 5) || n == 299 {
+                grown.append(&b.snapshot_since(cut)).unwrap();
+                cut = b.len();
+            }
+        }
+        let whole = b.finish();
+        assert_eq!(grown, whole);
+        assert_eq!(grown.distinct_masks(), whole.distinct_masks());
+        for i in 0..whole.len() {
+            assert_eq!(grown.state_at(i), whole.state_at(i), "record {i}");
+        }
+        // A tail that does not follow is refused; so is one of the other kind.
+        let again = {
+            let mut b = TrackBuilder::new(TrackKind::Face, 25.0);
+            b.push(10, mask(&[2]), &[1.0]).unwrap();
+            b.finish()
+        };
+        assert!(matches!(
+            grown.append(&again),
+            Err(TrackError::NotIncreasing { number: 10, .. })
+        ));
+        assert!(matches!(
+            grown.append(&Track::new(TrackKind::Body, 25.0)),
+            Err(TrackError::KindMismatch { .. })
+        ));
     }
 
     #[test]

@@ -692,6 +692,32 @@ impl StreamDecoder {
         }
     }
 
+    /// Records of each track so far.
+    pub fn records(&self) -> crate::anim::Records {
+        crate::anim::Records {
+            face: self.face.as_ref().map_or(0, TrackBuilder::len),
+            body: self.body.as_ref().map_or(0, TrackBuilder::len),
+        }
+    }
+
+    /// The planes decoded since the tracks held `from` records ([`Animation::records`]): the
+    /// tail of [`StreamDecoder::snapshot`], O(planes since).
+    pub fn snapshot_since(&self, from: crate::anim::Records) -> Animation {
+        let rate = self.fps.unwrap_or(DEFAULT_FRAME_RATE);
+        let track = |b: &Option<TrackBuilder>, from: usize| {
+            b.as_ref().map(|b| {
+                let mut t = b.snapshot_since(from);
+                t.set_fps(rate);
+                t
+            })
+        };
+        Animation {
+            name: String::new(),
+            face: track(&self.face, from.face),
+            body: track(&self.body, from.body),
+        }
+    }
+
     /// Everything decoded, as [`decode`] gives it; `bytes` is the stream's length.
     pub fn finish(self, bytes: usize) -> Decoded {
         // A track's rate is the stream's (the first one sent), also for records made before it.

@@ -5,7 +5,7 @@
 use super::lex::Line;
 use super::text_track::{self, TrackReader};
 use super::{Error, Loaded, TextFormat, bap::BapFormat, fap::FapFormat};
-use crate::anim::Animation;
+use crate::anim::{Animation, Records};
 
 /// A `.fap` or `.bap` text being read line by line.
 pub struct TextStream {
@@ -90,6 +90,19 @@ impl TextStream {
         match &self.reader {
             Reader::Face(r) => super::fap::face_animation(r.snapshot(), &self.source),
             Reader::Body(r) => super::bap::body_animation(r.snapshot(), &self.source),
+        }
+    }
+
+    /// The frames read since the reader held `from` records ([`Animation::records`]): the
+    /// tail of [`TextStream::snapshot`], O(frames since).
+    pub fn snapshot_since(&self, from: Records) -> Loaded<Animation> {
+        match &self.reader {
+            Reader::Face(r) => {
+                super::fap::face_animation(r.snapshot_since(from.face), &self.source)
+            }
+            Reader::Body(r) => {
+                super::bap::body_animation(r.snapshot_since(from.body), &self.source)
+            }
         }
     }
 

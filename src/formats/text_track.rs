@@ -309,6 +309,28 @@ impl<F: TrackFormat> TrackReader<F> {
         }
     }
 
+    /// The frames read from record `from` on ([`crate::anim::TrackBuilder::snapshot_since`]),
+    /// and the header's name.
+    pub(crate) fn snapshot_since(&self, from: usize) -> Loaded<(String, Track)> {
+        let mut l = self.snapshot_header();
+        l.value.1 = self.builder.snapshot_since(from);
+        l
+    }
+
+    fn snapshot_header(&self) -> Loaded<(String, Track)> {
+        Loaded {
+            value: (
+                self.header
+                    .as_ref()
+                    .map(|h| h.name.clone())
+                    .unwrap_or_default(),
+                Track::new(self.builder.kind(), self.fps()),
+            ),
+            source: self.source.clone(),
+            warnings: Vec::new(),
+        }
+    }
+
     /// Mask entries per mask line, once the first mask line has been read.
     pub(crate) fn mask_len(&self) -> Option<usize> {
         self.layout.as_ref().map(|(l, _)| l.len)

@@ -44,6 +44,17 @@ impl Endpoint {
         }
     }
 
+    /// The same kind of endpoint at `addr` (the address a listener bound, so that listening
+    /// again keeps a port that the URL left to the system); `None` for `vreng://`, a client.
+    pub fn at(&self, addr: SocketAddr) -> Option<Endpoint> {
+        match self {
+            Endpoint::Udp(_) => Some(Endpoint::Udp(addr.to_string())),
+            Endpoint::Tcp(_) => Some(Endpoint::Tcp(addr.to_string())),
+            Endpoint::Greta(_) => Some(Endpoint::Greta(addr.to_string())),
+            Endpoint::Vreng { .. } => None,
+        }
+    }
+
     /// The socket addresses HOST:PORT resolves to (the first is used).
     pub fn resolve(&self) -> Result<SocketAddr, LiveError> {
         self.host_port()

@@ -4,7 +4,7 @@
 //! the decoding (a bitstream cannot be picked up again in the middle of a plane) but not the take:
 //! the frames before it are kept, the error is counted as bad and told once.
 
-use crate::anim::Animation;
+use crate::anim::{Animation, Records};
 use crate::codec::DecodeOptions;
 use crate::codec::decode::StreamDecoder;
 use crate::formats::{Loaded, SourceInfo, Warning};
@@ -119,6 +119,12 @@ impl FbaTake {
 }
 
 impl TakeSoFar for FbaTake {
+    fn records(&self) -> Records {
+        self.decoder.records()
+    }
+    fn tail(&self, from: Records) -> Option<Animation> {
+        (self.records() != from).then(|| self.decoder.snapshot_since(from))
+    }
     fn status(&self) -> &TakeStatus {
         &self.status
     }

@@ -7,6 +7,8 @@
 //!   dropped and counted, gaps counted as lost, bad lines counted per kind, the text kept for
 //!   recording;
 //! - [`fba_take`]: one take of an `.fba` bitstream over TCP, decoded as its bytes arrive;
+//! - [`playout`]: when the viewer shows each frame: the jitter buffer and the drift between
+//!   the sender's clock and ours;
 //! - [`receive`]: the UDP and TCP receivers (`fbaview listen`);
 //! - [`send`]: the sender (`fbaview send`), paced at the file's frame rate;
 //! - [`serve`]: `fbaview serve --vreng`, which answers VREng clients as VREng's `vaps` does;
@@ -19,6 +21,7 @@
 
 pub mod endpoint;
 pub mod fba_take;
+pub mod playout;
 pub mod receive;
 pub mod send;
 pub mod serve;

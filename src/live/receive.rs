@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use super::fba_take::FbaTake;
 use super::take::{LineOutcome, Take, TakeSoFar, TextTake};
 use super::{Endpoint, LiveError};
+use crate::anim::Records;
 use crate::formats::lex::MAX_LINE_LEN;
 
 /// How long a socket waits before the receiver looks at the clock again.
@@ -50,6 +51,9 @@ pub enum Report<'a> {
     Status(&'a dyn TakeSoFar),
     /// The first line of a kind the take refused (later ones are only counted).
     Bad(&'a str),
+    /// New frames were taken (as soon as they were, once per read: the viewer takes them with
+    /// [`TakeSoFar::tail`] and stamps their arrival).
+    Frames(&'a dyn TakeSoFar),
 }
 
 /// Receives one take from `endpoint`.
@@ -67,6 +71,7 @@ pub fn listen(
         deadline: options.duration.map(|d| start + d),
         next_status: start + options.status_every,
         every: options.status_every,
+        seen: Records::default(),
     };
     match endpoint {
         Endpoint::Udp(_) => {
@@ -290,6 +295,7 @@ fn receive_greta(
                 let outcome = take.line(values.as_bytes());
                 tell(&[outcome], report);
             }
+            clock.frames(&*take, report);
         }
     }
     Ok(())
@@ -315,6 +321,7 @@ fn receive_datagrams(
             Ok((n, _)) => {
                 let (ended, outcomes) = take.datagram(&buf[..n]);
                 tell(&outcomes, report);
+                clock.frames(&*take, report);
                 if ended {
                     break;
                 }
@@ -375,9 +382,13 @@ fn receive_tcp(
             }
             let start = std::mem::take(&mut head);
             feed(&start, &mut fba, take, &mut line, &mut skipping, report);
-            continue;
+        } else {
+            feed(chunk, &mut fba, take, &mut line, &mut skipping, report);
         }
-        feed(chunk, &mut fba, take, &mut line, &mut skipping, report);
+        match &fba {
+            Some(f) => clock.frames(f, report),
+            None => clock.frames(&*take, report),
+        }
     }
     if !decided {
         // A stream of fewer than three bytes: text.
@@ -427,15 +438,27 @@ fn feed(
     }
 }
 
-/// The take's clock: reports the status when due and says when the duration is over.
+/// The take's clock: reports the status when due and says when the duration is over; and
+/// reports new frames.
 struct Clock {
     start: Instant,
     deadline: Option<Instant>,
     next_status: Instant,
     every: Duration,
+    /// Records reported by [`Report::Frames`] so far.
+    seen: Records,
 }
 
 impl Clock {
+    /// Reports [`Report::Frames`] when the take has frames not reported yet.
+    fn frames(&mut self, take: &dyn TakeSoFar, report: &mut impl FnMut(Report<'_>)) {
+        let now = take.records();
+        if now != self.seen {
+            self.seen = now;
+            report(Report::Frames(take));
+        }
+    }
+
     fn tick(&mut self, take: &dyn TakeSoFar, report: &mut impl FnMut(Report<'_>)) -> bool {
         let now = Instant::now();
         if now >= self.next_status {

@@ -11,7 +11,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::anim::Animation;
+use crate::anim::{Animation, Records};
 use crate::formats::lex::{self, Line};
 use crate::formats::stream::{self, LineShape, TextStream, line_shape};
 use crate::formats::{Loaded, TextFormat};
@@ -94,6 +94,11 @@ pub trait TakeSoFar {
     fn status(&self) -> &TakeStatus;
     /// The animation of the frames taken so far (`None` before the first).
     fn snapshot(&self) -> Option<Loaded<Animation>>;
+    /// Records taken so far per track: where the next [`TakeSoFar::tail`] starts.
+    fn records(&self) -> Records;
+    /// The frames taken since there were `from` records (`None` when none came): how the
+    /// viewer is handed each new frame without copying the take.
+    fn tail(&self, from: Records) -> Option<Animation>;
 }
 
 /// What one line did.
@@ -453,6 +458,24 @@ impl TakeSoFar for TextTake {
     }
     fn snapshot(&self) -> Option<Loaded<Animation>> {
         TextTake::snapshot(self)
+    }
+    fn records(&self) -> Records {
+        self.stream
+            .as_ref()
+            .map_or_else(Records::default, |s| match self.format {
+                Some(TextFormat::Bap) => Records {
+                    face: 0,
+                    body: s.frames(),
+                },
+                _ => Records {
+                    face: s.frames(),
+                    body: 0,
+                },
+            })
+    }
+    fn tail(&self, from: Records) -> Option<Animation> {
+        let s = self.stream.as_ref()?;
+        (self.records() != from).then(|| s.snapshot_since(from).value)
     }
 }
 

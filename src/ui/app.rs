@@ -144,7 +144,7 @@ pub struct App {
     /// A failed save was reported (once a session is enough).
     settings_warned: bool,
     loader: Loader,
-    posed_for: Option<(u64, Lanes, usize)>,
+    posed_for: Option<(u64, Lanes, (usize, u64))>,
     framed_for: Option<(usize, f32)>,
 }
 
@@ -280,32 +280,65 @@ impl App {
         self.live = Some(feed);
     }
 
-    /// Takes what the live take brought since the last frame.
+    /// What the caches of posed frames, curves and pictures are keyed by: the document's
+    /// address and how often it grew in place.
+    pub fn doc_key(&self) -> (usize, u64) {
+        (Arc::as_ptr(&self.doc) as usize, self.doc.revision)
+    }
+
+    /// Takes what the live take brought since the last frame, and while "Live" is on puts the
+    /// playhead where the take's schedule says (issue #15).
     fn poll_live(&mut self) {
         let Some(feed) = &mut self.live else { return };
-        let Some(doc) = feed.poll() else { return };
-        let first = self.doc.files != doc.files;
-        // A playhead moved off the newest frame (scrubbed, stepped) stops following it.
-        if !first && feed.follow && self.transport.frame() + 1 < self.transport.frame_count() {
+        // A playhead moved since we put it (scrubbed, stepped, played) stops following.
+        if feed.follow
+            && let Some(p) = feed.placed
+            && p != self.transport.position()
+        {
             feed.follow = false;
         }
+        let polled = feed.poll();
         let follow = feed.follow;
-        let doc = Arc::new(doc);
-        if first {
-            // The take's first frames.
-            self.install(doc);
-        } else {
-            // The framing bounds stay those of the first frames: posing a hundred frames again
-            // at every snapshot would cost the viewer its frame rate, and the camera should not
-            // move while the take grows.
-            self.transport.grow_grid(doc.animation.frame_count());
-            self.doc = doc;
-            self.posed_for = None;
-            self.apply_reading();
+        for p in polled {
+            match p {
+                super::live::Polled::Started(doc) => self.install(Arc::new(doc)),
+                super::live::Polled::Ended(doc) => {
+                    // The same take, whole, with the readers' warnings: the view stays.
+                    self.doc = Arc::new(doc);
+                    self.transport.grow_grid(self.doc.animation.frame_count());
+                    self.apply_reading();
+                }
+                super::live::Polled::Tail(tail) => {
+                    // The framing bounds stay those of the first frames: posing the take again
+                    // as it grows would cost the viewer its frame rate, and the camera should
+                    // not move while the take grows.
+                    let grown = Arc::make_mut(&mut self.doc).grow(&tail);
+                    if let Err(e) = grown {
+                        self.error = Some(format!("{}: {e}", self.doc.title));
+                    }
+                    self.transport.grow_grid(self.doc.animation.frame_count());
+                    self.apply_reading();
+                }
+            }
         }
+        let Some(feed) = &mut self.live else { return };
         if follow {
-            let last = self.transport.frame_count().saturating_sub(1);
-            self.transport.seek(last as f64);
+            let now = std::time::Instant::now();
+            let last = self.transport.frame_count().saturating_sub(1) as f64;
+            let at = if feed.receiving() {
+                feed.playhead(now).map(|x| x.clamp(0.0, last))
+            } else {
+                Some(last)
+            };
+            if let Some(x) = at {
+                self.transport.seek(x);
+                feed.placed = Some(self.transport.position());
+                if feed.receiving() {
+                    feed.presented(self.transport.frame(), now);
+                }
+            }
+        } else {
+            feed.placed = None;
         }
         self.update_frame();
     }
@@ -438,11 +471,7 @@ impl App {
 
     /// Recomposes the frame at the playhead and poses the character when it changed.
     pub fn update_frame(&mut self) {
-        let key = (
-            self.transport.frame(),
-            self.lanes,
-            Arc::as_ptr(&self.doc) as usize,
-        );
+        let key = (self.transport.frame(), self.lanes, self.doc_key());
         if self.posed_for == Some(key) {
             return;
         }
@@ -543,8 +572,14 @@ impl App {
 
         if self.transport.playing {
             ctx.request_repaint();
-        } else if self.live.as_ref().is_some_and(|l| l.running()) {
-            ctx.request_repaint_after(super::live::SNAPSHOT_EVERY);
+        } else if let Some(feed) = self.live.as_ref().filter(|l| l.running()) {
+            // Again when the take's next frame is due (while following), or to look at what
+            // came.
+            let next = feed
+                .until_next_frame(std::time::Instant::now())
+                .filter(|_| feed.follow && feed.receiving())
+                .unwrap_or(super::live::STATUS_EVERY);
+            ctx.request_repaint_after(next.min(super::live::STATUS_EVERY));
         } else if self.loading() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }

@@ -43,26 +43,48 @@ impl Param {
 /// Sampled curves for one document, lane setting and parameter list.
 #[derive(Debug, Clone, Default)]
 pub struct CurveCache {
-    key: Option<(usize, Lanes, Vec<Param>)>,
+    key: Option<((usize, u64), Lanes, Vec<Param>)>,
+    /// Frames between samples.
+    step: u64,
     /// `(frame, value)` per plotted parameter.
     pub series: Vec<Vec<[f64; 2]>>,
 }
 
 impl CurveCache {
     /// Samples `params` over `anim` unless the cache already holds them.
-    pub fn update(&mut self, doc_id: usize, anim: &Animation, lanes: &Lanes, params: &[Param]) {
+    pub fn update(
+        &mut self,
+        doc_id: (usize, u64),
+        anim: &Animation,
+        lanes: &Lanes,
+        params: &[Param],
+    ) {
         let key = (doc_id, *lanes, params.to_vec());
         if self.key.as_ref() == Some(&key) {
             return;
         }
+        let n = anim.frame_count();
+        let step = n.div_ceil(MAX_SAMPLES).max(1);
+        // A document that grew in place (a live take) keeps the samples it had when they fall
+        // on the same grid: only the new frames are sampled.
+        let grew = self.key.as_ref().is_some_and(|(id, l, p)| {
+            id.0 == doc_id.0 && id.1 < doc_id.1 && l == lanes && p == params && step == self.step
+        });
         self.key = Some(key);
-        self.series = vec![Vec::new(); params.len()];
+        self.step = step;
+        let mut i = 0;
+        if grew {
+            i = self
+                .series
+                .first()
+                .and_then(|s| s.last())
+                .map_or(0, |p| p[0] as u64 + step);
+        } else {
+            self.series = vec![Vec::new(); params.len()];
+        }
         if params.is_empty() {
             return;
         }
-        let n = anim.frame_count();
-        let step = n.div_ceil(MAX_SAMPLES).max(1);
-        let mut i = 0;
         while i < n {
             let f = lanes.compose(anim, i);
             for (s, p) in self.series.iter_mut().zip(params) {
@@ -89,7 +111,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         ui.weak("Tick the box beside a parameter to plot its curve.");
         return;
     }
-    let doc_id = std::sync::Arc::as_ptr(&app.doc) as usize;
+    let doc_id = app.doc_key();
     app.curves.update(
         doc_id,
         &app.doc.animation,
@@ -150,11 +172,39 @@ mod tests {
         let mut c = CurveCache::default();
         // raise_l_i_eyebrow and r_elbow_flexion both move in the demo.
         let params = [Param::Fap(31), Param::Bap(39)];
-        c.update(1, &doc.animation, &Lanes::default(), &params);
+        c.update((1, 0), &doc.animation, &Lanes::default(), &params);
         assert_eq!(c.series.len(), 2);
         assert_eq!(c.series[0].len() as u64, doc.animation.frame_count());
         assert!(c.series[0].iter().any(|p| p[1] != 0.0));
         assert!(c.series[1].iter().any(|p| p[1] != 0.0));
         assert_eq!(Param::Fap(3).label(), "FAP 3 open_jaw");
+    }
+
+    /// A document that grows in place is sampled for its new frames only, and the result is
+    /// what sampling it whole gives.
+    #[test]
+    fn a_growing_document_samples_its_new_frames() {
+        let whole = super::super::loading::Document::demo().unwrap();
+        let face = whole.animation.face.as_ref().unwrap();
+        let params = [Param::Fap(31), Param::Fap(3)];
+        let mut grown = CurveCache::default();
+        let mut anim = Animation {
+            face: Some(crate::anim::Track::new(face.kind(), face.fps())),
+            ..Animation::default()
+        };
+        let mut b = crate::anim::TrackBuilder::new(face.kind(), face.fps());
+        for (rev, i) in (0..face.len()).enumerate() {
+            let f = face.frame(i);
+            b.push(f.number, *f.mask, f.values).unwrap();
+            anim.face
+                .as_mut()
+                .unwrap()
+                .append(&b.snapshot_since(i))
+                .unwrap();
+            grown.update((7, rev as u64), &anim, &Lanes::default(), &params);
+        }
+        let mut fresh = CurveCache::default();
+        fresh.update((8, 0), &anim, &Lanes::default(), &params);
+        assert_eq!(grown.series, fresh.series);
     }
 }

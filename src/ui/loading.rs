@@ -44,6 +44,9 @@ pub struct Document {
     /// The producer convention each animation file points to (`crate::convention`), in the
     /// order `load::combine` took them.
     pub conventions: Vec<FileDetection>,
+    /// Times the document grew in place ([`Document::grow`]): with its address, what the
+    /// caches of posed frames, curves and pictures are keyed by.
+    pub revision: u64,
 }
 
 impl Document {
@@ -105,7 +108,43 @@ impl Document {
             waveform: None,
             pcm: None,
             epf: None,
+            revision: 0,
         })
+    }
+
+    /// Appends the frames of `tail` (a live take's new frames, issue #15) and the mask-change
+    /// markers they bring. O(frames of `tail`).
+    pub fn grow(&mut self, tail: &Animation) -> Result<(), String> {
+        let fps = self.animation.fps();
+        let before = self.animation.records();
+        let last_masks = [&self.animation.face, &self.animation.body].map(|t| {
+            t.as_ref()
+                .and_then(|t| t.len().checked_sub(1).map(|i| *t.frame(i).mask))
+        });
+        self.animation.append(tail).map_err(|e| e.to_string())?;
+        let grown = [
+            (&self.animation.face, before.face, &mut self.face_markers),
+            (&self.animation.body, before.body, &mut self.body_markers),
+        ];
+        for ((track, from, markers), mut previous) in grown.into_iter().zip(last_masks) {
+            let Some(t) = track else { continue };
+            for i in from..t.len() {
+                let r = t.frame(i);
+                if previous != Some(*r.mask) {
+                    let at = if t.fps() == fps {
+                        u64::from(r.number)
+                    } else {
+                        (f64::from(r.number) / t.fps() * fps).floor() as u64
+                    };
+                    if markers.last() != Some(&at) {
+                        markers.push(at);
+                    }
+                    previous = Some(*r.mask);
+                }
+            }
+        }
+        self.revision += 1;
+        Ok(())
     }
 
     /// The bundled demo (`assets/demo.fba` with its voice, `assets/demo.wav`).

@@ -124,7 +124,7 @@ impl Antialiasing {
 struct Shown {
     size: (u32, u32),
     samples: u32,
-    doc: usize,
+    doc: (usize, u64),
     frame: u64,
     lanes: Lanes,
     overlays: Overlays,
@@ -271,7 +271,7 @@ impl ViewportRenderer {
         let shown = Shown {
             size: (width, height),
             samples,
-            doc: std::sync::Arc::as_ptr(&app.doc) as usize,
+            doc: app.doc_key(),
             frame: app.transport.frame(),
             lanes: app.lanes,
             overlays: app.view.overlays,

@@ -57,7 +57,19 @@ impl FrameStats {
     }
 }
 
-fn summarise(q: &VecDeque<Duration>) -> Summary {
+/// The `q`-th quantile (0…1) of the durations, in milliseconds (0 when there are none): the
+/// smallest sample that at least that share of the samples do not exceed.
+pub(crate) fn percentile(q: &VecDeque<Duration>, quantile: f64) -> f64 {
+    let mut ms: Vec<f64> = q.iter().map(|d| d.as_secs_f64() * 1e3).collect();
+    if ms.is_empty() {
+        return 0.0;
+    }
+    ms.sort_by(f64::total_cmp);
+    let n = ms.len();
+    ms[((n as f64 * quantile).ceil() as usize).clamp(1, n) - 1]
+}
+
+pub(crate) fn summarise(q: &VecDeque<Duration>) -> Summary {
     if q.is_empty() {
         return Summary::default();
     }
@@ -88,5 +100,7 @@ mod tests {
         assert_eq!(i.max, 300.0);
         assert!((i.mean - 180.5).abs() < 1e-9);
         assert_eq!(s.work().p95, 1.0);
+        assert_eq!(percentile(&s.intervals, 0.99), 298.0);
+        assert_eq!(percentile(&VecDeque::new(), 0.99), 0.0);
     }
 }

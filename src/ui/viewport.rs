@@ -330,6 +330,19 @@ fn stats_overlay(painter: &egui::Painter, app: &App, rect: Rect) {
     if let Some(p) = app.stats.last_pick {
         text.push_str(&format!("\nlast pick {:.3} ms", p.as_secs_f64() * 1e3));
     }
+    if let Some(feed) = &app.live {
+        // Issue #15: from a frame's arrival to the drawn frame that shows it.
+        let l = feed.latency();
+        text.push_str(&format!(
+            "\nlive latency  {:5.1} ms mean, {:5.1} p99, {:5.1} max ({} frames; buffer {}, {} after their time)",
+            l.mean,
+            feed.latency_p99(),
+            l.max,
+            l.count,
+            feed.delay_text(),
+            feed.late_for_buffer()
+        ));
+    }
     if let Some(r) = app.viewport.rect {
         let ppp = app.viewport.pixels_per_point;
         text.push_str(&format!(
