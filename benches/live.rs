@@ -2,6 +2,14 @@
 //! and end to end over TCP loopback (`fbaview send` → `fbaview listen`, both in this process).
 //! Target: ≥ 10 000 frames/s on TCP without loss.
 //!
+//! And the latency from a frame's arrival to its presentation: a sample sent over UDP loopback
+//! at its real rate, received by the viewer's live feed (`ui::live::LiveFeed`, the jitter buffer
+//! at its default of two frames), each frame the schedule reaches posed and rendered offscreen
+//! at 640×480 on whatever adapter wgpu picks (lavapipe here), read back, and only then counted
+//! as presented. Target: p99 ≤ one frame interval plus the buffer delay. The session's numbers
+//! are printed before criterion's (they are a distribution over one session, not a time per
+//! iteration); criterion then times one step of the schedule.
+//!
 //! `cargo bench --bench live` (see `docs/PERFORMANCE.md`).
 
 mod common;
@@ -83,5 +91,124 @@ fn live(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, live);
+/// One session: `passes` times through `xface_anger.fap` (108 frames at 25 fps) over UDP
+/// loopback, presented as the viewer presents a live take.
+fn latency_session(passes: u32) {
+    use fbaview::body::PoseOptions;
+    use fbaview::character::Character;
+    use fbaview::render_job::{Renderer, View};
+    use fbaview::stage::{CameraPreset, Overlays};
+    use fbaview::ui::live::{LiveFeed, LiveSpec, Polled};
+    use std::time::Instant;
+
+    let ch = Character::default_avatar(PoseOptions::default()).expect("default avatar");
+    let mut r = match Renderer::new(&ch, 640, 480) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("live latency: no GPU adapter, skipping: {e}");
+            return;
+        }
+    };
+    let adapter = r.gpu.gpu().describe();
+    let bounds = ch.avatar.bounds();
+    let view = View {
+        camera: CameraPreset::Face,
+        overlays: Overlays::default(),
+    };
+    let mut posed = ch.new_posed();
+    let mut feed = LiveFeed::start(LiveSpec {
+        again: false,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
+    });
+    let addr = loop {
+        feed.poll();
+        if let Some(a) = feed.bound() {
+            break a;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let sample =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap");
+    let sender = std::thread::spawn(move || {
+        let options = SendOptions {
+            passes,
+            ..SendOptions::default()
+        };
+        fbaview::live::send(&sample, &Endpoint::Udp(addr.to_string()), &options, |_| {})
+            .expect("send")
+    });
+    let mut doc: Option<fbaview::ui::Document> = None;
+    let mut shown: Option<u64> = None;
+    let mut renders = 0u32;
+    let mut render_time = Duration::ZERO;
+    let start = Instant::now();
+    while feed.running() {
+        for p in feed.poll() {
+            match p {
+                Polled::Started(d) | Polled::Ended(d) => doc = Some(d),
+                Polled::Tail(t) => doc.as_mut().expect("a take").grow(&t).expect("grows"),
+            }
+        }
+        let now = Instant::now();
+        if let (Some(d), true) = (&doc, feed.receiving())
+            && let Some(x) = feed.playhead(now)
+        {
+            let last = d.animation.frame_count().saturating_sub(1);
+            let frame = (x.max(0.0).floor() as u64).min(last);
+            if shown != Some(frame) {
+                let began = Instant::now();
+                ch.pose_into(&d.animation.frame(frame), &mut posed);
+                black_box(r.render(&ch, &posed, view, bounds).expect("render"));
+                render_time += began.elapsed();
+                renders += 1;
+                feed.presented(frame, Instant::now());
+                shown = Some(frame);
+            }
+        }
+        let wait = feed
+            .until_next_frame(Instant::now())
+            .unwrap_or(Duration::from_millis(1));
+        std::thread::sleep(wait.clamp(Duration::from_micros(200), Duration::from_millis(5)));
+    }
+    let sent = sender.join().expect("sender");
+    let l = feed.latency();
+    let interval = 1e3 / 25.0;
+    let budget = interval + 2.0 * interval;
+    let p99 = feed.latency_p99();
+    eprintln!(
+        "live latency ({adapter}): {} frames sent at 25 fps over UDP in {:.1} s, {} presented \
+         ({renders} renders of 640x480 with readback, {:.1} ms each on average), {} after their \
+         time; arrival to \
+         presented: mean {:.1} ms, p95 {:.1} ms, p99 {p99:.1} ms, max {:.1} ms; budget (one \
+         frame interval + the 2-frame buffer) {budget:.0} ms: {}",
+        sent.frames,
+        start.elapsed().as_secs_f64(),
+        l.count,
+        render_time.as_secs_f64() * 1e3 / f64::from(renders.max(1)),
+        feed.late_for_buffer(),
+        l.mean,
+        l.p95,
+        l.max,
+        if p99 <= budget { "met" } else { "NOT met" }
+    );
+}
+
+fn playout(c: &mut Criterion) {
+    latency_session(3);
+    use fbaview::live::playout::{Delay, Playout};
+    let mut g = c.benchmark_group("live_playout");
+    g.bench_function("arrive_and_playhead", |b| {
+        let mut p = Playout::new(25.0, Delay::default());
+        let mut n = 0u64;
+        b.iter(|| {
+            let t = n as f64 / 25.0 + 0.003;
+            black_box(p.arrive(n, t));
+            black_box(p.playhead(t + 0.01));
+            n += 1;
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, live, playout);
 criterion_main!(benches);

@@ -1034,3 +1034,105 @@ fn a_tcp_sender_that_reconnects_begins_a_new_take() {
     assert!(app.doc.animation.body == b.body, "the second take is shown");
     assert!(app.live.as_ref().unwrap().line().contains("take 2"));
 }
+
+/// Issue #15: a sender that floods (ten times its real rate) leaves the viewer drawing: the
+/// take keeps at most its cap of frames and counts the rest, the document never holds more;
+/// a sender that starts again after its end datagram begins a new take on the same port.
+#[test]
+fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
+    use fbaview::live::{Endpoint, SendOptions};
+    use fbaview::ui::live::{LiveFeed, LiveSpec};
+
+    let cap = 200;
+    let mut h = window(demo_app());
+    h.state_mut().listen(LiveFeed::start(LiveSpec {
+        cap,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
+    }));
+    let start = std::time::Instant::now();
+    let addr = loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            break a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let sample = common::sample("xface_test.fap");
+    let frames_per_pass = fbaview::formats::fap::read_fap_file(&sample)
+        .unwrap()
+        .value
+        .face
+        .unwrap()
+        .len() as u64;
+    let passes = 12;
+    let flood = {
+        let sample = sample.clone();
+        std::thread::spawn(move || {
+            let options = SendOptions {
+                rate: 10.0,
+                passes,
+                ..SendOptions::default()
+            };
+            fbaview::live::send(&sample, &Endpoint::Udp(addr.to_string()), &options, |_| {})
+                .unwrap()
+        })
+    };
+    let (mut steps, mut slowest, mut most) = (0u32, Duration::ZERO, 0usize);
+    let ended = |app: &App, n: usize| app.live.as_ref().is_some_and(|l| l.ended >= n);
+    while !flood.is_finished() || !ended(h.state(), 1) {
+        let t = std::time::Instant::now();
+        h.run_steps(1);
+        slowest = slowest.max(t.elapsed());
+        steps += 1;
+        if h.state().doc.title.starts_with("udp://") {
+            most = most.max(h.state().doc.animation.face.as_ref().map_or(0, |f| f.len()));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the flood never ended"
+        );
+    }
+    let sent = flood.join().unwrap();
+    assert_eq!(sent.frames, frames_per_pass * u64::from(passes));
+    eprintln!(
+        "flood: {} frames at 10x in {steps} UI steps (slowest {:.1} ms), kept {most}",
+        sent.frames,
+        slowest.as_secs_f64() * 1e3
+    );
+    let app = h.state();
+    let feed = app.live.as_ref().unwrap();
+    assert!(
+        steps >= 10,
+        "the viewer kept drawing through the flood ({steps} steps)"
+    );
+    assert_eq!(
+        most, cap as usize,
+        "the document never held more than the cap"
+    );
+    assert_eq!(feed.status.frames, cap);
+    assert_eq!(feed.status.over_cap, sent.frames - cap);
+    assert!(feed.line().contains("beyond the cap of"), "{}", feed.line());
+    // The sender starts again: a new take on the same port.
+    assert_eq!(feed.takes, 1);
+    let again = fbaview::live::send(
+        &sample,
+        &Endpoint::Udp(addr.to_string()),
+        &SendOptions {
+            rate: 0.0,
+            ..SendOptions::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    while !ended(h.state(), 2) {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(start.elapsed() < Duration::from_secs(60), "no second take");
+    }
+    let feed = h.state().live.as_ref().unwrap();
+    assert_eq!(feed.takes, 2);
+    assert_eq!(feed.status.frames, again.frames);
+    assert_eq!(feed.status.over_cap, 0);
+}

@@ -29,6 +29,9 @@ pub struct ListenOptions {
     pub duration: Option<Duration>,
     /// How often [`Report::Status`] is given.
     pub status_every: Duration,
+    /// The most frames a text take keeps ([`super::take::MAX_FRAMES`] by default; frames
+    /// beyond it are counted, not kept).
+    pub cap: u64,
 }
 
 impl Default for ListenOptions {
@@ -36,6 +39,7 @@ impl Default for ListenOptions {
         ListenOptions {
             duration: None,
             status_every: Duration::from_secs(1),
+            cap: super::take::MAX_FRAMES,
         }
     }
 }
@@ -64,7 +68,7 @@ pub fn listen(
 ) -> Result<Take, LiveError> {
     let addr = endpoint.resolve()?;
     let io = |what: String| move |source| LiveError::Io { what, source };
-    let mut take = TextTake::new(&endpoint.to_string());
+    let mut take = TextTake::new(&endpoint.to_string()).with_cap(options.cap);
     let start = Instant::now();
     let mut clock = Clock {
         start,

@@ -48,6 +48,8 @@ pub struct LiveSpec {
     /// Listen again on the same address when a take ends (a sender that reconnects or starts
     /// again); not for `vreng://`, whose session is ours to start.
     pub again: bool,
+    /// The most frames a take keeps ([`crate::live::take::MAX_FRAMES`]).
+    pub cap: u64,
 }
 
 impl LiveSpec {
@@ -60,6 +62,7 @@ impl LiveSpec {
             on_end: None,
             delay: Delay::default(),
             again: true,
+            cap: crate::live::take::MAX_FRAMES,
         }
     }
 }
@@ -136,7 +139,9 @@ pub struct LiveFeed {
     pub follow: bool,
     /// Takes begun (a sender that reconnects begins another).
     pub takes: usize,
-    /// What the last take that ended said.
+    /// Takes ended (or failed).
+    pub ended: usize,
+    /// The last take that ended: its counters and what it said.
     pub last_said: Option<String>,
     delay: Delay,
     /// The schedule of the current take (from its first frame).
@@ -174,6 +179,7 @@ impl LiveFeed {
             bad: Vec::new(),
             follow: true,
             takes: 0,
+            ended: 0,
             last_said: None,
             delay,
             playout: None,
@@ -216,13 +222,15 @@ impl LiveFeed {
                     }
                 }
                 Update::Ended(Ok((doc, status, said))) => {
+                    self.ended += 1;
                     self.status = status;
                     let said = said.unwrap_or_else(|| "the take ended".into());
-                    self.last_said = Some(said.clone());
+                    self.last_said = Some(format!("{}; {said}", self.status.line()));
                     self.state = LiveState::Ended(said);
                     out.push(Polled::Ended(*doc));
                 }
                 Update::Ended(Err(e)) => {
+                    self.ended += 1;
                     self.last_said = Some(e.clone());
                     self.state = LiveState::Ended(e);
                 }
@@ -367,12 +375,14 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
         duration,
         on_end,
         again,
+        cap,
         ..
     } = spec;
     let url = endpoint.to_string();
     let options = ListenOptions {
         duration,
         status_every: STATUS_EVERY,
+        cap,
     };
     let mut take_number = 0;
     loop {
