@@ -8,7 +8,7 @@
     <acronym>FBA</acronym>
     <expanded-acronym>Face and Body Animation</expanded-acronym>
     <generic-icon name="video-x-generic"/>
-    <!-- fba_object_start_code 0x000001BA (fba-bitstream.md §1, §2.1). MPEG-1/2 program streams
+    <!-- fba_object_start_code 0x000001BA (docs/BITSTREAM.md §1, §2.1). MPEG-1/2 program streams
          start with the same code (their pack header), so the byte after it must also be an
          FBA plane: the first plane is intra, so its first bit (is_intra) is 1, while a pack
          header's next byte starts 01 (MPEG-2) or 0010 (MPEG-1); or the 0x7F stuffing byte and

@@ -20,7 +20,7 @@ use crate::standard::{NUM_BAPS, NUM_FAPS};
 /// The frame rate assumed when a file gives none (SEMAINE's header-less FAP streams).
 pub const DEFAULT_FPS: f64 = 25.0;
 
-/// FAP 1, the viseme (overview Annex A; `fba-bitstream.md` §6.3).
+/// FAP 1, the viseme (overview Annex A; `docs/BITSTREAM.md` §6.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Viseme {
     /// `viseme_select1`, 0–14.
@@ -54,7 +54,7 @@ impl Viseme {
     }
 }
 
-/// FAP 2, the expression (overview Annex A; `fba-bitstream.md` §6.3).
+/// FAP 2, the expression (overview Annex A; `docs/BITSTREAM.md` §6.3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Expression {
     /// `expression_select1`, 0–6.

@@ -1,4 +1,4 @@
-//! Stream-level fields that the FBA bitstream (`fba-bitstream.md` §4) and the `.epf` encoder
+//! Stream-level fields that the FBA bitstream (`docs/BITSTREAM.md` §4) and the `.epf` encoder
 //! parameter files (overview Annex C) both carry: the frame rate, the time code and a group's
 //! mask. They live here, in the hub both sides use, so that neither the codec nor the text
 //! formats depend on the other.
@@ -16,7 +16,7 @@ pub struct FrameRate {
 
 impl FrameRate {
     /// `(frame_rate + seconds/16)`, times 1000/1001 with the frequency offset, in floating
-    /// point (the reference's integer division bug is not reproduced; `fba-bitstream.md` §9).
+    /// point (the reference's integer division bug is not reproduced; `docs/BITSTREAM.md` §9).
     pub fn fps(&self) -> f64 {
         let base = f64::from(self.rate) + f64::from(self.seconds) / 16.0;
         if self.frequency_offset {

@@ -3,7 +3,7 @@
 //!
 //! Each frame (a *record*) stores its frame number, the index of its mask in a table of distinct
 //! masks, and the offset of its values in one flat `Vec<f32>` that holds only the values the mask
-//! sets. Value semantics follow the standard (overview sections 2.1, 3.2; `fba-bitstream.md` §4):
+//! sets. Value semantics follow the standard (overview sections 2.1, 3.2; `docs/BITSTREAM.md` §4):
 //! a parameter not in a frame's mask keeps its previous value. Full states are checkpointed every
 //! [`CHECKPOINT_EVERY`] records so that random access costs at most that many record applications.
 

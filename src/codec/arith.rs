@@ -1,4 +1,4 @@
-//! The adaptive arithmetic coder of FBA predictive mode (`fba-bitstream.md` §3): the H.263
+//! The adaptive arithmetic coder of FBA predictive mode (`docs/BITSTREAM.md` §3): the H.263
 //! Annex E style 16-bit coder with adaptive frequency models, the FBA stuffing rule (a `1` after
 //! 22 zeros) and the 14-bit rewind at the end of each run.
 //!

@@ -1,6 +1,6 @@
 //! MSB-first bit reader and writer over byte slices, with MPEG-4 start-code handling
-//! (`fba-bitstream.md` §1, §2.1). Arithmetic-coded runs add the FBA stuffing rule on top of these
-//! (see [`super::arith`]); plain fixed-length fields between runs are never stuffed.
+//! (`docs/BITSTREAM.md` §1, §2.1). Arithmetic-coded runs add the FBA stuffing rule on top of
+//! these (see [`super::arith`]); plain fixed-length fields between runs are never stuffed.
 
 /// `0x000001BA`, fba_object_start_code (v1: face_object_start_code).
 pub const FBA_OBJECT_START_CODE: u32 = 0x0000_01BA;
@@ -14,7 +14,7 @@ pub const FBA_OBJECT_PLANE_START_CODE_OLD: u32 = 0x0000_0103;
 pub const VISUAL_OBJECT_SEQUENCE_END_CODE: u32 = 0x0000_01B1;
 
 /// Reads bits MSB first. Reading past the end yields zero bits and is remembered, so that callers
-/// can tell a truncated stream from look-ahead (`fba-bitstream.md` §3.6: "feed zeros").
+/// can tell a truncated stream from look-ahead (`docs/BITSTREAM.md` §3.6: "feed zeros").
 #[derive(Debug, Clone)]
 pub struct BitReader<'a> {
     data: &'a [u8],

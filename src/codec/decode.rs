@@ -1,5 +1,5 @@
 //! The FBA decoder (predictive mode): `fba_object` → planes → [`Animation`]
-//! (`fba-bitstream.md` §1, §2, §3.4, §4, §5, §7).
+//! (`docs/BITSTREAM.md` §1, §2, §3.4, §4, §5, §7).
 //!
 //! Every loop is bounded by the input, nothing is allocated in proportion to a value read from
 //! the stream, and an error stops decoding with the plane index and bit offset while every plane

@@ -1,5 +1,5 @@
-//! The FBA encoder (predictive mode): [`Animation`] → `.fba` (`fba-bitstream.md` §2, §3.5, §4,
-//! §5.2).
+//! The FBA encoder (predictive mode): [`Animation`] → `.fba` (`docs/BITSTREAM.md` §2, §3.5,
+//! §4, §5.2).
 //!
 //! Three passes. (1) Plan the planes: one per frame number that either track stores, skip
 //! counts for the gaps. (2) Simulate the closed loop (quantisation only; the arithmetic coder
@@ -910,7 +910,7 @@ struct EpfPart {
 }
 
 /// Plans the planes an encoder parameter file describes (overview Annex C;
-/// `fba-bitstream.md` §8.3): its `FFR`/`BFR` frames, `ISI`, masks (which override the files'),
+/// `docs/BITSTREAM.md` §8.3): its `FFR`/`BFR` frames, `ISI`, masks (which override the files'),
 /// quantisers, ranges, rates, time codes and skips. Ranges it does not give are chosen as in the
 /// automatic mode; a value that does not fit a range it gives is an error naming the plane.
 fn for_each_plane_epf(

@@ -1,5 +1,5 @@
 //! Estimating unmasked FAPs for groups with `fap_mask_type == 2` ("masked, interpolate";
-//! overview §2.1, `fba-bitstream.md` §7). The standard's normative rule is not public; fbaview
+//! overview §2.1, `docs/BITSTREAM.md` §7). The standard's normative rule is not public; fbaview
 //! follows the recommendation of §7.3, from the two implementations known:
 //!
 //! 1. left/right symmetry: an unmasked FAP whose mirror FAP (`FAP_LR_PAIRS`) is decoded in this

@@ -1,6 +1,6 @@
 //! The binary FBA bitstream: ISO/IEC 14496-2 FBA object, predictive (frame-based,
 //! arithmetic-coded) mode, decoded to and encoded from an [`Animation`], exactly as
-//! `fba-bitstream.md` describes it.
+//! `docs/BITSTREAM.md` describes it.
 //!
 //! [`bits`] reads and writes bits and start codes; [`arith`] is the adaptive arithmetic coder;
 //! [`quant`] the step tables and ranges; [`part`] what the FAP and BAP parts share; [`decode`]

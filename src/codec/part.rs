@@ -1,4 +1,4 @@
-//! What the FAP part and the BAP part of a plane share (`fba-bitstream.md` §2.3, §2.4, §4):
+//! What the FAP part and the BAP part of a plane share (`docs/BITSTREAM.md` §2.3, §2.4, §4):
 //! groups with mask types and group masks, the quantiser, gender and coding type, the four
 //! range-code tables with their marker bits, and the per-parameter models. One [`PartState`]
 //! persists per part from the last I-plane that carried that part.
@@ -18,7 +18,7 @@ pub enum PartKind {
 
 impl PartKind {
     /// Index of the first parameter coded as a low-level value: FAPs 1–2 (viseme and
-    /// expression) have their own syntax (`fba-bitstream.md` §6.3), BAPs have none.
+    /// expression) have their own syntax (`docs/BITSTREAM.md` §2.3, §6.3), BAPs have none.
     pub fn first_low_level(self) -> usize {
         match self {
             PartKind::Fap => 2,

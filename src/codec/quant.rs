@@ -1,4 +1,4 @@
-//! Quantisation, ranges and model sizes (`fba-bitstream.md` §5).
+//! Quantisation, ranges and model sizes (`docs/BITSTREAM.md` §5).
 
 use crate::standard::bap::BapDef;
 use crate::standard::fap::FapDef;

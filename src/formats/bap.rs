@@ -1,4 +1,4 @@
-//! `.bap` files: ASCII BAP streams (overview Annex B; `fba-bitstream.md` §8.2).
+//! `.bap` files: ASCII BAP streams (overview Annex B; `docs/BITSTREAM.md` §8.2).
 //!
 //! The mask length is detected from the first mask line, not from the version (VREng's `hi.bap`
 //! says 3.2 but carries 186-entry masks): 186 (3.1), 296 (3.2), 188 (VREng history), 295 (Greta

@@ -1,4 +1,4 @@
-//! `.epf` Encoder Parameter Files (overview Annex C; `fba-bitstream.md` §8.3): per-plane coding
+//! `.epf` Encoder Parameter Files (overview Annex C; `docs/BITSTREAM.md` §8.3): per-plane coding
 //! parameters for the FBA encoder.
 //!
 //! Whitespace separated; `#` starts a comment line and `//` a comment to the end of the line (as
@@ -545,7 +545,7 @@ mod tests {
         read_epf(s.as_bytes(), "t.epf").unwrap_or_else(|e| panic!("{e}"))
     }
 
-    /// The plausible minimal EPF of `fba-bitstream.md` §8.3, with full range lists.
+    /// The plausible minimal EPF of `docs/BITSTREAM.md` §8.3, with full range lists.
     fn example() -> String {
         let list = |v: i32| vec![v.to_string(); LOW_LEVEL_FAPS].join(" ");
         format!(

@@ -1,4 +1,4 @@
-//! `.fap` files: ASCII FAP streams (overview Annex A; `fba-bitstream.md` §8.1).
+//! `.fap` files: ASCII FAP streams (overview Annex A; `docs/BITSTREAM.md` §8.1).
 //!
 //! Accepted variants (all seen in `../shared/samples/`): 68- and 69-entry masks (Greta Java
 //! writes FAPs 1–69); no header line (SEMAINE: 25 fps assumed); FAP 1/2 written as 4/6 values

@@ -1,5 +1,5 @@
 //! The ASCII formats: `.fap` (overview Annex A), `.bap` (Annex B) and `.epf` (Annex C), as
-//! `fba-bitstream.md` §8 describes them, with every variant seen in real files; and [`wav`],
+//! `docs/BITSTREAM.md` §8 describes them, with every variant seen in real files; and [`wav`],
 //! the sound a `.fap`/`.bap` pair is often delivered with.
 //!
 //! Readers produce an [`anim::Animation`](crate::anim::Animation) (or, for `.epf`, the per-plane

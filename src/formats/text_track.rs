@@ -1,6 +1,6 @@
 //! The reader shared by `.fap` and `.bap`: a header line, then per frame a mask line and a line
 //! with the frame number and the values of the masked parameters (overview Annexes A and B;
-//! `fba-bitstream.md` §8.1, §8.2).
+//! `docs/BITSTREAM.md` §8.1, §8.2).
 //!
 //! The mask length is taken from the first mask line, never from the version number. Frames are
 //! line pairs (as every writer seen in the wild produces them and as Greta reads them); comment

@@ -332,8 +332,8 @@ fn receive_datagrams(
 }
 
 /// Receives a TCP stream: `.fap` / `.bap` text into `take`, line by line, or, when its first
-/// bytes are a start code prefix (`00 00 01`, fba-bitstream.md §1), an `.fba` bitstream into the
-/// [`FbaTake`] returned.
+/// bytes are a start code prefix (`00 00 01`, `docs/BITSTREAM.md` §1), an `.fba` bitstream into
+/// the [`FbaTake`] returned.
 fn receive_tcp(
     mut stream: std::net::TcpStream,
     endpoint: &Endpoint,

@@ -76,7 +76,7 @@ pub fn send(
 }
 
 /// An `.fba` file over TCP: its bytes, each plane's as far as its last bit when its time comes
-/// (fba-bitstream.md §2: planes are bit-packed, so a plane's last byte is also the next one's
+/// (`docs/BITSTREAM.md` §1: planes are bit-packed, so a plane's last byte is also the next one's
 /// first).
 fn send_fba(
     file: &Path,
