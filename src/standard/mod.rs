@@ -1,10 +1,10 @@
 //! The MPEG-4 Face and Body Animation tables as plain `const` data.
 //!
-//! One definition each: FAPs (ISO/IEC 14496-2 Table C-1, as given in Annex 1 of the Visage overview,
-//! `mpeg4-fba-overview.txt`), BAPs (Annex 4), FAP and BAP groups (sections 2.1 and 3.2), visemes
-//! (Annex 2), expressions (Annex 3), facial feature points (Figure 2; `body-and-face.md` §4.4) and
-//! the joint centres of Annex 5. Nothing here is computed at run time and nothing here knows about
-//! files, bitstreams or rendering.
+//! One definition each: FAPs (ISO/IEC 14496-2 Table C-1, as given in Annex 1 of the Visage
+//! overview, whose sections `docs/BITSTREAM.md`, "Sources", lists), BAPs (Annex 4), FAP and BAP
+//! groups (sections 2.1 and 3.2), visemes (Annex 2), expressions (Annex 3), facial feature points
+//! (Figure 2; `docs/BODY-AND-FACE.md` §4.4) and the joint centres of Annex 5. Nothing here is
+//! computed at run time and nothing here knows about files, bitstreams or rendering.
 
 pub mod bap;
 pub mod expression;
