@@ -1,5 +1,5 @@
 //! Avatars: a glTF 2.0 character, its joints bound to the MPEG-4 skeleton, and its face bound to
-//! the MPEG-4 feature points (`body-and-face.md` §2.2, §5.3, §6; `docs/AVATAR.md`).
+//! the MPEG-4 feature points (`docs/BODY-AND-FACE.md` §2.2, §5.3, §6; `docs/AVATAR.md`).
 //!
 //! [`Avatar::from_glb`] reads any glTF 2.0 character into meshes in their rest pose (world
 //! space, skinned once at load), joints with rest positions and orientations, and, where the file

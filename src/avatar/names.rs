@@ -1,5 +1,5 @@
-//! Rig bone names to H-Anim joint names (`body-and-face.md` §5.3 for the MakeHuman rigs, §6 for
-//! game rigs; the Mixamo and Unreal-style names are the rigs' published conventions).
+//! Rig bone names to H-Anim joint names (`docs/BODY-AND-FACE.md` §5.3 for the MakeHuman rigs, §6
+//! for game rigs; the Mixamo and Unreal-style names are the rigs' published conventions).
 //!
 //! A model is bound by the one naming that matches most of its joints: H-Anim names themselves
 //! (also with an `hanim_` prefix, any case), the MakeHuman default rig, Mixamo (`mixamorig:`

@@ -1,5 +1,5 @@
 //! Posing an avatar: BAP frames and the face's joint rotations to the skinning palette
-//! (`body-and-face.md` §2.2, §2.5, §3).
+//! (`docs/BODY-AND-FACE.md` §2.2, §2.5, §3).
 //!
 //! Each model joint *k* gets a world rotation `D_k` and a posed centre `p_k`; its palette matrix
 //! maps a rest-pose vertex `v` to `p_k + D_k (v − r_k)` (`r_k`: rest centre):

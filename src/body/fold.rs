@@ -1,5 +1,5 @@
 //! Reduced skeletons: folding the rotations of absent joints into the joints that are kept
-//! (`body-and-face.md` §2.5, after Greta's `ConcatenateJoints`).
+//! (`docs/BODY-AND-FACE.md` §2.5, after Greta's `ConcatenateJoints`).
 //!
 //! For a kept joint *k* whose nearest kept ancestor is *a*, the absent joints on the path from
 //! *a* down to *k* are composed into *k*, top-down: `R'_k = R_m1 · R_m2 · … · R_k`. This folds

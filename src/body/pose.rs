@@ -1,4 +1,4 @@
-//! BAP values to joint rotations and world transforms (`body-and-face.md` §2.2).
+//! BAP values to joint rotations and world transforms (`docs/BODY-AND-FACE.md` §2.2).
 //!
 //! How a file's numbers become rotations is the [`PoseOptions`] (built from a producer
 //! convention, `crate::convention`): for each joint *j*, the BAPs that turn it, each about one body
@@ -36,7 +36,7 @@ use crate::standard::{Axis, NUM_BAPS, SignedAxis};
 /// `[Z, Y, X]` is `R = Rz · Ry · Rx` (X applied first).
 pub type RotationOrder = [Axis; 3];
 
-/// `R = Rz · Ry · Rx`: Greta's `eulerXYZToQuaternion` (`body-and-face.md` §2.2).
+/// `R = Rz · Ry · Rx`: Greta's `eulerXYZToQuaternion` (`docs/BODY-AND-FACE.md` §2.2).
 pub const ORDER_ZYX: RotationOrder = [Axis::Z, Axis::Y, Axis::X];
 
 /// `R = Rz · Rx · Ry`: the rotation about the vertical axis (the twisting or torsion of a limb

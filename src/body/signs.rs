@@ -1,8 +1,9 @@
-//! BAP sign presets: which way a positive BAP value turns its joint (`body-and-face.md` §2.4).
+//! BAP sign presets: which way a positive BAP value turns its joint (`docs/BODY-AND-FACE.md`
+//! §2.4).
 //!
-//! Both presets use the Greta axis of every BAP (`BapDef::axis_greta`, `body-and-face.md` §2.3:
-//! the body axis the BAP rotates about, the same axis for the left and the right side). They
-//! differ only in the sign that multiplies the angle:
+//! Both presets use the Greta axis of every BAP (`BapDef::axis_greta`, `docs/BODY-AND-FACE.md`
+//! §2.3: the body axis the BAP rotates about, the same axis for the left and the right side).
+//! They differ only in the sign that multiplies the angle:
 //!
 //! * [`SignPreset::Greta`]: every sign +1 (Greta's `BodySkeleton`: a positive value turns
 //!   counter-clockwise about the positive body axis).
@@ -19,7 +20,8 @@ use crate::standard::bap::{BapDef, BapKind};
 /// A BAP sign convention (`--bap-signs`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum SignPreset {
-    /// visage SDK signs outside the hands, evidence-based hand signs (`body-and-face.md` §2.4).
+    /// visage SDK signs outside the hands, evidence-based hand signs (`docs/BODY-AND-FACE.md`
+    /// §2.4).
     #[default]
     Visage,
     /// Greta's convention: every sign +1.
@@ -27,9 +29,9 @@ pub enum SignPreset {
 }
 
 /// Hand signs of the `visage` preset for BAPs 123–180 (index = number − 123), about the Greta
-/// axes (`body-and-face.md` §2.3: finger flexion about Z, pivot about X, twisting about Y; thumb
-/// flexions about X, thumb1 pivot about Y, thumb1 twisting about Z). In the neutral pose the
-/// palms face the thighs (left palm normal −X) and the fingers point down.
+/// axes (`docs/BODY-AND-FACE.md` §2.3: finger flexion about Z, pivot about X, twisting about Y;
+/// thumb flexions about X, thumb1 pivot about Y, thumb1 twisting about Z). In the neutral pose
+/// the palms face the thighs (left palm normal −X) and the fingers point down.
 ///
 /// * Finger flexion (`*0`–`*3`): +1 left, −1 right, so that a **negative** value curls the finger
 ///   toward the palm on both hands: Annex 4 gives every finger flexion a large negative and a

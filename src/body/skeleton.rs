@@ -1,10 +1,11 @@
 //! The skeleton: H-Anim joints with their Annex 5 centres and the parent tree.
 //!
 //! Centres are the overview's Annex 5 "Suggested body joint center positions"
-//! (`body-and-face.md` §1.3; `standard::joints::JOINTS`, field `annex5_centre`), in metres in the
-//! body frame of `body-and-face.md` §0: right-handed, +Y up, +Z forward (the figure faces +Z), +X
-//! toward the figure's left. All joint frames are aligned with the body frame in the neutral pose
-//! (no rest rotations), so the neutral pose puts every joint exactly at its centre.
+//! (`docs/BODY-AND-FACE.md` §1.3; `standard::joints::JOINTS`, field `annex5_centre`), in metres
+//! in the body frame of `docs/BODY-AND-FACE.md` §0: right-handed, +Y up, +Z forward (the figure
+//! faces +Z), +X toward the figure's left. All joint frames are aligned with the body frame in
+//! the neutral pose (no rest rotations), so the neutral pose puts every joint exactly at its
+//! centre.
 //!
 //! The tree is the H-Anim hierarchy of §1.1 (`JointDef::parent`). A reduced skeleton (a level of
 //! articulation, §6, or an avatar that lacks joints) keeps the full tree's order and gives each
@@ -43,7 +44,7 @@ impl Skeleton {
         Self::build(|_| true)
     }
 
-    /// The joints of H-Anim level of articulation `level` (1, 2 or 3; `body-and-face.md` §6):
+    /// The joints of H-Anim level of articulation `level` (1, 2 or 3; `docs/BODY-AND-FACE.md` §6):
     /// 18, 71 and 87 joints.
     pub fn loa(level: u8) -> Result<Self, BodyError> {
         if !(1..=3).contains(&level) {

@@ -1,8 +1,8 @@
 //! The conventions as data, one entry each, with the source of every number.
 //!
 //! Body frame throughout: metres, +Y up, +Z forward (the figure faces +Z), +X the figure's left
-//! (`body-and-face.md` §0). A producer's own frame is converted into it; the conversion is written
-//! beside the table that needs it.
+//! (`docs/BODY-AND-FACE.md` §0). A producer's own frame is converted into it; the conversion is
+//! written beside the table that needs it.
 
 use super::{ByVersion, Convention, ConventionId};
 use crate::anim::BapAngleUnit;
@@ -21,7 +21,8 @@ pub fn get(id: ConventionId) -> &'static Convention {
     }
 }
 
-/// FAP values as written: the overview's FAPU multiples (§2.2, table 4.3).
+/// FAP values as written: the overview's FAPU multiples (its section 2 and Table 1;
+/// `docs/BODY-AND-FACE.md` §4.1, §4.3).
 const FAP_AS_WRITTEN: ByVersion<f32> = ByVersion {
     versions: &[],
     otherwise: 1.0,
@@ -33,11 +34,12 @@ const BAPU: ByVersion<BapAngleUnit> = ByVersion {
     otherwise: BapAngleUnit::Rad1e5,
 };
 
-/// The overview's reading. Units: BAPU = 1e-5 rad, translations in mm (§3). Axes: the table of
-/// `body-and-face.md` §2.3; signs: the visage SDK column with the hand signs argued in
-/// `docs/FORMATS.md` (§2.4). Order: [`ORDER_ZXY`], twisting and torsion about the segment's own
-/// axis first (the overview's words: "knee_twisting: rotation along the shank axis",
-/// "elbow_twisting: along the arm axis"; `docs/FORMATS.md`, "Composition order").
+/// The overview's reading. Units: BAPU = 1e-5 rad, translations in mm (its section 3). Axes: the
+/// table of `docs/BODY-AND-FACE.md` §2.3; signs: the visage SDK column with the hand signs argued
+/// in `docs/FORMATS.md` ("BAP signs and axes"; the evidence in `docs/BODY-AND-FACE.md` §2.4).
+/// Order: [`ORDER_ZXY`], twisting and torsion about the segment's own axis first (the overview's
+/// words: "knee_twisting: rotation along the shank axis", "elbow_twisting: along the arm axis";
+/// `docs/FORMATS.md`, "Composition order").
 pub const MPEG4: Convention = Convention {
     id: ConventionId::Mpeg4,
     name: "mpeg4",
@@ -58,7 +60,7 @@ pub const MPEG4: Convention = Convention {
 /// (mm). Every BAP turns counter-clockwise about its positive body axis, the same axis on both
 /// sides (`JointType.rotationX/Y/Z`), composed by `BodySkeleton.eulerXYZToQuaternion` as
 /// `Rz · Ry · Rx` (isir/greta `core/MPEG4/src/greta/core/animation/mpeg4/bap/JointType.java`;
-/// `body-and-face.md` §2.2, §2.4). FAPs: FAPU multiples as written (Greta's `FAPFrame`).
+/// `docs/BODY-AND-FACE.md` §2.2, §2.4). FAPs: FAPU multiples as written (Greta's `FAPFrame`).
 pub const GRETA: Convention = Convention {
     id: ConventionId::Greta,
     name: "greta",

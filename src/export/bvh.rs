@@ -2,14 +2,14 @@
 //! the animation's frame grid.
 //!
 //! * Joints carry their H-Anim names; each `OFFSET` is the joint's Annex 5 centre minus its
-//!   parent's (metres, the body frame of `body-and-face.md` §0: +Y up, +Z forward, +X the
+//!   parent's (metres, the body frame of `docs/BODY-AND-FACE.md` §0: +Y up, +Z forward, +X the
 //!   figure's left, which is BVH's right-handed, Y-up frame).
 //! * `HumanoidRoot` has `OFFSET 0 0 0` and the channels `Xposition Yposition Zposition`, which
 //!   hold its absolute position (Annex 5 centre + BAPs 182, 181, 183 in metres), so readers that
 //!   add the root offset to the position channels and readers that replace it agree.
 //! * Every joint has `Zrotation Yrotation Xrotation` (degrees): BVH applies the channels in the
-//!   order listed, `R = Rz · Ry · Rx`, the composition of `body-and-face.md` §2.2. Under the
-//!   BVH reading `M_j = M_parent · T(offset_j) · R_j`, joint positions equal those of
+//!   order listed, `R = Rz · Ry · Rx` (Greta's composition, `docs/BODY-AND-FACE.md` §2.2). Under
+//!   the BVH reading `M_j = M_parent · T(offset_j) · R_j`, joint positions equal those of
 //!   [`PoseRig::pose_into`].
 //! * A joint without children gets an `End Site` continuing its bone by the same vector (the
 //!   skullbase: 0.1064 m up, to the height of H-Anim's `skull_tip` site, 1.7504 m; §1.2).
@@ -22,7 +22,7 @@ use super::ExportError;
 use crate::anim::Animation;
 use crate::body::PoseRig;
 
-/// `skull_tip` height (H-Anim, `body-and-face.md` §1.2) minus the Annex 5 skullbase height.
+/// `skull_tip` height (H-Anim, `docs/BODY-AND-FACE.md` §1.2) minus the Annex 5 skullbase height.
 const SKULL_END: [f32; 3] = [0.0, 1.7504 - 1.6440, 0.0];
 
 /// A number as written: fixed 6 decimals, never `-0.000000`.

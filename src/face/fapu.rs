@@ -1,4 +1,4 @@
-//! FAPU measured on the neutral face (overview Table 1; `body-and-face.md` §4.1).
+//! FAPU measured on the neutral face (overview Table 1; `docs/BODY-AND-FACE.md` §4.1).
 
 use std::collections::BTreeMap;
 

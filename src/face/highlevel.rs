@@ -1,8 +1,8 @@
 //! Visemes (FAP 1) and expressions (FAP 2) as low-level FAP presets (overview Annexes 2 and 3;
-//! `fba-bitstream.md` §6.3; `body-and-face.md` §4.2). The standard leaves their shapes to the
-//! decoder's face model; these presets are fbaview's, written from the Annex 2 phoneme classes
-//! and the Annex 3 descriptions, in FAPU (so they scale with the face). `docs/FORMATS.md`
-//! lists them.
+//! `docs/BITSTREAM.md` §6.3; `docs/BODY-AND-FACE.md` §4.2). The standard leaves their shapes to
+//! the decoder's face model; these presets are fbaview's, written from the Annex 2 phoneme
+//! classes and the Annex 3 descriptions, in FAPU (so they scale with the face).
+//! `docs/FORMATS.md` lists them.
 //!
 //! Blending (§6.3): `viseme = v1 · blend/63 + v2 · (1 − blend/63)`;
 //! `expression = e1 · intensity1/63 + e2 · intensity2/63`. The two results add, and the frame's

@@ -1,5 +1,5 @@
 //! The face: FAP values to feature-point motion and mesh deformation (overview section 2 and
-//! Annexes 1–3; `body-and-face.md` §3, §4).
+//! Annexes 1–3; `docs/BODY-AND-FACE.md` §3, §4).
 //!
 //! [`FaceRig::new`] measures the FAPU on the avatar's own neutral feature points ([`Fapu0`],
 //! overview Table 1) and builds, for every low-level FAP, what it moves: a zone of influence

@@ -1,5 +1,5 @@
 //! Face regions: which vertices a feature point's zone of influence may move, so that the upper
-//! and lower lip move independently and the eyelids do not drag the brows (`body-and-face.md`
+//! and lower lip move independently and the eyelids do not drag the brows (`docs/BODY-AND-FACE.md`
 //! §4.6, the role of Xface's explicit zones).
 
 /// The part of the face a feature point belongs to.
@@ -27,7 +27,7 @@ pub enum Side {
     Right,
 }
 
-/// The region of a feature point label (overview Figure 2 / `body-and-face.md` §4.4).
+/// The region of a feature point label (overview Figure 2 / `docs/BODY-AND-FACE.md` §4.4).
 pub fn fp_region(label: &str) -> FpRegion {
     use FpRegion::*;
     let (g, i) = label

@@ -1,5 +1,6 @@
 //! [`FaceRig`]: what each low-level FAP moves on one avatar, and the per-frame deformation
-//! (`body-and-face.md` §3, §4.3, §4.6; `docs/AVATAR.md`, "Deformation near region borders").
+//! (`docs/BODY-AND-FACE.md` §3, §4.3, §4.6; `docs/AVATAR.md`, "Deformation near region
+//! borders").
 //!
 //! * Translation FAPs move their feature point by `value × FAPU` along the signed axis of
 //!   Annex 1 (`standard::fap`), exactly: the point's own weight is 1. The surrounding skin

@@ -1,6 +1,6 @@
 //! What `fbaview info model.glb` reports: the model, how its joints bind to the MPEG-4 skeleton
 //! (by H-Anim name, through a rig's name map, or not at all), the H-Anim joints it lacks (folded,
-//! `body-and-face.md` §2.5) and the feature points it binds.
+//! `docs/BODY-AND-FACE.md` §2.5) and the feature points it binds.
 
 use serde::Serialize;
 

@@ -11,7 +11,7 @@ use super::picking::Pick;
 use crate::anim::Frame;
 use crate::standard::{self, bap::BapKind, fap::Fapu};
 
-/// Degrees per angle unit (1e-5 rad) of FAPs 23-26 and 48-50 (overview table 4.3).
+/// Degrees per angle unit (1e-5 rad) of FAPs 23-26 and 48-50 (`docs/BODY-AND-FACE.md` §4.3).
 const DEG_PER_AU: f64 = 1e-5 * 180.0 / std::f64::consts::PI;
 
 /// One parameter row.
