@@ -1,6 +1,6 @@
 //! fbaview: a viewer and toolkit for MPEG-4 Face and Body Animation (ISO/IEC 14496-2 FBA).
 //!
-//! Data flows one way (see `DESIGN.md`): [`formats`] (text files) produce an
+//! Data flows one way (see `docs/ARCHITECTURE.md`): [`formats`] (text files) produce an
 //! [`anim::Animation`]; everything downstream consumes one. [`standard`] holds the MPEG-4
 //! tables as data. [`load`] picks a reader by file type, and [`report`] computes what `info`
 //! and `dump` print.

@@ -324,8 +324,8 @@ fn error_text(e: &anyhow::Error) -> String {
 }
 
 /// Mesa's Vulkan driver probes Wayland through `XDG_RUNTIME_DIR` and prints two `error:` lines
-/// when it is unset (graphics-stack.md §0.2), which reads as if fbaview failed. When it is unset or
-/// not a directory, point it at a private directory of our own.
+/// when it is unset (`docs/GRAPHICS.md` §0.2), which reads as if fbaview failed. When it is unset
+/// or not a directory, point it at a private directory of our own.
 fn ensure_runtime_dir() {
     let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_dir());
     if ok {

@@ -2,7 +2,7 @@
 //!
 //! Conventions (docs/AVATAR.md): metres, +Y up, the figure faces +Z and +X is the figure's left.
 //! Matrices are right-handed with wgpu's clip space (depth 0..1, +Y up in NDC), built with
-//! `glam::camera::rh` (glam 0.34 dropped `Mat4::perspective_rh`; graphics-stack.md §8.3).
+//! `glam::camera::rh` (glam 0.34 dropped `Mat4::perspective_rh`; `docs/GRAPHICS.md` §8, item 3).
 
 use glam::{Mat4, Vec2, Vec3};
 

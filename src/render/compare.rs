@@ -1,6 +1,6 @@
 //! Comparing a rendered image with a reference (golden) image.
 //!
-//! graphics-stack.md §2.1: lavapipe is bit-exact run to run, Vulkan and GL differ by one level
+//! `docs/GRAPHICS.md` §2.1: lavapipe is bit-exact run to run, Vulkan and GL differ by one level
 //! on a handful of pixels, a 0.06° pose change moves dozens of edge pixels by more than 16. So a
 //! pixel "differs" when any channel is off by more than [`Tolerance::per_channel`] (default 2),
 //! and an image passes when at most [`Tolerance::max_differing_fraction`] of its pixels differ

@@ -1,6 +1,6 @@
 //! Instance, adapter and device: one [`Gpu`] per process, headless or for a window surface.
 //!
-//! Adapter choice (graphics-stack.md §3): every backend stays enabled (never only Vulkan), the
+//! Adapter choice (`docs/GRAPHICS.md` §3): every backend stays enabled (never only Vulkan), the
 //! adapters are ordered Vulkan first (lavapipe on a machine without a GPU), then Metal, DX12
 //! and GL, and within a backend real GPUs before software ones. The first adapter that opens a
 //! device wins, so a broken Vulkan driver falls back to GL by itself. `WGPU_BACKEND` restricts

@@ -1,7 +1,7 @@
 //! The renderer: skinned meshes, line and point overlays and a ground grid, drawn with wgpu,
 //! headless (lavapipe on a machine without a GPU, GL as the fallback) or into a window surface.
 //!
-//! It knows nothing of FAPs, BAPs or glTF (`DESIGN.md`): it takes meshes once
+//! It knows nothing of FAPs, BAPs or glTF (`docs/ARCHITECTURE.md`): it takes meshes once
 //! ([`MeshData`]) and per frame a [`FrameInput`]: the skinning palette (joint world × inverse
 //! bind), per-vertex offsets added before skinning (the face deformation), overlays, a grid
 //! switch and a [`Camera`].

@@ -1,5 +1,5 @@
 //! What every pipeline shares: sample count, depth format, shader assembly and one constructor
-//! for the render pipeline descriptor (wgpu 30 field names, graphics-stack.md §2.2).
+//! for the render pipeline descriptor (wgpu 30 field names, `docs/GRAPHICS.md` §2.2).
 
 use super::RenderError;
 

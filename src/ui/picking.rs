@@ -1,6 +1,6 @@
 //! Picking: what is under the pointer in the 3D view. Joints and feature points are spheres in
 //! an obvhs BVH built from the current pose (microseconds for a hundred spheres,
-//! graphics-stack.md §5); a ray from the pixel finds the nearest one it passes through. Where
+//! `docs/GRAPHICS.md` §5); a ray from the pixel finds the nearest one it passes through. Where
 //! it passes through no sphere, the skinned surface answers: [`ray_mesh`] finds the triangle
 //! under the pointer and the viewport takes the joint that moves it most. One ray per click
 //! tests every triangle once (about 29 000 for the default avatar, a fraction of a

@@ -1,5 +1,5 @@
 //! F12: the whole window (3D view and panels) drawn once more into an offscreen texture, read
-//! back and written as a PNG. Surfaces may not allow copies (GL: graphics-stack.md §3), so the
+//! back and written as a PNG. Surfaces may not allow copies (GL: `docs/GRAPHICS.md` §3), so the
 //! screenshot never reads the swapchain.
 
 use std::path::{Path, PathBuf};

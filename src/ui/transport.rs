@@ -1,7 +1,7 @@
 //! The transport: where the playhead is, whether and how it moves (speed, direction, loop, play
 //! range, real-time or every-frame stepping). Pure state, no drawing: the timeline and the
-//! transport bar read and change it, the keys map onto its methods (Blender's keymap:
-//! `peers-and-users.md` §6.1).
+//! transport bar read and change it, the keys map onto its methods (Blender's animation-player
+//! keymap, which users know; the keys are listed in `README.md`, "The viewer").
 
 /// Speed presets offered next to the speed slider (BVHView's 0.1×–4×).
 pub const SPEED_PRESETS: [f64; 8] = [0.1, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0];

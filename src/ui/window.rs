@@ -1,6 +1,6 @@
 //! The window: a winit 0.30 [`ApplicationHandler`] driving egui-winit for input and our
 //! [`GuiPainter`] for drawing, with the 3D view rendered by [`ViewportRenderer`] into a texture first
-//! (graphics-stack.md §4.1). Everything the viewer knows lives in [`App`]; this file only moves
+//! (`docs/GRAPHICS.md` §4.1). Everything the viewer knows lives in [`App`]; this file only moves
 //! events in and pixels out, and tells the app where the window is so that it is remembered
 //! (issue #17).
 
@@ -411,7 +411,7 @@ impl WindowState {
             direct = acquire(&mut self.presenter, &self.surface, &device, &self.config);
             t_acquire = t.elapsed();
             if direct.is_none() {
-                // Drained, as egui wants (graphics-stack.md §4, pitfall 2).
+                // Drained, as egui wants (`docs/GRAPHICS.md` §4, pitfall 2).
                 for (id, deltas) in textures.set.drain() {
                     for d in &deltas {
                         self.painter.update_texture(&device, &queue, id, d);
