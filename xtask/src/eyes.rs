@@ -3,7 +3,7 @@
 //! 29–30) are visible. Each eye is a UV sphere about its centre with the pole on the gaze axis
 //! (+Z); the iris and pupil are caps around the pole sized from the face's own neutral
 //! measures: the iris as wide as the lid opening (IRISD0, "eyelids tangent to the iris",
-//! `body-and-face.md` §4.1) and the pupil a third of the iris diameter (§4.1).
+//! `docs/BODY-AND-FACE.md` §4.1) and the pupil a third of the iris diameter (§4.1).
 
 use glam::Vec3;
 

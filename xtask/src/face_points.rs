@@ -1,5 +1,5 @@
-//! Binding the MPEG-4 facial feature points to vertices (`body-and-face.md` §4.4, and §4.5: "for
-//! a real mesh, pick FP vertices on the mesh").
+//! Binding the MPEG-4 facial feature points to vertices (`docs/BODY-AND-FACE.md` §4.4, and §4.5:
+//! on a real mesh the feature points are picked on the mesh itself).
 //!
 //! Every point a low-level FAP moves (the feature points of FAPs 3–68 in `standard::fap`) is
 //! bound, plus 9.15, which the FAPU ENS0 and MNS0 need. Points on the figure's left are found by

@@ -1,6 +1,7 @@
 //! The face regions of `docs/AVATAR.md` (`extras.mpeg4.face_regions`): body vertex lists that
-//! keep the face's deformation zones apart (`body-and-face.md` §4.6: "region masks (upper vs
-//! lower lip, upper vs lower eyelid, left vs right) or the lips/lids drag each other").
+//! keep the face's deformation zones apart (`docs/BODY-AND-FACE.md` §4.6: region masks, upper
+//! against lower lip, upper against lower eyelid, left against right, or the lips and lids drag
+//! each other).
 //!
 //! * `upper_lip` / `lower_lip`: the lip bones (`oris*`) above / below the rig's `jaw` carry at
 //!   least a quarter of the vertex's weight;

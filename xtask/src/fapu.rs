@@ -1,4 +1,4 @@
-//! FAPU from the bound feature points (`body-and-face.md` §4.1: ES0 = 3.5.x − 3.6.x,
+//! FAPU from the bound feature points (`docs/BODY-AND-FACE.md` §4.1: ES0 = 3.5.x − 3.6.x,
 //! IRISD0 = 3.1.y − 3.3.y, ENS0 = 3.5.y − 9.15.y, MNS0 = 9.15.y − 2.2.y, MW0 = 8.3.x − 8.4.x)
 //! and the checks of the binding: the FAPU positive, left/right points mirror images, midline
 //! points on x = 0, the inner lip contour inside the outer one.
@@ -40,7 +40,7 @@ impl Fapu0 {
         ]
     }
 
-    /// The same lengths on the estimated neutral face of `body-and-face.md` §4.5
+    /// The same lengths on the estimated neutral face of `docs/BODY-AND-FACE.md` §4.5
     /// (`FeaturePointDef::estimate`), for comparison.
     pub fn estimate() -> Result<Fapu0> {
         Fapu0::measure(&|label| {
@@ -140,7 +140,8 @@ mod tests {
 
     #[test]
     fn the_estimated_face_gives_the_documented_fapu() {
-        // body-and-face.md §4.5: ES0 0.0672, IRISD0 0.0124, ENS0 0.0405, MNS0 0.0248, MW0 0.0531.
+        // docs/BODY-AND-FACE.md §4.5: ES0 0.0672, IRISD0 0.0124, ENS0 0.0405, MNS0 0.0248,
+        // MW0 0.0531.
         let f = Fapu0::estimate().unwrap();
         for (got, want) in [
             (f.es0, 0.0672),

@@ -1,4 +1,4 @@
-//! The CC0 notice that travels with the avatar (`docs/AVATAR.md`; `body-and-face.md` §5.2
+//! The CC0 notice that travels with the avatar (`docs/AVATAR.md`; `docs/BODY-AND-FACE.md` §5.2
 //! "Licence notes", §5.3 step 5): in `asset.copyright` and in `assets/avatar.LICENSE.md`.
 
 /// `asset.copyright` of the glTF.

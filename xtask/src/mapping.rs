@@ -1,5 +1,5 @@
-//! Which H-Anim joint moves the vertices of each MakeHuman bone (`body-and-face.md` §5.3 step 3,
-//! the table "H-Anim | MakeHuman default rig bone"):
+//! Which H-Anim joint moves the vertices of each MakeHuman bone (`docs/BODY-AND-FACE.md` §5.3
+//! step 3, the table "H-Anim | MakeHuman default rig"):
 //!
 //! * limbs one to one, twist bones (`upperarm02`, `lowerarm02`, `upperleg02`, `lowerleg02`)
 //!   into their parent's joint, `foot` into `*_ankle` (subtalar and midtarsal have no bone and

@@ -1,5 +1,5 @@
 //! The MakeHuman model as the generator uses it ("MakeHuman space"): the base mesh in metres
-//! with the body's lowest point on y = 0 (`body-and-face.md` §5.3 step 1; the file is in
+//! with the body's lowest point on y = 0 (`docs/BODY-AND-FACE.md` §5.3 step 1; the file is in
 //! decimetres, +Y up, facing +Z, +X the figure's left, like the H-Anim frame of §0), the kept
 //! groups as triangles, the rig, the 52 face units, the left/right vertex mirror table and the
 //! helper eyeballs.

@@ -1,5 +1,5 @@
 //! The avatar in memory: the re-posed meshes with their H-Anim skin, morph targets and face
-//! binding, built from the MakeHuman data (`body-and-face.md` §5.3; `docs/AVATAR.md`).
+//! binding, built from the MakeHuman data (`docs/BODY-AND-FACE.md` §5.3; `docs/AVATAR.md`).
 
 use std::collections::BTreeMap;
 

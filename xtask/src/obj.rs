@@ -1,4 +1,4 @@
-//! A Wavefront OBJ reader for the MakeHuman base mesh (`3dobjs/base.obj`; `body-and-face.md`
+//! A Wavefront OBJ reader for the MakeHuman base mesh (`3dobjs/base.obj`; `docs/BODY-AND-FACE.md`
 //! §5.2): vertex positions and faces by group. Texture coordinates and normals are skipped (the
 //! avatar has no textures; normals are recomputed after re-posing).
 

@@ -1,5 +1,5 @@
 //! Re-posing and re-proportioning the MakeHuman mesh onto the MPEG-4 skeleton
-//! (`body-and-face.md` §5.3 step 4; the neutral body posture of the overview, section 3:
+//! (`docs/BODY-AND-FACE.md` §5.3 step 4; the neutral body posture of the overview, section 3:
 //! standing, arms straight down at the sides, palms facing the thighs, feet forward).
 //!
 //! Every bone gets a map from MakeHuman space to the H-Anim frame; a vertex moves to the

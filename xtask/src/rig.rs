@@ -1,7 +1,7 @@
 //! The MakeHuman default rig of the wheel (`rigs/standard/rig.default.json`,
 //! `weights.default.json`) and the base mesh's vertex groups
 //! (`mesh_metadata/basemesh_vertex_groups.json`), whose `joint-*` cubes mark MakeHuman's joint
-//! centres (`body-and-face.md` §5.2, §5.3 step 2).
+//! centres (`docs/BODY-AND-FACE.md` §5.2, §5.3 step 2).
 
 use std::collections::BTreeMap;
 

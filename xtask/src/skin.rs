@@ -1,5 +1,5 @@
-//! Skin weights on the H-Anim joints (`body-and-face.md` §5.3 steps 3 and 5): the rig's weights
-//! gathered onto the joints of [`crate::mapping`], the top four kept and renormalised.
+//! Skin weights on the H-Anim joints (`docs/BODY-AND-FACE.md` §5.3 steps 3 and 5): the rig's
+//! weights gathered onto the joints of [`crate::mapping`], the top four kept and renormalised.
 
 use anyhow::{Context, Result};
 use fbaview::standard::joints::JOINTS;

@@ -1,6 +1,6 @@
 //! The Face Units pack's 52 ARKit-named blendshapes (`faceunits01/targets/faceunits/*.target`;
-//! `body-and-face.md` §5.2): MakeHuman target text, one `vertex dx dy dz` line per moved vertex,
-//! in the base mesh's units (decimetres).
+//! `docs/BODY-AND-FACE.md` §5.2): MakeHuman target text, one `vertex dx dy dz` line per moved
+//! vertex, in the base mesh's units (decimetres).
 
 use anyhow::{Context, Result, bail};
 use glam::Vec3;

@@ -1,5 +1,5 @@
 //! Reading files out of the `anny` wheel (a zip archive) without unpacking it
-//! (`body-and-face.md` §5.2).
+//! (`docs/BODY-AND-FACE.md` §5.2).
 
 use std::fs::File;
 use std::io::Read;
