@@ -1,5 +1,5 @@
 //! The body: skeleton, BAP → joint rotation, forward kinematics, reduced skeletons
-//! (`body-and-face.md` §1, §2.2–2.5, §6).
+//! (`docs/BODY-AND-FACE.md` §1, §2.2–2.5, §6).
 //!
 //! Expected positions are computed here by hand from the Annex 5 centres
 //! (`standard::joints`), with the rotation written out for the one joint that moves, never by
@@ -97,11 +97,11 @@ fn neutral_pose_is_annex5_exactly() {
 }
 
 /// The LOA 1/2 parents (derived from the full tree and the `loa` column) equal the
-/// "parent @LOA2" / "parent @LOA1" columns of `body-and-face.md` §1.2, read from the spec.
+/// "parent at LOA 2" / "parent at LOA 1" columns of the joint table of `docs/BODY-AND-FACE.md`
+/// §1.2 (H-Anim's levels as HMI's `HanimBody` builds them), read from that file.
 #[test]
 fn loa_parents_match_the_spec_table() {
-    let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/spec/body-and-face.md");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/BODY-AND-FACE.md");
     let text = std::fs::read_to_string(&path).unwrap();
     let start = text.find("### 1.2 Joint table").unwrap();
     let end = text[start..].find("### 1.3").unwrap() + start;
@@ -115,7 +115,7 @@ fn loa_parents_match_the_spec_table() {
     let mut rows = 0;
     for line in text[start..end].lines() {
         let cells: Vec<&str> = line.split('|').map(str::trim).collect();
-        // | joint | parent (full) | parent @LOA2 | parent @LOA1 | segment | LOA | centre | BAPs |
+        // | joint | parent (full) | at LOA 2 | at LOA 1 | segment | LOA | centre | BAPs |
         if cells.len() < 8 || cells[1] == "joint" || cells[1].starts_with("---") {
             continue;
         }

@@ -56,7 +56,7 @@ fn info_json_describes_a_sample() {
         .find(|p| p["name"] == "r_elbow_flexion")
         .unwrap();
     assert_eq!(elbow["number"], 39);
-    // SOURCES.md: r_elbow_flexion 424…64743.
+    // docs/SAMPLES.md: r_elbow_flexion 424…64743.
     assert_eq!(
         (elbow["min"].as_f64(), elbow["max"].as_f64()),
         (Some(424.0), Some(64743.0))

@@ -1,4 +1,4 @@
-//! Streams written bit by bit from the syntax tables of `fba-bitstream.md` §2, decoded, and
+//! Streams written bit by bit from the syntax tables of `docs/BITSTREAM.md` §2, decoded, and
 //! checked: this pins the decoder to the description rather than to our own encoder.
 
 use fbaview::codec::{self, DecodeOptions, EncodeOptions, ErrorKind};

@@ -65,8 +65,8 @@ fn xface_anger() {
 fn xface_test() {
     let (t, f) = face("xface_test.fap");
     assert_eq!((t.len(), t.fps()), (43, 25.0));
-    // The mask line sets FAPs 3-20, 23-26, 31-42, 48-60 and 63: 48 FAPs (SOURCES.md says 52,
-    // counting wrongly).
+    // The mask line sets FAPs 3-20, 23-26, 31-42, 48-60 and 63: 48 FAPs (docs/SAMPLES.md; an
+    // earlier description counted 52).
     assert_eq!(t.ever_set().count(), 48);
     assert!(f.warnings.is_empty());
 }
@@ -83,7 +83,7 @@ fn greta_cpp_bari21_1_crlf() {
     assert_eq!(fr.fap(23), 9744.0);
     assert_eq!(fr.fap(44), 310.0);
     assert_eq!(fr.fap(48), -5258.0);
-    // The largest eyeball yaw of the file (SOURCES.md: 3827 and beyond +-1860).
+    // The largest eyeball yaw of the file (docs/SAMPLES.md: 3827 and beyond +-1860).
     let max_yaw = (0..408)
         .map(|i| f.animation.frame(i).fap(23).abs())
         .fold(0.0f32, f32::max);
@@ -217,7 +217,7 @@ fn vreng_bye_clap_bof_show() {
         (fr.bap(32), fr.bap(39), fr.bap(43)),
         (13159.0, 62266.0, 21443.0)
     );
-    // All finger flexions negative on both hands (SOURCES.md).
+    // All finger flexions negative on both hands (docs/SAMPLES.md).
     assert_eq!((fr.bap(131), fr.bap(132)), (-34906.0, -34906.0));
     let (t, _) = body("bof.bap");
     assert_eq!((t.len(), t.fps(), t.distinct_masks()), (59, 30.0, 24));

@@ -1,4 +1,4 @@
-//! The variants of `fba-bitstream.md` §8 and `SOURCES.md`, each in a small hand-written file.
+//! The variants of `docs/BITSTREAM.md` §8 and `docs/SAMPLES.md`, each in a small hand-written file.
 
 use fbaview::formats::{bap, fap};
 

@@ -1,5 +1,5 @@
 //! Golden images: compare a render with `tests/golden/<name>.png` within the tolerance of
-//! graphics-stack.md (`render::Tolerance::default()`), keep every render in
+//! `docs/GRAPHICS.md` §2.1 (`render::Tolerance::default()`), keep every render in
 //! `target/golden-out/` to look at, write `<name>.diff.png` there on a mismatch, and rewrite the
 //! golden only with `UPDATE_GOLDEN=1`.
 #![allow(dead_code)]
