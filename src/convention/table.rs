@@ -44,7 +44,7 @@ pub const MPEG4: Convention = Convention {
     id: ConventionId::Mpeg4,
     name: "mpeg4",
     player: "the overview's own reading",
-    source: "mpeg4-fba-overview.txt §3 (BAPU 1e-5 rad, mm) and Annex 4; body-and-face.md §2.3-2.4",
+    source: "the Visage overview §3 (BAPU 1e-5 rad, mm) and Annex 4; docs/BODY-AND-FACE.md §2.3-2.4",
     bap_angle_unit: BAPU,
     bap_joints: JointTable::Standard {
         signs: SignPreset::Visage,

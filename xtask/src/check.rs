@@ -163,7 +163,7 @@ pub fn print_face(a: &Avatar) -> Result<()> {
         println!("  {l}");
     }
     let est = Fapu0::estimate()?;
-    println!("FAPU0 (m), this face vs the estimated neutral face of body-and-face.md §4.5:");
+    println!("FAPU0 (m), this face vs the estimated neutral face of docs/BODY-AND-FACE.md §4.5:");
     for ((name, v), (_, e)) in a.face.fapu.named().iter().zip(est.named()) {
         println!("  {name:>6} {v:.4}  (estimate {e:.4}, ratio {:.2})", v / e);
     }
