@@ -175,6 +175,12 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
     for w in &take.animation.warnings {
         eprintln!("{w}");
     }
+    if take.next.is_some() {
+        eprintln!(
+            "fbaview: {to}: a new stream began (a header after {} frames): the take ends before it; listen again, or use the viewer, which takes one stream after another",
+            take.status.frames
+        );
+    }
     if let Some(out) = &a.record {
         record_take(&take, out)?;
         eprintln!(

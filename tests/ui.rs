@@ -1136,3 +1136,68 @@ fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
     assert_eq!(feed.status.frames, again.frames);
     assert_eq!(feed.status.over_cap, 0);
 }
+
+/// Issue #15: a UDP sender that starts again without ending (its header comes again after
+/// frames, as when VREng or `fbaview send` is restarted) ends the take there, and the viewer
+/// takes the new stream from its header on.
+#[test]
+fn a_udp_sender_that_restarts_without_ending_begins_a_new_take() {
+    use fbaview::live::Endpoint;
+    use fbaview::ui::live::{LiveFeed, LiveSpec};
+
+    let mut h = window(demo_app());
+    h.state_mut()
+        .listen(LiveFeed::start(LiveSpec::new(Endpoint::Udp(
+            "127.0.0.1:0".into(),
+        ))));
+    let start = std::time::Instant::now();
+    let addr = loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            break a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    // The sample as VREng's vaps sends it: the header, then a frame per datagram (mask and
+    // values on one line).
+    let text = std::fs::read_to_string(common::sample("xface_test.fap")).unwrap();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let header = lines[0];
+    let frames: Vec<String> = lines[1..]
+        .chunks(2)
+        .map(|p| format!("{} {}", p[0].trim(), p[1].trim()))
+        .collect();
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let send = |d: &str| {
+        socket.send_to(d.as_bytes(), addr).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    send(header);
+    for f in &frames[..5] {
+        send(f);
+    }
+    // Restarted: the header again, then the whole file and its end.
+    send(header);
+    for f in &frames {
+        send(f);
+    }
+    send("");
+    while h.state().live.as_ref().unwrap().ended < 2 {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(start.elapsed() < Duration::from_secs(60), "no second take");
+    }
+    let app = h.state();
+    let feed = app.live.as_ref().unwrap();
+    assert_eq!(feed.takes, 2);
+    assert_eq!(feed.status.frames, frames.len() as u64);
+    assert_eq!(feed.status.bad_total() + feed.status.late, 0);
+    assert!(
+        app.doc
+            .animation
+            .face
+            .as_ref()
+            .is_some_and(|f| f.len() == frames.len())
+    );
+}

@@ -426,30 +426,85 @@ pub fn check_wav(data: &[u8]) -> Result<(), String> {
 /// every refused line must be counted, and a take that ends with frames must record a text that
 /// the file readers read back to the same tracks.
 pub fn check_live(data: &[u8]) -> Result<(), String> {
-    use fbaview::live::TextTake;
     use fbaview::live::take::LineOutcome;
-    let mut by_datagram = TextTake::new("udp://fuzz");
-    let mut refused = 0u64;
-    for d in data.split(|&b| b == 0) {
-        if d.is_empty() {
-            continue;
+    use fbaview::live::{TakeSoFar, TextTake};
+    let datagrams: Vec<&[u8]> = data.split(|&b| b == 0).filter(|d| !d.is_empty()).collect();
+    let mut next = 0;
+    // Takes one after another, as the viewer's listener takes them: a take ends at a header
+    // after frames (`LineOutcome::Restart`), and what began the next stream begins the next.
+    let mut begin: Option<Vec<u8>> = None;
+    let mut takes = Vec::new();
+    for _ in 0..4 {
+        let mut take = TextTake::new("udp://fuzz");
+        let mut refused = 0u64;
+        // What the viewer holds: the tails handed over, appended.
+        let mut grown: Option<Animation> = None;
+        let mut handed = fbaview::anim::Records::default();
+        let mut restarted = false;
+        let mut first = begin.take();
+        loop {
+            let owned;
+            let d: &[u8] = match first.take() {
+                Some(f) => {
+                    owned = f;
+                    &owned
+                }
+                None => match datagrams.get(next) {
+                    Some(d) => {
+                        next += 1;
+                        d
+                    }
+                    None => break,
+                },
+            };
+            let (ended, outcomes) = take.datagram(d);
+            refused += outcomes
+                .iter()
+                .filter(|o| matches!(o, LineOutcome::Bad { .. }))
+                .count() as u64;
+            if let Some(tail) = take.tail(handed) {
+                handed = take.records();
+                match &mut grown {
+                    Some(g) => g.append(&tail).expect("a tail follows what was handed"),
+                    None => grown = Some(tail),
+                }
+            }
+            if ended {
+                restarted = outcomes.last() == Some(&LineOutcome::Restart);
+                break;
+            }
         }
-        let (_, outcomes) = by_datagram.datagram(d);
-        refused += outcomes
-            .iter()
-            .filter(|o| matches!(o, LineOutcome::Bad { .. }))
-            .count() as u64;
+        assert_eq!(
+            take.status().bad_total(),
+            refused,
+            "every refused line counted"
+        );
+        if let (Some(g), Some(s)) = (&grown, take.snapshot()) {
+            assert!(
+                g.face == s.value.face && g.body == s.value.body,
+                "the tails appended are the take"
+            );
+        }
+        let t = take.finish();
+        begin = t.as_ref().ok().and_then(|t| t.next.clone());
+        if t.is_ok() {
+            assert_eq!(
+                restarted,
+                begin.is_some(),
+                "a restart hands on its datagram"
+            );
+        }
+        takes.push(t);
+        if begin.is_none() && next >= datagrams.len() {
+            break;
+        }
     }
-    assert_eq!(
-        by_datagram.status().bad_total(),
-        refused,
-        "every refused line counted"
-    );
     let mut by_line = TextTake::new("tcp://fuzz");
     for l in data.split(|&b| b == b'\n' || b == 0) {
         by_line.line(l);
     }
-    for take in [by_datagram.finish(), by_line.finish()] {
+    takes.push(by_line.finish());
+    for take in takes {
         let take = take.map_err(|e| e.to_string())?;
         let again = match take.format {
             load::FileType::Text(formats::TextFormat::Bap) => {

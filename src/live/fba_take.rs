@@ -35,6 +35,7 @@ impl FbaTake {
             decoder: StreamDecoder::new(options),
             status: TakeStatus {
                 format: Some("fba"),
+                cap: format!("{} MiB", MAX_FBA_BYTES >> 20),
                 ..TakeStatus::default()
             },
             told: false,
@@ -114,6 +115,7 @@ impl FbaTake {
             },
             bytes: self.bytes,
             status: self.status,
+            next: None,
         })
     }
 }

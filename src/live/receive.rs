@@ -32,6 +32,9 @@ pub struct ListenOptions {
     /// The most frames a text take keeps ([`super::take::MAX_FRAMES`] by default; frames
     /// beyond it are counted, not kept).
     pub cap: u64,
+    /// A datagram to take first: what began this stream at the end of the last take
+    /// ([`Take::next`]; UDP only).
+    pub begin_with: Option<Vec<u8>>,
 }
 
 impl Default for ListenOptions {
@@ -40,6 +43,7 @@ impl Default for ListenOptions {
             duration: None,
             status_every: Duration::from_secs(1),
             cap: super::take::MAX_FRAMES,
+            begin_with: None,
         }
     }
 }
@@ -83,7 +87,18 @@ pub fn listen(
             report(Report::Bound(
                 socket.local_addr().map_err(io(endpoint.to_string()))?,
             ));
-            receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+            let ended = match &options.begin_with {
+                Some(d) => {
+                    let (ended, outcomes) = take.datagram(d);
+                    tell(&outcomes, &mut report);
+                    clock.frames(&take, &mut report);
+                    ended
+                }
+                None => false,
+            };
+            if !ended {
+                receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+            }
         }
         Endpoint::Greta(_) => {
             let listener =

@@ -34,8 +34,11 @@ pub struct TakeStatus {
     pub fps: Option<f64>,
     /// `"fap"` or `"bap"`, once the first mask line is known.
     pub format: Option<&'static str>,
-    /// Frames that came after the take held [`MAX_FRAMES`] (counted, not kept).
+    /// Frames that came after the take held its cap of frames (counted, not kept); for a
+    /// bitstream, reads that came after [`super::fba_take::MAX_FBA_BYTES`].
     pub over_cap: u64,
+    /// The cap, in words (`200000 frames`, `64 MiB`).
+    pub cap: String,
 }
 
 /// The most frames a take keeps (4 hours at 25 fps: about 100 MB of 66-FAP values and as much
@@ -57,8 +60,8 @@ impl TakeStatus {
         };
         let cap = if self.over_cap > 0 {
             format!(
-                ", {} beyond the cap of {MAX_FRAMES} frames (not kept)",
-                self.over_cap
+                ", {} beyond the cap of {} (not kept)",
+                self.over_cap, self.cap
             )
         } else {
             String::new()
@@ -86,6 +89,9 @@ pub struct Take {
     pub bytes: Vec<u8>,
     /// The counters.
     pub status: TakeStatus,
+    /// What began the next stream, when a sender started again without ending this one: the
+    /// datagram from its header on ([`LineOutcome::Restart`]).
+    pub next: Option<Vec<u8>>,
 }
 
 /// A take while it runs, whatever arrives: what the receivers report and the viewer shows.
@@ -115,6 +121,10 @@ pub enum LineOutcome {
         kind: &'static str,
         first: Option<String>,
     },
+    /// A header came after frames, in a datagram: the sender started again without ending
+    /// (a restarted VREng or `fbaview send`). The take ends before it; the datagram from that
+    /// line on begins the next ([`Take::next`]).
+    Restart,
 }
 
 /// A text stream being taken.
@@ -139,6 +149,8 @@ pub struct TextTake {
     header_text: std::ops::Range<usize>,
     /// Scratch: a value line with its mask blanked out, so that columns stay the line's own.
     scratch: Vec<u8>,
+    /// What begins the next stream ([`Take::next`]).
+    next: Option<Vec<u8>>,
 }
 
 impl TextTake {
@@ -153,11 +165,15 @@ impl TextTake {
             mask_line: None,
             last_number: None,
             text: Vec::new(),
-            status: TakeStatus::default(),
+            status: TakeStatus {
+                cap: format!("{MAX_FRAMES} frames"),
+                ..TakeStatus::default()
+            },
             comment_lines: 0,
             cap: MAX_FRAMES,
             header_text: 0..0,
             scratch: Vec::new(),
+            next: None,
         }
     }
 
@@ -169,6 +185,7 @@ impl TextTake {
     /// Keeps at most `cap` frames instead of [`MAX_FRAMES`].
     pub fn with_cap(mut self, cap: u64) -> TextTake {
         self.cap = cap;
+        self.status.cap = format!("{cap} frames");
         self
     }
 
@@ -193,11 +210,22 @@ impl TextTake {
         if bytes.is_empty() {
             return (true, Vec::new());
         }
-        let outcomes = bytes
-            .split(|&b| b == b'\n')
-            .filter(|l| !l.is_empty())
-            .map(|l| self.take_line(l, true))
-            .collect();
+        let mut outcomes = Vec::new();
+        let mut at = 0;
+        for l in bytes.split(|&b| b == b'\n') {
+            let start = at;
+            at += l.len() + 1;
+            if l.is_empty() {
+                continue;
+            }
+            let outcome = self.take_line(l, true);
+            if outcome == LineOutcome::Restart {
+                self.next = Some(bytes[start..].to_vec());
+                outcomes.push(outcome);
+                return (true, outcomes);
+            }
+            outcomes.push(outcome);
+        }
         (false, outcomes)
     }
 
@@ -257,6 +285,9 @@ impl TextTake {
                     .iter()
                     .take_while(|t| **t == b"0" || **t == b"1")
                     .count();
+                if in_datagram && self.status.frames > 0 && mask_run == 0 && is_header(&tokens) {
+                    return LineOutcome::Restart;
+                }
                 if mask_run >= 60 || self.stream.is_some() || self.header.is_some() {
                     let what = match known {
                         Some((_, len)) => {
@@ -448,6 +479,7 @@ impl TextTake {
             animation,
             bytes: self.text,
             status: self.status,
+            next: self.next,
         })
     }
 }
@@ -477,6 +509,16 @@ impl TakeSoFar for TextTake {
         let s = self.stream.as_ref()?;
         (self.records() != from).then(|| s.snapshot_since(from).value)
     }
+}
+
+/// A header line's shape: a version (`2.1`, `3.2`, `0.0`) first, and a few tokens (name, rate,
+/// frames) after it.
+fn is_header(tokens: &[&[u8]]) -> bool {
+    let version = tokens.first().is_some_and(|t| {
+        t.contains(&b'.')
+            && std::str::from_utf8(t).is_ok_and(|s| s.parse::<f32>().is_ok_and(f32::is_finite))
+    });
+    version && tokens.len() <= 8
 }
 
 /// `bytes` without leading and trailing blanks.
@@ -607,6 +649,51 @@ mod tests {
                 assert!(again.value.body == file.value.body, "{name}");
             }
         }
+    }
+
+    /// A header after frames, in a datagram: the sender started again. The take ends before it
+    /// and the datagram from the header on is kept for the next take, which reads it as the
+    /// start of a stream. On a byte stream (TCP) the same line is a bad line: a TCP sender
+    /// starts again by connecting again.
+    #[test]
+    fn a_header_after_frames_in_a_datagram_begins_the_next_take() {
+        let d = datagrams(&sample("xface_test.fap"));
+        let mut take = TextTake::new("udp://test");
+        for g in &d[..4] {
+            assert!(!take.datagram(g).0);
+        }
+        let again = [&d[0][..], b"\n", &d[1][..]].concat();
+        let (ended, outcomes) = take.datagram(&again);
+        assert!(ended);
+        assert_eq!(outcomes, vec![LineOutcome::Restart]);
+        let first = take.finish().unwrap();
+        assert_eq!(first.status.frames, 3);
+        assert_eq!(first.status.bad_total(), 0);
+        let next = first.next.expect("the next stream's first datagram");
+        assert_eq!(next, again);
+        let mut second = TextTake::new("udp://test");
+        second.datagram(&next);
+        for g in &d[2..] {
+            second.datagram(g);
+        }
+        let second = second.finish().unwrap();
+        assert_eq!(second.status.frames, d.len() as u64 - 1);
+        assert!(second.next.is_none());
+
+        let mut tcp = TextTake::new("tcp://test");
+        for l in d[..3].iter().flat_map(|g| g.split(|&b| b == b'\n')) {
+            if !l.is_empty() {
+                tcp.line(l);
+            }
+        }
+        let header = d[0].trim_ascii_end();
+        assert!(matches!(
+            tcp.line(header),
+            LineOutcome::Bad {
+                kind: "mask-length",
+                ..
+            }
+        ));
     }
 
     #[test]

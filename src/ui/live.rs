@@ -379,17 +379,18 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
         ..
     } = spec;
     let url = endpoint.to_string();
-    let options = ListenOptions {
+    let mut options = ListenOptions {
         duration,
         status_every: STATUS_EVERY,
         cap,
+        begin_with: None,
     };
     let mut take_number = 0;
     loop {
         let mut handed = Records::default();
         let mut bound = None;
         let mut gone = false;
-        let result = crate::live::listen(&endpoint, &options, |r| match r {
+        let mut result = crate::live::listen(&endpoint, &options, |r| match r {
             Report::Bound(a) => {
                 bound = Some(a);
                 gone |= !send(Update::Bound(a));
@@ -419,6 +420,8 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
             }
         });
         let got_frames = handed != Records::default();
+        // A sender that started again without ending: its first datagram begins the next take.
+        options.begin_with = result.as_mut().ok().and_then(|t| t.next.take());
         let ended = result.map_err(|e| e.to_string()).and_then(|take| {
             take_number += 1;
             let said = on_end.as_ref().map(|f| f(&take, take_number)).transpose()?;
