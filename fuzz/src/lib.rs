@@ -531,9 +531,24 @@ pub fn check_live_fba(data: &[u8]) {
     };
     let step = usize::from(first % 64) + 1;
     let mut take = FbaTake::new("tcp://fuzz", Default::default());
+    // What the viewer holds: the tails handed over, appended.
+    let mut grown: Option<Animation> = None;
+    let mut handed = fbaview::anim::Records::default();
     for piece in rest.chunks(step) {
         take.bytes(piece);
-        let _ = take.snapshot();
+        if let Some(tail) = take.tail(handed) {
+            handed = take.records();
+            match &mut grown {
+                Some(g) => g.append(&tail).expect("a tail follows what was handed"),
+                None => grown = Some(tail),
+            }
+        }
+    }
+    if let (Some(g), Some(s)) = (&grown, take.snapshot()) {
+        assert!(
+            g.face == s.value.face && g.body == s.value.body,
+            "the tails appended are the take"
+        );
     }
     let whole = codec::decode(rest, Default::default());
     match take.finish() {
