@@ -35,12 +35,14 @@ fn pose(c: &mut Criterion) {
         (
             "full_87_greta",
             Skeleton::full(),
-            ConventionId::Greta.convention().pose_options(None),
+            ConventionId::Greta.convention().pose_options(None, None),
         ),
         (
             "full_87_vreng",
             Skeleton::full(),
-            ConventionId::Vreng.convention().pose_options(Some("3.2")),
+            ConventionId::Vreng
+                .convention()
+                .pose_options(Some("3.2"), Some(186)),
         ),
         ("loa2_71_folded", Skeleton::loa(2).expect("LOA 2"), visage),
         ("loa1_18_folded", Skeleton::loa(1).expect("LOA 1"), visage),

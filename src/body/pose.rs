@@ -7,7 +7,7 @@
 //! ```text
 //! R_j    = R(a₁, θ₁) · R(a₂, θ₂) · R(a₃, θ₃)            (column vectors: the last is applied first)
 //! M_j    = M_parent(j) · T(c_j) · R_j · T(−c_j)          (c_j: Annex 5 centre, body frame)
-//! M_root = T(t) · T(c_root) · R_root · T(−c_root)        (t: BAPs 181–183 → m)
+//! M_root = T(t) · T(c_root) · R_root · T(−c_root)        (t: BAPs 181–183, or the reading's, → m)
 //! ```
 //!
 //! Under a [`JointTable::Standard`] reading every rotational BAP turns about its table axis
@@ -74,23 +74,29 @@ pub enum JointTable {
         /// The composition order of every joint.
         order: RotationOrder,
     },
-    /// Only these joints move, each by its own rule.
-    Listed(&'static [JointRule]),
+    /// Only the joints of these rule lists move, each by its rules (a joint named in several
+    /// lists composes their terms in list order: one list per BAP numbering a player read).
+    Listed(&'static [&'static [JointRule]]),
 }
 
-/// The root translation: BAPs 181 (vertical), 182 (lateral), 183 (frontal).
+/// The root translation: by default BAPs 181 (vertical), 182 (lateral), 183 (frontal).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RootTranslation {
+    /// The BAPs of the vertical, lateral and frontal translation (181, 182, 183 in the standard
+    /// numbering).
+    pub baps: [u16; 3],
     /// Metres per file unit.
     pub metres_per_unit: f32,
-    /// The body direction each of 181, 182, 183 moves the figure along.
+    /// The body direction each of the vertical, lateral and frontal BAP moves the figure along.
     pub axes: [SignedAxis; 3],
 }
 
 impl RootTranslation {
-    /// The overview's reading: millimetres along the BAP table's axes (181 vertical = +Y,
-    /// 182 lateral = +X, 183 frontal = +Z; `BapDef::axis_greta`, checked by a test).
+    /// The overview's reading: BAPs 181-183 in millimetres along the BAP table's axes
+    /// (181 vertical = +Y, 182 lateral = +X, 183 frontal = +Z; `BapDef::axis_greta`, checked by
+    /// a test).
     pub const MILLIMETRES: RootTranslation = RootTranslation {
+        baps: [181, 182, 183],
         metres_per_unit: 1e-3,
         axes: [SignedAxis::POS_Y, SignedAxis::POS_X, SignedAxis::POS_Z],
     };
@@ -219,7 +225,8 @@ pub struct PoseRig {
     options: PoseOptions,
     joints: Vec<RigJoint>,
     terms: Vec<Term>,
-    /// BAPs 181–183: slot and metres per file unit along the translation axis.
+    /// The translation BAPs (181–183 unless the reading says otherwise): slot and metres per
+    /// file unit along the translation axis.
     translation: Vec<(u16, Vec3)>,
 }
 
@@ -270,8 +277,12 @@ fn joint_terms(joint: &str, options: PoseOptions, out: &mut Vec<Term>) {
             }
             out.extend(by_axis.iter().flatten());
         }
-        JointTable::Listed(rules) => {
-            for rule in rules.iter().filter(|r| r.joint == joint) {
+        JointTable::Listed(lists) => {
+            for rule in lists
+                .iter()
+                .flat_map(|l| l.iter())
+                .filter(|r| r.joint == joint)
+            {
                 for t in rule.terms {
                     if bap(t.bap).is_some_and(|b| b.kind == BapKind::Rotation) {
                         out.push(term(t.bap, t.axis, f32::from(t.sign)));
@@ -304,7 +315,9 @@ impl PoseRig {
             })
             .collect();
         let t = options.translation;
-        let translation = (181..=183u16)
+        let translation = t
+            .baps
+            .into_iter()
             .zip(t.axes)
             .map(|(n, a)| (n - 1, a.vector() * t.metres_per_unit))
             .collect();
@@ -344,7 +357,7 @@ impl PoseRig {
         p
     }
 
-    /// The HumanoidRoot translation of BAPs 181–183, metres.
+    /// The HumanoidRoot translation of the reading's translation BAPs (181–183), metres.
     pub fn root_translation(&self, baps: &[f32; NUM_BAPS]) -> Vec3 {
         self.translation.iter().fold(Vec3::ZERO, |t, &(slot, k)| {
             let v = baps[usize::from(slot)];
@@ -465,7 +478,9 @@ mod tests {
 
     #[test]
     fn millimetres_run_along_the_table_axes() {
-        for (n, a) in (181..=183u16).zip(RootTranslation::MILLIMETRES.axes) {
+        let t = RootTranslation::MILLIMETRES;
+        assert_eq!(t.baps, [181, 182, 183]);
+        for (n, a) in t.baps.into_iter().zip(t.axes) {
             let def = bap(n).unwrap();
             assert_eq!(def.kind, BapKind::Translation);
             assert_eq!(def.axis_greta, Some(a), "BAP {n}");

@@ -94,7 +94,7 @@ pub fn detect(f: &LoadedFile) -> Detection {
                     Detection::ambiguous(
                         "version 3.2 with 296-entry masks: the standard layout",
                         &[Mpeg4, Vreng],
-                        "no extension BAP (187-296) is set, so the values alone would also fit VREng's 3.2 reading (VREng writes 3.2 with 186 entries)",
+                        "no extension BAP (187-296) is set, so the file also fits VREng's old player, which read 3.2 with 296 entries in its own numbering (root translation at 170-172)",
                     )
                 }
             }
@@ -161,17 +161,16 @@ pub fn detect(f: &LoadedFile) -> Detection {
 pub struct Reading {
     /// The face's convention and the version of the file it comes from.
     pub face: (ConventionId, Option<String>),
-    /// The body's convention and the version of the file it comes from.
-    pub body: (ConventionId, Option<String>),
+    /// The body's convention, and the version and mask length of the file it comes from (a
+    /// player's numbering can depend on both: [`super::Convention::bap_tables`]).
+    pub body: (ConventionId, Option<String>, Option<usize>),
 }
 
 impl Reading {
     /// The body reading for the rig.
     pub fn pose_options(&self) -> crate::body::PoseOptions {
-        self.body
-            .0
-            .convention()
-            .pose_options(self.body.1.as_deref())
+        let (c, version, mask_len) = &self.body;
+        c.convention().pose_options(version.as_deref(), *mask_len)
     }
 
     /// The face reading, resolved for the face file's version.
@@ -191,6 +190,8 @@ pub struct FileDetection {
     pub body: bool,
     /// Its header version.
     pub version: Option<String>,
+    /// Entries per mask line (`None` for a file without mask lines).
+    pub mask_len: Option<usize>,
     /// What its bytes point to.
     pub detection: Detection,
 }
@@ -207,6 +208,7 @@ pub fn detect_each(files: &[LoadedFile]) -> Vec<FileDetection> {
             face: f.animation.face.is_some(),
             body: f.animation.body.is_some(),
             version: f.source.version.clone(),
+            mask_len: f.source.mask_len,
             detection: detect(f),
         })
         .collect()
@@ -240,7 +242,7 @@ impl Reading {
                 r.face = (c, f.version.clone());
             }
             if f.body {
-                r.body = (c, f.version.clone());
+                r.body = (c, f.version.clone(), f.mask_len);
             }
         }
         if let Some(c) = choice.face {

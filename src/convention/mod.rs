@@ -7,8 +7,8 @@
 //! counter-clockwise about the body axis. A [`Convention`] is that reading as data (the tables
 //! are in [`table`], each entry with its source); [`detect`] names the convention a file's own
 //! bytes point to (version token, mask length, header quirks), with the evidence; and
-//! [`Convention::pose_options`] turns a convention and a file version into the body reading the
-//! rig uses. The face side is a scale on FAP values per version.
+//! [`Convention::pose_options`] turns a convention, a file version and its mask length into the
+//! body reading the rig uses. The face side is a scale on FAP values per version.
 
 mod detect;
 pub mod table;
@@ -101,6 +101,47 @@ impl<T: Copy> ByVersion<T> {
     }
 }
 
+/// A value that depends on the header's version token and the file's mask length (the two
+/// things a player's reader decides its BAP numbering by).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ByLayout<T: 'static> {
+    /// `(version, mask length, value)`: the first whose version equals the header's and whose
+    /// mask length equals the file's wins; `None` matches anything.
+    pub layouts: &'static [(Option<&'static str>, Option<usize>, T)],
+    /// For any other file.
+    pub otherwise: T,
+}
+
+impl<T: Copy> ByLayout<T> {
+    /// The same value for every file.
+    pub const fn always(t: T) -> Self {
+        ByLayout {
+            layouts: &[],
+            otherwise: t,
+        }
+    }
+
+    /// The value for a file with header version `version` and `mask_len`-entry masks.
+    pub fn get(&self, version: Option<&str>, mask_len: Option<usize>) -> T {
+        let version = version.map(str::trim);
+        self.layouts
+            .iter()
+            .find(|(v, n, _)| {
+                v.is_none_or(|v| version == Some(v)) && n.is_none_or(|n| mask_len == Some(n))
+            })
+            .map_or(self.otherwise, |(_, _, t)| *t)
+    }
+}
+
+/// What each BAP number moves: the joints (axes, signs, order) and the root translation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyTable {
+    /// Joints, axes, signs and composition order.
+    pub joints: JointTable,
+    /// Root translation BAPs, unit and axes.
+    pub translation: RootTranslation,
+}
+
 /// One producer's reading of BAP and FAP values.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Convention {
@@ -114,10 +155,9 @@ pub struct Convention {
     pub source: &'static str,
     /// Unit of rotational BAP values, by header version.
     pub bap_angle_unit: ByVersion<BapAngleUnit>,
-    /// Joints, axes, signs and composition order.
-    pub bap_joints: JointTable,
-    /// Root translation unit and axes.
-    pub bap_translation: RootTranslation,
+    /// What each BAP moves, by header version and mask length (a player whose numbering changed
+    /// over its history has one table per numbering, chosen the way its readers chose).
+    pub bap_tables: ByLayout<BodyTable>,
     /// Factor applied to FAP values before they move the face, by header version.
     pub fap_scale: ByVersion<f32>,
     /// `(from, to)` FAP numbers, applied in order to each frame: where FAP `to` is 0 and FAP
@@ -180,12 +220,13 @@ impl Convention {
         self.fap_reading(version).apply(faps);
     }
 
-    /// The body reading for a file with header version `version`.
-    pub fn pose_options(&self, version: Option<&str>) -> PoseOptions {
+    /// The body reading for a file with header version `version` and `mask_len`-entry masks.
+    pub fn pose_options(&self, version: Option<&str>, mask_len: Option<usize>) -> PoseOptions {
+        let table = self.bap_tables.get(version, mask_len);
         PoseOptions {
-            joints: self.bap_joints,
+            joints: table.joints,
             angle_unit: self.bap_angle_unit.get(version),
-            translation: self.bap_translation,
+            translation: table.translation,
         }
     }
 }
@@ -207,7 +248,9 @@ mod tests {
     #[test]
     fn mpeg4_is_the_default_reading() {
         assert_eq!(
-            ConventionId::Mpeg4.convention().pose_options(Some("3.1")),
+            ConventionId::Mpeg4
+                .convention()
+                .pose_options(Some("3.1"), Some(186)),
             PoseOptions::default()
         );
     }
@@ -216,14 +259,44 @@ mod tests {
     fn vreng_units_follow_the_version() {
         let v = ConventionId::Vreng.convention();
         assert_eq!(
-            v.pose_options(Some("3.1")).angle_unit,
+            v.pose_options(Some("3.1"), Some(186)).angle_unit,
             BapAngleUnit::Deg1745
         );
-        assert_eq!(v.pose_options(Some("3.2")).angle_unit, BapAngleUnit::Deg555);
+        assert_eq!(
+            v.pose_options(Some("3.2"), Some(186)).angle_unit,
+            BapAngleUnit::Deg555
+        );
         assert_eq!(v.fap_scale.get(Some("2.0")), 1.0 / 20.0);
         assert_eq!(v.fap_scale.get(Some("2.1")), 1.0);
         let m = ConventionId::Mpeg4.convention();
-        assert_eq!(m.pose_options(Some("3.2")).angle_unit, BapAngleUnit::Rad1e5);
+        assert_eq!(
+            m.pose_options(Some("3.2"), Some(296)).angle_unit,
+            BapAngleUnit::Rad1e5
+        );
+    }
+
+    /// VREng's table follows its readers: `3.2` with 296 entries only the old ones read (old
+    /// numbering, root translation at 170), `3.2` otherwise only the new ones, `3.1` both.
+    #[test]
+    fn vreng_tables_follow_version_and_mask_length() {
+        let v = ConventionId::Vreng.convention();
+        let joints = |version, len| v.pose_options(Some(version), len).joints;
+        assert_eq!(joints("3.2", Some(296)), table::VRENG_OLD_TABLE.joints);
+        assert_eq!(
+            v.pose_options(Some("3.2"), Some(296)).translation.baps,
+            [170, 171, 172]
+        );
+        assert_eq!(joints("3.2", Some(186)), table::VRENG_TABLE.joints);
+        assert_eq!(joints("3.2", None), table::VRENG_TABLE.joints);
+        assert_eq!(joints("3.1", Some(186)), table::VRENG_EITHER_TABLE.joints);
+        assert_eq!(joints("3.1", Some(296)), table::VRENG_EITHER_TABLE.joints);
+        assert_eq!(v.pose_options(None, None).translation.baps, [181, 182, 183]);
+        // The other conventions have one table.
+        let m = ConventionId::Mpeg4.convention();
+        assert_eq!(
+            m.pose_options(Some("3.2"), Some(296)),
+            m.pose_options(None, None)
+        );
     }
 
     #[test]

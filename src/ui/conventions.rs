@@ -141,6 +141,7 @@ mod tests {
             face,
             body,
             version: None,
+            mask_len: None,
             detection: Detection {
                 convention: c,
                 evidence: "because".into(),
