@@ -18,14 +18,68 @@ fn reading(files: &[LoadedFile], over: Option<ConventionId>) -> Reading {
 
 /// Every frame of `name`'s body posed on the full skeleton.
 fn poses(name: &str, over: Option<ConventionId>) -> (PoseRig, Vec<Pose>) {
-    let f = common::load(name);
-    let r = reading(std::slice::from_ref(&f), over);
+    poses_of(&common::load(name), over)
+}
+
+/// Every frame of `f`'s body posed on the full skeleton.
+fn poses_of(f: &LoadedFile, over: Option<ConventionId>) -> (PoseRig, Vec<Pose>) {
+    let r = reading(std::slice::from_ref(f), over);
     let rig = PoseRig::full(r.pose_options());
     let anim = &f.animation;
     let poses = (0..anim.frame_count())
         .map(|n| rig.pose(&anim.frame(n).baps))
         .collect();
     (rig, poses)
+}
+
+/// A BAP file laid out as VREng's are: `header`, then per frame a line of `len` mask entries
+/// with the BAPs of `set` on, and a line with the frame number and their values (`set` in
+/// increasing order). Written into a temporary directory (kept alive by the first value).
+fn bap_file(
+    header: &str,
+    len: usize,
+    set: &[u16],
+    frames: &[Vec<i64>],
+) -> (tempfile::TempDir, std::path::PathBuf, LoadedFile) {
+    let mask: Vec<&str> = (1..=len as u16)
+        .map(|i| if set.contains(&i) { "1" } else { "0" })
+        .collect();
+    let mut text = format!("{header}\n");
+    for (n, values) in frames.iter().enumerate() {
+        assert_eq!(values.len(), set.len());
+        text += &mask.join(" ");
+        text += &format!("\n{n}");
+        for v in values {
+            text += &format!(" {v}");
+        }
+        text += "\n";
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("vreng.bap");
+    std::fs::write(&p, text).unwrap();
+    let f = fbaview::load::load_file(&p).unwrap();
+    assert_eq!(f.source.mask_len, Some(len));
+    (dir, p, f)
+}
+
+/// The head's rotation from the neutral pose: (axis, angle in degrees), the axis in our body
+/// frame (+X the figure's left: a pitch; +Y up: a yaw; +Z forward: a roll).
+fn head_turn(rig: &PoseRig, p: &Pose) -> (Vec3, f32) {
+    let i = rig.skeleton().index_of("skullbase").unwrap();
+    let (axis, angle) = p.rotations[i].to_axis_angle();
+    (axis, angle.to_degrees())
+}
+
+/// The largest head turn over `poses`, with the axis it turns about.
+fn largest_head_turn(rig: &PoseRig, poses: &[Pose]) -> (Vec3, f32, usize) {
+    poses
+        .iter()
+        .enumerate()
+        .map(|(n, p)| {
+            let (axis, angle) = head_turn(rig, p);
+            (axis, angle, n)
+        })
+        .fold((Vec3::ZERO, 0.0, 0), |a, b| if b.1 > a.1 { b } else { a })
 }
 
 fn at(rig: &PoseRig, p: &Pose, joint: &str) -> Vec3 {
@@ -341,4 +395,209 @@ fn the_cli_names_and_overrides_the_convention() {
     assert_eq!(code, 2);
     assert!(err.contains("invalid value 'visage'"), "{err}");
     assert!(err.contains("mpeg4, greta, vreng, xface"), "{err}");
+}
+
+/// VREng's generated single-joint files (`data/bap/c1_tilt.bap`, `c1_roll.bap`,
+/// `c4_torsion.bap`, `l1_*.bap` at philippedax/vreng ad2f4914): `3.1`, 186 mask entries, one BAP
+/// swept from 0 down to −170°, then 180° and back, in steps of 17453 (10° in 1e-5 rad). They
+/// use VREng's old numbering (C1 = 48-50, C4 = 57-59, L1 = 105-107), which its old player (body.cpp
+/// b0d24d56) turned with `rotX(C1_TILT)`, `rotY(C1_ROLL)`, `rotZ(C4_TORSION)` in its body frame:
+/// a nod, an ear-to-shoulder roll, a neck turn; L1 it did not turn.
+fn vreng_sweep(bap: u16) -> (tempfile::TempDir, std::path::PathBuf, LoadedFile) {
+    let step = 17453.2925_f64;
+    let values: Vec<Vec<i64>> = (0..37)
+        .map(|k: i64| {
+            let v = match k {
+                0..=17 => -(k as f64 * step).round() as i64,
+                18 => 314159,
+                _ => ((36 - k) as f64 * step).round() as i64,
+            };
+            vec![v]
+        })
+        .collect();
+    bap_file(&format!("3.1 {bap}.bap 5 37"), 186, &[bap], &values)
+}
+
+/// `c1_tilt.bap` (BAP 50, old `C1_TILT`) nods under `vreng`, `c1_roll.bap` (48, old
+/// `C1_ROLL`) rolls the head, `c4_torsion.bap` (58, old `C4_TORSION`) turns it from the neck;
+/// at frame 9 (−157079 = −90.0° at 1/1745 degree) the head has turned 90° about our X, Z and Y.
+/// `l1_*.bap` (105-107) move nothing, as in both of VREng's players.
+#[test]
+fn vreng_old_numbering_head_sweeps_do_what_their_names_say() {
+    for (bap, joint, axis, what) in [
+        (50, "vc1", Vec3::X, "c1_tilt: pitch (nod)"),
+        (48, "vc1", Vec3::Z, "c1_roll: roll"),
+        (58, "vc4", Vec3::Y, "c4_torsion: yaw"),
+    ] {
+        let (_dir, _, f) = vreng_sweep(bap);
+        let (rig, poses) = poses_of(&f, Some(ConventionId::Vreng));
+        let (a, deg) = head_turn(&rig, &poses[9]);
+        let j = rig.skeleton().index_of(joint).unwrap();
+        let (ja, jdeg) = poses[9].rotations[j].to_axis_angle();
+        eprintln!(
+            "BAP {bap} ({what}) under vreng, frame 9: head {deg:.2}° about ({:.3}, {:.3}, {:.3}); {joint} {:.2}°",
+            a.x,
+            a.y,
+            a.z,
+            jdeg.to_degrees()
+        );
+        assert!((deg - 90.017).abs() < 0.05, "{bap}: {deg}");
+        assert!(a.dot(axis).abs() > 0.9999, "{bap}: {a}");
+        assert!(ja.dot(axis).abs() > 0.9999 && (jdeg.to_degrees() - deg).abs() < 1e-3);
+        // The joint above the turned one stays.
+        let parent = rig.skeleton().joints()[j].parent.unwrap();
+        assert!(poses[9].rotations[parent].angle_between(glam::Quat::IDENTITY) < 1e-6);
+        // The sweep passes 180° and comes back.
+        let (_, top, frame) = largest_head_turn(&rig, &poses);
+        assert!(
+            top > 179.9 && (17..=19).contains(&frame),
+            "{top} at {frame}"
+        );
+        assert!(head_turn(&rig, &poses[36]).1 < 1e-3);
+    }
+    for bap in [105, 106, 107] {
+        let (_dir, _, f) = vreng_sweep(bap);
+        let (rig, poses) = poses_of(&f, Some(ConventionId::Vreng));
+        let neutral = rig.new_pose();
+        let moved = poses
+            .iter()
+            .flat_map(|p| p.positions.iter().zip(&neutral.positions))
+            .map(|(a, b)| a.distance(*b))
+            .fold(0.0, f32::max);
+        eprintln!("BAP {bap} (l1) under vreng: largest joint motion {moved:.2e} m");
+        assert!(moved < 1e-6, "{bap}: {moved}");
+    }
+}
+
+/// `no.bap` (philippedax/vreng `data/bap/no.bap` at d83d1bd1: `3.1 no.bap 10 4`, 186 entries,
+/// BAP 52 = `C1_TORS` −63000, 0, 63000, 0): VREng's `jpRZ(C1_TORS)` turns the head about the
+/// vertical, ±36.1° (63000 / 1745): a shake.
+#[test]
+fn vreng_no_shakes_the_head() {
+    let frames = [-63000, 0, 63000, 0].map(|v| vec![v]);
+    let (_dir, _, f) = bap_file("3.1 no.bap 10 4", 186, &[52], &frames);
+    for over in [Some(ConventionId::Vreng), None] {
+        let (rig, poses) = poses_of(&f, over);
+        let turns: Vec<(Vec3, f32)> = poses.iter().map(|p| head_turn(&rig, p)).collect();
+        eprintln!("no.bap under {over:?}: head {turns:?}");
+        let (a0, d0) = turns[0];
+        let (a2, d2) = turns[2];
+        let want = if over.is_some() { 36.103 } else { 36.096 };
+        assert!(
+            (d0 - want).abs() < 0.01 && (d2 - want).abs() < 0.01,
+            "{d0} {d2}"
+        );
+        // About the vertical, one way and then the other.
+        assert!(a0.y.abs() > 0.9999 && a2.y.abs() > 0.9999);
+        assert!(a0.y * a2.y < 0.0);
+        assert!(turns[1].1 < 1e-3 && turns[3].1 < 1e-3);
+    }
+}
+
+/// `yes.bap` (d83d1bd1: `3.1 yes.bap 10 4`, BAP 51 = `C1_ROLL` −63000, 0, 63000, 0) does not
+/// nod in VREng's player: every `body.cpp` of the standard numbering (fca357ff, whose
+/// `gestures.hpp` holds `yes_bap`, and the `jpRX/jpRY/jpRZ` version the table follows) turns
+/// `C1_ROLL` with `rotatY`/`jpRY`, about its body frame's front-to-back axis: the head rolls
+/// ±36.1° toward a shoulder. The table stays as VREng's code is (`docs/FORMATS.md`, "Producer
+/// conventions", open point 2). The overview's `vc1_roll` rolls it too.
+#[test]
+fn vreng_yes_rolls_the_head_as_vrengs_player_does() {
+    let frames = [-63000, 0, 63000, 0].map(|v| vec![v]);
+    let (_dir, _, f) = bap_file("3.1 yes.bap 10 4", 186, &[51], &frames);
+    for over in [Some(ConventionId::Vreng), None] {
+        let (rig, poses) = poses_of(&f, over);
+        let turns: Vec<(Vec3, f32)> = poses.iter().map(|p| head_turn(&rig, p)).collect();
+        eprintln!("yes.bap under {over:?}: head {turns:?}");
+        let want = if over.is_some() { 36.103 } else { 36.096 };
+        for (a, d) in [turns[0], turns[2]] {
+            assert!((d - want).abs() < 0.01, "{d}");
+            assert!(a.z.abs() > 0.9999, "{a}");
+        }
+        assert!(turns[0].0.z * turns[2].0.z < 0.0);
+    }
+}
+
+/// The hip-to-knee direction's angle from straight down, and the knee's bend (thigh to shin),
+/// in degrees.
+fn leg_angles(rig: &PoseRig, p: &Pose, side: &str) -> (f32, f32) {
+    let hip = at(rig, p, &format!("{side}_hip"));
+    let knee = at(rig, p, &format!("{side}_knee"));
+    let ankle = at(rig, p, &format!("{side}_ankle"));
+    let thigh = (knee - hip).normalize();
+    let shin = (ankle - knee).normalize();
+    (
+        thigh.angle_between(Vec3::NEG_Y).to_degrees(),
+        thigh.angle_between(shin).to_degrees(),
+    )
+}
+
+/// VREng's old `sit.bap` (635e73ad; `down.bap` at ad2f4914 holds the same data):
+/// `3.2 asseoir.bap 10 19`, 296 mask entries, BAPs 4, 5 (hip flexions) from 0 to −50000,
+/// 10, 11 (knee flexions) to +50000, 170 (old `TR_VERTICAL`) to −90 and 171 (old `TR_LATERAL`)
+/// to +90. Only VREng's old reader took `3.2` with 296 entries, in its old numbering: under
+/// `vreng` the hips and knees bend to 90° (50000 / 555) and the pelvis comes down 0.30 m
+/// (90 / `TR_DIV` 300) and forward 0.30 m. The file is detected as `mpeg4` (fits `vreng`).
+#[test]
+fn vreng_old_sit_bends_hips_and_knees_and_lowers_the_pelvis() {
+    let frames: Vec<Vec<i64>> = (0..19)
+        .map(|n: i64| {
+            let a = 50000 * n / 18;
+            let t = 5 * n;
+            vec![-a, -a, a, a, -t, t]
+        })
+        .collect();
+    let (_dir, path, f) = bap_file(
+        "3.2 asseoir.bap 10 19",
+        296,
+        &[4, 5, 10, 11, 170, 171],
+        &frames,
+    );
+    let d = detect(&f);
+    assert_eq!(d.convention, ConventionId::Mpeg4);
+    assert_eq!(d.fits, [ConventionId::Mpeg4, ConventionId::Vreng]);
+    let (rig, poses) = poses_of(&f, Some(ConventionId::Vreng));
+    let neutral = rig.new_pose();
+    let last = &poses[18];
+    let pelvis = at(&rig, last, "sacroiliac") - at(&rig, &neutral, "sacroiliac");
+    let (lt, lk) = leg_angles(&rig, last, "l");
+    let (rt, rk) = leg_angles(&rig, last, "r");
+    let (nt, nk) = leg_angles(&rig, &neutral, "l");
+    eprintln!(
+        "sit (296 entries) under vreng, frame 18: hips {lt:.1}° / {rt:.1}° from down (neutral {nt:.1}°), knees bent {lk:.1}° / {rk:.1}° (neutral {nk:.1}°); pelvis moved ({:.3}, {:.3}, {:.3}) m",
+        pelvis.x, pelvis.y, pelvis.z
+    );
+    for (thigh, knee) in [(lt, lk), (rt, rk)] {
+        assert!((thigh - 90.0).abs() < 3.0, "{thigh}");
+        assert!((knee - 90.0).abs() < 4.0, "{knee}");
+    }
+    // Thighs forward, not backward.
+    assert!(at(&rig, last, "l_knee").z > at(&rig, last, "l_hip").z + 0.3);
+    assert!(
+        (pelvis.y + 0.3).abs() < 1e-4 && (pelvis.z - 0.3).abs() < 1e-4,
+        "{pelvis}"
+    );
+    // The standard reading of the same file: 296 entries are the standard layout, 170-171 are
+    // finger flexions, and the hips bend backward.
+    let (rig, poses) = poses_of(&f, None);
+    let p = &poses[18];
+    let pelvis = at(&rig, p, "sacroiliac") - at(&rig, &rig.new_pose(), "sacroiliac");
+    assert!(pelvis.length() < 1e-6);
+    assert!(at(&rig, p, "l_knee").z < at(&rig, p, "l_hip").z);
+    // `pose --convention vreng` reads it the same way (the mask length reaches the CLI path).
+    let p = path.to_str().unwrap();
+    let (code, out, err) = common::run(&[
+        "pose",
+        p,
+        "--frame",
+        "18",
+        "--json",
+        "--convention",
+        "vreng",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(out.trim()).unwrap();
+    let (rig, poses) = poses_of(&f, Some(ConventionId::Vreng));
+    let want = at(&rig, &poses[18], "l_ankle");
+    let got = common::json_vec3(&v["joints"]["l_ankle"]["p"]);
+    assert!(got.distance(want) < 1e-5, "{got} {want}");
 }
