@@ -8,7 +8,9 @@
 //! at 640×480 on whatever adapter wgpu picks (lavapipe here), read back, and only then counted
 //! as presented. Target: p99 ≤ one frame interval plus the buffer delay. The session's numbers
 //! are printed before criterion's (they are a distribution over one session, not a time per
-//! iteration); criterion then times one step of the schedule.
+//! iteration); criterion then times one step of the schedule. With `FBAVIEW_BENCH_FLOOD_S=60`
+//! a sender also floods the feed at ten times its rate for that long, and the cost of each poll
+//! and the process's growth are printed.
 //!
 //! `cargo bench --bench live` (see `docs/PERFORMANCE.md`).
 
@@ -150,8 +152,10 @@ fn latency_session(passes: u32) {
             }
         }
         let now = Instant::now();
+        // The schedule is read for when the picture will be ready: the mean render time so far.
+        let ahead = render_time / renders.max(1);
         if let (Some(d), true) = (&doc, feed.receiving())
-            && let Some(x) = feed.playhead(now)
+            && let Some(x) = feed.playhead(now, ahead)
         {
             let last = d.animation.frame_count().saturating_sub(1);
             let frame = (x.max(0.0).floor() as u64).min(last);
@@ -193,8 +197,96 @@ fn latency_session(passes: u32) {
     );
 }
 
+/// A sender that floods for `seconds` (ten times `xface_anger.fap`'s rate, over UDP loopback)
+/// into the viewer's live feed, polled as the viewer polls it (every 16 ms: take the frames,
+/// append them to the document, move the playhead): how long each poll takes and how much the
+/// process grows.
+fn flood_session(seconds: f64) {
+    use fbaview::ui::live::{LiveFeed, LiveSpec, Polled};
+    use std::time::Instant;
+
+    fn rss_mib() -> f64 {
+        let statm = std::fs::read_to_string("/proc/self/statm").unwrap_or_default();
+        let pages: f64 = statm
+            .split_whitespace()
+            .nth(1)
+            .and_then(|p| p.parse().ok())
+            .unwrap_or(0.0);
+        pages * 4096.0 / (1 << 20) as f64
+    }
+    let mut feed = LiveFeed::start(LiveSpec {
+        again: false,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
+    });
+    let addr = loop {
+        feed.poll();
+        if let Some(a) = feed.bound() {
+            break a;
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    };
+    let sample =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap");
+    // 108 frames at 25 fps: 0.432 s a pass at ten times the rate.
+    let passes = (seconds / 0.432).ceil() as u32;
+    let rss_before = rss_mib();
+    let sender = std::thread::spawn(move || {
+        let options = SendOptions {
+            rate: 10.0,
+            passes,
+            ..SendOptions::default()
+        };
+        fbaview::live::send(&sample, &Endpoint::Udp(addr.to_string()), &options, |_| {})
+            .expect("send")
+    });
+    let mut doc: Option<fbaview::ui::Document> = None;
+    let mut polls: std::collections::VecDeque<Duration> = Default::default();
+    let start = Instant::now();
+    while feed.running() {
+        let began = Instant::now();
+        for p in feed.poll() {
+            match p {
+                Polled::Started(d) | Polled::Ended(d) => doc = Some(d),
+                Polled::Tail(t) => doc.as_mut().expect("a take").grow(&t).expect("grows"),
+            }
+        }
+        black_box(feed.playhead(Instant::now(), Duration::ZERO));
+        polls.push_back(began.elapsed());
+        std::thread::sleep(Duration::from_millis(16));
+    }
+    let sent = sender.join().expect("sender");
+    let mut ms: Vec<f64> = polls.iter().map(|d| d.as_secs_f64() * 1e3).collect();
+    ms.sort_by(f64::total_cmp);
+    let kept = doc
+        .as_ref()
+        .and_then(|d| d.animation.face.as_ref())
+        .map_or(0, |f| f.len());
+    eprintln!(
+        "live flood: {} frames at 10x over UDP in {:.1} s; {} kept ({} beyond the cap), {} after \
+         their time; {} polls of the feed (every 16 ms): p50 {:.3} ms, p99 {:.3} ms, max {:.3} ms; \
+         process {:.0} MiB before, {:.0} MiB after",
+        sent.frames,
+        start.elapsed().as_secs_f64(),
+        kept,
+        feed.status.over_cap,
+        feed.late_for_buffer(),
+        ms.len(),
+        ms[ms.len() / 2],
+        ms[(ms.len() * 99 / 100).min(ms.len() - 1)],
+        ms[ms.len() - 1],
+        rss_before,
+        rss_mib()
+    );
+}
+
 fn playout(c: &mut Criterion) {
     latency_session(3);
+    if let Some(s) = std::env::var("FBAVIEW_BENCH_FLOOD_S")
+        .ok()
+        .and_then(|s| s.parse().ok())
+    {
+        flood_session(s);
+    }
     use fbaview::live::playout::{Delay, Playout};
     let mut g = c.benchmark_group("live_playout");
     g.bench_function("arrive_and_playhead", |b| {

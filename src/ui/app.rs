@@ -326,7 +326,9 @@ impl App {
             let now = std::time::Instant::now();
             let last = self.transport.frame_count().saturating_sub(1) as f64;
             let at = if feed.receiving() {
-                feed.playhead(now).map(|x| x.clamp(0.0, last))
+                // The picture shows about one frame's work after now.
+                let ahead = std::time::Duration::from_secs_f64(self.stats.work().mean / 1e3);
+                feed.playhead(now, ahead).map(|x| x.clamp(0.0, last))
             } else {
                 Some(last)
             };

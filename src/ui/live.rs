@@ -256,11 +256,16 @@ impl LiveFeed {
         }
     }
 
-    /// Where the playhead is to be at `now` while following (frames, fractional), `None`
-    /// before a take's first frame. Moves the schedule on (call it once per drawn frame).
-    pub fn playhead(&mut self, now: Instant) -> Option<f64> {
+    /// Where the playhead is to be for a frame drawn at `now` that will be on screen `ahead`
+    /// later (the time a frame takes to draw: the schedule is read for the moment the picture
+    /// shows, as a video player presents at its timestamps), in frames, fractional; `None`
+    /// before a take's first frame. At most one frame interval ahead is taken. Moves the
+    /// schedule on (call it once per drawn frame).
+    pub fn playhead(&mut self, now: Instant, ahead: Duration) -> Option<f64> {
+        let p = self.playout.as_mut()?;
+        let ahead = ahead.as_secs_f64().clamp(0.0, 1.0 / p.fps());
         let t = now.saturating_duration_since(self.origin).as_secs_f64();
-        self.playout.as_mut()?.playhead(t)
+        p.playhead(t + ahead)
     }
 
     /// How long until the schedule reaches its next frame (when to draw again).
