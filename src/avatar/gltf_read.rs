@@ -31,15 +31,65 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
         file: source.to_string(),
         detail: e.to_string(),
     })?;
-    let invalid = |detail: String| AvatarError::Invalid {
+    let buffers = load_buffers(&gltf, source, dir)?;
+    let doc = &gltf.document;
+    let tree = node_tree(doc).map_err(|detail| invalid(source, detail))?;
+    let palette = joint_palette(doc, &tree);
+    let scene = Scene {
+        source,
+        doc,
+        buffers: &buffers,
+        static_joint: palette.joints.len() as u16,
+        tree,
+        palette_of: palette.of,
+    };
+    let SceneMeshes {
+        meshes,
+        face_json,
+        eyes_mesh,
+    } = read_meshes(&scene)?;
+    if meshes.is_empty() {
+        return Err(invalid(source, "no triangle mesh in the scene".into()));
+    }
+
+    let face = match face_json {
+        Some((mi, v)) => Some(
+            face_binding(mi, &v, eyes_mesh, &meshes).map_err(|detail| invalid(source, detail))?,
+        ),
+        None => None,
+    };
+    let mut avatar = Avatar {
+        source: source.to_string(),
+        joints: palette.joints,
+        meshes,
+        face,
+        units_per_metre: 1.0,
+        naming: palette.naming,
+    };
+    avatar.units_per_metre = units_per_metre(&avatar);
+    Ok(avatar)
+}
+
+/// An [`AvatarError::Invalid`] about `source`.
+fn invalid(source: &str, detail: String) -> AvatarError {
+    AvatarError::Invalid {
         file: source.to_string(),
         detail,
-    };
-    let buffers = load_buffers(&gltf, source, dir)?;
-    let get = |b: gltf::Buffer<'_>| buffers.get(b.index()).map(|d| d.as_slice());
+    }
+}
 
-    // Node tree: parents and world transforms, in depth-first order of the scene.
-    let doc = &gltf.document;
+/// The node tree: parents and world transforms, in depth-first order of the scene.
+struct NodeTree {
+    /// Each node's parent.
+    parent: Vec<Option<usize>>,
+    /// Each node's world transform.
+    world: Vec<Mat4>,
+    /// The nodes of the scene, depth first.
+    order: Vec<usize>,
+}
+
+/// Node tree: parents and world transforms, in depth-first order of the scene.
+fn node_tree(doc: &gltf::Document) -> Result<NodeTree, String> {
     let n_nodes = doc.nodes().len();
     let mut parent: Vec<Option<usize>> = vec![None; n_nodes];
     for node in doc.nodes() {
@@ -65,7 +115,7 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
     while let Some((node, up)) = stack.pop() {
         let i = node.index();
         if std::mem::replace(&mut seen[i], true) {
-            return Err(invalid(format!("node {i} appears twice in the scene tree")));
+            return Err(format!("node {i} appears twice in the scene tree"));
         }
         let w = up * Mat4::from_cols_array_2d(&node.transform().matrix());
         world[i] = w;
@@ -75,40 +125,71 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
             stack.push((c, w));
         }
     }
+    Ok(NodeTree {
+        parent,
+        world,
+        order,
+    })
+}
 
-    // The joint palette: every node some skin uses, in scene order (parents first).
+/// The palette index of node `i`'s nearest joint: itself or the closest joint above it.
+fn nearest_joint(
+    parent: &[Option<usize>],
+    palette_of: &[Option<usize>],
+    mut i: usize,
+) -> Option<usize> {
+    loop {
+        if let Some(k) = palette_of[i] {
+            return Some(k);
+        }
+        i = parent[i]?;
+    }
+}
+
+/// Node `i`'s name, or `node{i}` for a node without one.
+fn node_name(doc: &gltf::Document, i: usize) -> String {
+    doc.nodes()
+        .nth(i)
+        .and_then(|n| n.name().map(str::to_string))
+        .unwrap_or_else(|| format!("node{i}"))
+}
+
+/// The joint palette, its joints and the rig naming that binds them.
+struct Palette {
+    /// Each node's palette index, for the nodes that are joints.
+    of: Vec<Option<usize>>,
+    /// The joints in palette order.
+    joints: Vec<ModelJoint>,
+    /// The naming that bound the joints.
+    naming: RigNaming,
+}
+
+/// The joint palette: every node some skin uses, in scene order (parents first).
+fn joint_palette(doc: &gltf::Document, tree: &NodeTree) -> Palette {
+    let n_nodes = tree.parent.len();
     let mut is_joint = vec![false; n_nodes];
     for skin in doc.skins() {
         for j in skin.joints() {
             is_joint[j.index()] = true;
         }
     }
-    let palette_nodes: Vec<usize> = order.iter().copied().filter(|&i| is_joint[i]).collect();
+    let palette_nodes: Vec<usize> = tree
+        .order
+        .iter()
+        .copied()
+        .filter(|&i| is_joint[i])
+        .collect();
     let mut palette_of = vec![None; n_nodes];
     for (k, &i) in palette_nodes.iter().enumerate() {
         palette_of[i] = Some(k);
     }
-    let nearest_joint = |mut i: usize| -> Option<usize> {
-        loop {
-            if let Some(k) = palette_of[i] {
-                return Some(k);
-            }
-            i = parent[i]?;
-        }
-    };
-    let node_name = |i: usize| -> String {
-        doc.nodes()
-            .nth(i)
-            .and_then(|n| n.name().map(str::to_string))
-            .unwrap_or_else(|| format!("node{i}"))
-    };
-    let names: Vec<String> = palette_nodes.iter().map(|&i| node_name(i)).collect();
+    let names: Vec<String> = palette_nodes.iter().map(|&i| node_name(doc, i)).collect();
     let naming = RigNaming::detect(names.iter().map(String::as_str));
     let joints: Vec<ModelJoint> = palette_nodes
         .iter()
         .zip(&names)
         .map(|(&i, name)| {
-            let (_, rot, pos) = world[i].to_scale_rotation_translation();
+            let (_, rot, pos) = tree.world[i].to_scale_rotation_translation();
             let (hanim, bind) = match RigNaming::HAnim.map(name) {
                 Some(h) => (Some(h), BindKind::Direct),
                 None => match naming.map(name) {
@@ -118,7 +199,7 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
             };
             ModelJoint {
                 name: name.clone(),
-                parent: parent[i].and_then(nearest_joint),
+                parent: tree.parent[i].and_then(|p| nearest_joint(&tree.parent, &palette_of, p)),
                 rest_position: pos,
                 rest_rotation: rot.normalize(),
                 hanim,
@@ -126,205 +207,65 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
             }
         })
         .collect();
-    let static_joint = joints.len() as u16;
+    Palette {
+        of: palette_of,
+        joints,
+        naming,
+    }
+}
 
-    // Meshes.
+/// What the mesh pass reads: the document, its buffers, the node tree and the joint palette.
+struct Scene<'a> {
+    /// The file name, for errors.
+    source: &'a str,
+    doc: &'a gltf::Document,
+    buffers: &'a [Vec<u8>],
+    tree: NodeTree,
+    /// Each node's palette index, for the nodes that are joints.
+    palette_of: Vec<Option<usize>>,
+    /// The palette index of the identity transform (one past the last joint).
+    static_joint: u16,
+}
+
+impl<'a> Scene<'a> {
+    /// The buffer lookup the `gltf` readers take.
+    fn get(&self) -> impl Clone + Fn(gltf::Buffer<'_>) -> Option<&'a [u8]> + 'a {
+        let buffers = self.buffers;
+        move |b| buffers.get(b.index()).map(|d| d.as_slice())
+    }
+
+    /// The palette index of node `i`'s nearest joint.
+    fn nearest_joint(&self, i: usize) -> Option<usize> {
+        nearest_joint(&self.tree.parent, &self.palette_of, i)
+    }
+
+    /// An [`AvatarError::Invalid`] about this file.
+    fn invalid(&self, detail: String) -> AvatarError {
+        invalid(self.source, detail)
+    }
+}
+
+/// The meshes of a scene, with the first face binding found and the mesh named `eyes`.
+struct SceneMeshes {
+    meshes: Vec<AvatarMesh>,
+    /// The mesh carrying `extras.mpeg4`, and that value.
+    face_json: Option<(usize, serde_json::Value)>,
+    eyes_mesh: Option<usize>,
+}
+
+/// Meshes: every node's triangle mesh, in scene order, in world space at rest.
+fn read_meshes(scene: &Scene<'_>) -> Result<SceneMeshes, AvatarError> {
     let mut meshes = Vec::new();
     let mut face_json: Option<(usize, serde_json::Value)> = None;
     let mut eyes_mesh = None;
-    for &ni in &order {
-        let Some(node) = doc.nodes().nth(ni) else {
+    for &ni in &scene.tree.order {
+        let Some(node) = scene.doc.nodes().nth(ni) else {
             continue;
         };
         let Some(mesh) = node.mesh() else { continue };
-        let skin = node.skin();
-        // Skin matrices at rest, by skin joint index, and the skin → palette map.
-        let (skin_mats, skin_palette): (Vec<Mat4>, Vec<u16>) = match &skin {
-            Some(s) => {
-                let ibms: Vec<Mat4> = match s.reader(get).read_inverse_bind_matrices() {
-                    Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
-                    None => vec![Mat4::IDENTITY; s.joints().len()],
-                };
-                if ibms.len() < s.joints().len() {
-                    return Err(invalid(format!(
-                        "skin {} has {} inverse bind matrices for {} joints",
-                        s.index(),
-                        ibms.len(),
-                        s.joints().len()
-                    )));
-                }
-                s.joints()
-                    .zip(&ibms)
-                    .map(|(j, ibm)| {
-                        let k = palette_of[j.index()].unwrap_or(0) as u16;
-                        (world[j.index()] * *ibm, k)
-                    })
-                    .unzip()
-            }
-            None => (Vec::new(), Vec::new()),
-        };
-        let rigid_joint = nearest_joint(ni).map_or(static_joint, |k| k as u16);
-        let name = mesh
-            .name()
-            .map(str::to_string)
-            .unwrap_or_else(|| node_name(ni));
-        let mut out = AvatarMesh {
-            name,
-            positions: Vec::new(),
-            normals: Vec::new(),
-            joints: Vec::new(),
-            weights: Vec::new(),
-            colors: Vec::new(),
-            primitives: Vec::new(),
-            morph_targets: Vec::new(),
-        };
-        let target_names = target_names(mesh.extras());
-        let n_targets = mesh
-            .primitives()
-            .map(|p| p.morph_targets().len())
-            .min()
-            .unwrap_or(0);
-        let all_same_targets = mesh
-            .primitives()
-            .all(|p| p.morph_targets().len() == n_targets);
-        let mut targets: Vec<MorphTarget> = if all_same_targets {
-            (0..n_targets)
-                .map(|t| MorphTarget {
-                    name: target_names
-                        .get(t)
-                        .cloned()
-                        .unwrap_or_else(|| format!("target{t}")),
-                    deltas: Vec::new(),
-                })
-                .collect()
-        } else {
-            Vec::new()
-        };
-        // Primitives sharing one POSITION accessor share their vertices.
-        let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
-        for prim in mesh.primitives() {
-            if prim.mode() != Mode::Triangles {
-                continue; // points and lines are not part of a character's surface
-            }
-            let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
-                continue;
-            };
-            let reader = prim.reader(get);
-            let base = match base_of_accessor.get(&pos_acc.index()) {
-                Some(&b) => b,
-                None => {
-                    let base = out.positions.len() as u32;
-                    base_of_accessor.insert(pos_acc.index(), base);
-                    let local: Vec<Vec3> = reader
-                        .read_positions()
-                        .ok_or_else(|| {
-                            invalid(format!("mesh {}: unreadable POSITION", mesh.index()))
-                        })?
-                        .map(Vec3::from_array)
-                        .collect();
-                    let n = local.len();
-                    let colors: Vec<[f32; 4]> = reader
-                        .read_colors(0)
-                        .map(|c| c.into_rgba_f32().collect())
-                        .filter(|v: &Vec<[f32; 4]>| v.len() == n)
-                        .unwrap_or_else(|| vec![[1.0; 4]; n]);
-                    out.colors.extend(colors);
-                    let normals: Option<Vec<Vec3>> = reader
-                        .read_normals()
-                        .map(|it| it.map(Vec3::from_array).collect())
-                        .filter(|v: &Vec<Vec3>| v.len() == n);
-                    let (jw, mats): (Vec<Influences>, Vec<Mat4>) =
-                        match (&skin, reader.read_joints(0), reader.read_weights(0)) {
-                            (Some(_), Some(j), Some(w)) => {
-                                let j: Vec<[u16; 4]> = j.into_u16().collect();
-                                let w: Vec<[f32; 4]> = w.into_f32().collect();
-                                if j.len() != n || w.len() != n {
-                                    return Err(invalid(format!(
-                                        "mesh {}: JOINTS_0/WEIGHTS_0 count differs from POSITION",
-                                        mesh.index()
-                                    )));
-                                }
-                                let mut jw = Vec::with_capacity(n);
-                                let mut mats = Vec::with_capacity(n);
-                                for (js, ws) in j.iter().zip(&w) {
-                                    let (pj, pw, m) = skin_vertex(
-                                        js,
-                                        ws,
-                                        &skin_mats,
-                                        &skin_palette,
-                                        static_joint,
-                                    )
-                                    .ok_or_else(|| {
-                                        invalid(format!(
-                                            "mesh {}: a joint index is outside the skin",
-                                            mesh.index()
-                                        ))
-                                    })?;
-                                    jw.push((pj, pw));
-                                    mats.push(m);
-                                }
-                                (jw, mats)
-                            }
-                            _ => (
-                                vec![([rigid_joint, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]); n],
-                                vec![world[ni]; n],
-                            ),
-                        };
-                    for (i, p) in local.iter().enumerate() {
-                        let m = mats[i];
-                        out.positions.push(m.transform_point3(*p));
-                        if let Some(ns) = &normals {
-                            let nm = Mat3::from_mat4(m).inverse().transpose();
-                            out.normals.push((nm * ns[i]).normalize_or_zero());
-                        }
-                        out.joints.push(jw[i].0);
-                        out.weights.push(jw[i].1);
-                    }
-                    if normals.is_none() {
-                        out.normals.resize(out.positions.len(), Vec3::ZERO);
-                    }
-                    if !targets.is_empty() {
-                        for (t, mt) in reader.read_morph_targets().enumerate() {
-                            let Some(tt) = targets.get_mut(t) else { break };
-                            if let Some(d) = mt.0 {
-                                for (i, d) in d.enumerate().take(n) {
-                                    let d = Mat3::from_mat4(mats[i]) * Vec3::from_array(d);
-                                    if d.length_squared() > 0.0 {
-                                        tt.deltas.push((base + i as u32, d));
-                                    }
-                                }
-                            }
-                        }
-                    }
-                    base
-                }
-            };
-            let count = (out.positions.len() as u32).saturating_sub(base);
-            let indices: Vec<u32> = match reader.read_indices() {
-                Some(ix) => ix.into_u32().collect(),
-                None => (0..count).collect(),
-            };
-            if let Some(bad) = indices.iter().find(|&&i| i >= count) {
-                return Err(invalid(format!(
-                    "mesh {} primitive {}: index {bad} outside its {count} vertices",
-                    mesh.index(),
-                    prim.index()
-                )));
-            }
-            let whole = indices.len() / 3 * 3;
-            out.primitives.push(Primitive {
-                indices: indices[..whole].iter().map(|i| i + base).collect(),
-                base_color: prim.material().pbr_metallic_roughness().base_color_factor(),
-                roughness: prim.material().pbr_metallic_roughness().roughness_factor(),
-            });
-        }
-        if out.positions.is_empty() {
+        let Some(out) = read_mesh(scene, &node, &mesh)? else {
             continue;
-        }
-        if out.normals.contains(&Vec3::ZERO) {
-            fill_missing_normals(&mut out);
-        }
-        out.morph_targets = targets;
+        };
         let mi = meshes.len();
         if let Some(m) = extras_value(mesh.extras()).and_then(|v| v.get("mpeg4").cloned()) {
             face_json.get_or_insert((mi, m));
@@ -334,24 +275,299 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
         }
         meshes.push(out);
     }
-    if meshes.is_empty() {
-        return Err(invalid("no triangle mesh in the scene".into()));
-    }
-
-    let face = match face_json {
-        Some((mi, v)) => Some(face_binding(mi, &v, eyes_mesh, &meshes).map_err(invalid)?),
-        None => None,
-    };
-    let mut avatar = Avatar {
-        source: source.to_string(),
-        joints,
+    Ok(SceneMeshes {
         meshes,
-        face,
-        units_per_metre: 1.0,
-        naming,
+        face_json,
+        eyes_mesh,
+    })
+}
+
+/// How a mesh node's vertices are placed at rest.
+struct RestSkin {
+    /// Whether the node has a skin.
+    skinned: bool,
+    /// Skin matrices at rest, by skin joint index.
+    mats: Vec<Mat4>,
+    /// The skin → palette map.
+    palette: Vec<u16>,
+    /// The joint an unskinned vertex follows.
+    rigid_joint: u16,
+    /// The node's world transform, which places unskinned vertices.
+    world: Mat4,
+}
+
+/// Skin matrices at rest, by skin joint index, and the skin → palette map.
+fn rest_skin(scene: &Scene<'_>, node: &gltf::Node<'_>) -> Result<RestSkin, AvatarError> {
+    let skin = node.skin();
+    let (mats, palette): (Vec<Mat4>, Vec<u16>) = match &skin {
+        Some(s) => {
+            let ibms: Vec<Mat4> = match s.reader(scene.get()).read_inverse_bind_matrices() {
+                Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+                None => vec![Mat4::IDENTITY; s.joints().len()],
+            };
+            if ibms.len() < s.joints().len() {
+                return Err(scene.invalid(format!(
+                    "skin {} has {} inverse bind matrices for {} joints",
+                    s.index(),
+                    ibms.len(),
+                    s.joints().len()
+                )));
+            }
+            s.joints()
+                .zip(&ibms)
+                .map(|(j, ibm)| {
+                    let k = scene.palette_of[j.index()].unwrap_or(0) as u16;
+                    (scene.tree.world[j.index()] * *ibm, k)
+                })
+                .unzip()
+        }
+        None => (Vec::new(), Vec::new()),
     };
-    avatar.units_per_metre = units_per_metre(&avatar);
-    Ok(avatar)
+    let ni = node.index();
+    Ok(RestSkin {
+        skinned: skin.is_some(),
+        mats,
+        palette,
+        rigid_joint: scene
+            .nearest_joint(ni)
+            .map_or(scene.static_joint, |k| k as u16),
+        world: scene.tree.world[ni],
+    })
+}
+
+/// One node's mesh in world space at rest; `None` when it has no triangles.
+fn read_mesh(
+    scene: &Scene<'_>,
+    node: &gltf::Node<'_>,
+    mesh: &gltf::Mesh<'_>,
+) -> Result<Option<AvatarMesh>, AvatarError> {
+    let rest = rest_skin(scene, node)?;
+    let name = mesh
+        .name()
+        .map(str::to_string)
+        .unwrap_or_else(|| node_name(scene.doc, node.index()));
+    let mut out = AvatarMesh {
+        name,
+        positions: Vec::new(),
+        normals: Vec::new(),
+        joints: Vec::new(),
+        weights: Vec::new(),
+        colors: Vec::new(),
+        primitives: Vec::new(),
+        morph_targets: Vec::new(),
+    };
+    let mut targets = morph_target_slots(mesh);
+    // Primitives sharing one POSITION accessor share their vertices.
+    let mut base_of_accessor: HashMap<usize, u32> = HashMap::new();
+    for prim in mesh.primitives() {
+        if prim.mode() != Mode::Triangles {
+            continue; // points and lines are not part of a character's surface
+        }
+        let Some(pos_acc) = prim.get(&gltf::Semantic::Positions) else {
+            continue;
+        };
+        let reader = prim.reader(scene.get());
+        let base = match base_of_accessor.get(&pos_acc.index()) {
+            Some(&b) => b,
+            None => {
+                let base = out.positions.len() as u32;
+                base_of_accessor.insert(pos_acc.index(), base);
+                read_vertices(
+                    scene,
+                    &rest,
+                    &reader,
+                    mesh.index(),
+                    base,
+                    &mut out,
+                    &mut targets,
+                )?;
+                base
+            }
+        };
+        let primitive = read_primitive(scene, mesh, &prim, &reader, base, out.positions.len())?;
+        out.primitives.push(primitive);
+    }
+    if out.positions.is_empty() {
+        return Ok(None);
+    }
+    if out.normals.contains(&Vec3::ZERO) {
+        fill_missing_normals(&mut out);
+    }
+    out.morph_targets = targets;
+    Ok(Some(out))
+}
+
+/// The morph targets of a mesh, named and still empty; none unless every primitive has the
+/// same number.
+fn morph_target_slots(mesh: &gltf::Mesh<'_>) -> Vec<MorphTarget> {
+    let target_names = target_names(mesh.extras());
+    let n_targets = mesh
+        .primitives()
+        .map(|p| p.morph_targets().len())
+        .min()
+        .unwrap_or(0);
+    let all_same_targets = mesh
+        .primitives()
+        .all(|p| p.morph_targets().len() == n_targets);
+    if all_same_targets {
+        (0..n_targets)
+            .map(|t| MorphTarget {
+                name: target_names
+                    .get(t)
+                    .cloned()
+                    .unwrap_or_else(|| format!("target{t}")),
+                deltas: Vec::new(),
+            })
+            .collect()
+    } else {
+        Vec::new()
+    }
+}
+
+/// Appends one POSITION accessor's vertices, placed at rest, to `out` (of mesh `mesh`, from
+/// vertex `base` on), and their morph deltas to `targets`.
+fn read_vertices<'a, 's, F>(
+    scene: &Scene<'_>,
+    rest: &RestSkin,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    mesh: usize,
+    base: u32,
+    out: &mut AvatarMesh,
+    targets: &mut [MorphTarget],
+) -> Result<(), AvatarError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let local: Vec<Vec3> = reader
+        .read_positions()
+        .ok_or_else(|| scene.invalid(format!("mesh {}: unreadable POSITION", mesh)))?
+        .map(Vec3::from_array)
+        .collect();
+    let n = local.len();
+    let colors: Vec<[f32; 4]> = reader
+        .read_colors(0)
+        .map(|c| c.into_rgba_f32().collect())
+        .filter(|v: &Vec<[f32; 4]>| v.len() == n)
+        .unwrap_or_else(|| vec![[1.0; 4]; n]);
+    out.colors.extend(colors);
+    let normals: Option<Vec<Vec3>> = reader
+        .read_normals()
+        .map(|it| it.map(Vec3::from_array).collect())
+        .filter(|v: &Vec<Vec3>| v.len() == n);
+    let (jw, mats) = influences(scene, rest, mesh, reader, n)?;
+    for (i, p) in local.iter().enumerate() {
+        let m = mats[i];
+        out.positions.push(m.transform_point3(*p));
+        if let Some(ns) = &normals {
+            let nm = Mat3::from_mat4(m).inverse().transpose();
+            out.normals.push((nm * ns[i]).normalize_or_zero());
+        }
+        out.joints.push(jw[i].0);
+        out.weights.push(jw[i].1);
+    }
+    if normals.is_none() {
+        out.normals.resize(out.positions.len(), Vec3::ZERO);
+    }
+    if !targets.is_empty() {
+        read_morph_deltas(reader, &mats, base, n, targets);
+    }
+    Ok(())
+}
+
+/// The influences and rest matrix of each of `n` vertices: from `JOINTS_0`/`WEIGHTS_0` on a
+/// skinned node, else the rigid joint and the node's world transform.
+fn influences<'a, 's, F>(
+    scene: &Scene<'_>,
+    rest: &RestSkin,
+    mesh: usize,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    n: usize,
+) -> Result<(Vec<Influences>, Vec<Mat4>), AvatarError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    match (rest.skinned, reader.read_joints(0), reader.read_weights(0)) {
+        (true, Some(j), Some(w)) => {
+            let j: Vec<[u16; 4]> = j.into_u16().collect();
+            let w: Vec<[f32; 4]> = w.into_f32().collect();
+            if j.len() != n || w.len() != n {
+                return Err(scene.invalid(format!(
+                    "mesh {mesh}: JOINTS_0/WEIGHTS_0 count differs from POSITION"
+                )));
+            }
+            let mut jw = Vec::with_capacity(n);
+            let mut mats = Vec::with_capacity(n);
+            for (js, ws) in j.iter().zip(&w) {
+                let (pj, pw, m) =
+                    skin_vertex(js, ws, &rest.mats, &rest.palette, scene.static_joint).ok_or_else(
+                        || scene.invalid(format!("mesh {mesh}: a joint index is outside the skin")),
+                    )?;
+                jw.push((pj, pw));
+                mats.push(m);
+            }
+            Ok((jw, mats))
+        }
+        _ => Ok((
+            vec![([rest.rigid_joint, 0, 0, 0], [1.0, 0.0, 0.0, 0.0]); n],
+            vec![rest.world; n],
+        )),
+    }
+}
+
+/// Adds the nonzero morph deltas of `n` vertices from `base` on, turned by their rest
+/// matrices, to `targets`.
+fn read_morph_deltas<'a, 's, F>(
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    mats: &[Mat4],
+    base: u32,
+    n: usize,
+    targets: &mut [MorphTarget],
+) where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    for (t, mt) in reader.read_morph_targets().enumerate() {
+        let Some(tt) = targets.get_mut(t) else { break };
+        if let Some(d) = mt.0 {
+            for (i, d) in d.enumerate().take(n) {
+                let d = Mat3::from_mat4(mats[i]) * Vec3::from_array(d);
+                if d.length_squared() > 0.0 {
+                    tt.deltas.push((base + i as u32, d));
+                }
+            }
+        }
+    }
+}
+
+/// A triangle primitive over the vertices from `base` on (of `len` so far), its indices checked.
+fn read_primitive<'a, 's, F>(
+    scene: &Scene<'_>,
+    mesh: &gltf::Mesh<'_>,
+    prim: &gltf::Primitive<'_>,
+    reader: &gltf::mesh::Reader<'a, 's, F>,
+    base: u32,
+    len: usize,
+) -> Result<Primitive, AvatarError>
+where
+    F: Clone + Fn(gltf::Buffer<'a>) -> Option<&'s [u8]>,
+{
+    let count = (len as u32).saturating_sub(base);
+    let indices: Vec<u32> = match reader.read_indices() {
+        Some(ix) => ix.into_u32().collect(),
+        None => (0..count).collect(),
+    };
+    if let Some(bad) = indices.iter().find(|&&i| i >= count) {
+        return Err(scene.invalid(format!(
+            "mesh {} primitive {}: index {bad} outside its {count} vertices",
+            mesh.index(),
+            prim.index()
+        )));
+    }
+    let whole = indices.len() / 3 * 3;
+    Ok(Primitive {
+        indices: indices[..whole].iter().map(|i| i + base).collect(),
+        base_color: prim.material().pbr_metallic_roughness().base_color_factor(),
+        roughness: prim.material().pbr_metallic_roughness().roughness_factor(),
+    })
 }
 
 /// Checks what the `gltf` crate uses without checking (both found by the `glb` fuzz target): the
