@@ -22,6 +22,7 @@ use serde_json::{Value, json};
 
 use super::glb::{AccessorOptions, GlbBuilder, GlbError};
 use crate::anim::Animation;
+use crate::avatar::{Avatar, AvatarMesh, Primitive};
 use crate::character::Character;
 
 /// Why a glTF export failed.
@@ -66,10 +67,19 @@ pub fn gltf_bytes(
     if frames == 0 {
         return Err(GltfExportError::Empty { file: file.into() });
     }
-    let glb_err = |source| GltfExportError::Glb {
+    write_glb(character, animation, frames).map_err(|source| GltfExportError::Glb {
         file: file.into(),
         source,
-    };
+    })
+}
+
+/// The `.glb` of an animation with `frames` frames: the joint nodes and skin, the meshes, the
+/// animation and the document that ties them.
+fn write_glb(
+    character: &Character,
+    animation: &Animation,
+    frames: u64,
+) -> Result<Vec<u8>, GlbError> {
     let avatar = &character.avatar;
     let nj = avatar.joints.len();
     let rest_world: Vec<Mat4> = avatar
@@ -77,25 +87,123 @@ pub fn gltf_bytes(
         .iter()
         .map(|j| Mat4::from_rotation_translation(j.rest_rotation, j.rest_position))
         .collect();
-    let local_of = |world: &[Mat4], k: usize| -> (Vec3, Quat) {
-        let m = match avatar.joints[k].parent {
-            Some(p) => world[p].inverse() * world[k],
-            None => world[k],
-        };
-        let (_, r, t) = m.to_scale_rotation_translation();
-        (t, r.normalize())
-    };
+    let samples = sample_frames(character, animation, frames, &rest_world);
 
-    // Sample every frame.
+    let mut b = GlbBuilder::new();
+    let rest_locals: Vec<(Vec3, Quat)> =
+        (0..nj).map(|k| local_of(avatar, &rest_world, k)).collect();
+    let mut nodes = joint_nodes(avatar, &rest_locals);
+    let skin = write_skin(&mut b, avatar, &rest_world, &mut nodes)?;
+    let meshes = write_meshes(&mut b, avatar, &samples.faces.sets, &mut nodes)?;
+    let anim = write_animation(&mut b, &samples, &rest_locals, &meshes)?;
+
+    let roots: Vec<usize> = (0..nj)
+        .filter(|&k| avatar.joints[k].parent.is_none())
+        .chain(skin.uses_static.then_some(nj))
+        .chain(meshes.nodes.iter().copied())
+        .collect();
+    let mut doc = json!({
+        "asset": {
+            "version": "2.0",
+            "generator": concat!("fbaview ", env!("CARGO_PKG_VERSION")),
+        },
+        "scene": 0,
+        "scenes": [{"nodes": roots}],
+        "nodes": nodes,
+        "meshes": meshes.meshes,
+        "materials": meshes.materials,
+        "skins": [{"joints": skin.joints, "inverseBindMatrices": skin.ibm_accessor}],
+    });
+    if !anim.channels.is_empty() {
+        doc["animations"] = json!([{
+            "name": if animation.name.is_empty() { "animation" } else { animation.name.as_str() },
+            "samplers": anim.samplers,
+            "channels": anim.channels,
+        }]);
+    }
+    b.finish(doc)
+}
+
+/// Joint `k`'s local transform (translation, rotation) when the joints' world transforms are
+/// `world`.
+fn local_of(avatar: &Avatar, world: &[Mat4], k: usize) -> (Vec3, Quat) {
+    let m = match avatar.joints[k].parent {
+        Some(p) => world[p].inverse() * world[k],
+        None => world[k],
+    };
+    let (_, r, t) = m.to_scale_rotation_translation();
+    (t, r.normalize())
+}
+
+/// Every frame of the animation, sampled on the frame grid.
+struct Samples {
+    /// Each frame's time, in seconds.
+    times: Vec<f32>,
+    /// Per joint, its local transform at each frame.
+    locals: Vec<Vec<(Vec3, Quat)>>,
+    /// The face frames of each mesh.
+    faces: FaceFrames,
+}
+
+/// Per mesh: distinct offset sets (sparse) and, per frame, which one is on.
+struct FaceFrames {
+    /// Per mesh, its distinct offset sets.
+    sets: Vec<Vec<SparseOffsets>>,
+    /// Per mesh, each set's index by its exact bits.
+    index: Vec<HashMap<Vec<u32>, usize>>,
+    /// Per mesh and frame, the set that is on.
+    on: Vec<Vec<Option<usize>>>,
+}
+
+impl FaceFrames {
+    /// No face frames yet for `meshes` meshes, room for `frames` frames.
+    fn new(meshes: usize, frames: usize) -> FaceFrames {
+        FaceFrames {
+            sets: vec![Vec::new(); meshes],
+            index: vec![HashMap::new(); meshes],
+            on: vec![Vec::with_capacity(frames); meshes],
+        }
+    }
+
+    /// Adds one frame's vertex offsets of mesh `m`: none on, or the set equal to them.
+    fn push(&mut self, m: usize, offs: &[Vec3]) {
+        let (ix, vals): (Vec<u32>, Vec<[f32; 3]>) = offs
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.abs().max_element() > OFFSET_EPS)
+            .map(|(v, o)| (v as u32, o.to_array()))
+            .unzip();
+        if ix.is_empty() {
+            self.on[m].push(None);
+            return;
+        }
+        // Key by the exact bits: identical frames share one target.
+        let mut key = ix.clone();
+        key.extend(vals.iter().flat_map(|v| v.map(f32::to_bits)));
+        let next = self.sets[m].len();
+        let t = *self.index[m].entry(key).or_insert(next);
+        if t == next {
+            self.sets[m].push((ix, vals));
+        }
+        self.on[m].push(Some(t));
+    }
+}
+
+/// Sample every frame.
+fn sample_frames(
+    character: &Character,
+    animation: &Animation,
+    frames: u64,
+    rest_world: &[Mat4],
+) -> Samples {
+    let avatar = &character.avatar;
+    let nj = avatar.joints.len();
     let mut posed = character.new_posed();
     let fps = animation_fps(animation);
     let mut times = Vec::with_capacity(frames as usize);
     let mut locals: Vec<Vec<(Vec3, Quat)>> = vec![Vec::with_capacity(frames as usize); nj];
-    // Per mesh: distinct offset sets (sparse) and, per frame, which one is on.
     let nm = avatar.meshes.len();
-    let mut face_sets: Vec<Vec<SparseOffsets>> = vec![Vec::new(); nm];
-    let mut face_index: Vec<HashMap<Vec<u32>, usize>> = vec![HashMap::new(); nm];
-    let mut face_on: Vec<Vec<Option<usize>>> = vec![Vec::with_capacity(frames as usize); nm];
+    let mut faces = FaceFrames::new(nm, frames as usize);
     let mut world = vec![Mat4::IDENTITY; nj];
     for i in 0..frames {
         let frame = animation.frame(i);
@@ -105,7 +213,7 @@ pub fn gltf_bytes(
             world[k] = posed.pose.palette[k] * rest_world[k];
         }
         for (k, l) in locals.iter_mut().enumerate() {
-            l.push(local_of(&world, k));
+            l.push(local_of(avatar, &world, k));
         }
         for m in 0..nm {
             let offs = posed
@@ -113,32 +221,20 @@ pub fn gltf_bytes(
                 .offsets
                 .get(m)
                 .map_or(&[][..], |o| o.as_slice());
-            let (ix, vals): (Vec<u32>, Vec<[f32; 3]>) = offs
-                .iter()
-                .enumerate()
-                .filter(|(_, o)| o.abs().max_element() > OFFSET_EPS)
-                .map(|(v, o)| (v as u32, o.to_array()))
-                .unzip();
-            if ix.is_empty() {
-                face_on[m].push(None);
-                continue;
-            }
-            // Key by the exact bits: identical frames share one target.
-            let mut key = ix.clone();
-            key.extend(vals.iter().flat_map(|v| v.map(f32::to_bits)));
-            let next = face_sets[m].len();
-            let t = *face_index[m].entry(key).or_insert(next);
-            if t == next {
-                face_sets[m].push((ix, vals));
-            }
-            face_on[m].push(Some(t));
+            faces.push(m, offs);
         }
     }
+    Samples {
+        times,
+        locals,
+        faces,
+    }
+}
 
-    let mut b = GlbBuilder::new();
+/// Joint nodes: index = palette index.
+fn joint_nodes(avatar: &Avatar, rest_locals: &[(Vec3, Quat)]) -> Vec<Value> {
+    let nj = avatar.joints.len();
     let mut nodes: Vec<Value> = Vec::new();
-    // Joint nodes: index = palette index.
-    let rest_locals: Vec<(Vec3, Quat)> = (0..nj).map(|k| local_of(&rest_world, k)).collect();
     for (k, j) in avatar.joints.iter().enumerate() {
         let (t, r) = rest_locals[k];
         let children: Vec<usize> = (0..nj)
@@ -154,99 +250,102 @@ pub fn gltf_bytes(
         }
         nodes.push(n);
     }
+    nodes
+}
+
+/// The skin over every joint (and the static node, when a vertex uses it).
+struct Skin {
+    /// Whether a vertex uses the static joint, which becomes a node of its own.
+    uses_static: bool,
+    /// The skin's joint nodes.
+    joints: Vec<usize>,
+    /// The accessor of its inverse bind matrices.
+    ibm_accessor: usize,
+}
+
+/// The skin: every joint, plus a `fbaview_static` node (pushed onto `nodes`) when some vertex
+/// follows the static joint, and the inverse bind matrices.
+fn write_skin(
+    b: &mut GlbBuilder,
+    avatar: &Avatar,
+    rest_world: &[Mat4],
+    nodes: &mut Vec<Value>,
+) -> Result<Skin, GlbError> {
+    let nj = avatar.joints.len();
     let uses_static = avatar.meshes.iter().any(|m| {
         m.joints
             .iter()
             .zip(&m.weights)
             .any(|(j, w)| (0..4).any(|c| w[c] > 0.0 && j[c] == avatar.static_joint()))
     });
-    let mut skin_joints: Vec<usize> = (0..nj).collect();
+    let mut joints: Vec<usize> = (0..nj).collect();
     let mut ibms: Vec<[f32; 16]> = rest_world
         .iter()
         .map(|m| m.inverse().to_cols_array())
         .collect();
     if uses_static {
         nodes.push(json!({"name": "fbaview_static"}));
-        skin_joints.push(nj);
+        joints.push(nj);
         ibms.push(Mat4::IDENTITY.to_cols_array());
     }
-    let ibm_acc = b
-        .push_accessor(&ibms, AccessorOptions::plain())
-        .map_err(glb_err)?;
+    let ibm_accessor = b.push_accessor(&ibms, AccessorOptions::plain())?;
+    Ok(Skin {
+        uses_static,
+        joints,
+        ibm_accessor,
+    })
+}
 
-    // Materials and meshes.
-    let mut materials: Vec<Value> = Vec::new();
+/// The materials and meshes written, and the node of each mesh.
+struct Meshes {
+    materials: Vec<Value>,
+    meshes: Vec<Value>,
+    /// Per mesh, its node.
+    nodes: Vec<usize>,
+    /// Per mesh, how many face morph targets it has.
+    target_counts: Vec<usize>,
+}
+
+/// Materials and meshes: each mesh with its face frames as morph targets, and its node (pushed
+/// onto `nodes`).
+fn write_meshes(
+    b: &mut GlbBuilder,
+    avatar: &Avatar,
+    face_sets: &[Vec<SparseOffsets>],
+    nodes: &mut Vec<Value>,
+) -> Result<Meshes, GlbError> {
+    let mut out = Meshes {
+        materials: Vec::new(),
+        meshes: Vec::new(),
+        nodes: Vec::new(),
+        target_counts: vec![0usize; avatar.meshes.len()],
+    };
     let mut material_of: HashMap<[u32; 5], usize> = HashMap::new();
-    let mut meshes_json = Vec::new();
-    let mut mesh_nodes = Vec::new();
-    let mut target_counts = vec![0usize; nm];
     for (mi, m) in avatar.meshes.iter().enumerate() {
-        let pos: Vec<[f32; 3]> = m.positions.iter().map(|p| p.to_array()).collect();
-        let nor: Vec<[f32; 3]> = m.normals.iter().map(|p| p.to_array()).collect();
-        let joints: Vec<[u16; 4]> = m.joints.clone();
-        let weights: Vec<[f32; 4]> = m.weights.clone();
-        let a_pos = b
-            .push_accessor(&pos, AccessorOptions::vertices(true))
-            .map_err(glb_err)?;
-        let a_nor = b
-            .push_accessor(&nor, AccessorOptions::vertices(false))
-            .map_err(glb_err)?;
-        let a_j = b
-            .push_accessor(&joints, AccessorOptions::vertices(false))
-            .map_err(glb_err)?;
-        let a_w = b
-            .push_accessor(&weights, AccessorOptions::vertices(false))
-            .map_err(glb_err)?;
-        // Vertex colours only where the avatar has some (white everywhere is no colour).
-        let a_c = if m.colors.iter().any(|c| *c != [1.0; 4]) {
-            Some(
-                b.push_accessor(&m.colors, AccessorOptions::vertices(false))
-                    .map_err(glb_err)?,
-            )
-        } else {
-            None
-        };
+        let attributes = write_vertices(b, m)?;
         let mut targets = Vec::new();
         for (ix, vals) in &face_sets[mi] {
-            let a = b
-                .push_sparse_accessor(m.positions.len(), ix, vals, AccessorOptions::vertices(true))
-                .map_err(glb_err)?;
+            let a = b.push_sparse_accessor(
+                m.positions.len(),
+                ix,
+                vals,
+                AccessorOptions::vertices(true),
+            )?;
             targets.push(json!({"POSITION": a}));
         }
-        target_counts[mi] = targets.len();
+        out.target_counts[mi] = targets.len();
         let mut prims = Vec::new();
         for p in &m.primitives {
             if p.indices.is_empty() {
                 continue;
             }
-            let a_i = b
-                .push_accessor(&p.indices, AccessorOptions::indices())
-                .map_err(glb_err)?;
-            let key = [
-                p.base_color[0].to_bits(),
-                p.base_color[1].to_bits(),
-                p.base_color[2].to_bits(),
-                p.base_color[3].to_bits(),
-                p.roughness.to_bits(),
-            ];
-            let mat = *material_of.entry(key).or_insert_with(|| {
-                materials.push(json!({
-                    "pbrMetallicRoughness": {
-                        "baseColorFactor": p.base_color,
-                        "metallicFactor": 0.0,
-                        "roughnessFactor": p.roughness,
-                    }
-                }));
-                materials.len() - 1
-            });
+            let a_i = b.push_accessor(&p.indices, AccessorOptions::indices())?;
+            let mat = material(&mut out.materials, &mut material_of, p);
             let mut prim = json!({
-                "attributes": {"POSITION": a_pos, "NORMAL": a_nor, "JOINTS_0": a_j, "WEIGHTS_0": a_w},
+                "attributes": attributes,
                 "indices": a_i,
                 "material": mat,
             });
-            if let Some(a) = a_c {
-                prim["attributes"]["COLOR_0"] = json!(a);
-            }
             if !targets.is_empty() {
                 prim["targets"] = json!(targets);
             }
@@ -256,84 +355,124 @@ pub fn gltf_bytes(
         if !targets.is_empty() {
             mj["weights"] = json!(vec![0.0f32; targets.len()]);
         }
-        meshes_json.push(mj);
-        mesh_nodes.push(nodes.len());
-        nodes.push(json!({"name": m.name, "mesh": meshes_json.len() - 1, "skin": 0}));
+        out.meshes.push(mj);
+        out.nodes.push(nodes.len());
+        nodes.push(json!({"name": m.name, "mesh": out.meshes.len() - 1, "skin": 0}));
     }
+    Ok(out)
+}
 
-    // The animation.
+/// Writes a mesh's vertex accessors; returns its primitives' `attributes`.
+fn write_vertices(b: &mut GlbBuilder, m: &AvatarMesh) -> Result<Value, GlbError> {
+    let pos: Vec<[f32; 3]> = m.positions.iter().map(|p| p.to_array()).collect();
+    let nor: Vec<[f32; 3]> = m.normals.iter().map(|p| p.to_array()).collect();
+    let joints: Vec<[u16; 4]> = m.joints.clone();
+    let weights: Vec<[f32; 4]> = m.weights.clone();
+    let a_pos = b.push_accessor(&pos, AccessorOptions::vertices(true))?;
+    let a_nor = b.push_accessor(&nor, AccessorOptions::vertices(false))?;
+    let a_j = b.push_accessor(&joints, AccessorOptions::vertices(false))?;
+    let a_w = b.push_accessor(&weights, AccessorOptions::vertices(false))?;
+    let mut attributes =
+        json!({"POSITION": a_pos, "NORMAL": a_nor, "JOINTS_0": a_j, "WEIGHTS_0": a_w});
+    // Vertex colours only where the avatar has some (white everywhere is no colour).
+    if m.colors.iter().any(|c| *c != [1.0; 4]) {
+        let a_c = b.push_accessor(&m.colors, AccessorOptions::vertices(false))?;
+        attributes["COLOR_0"] = json!(a_c);
+    }
+    Ok(attributes)
+}
+
+/// The material of a primitive: one per distinct base colour and roughness, added to
+/// `materials` the first time.
+fn material(
+    materials: &mut Vec<Value>,
+    material_of: &mut HashMap<[u32; 5], usize>,
+    p: &Primitive,
+) -> usize {
+    let key = [
+        p.base_color[0].to_bits(),
+        p.base_color[1].to_bits(),
+        p.base_color[2].to_bits(),
+        p.base_color[3].to_bits(),
+        p.roughness.to_bits(),
+    ];
+    *material_of.entry(key).or_insert_with(|| {
+        materials.push(json!({
+            "pbrMetallicRoughness": {
+                "baseColorFactor": p.base_color,
+                "metallicFactor": 0.0,
+                "roughnessFactor": p.roughness,
+            }
+        }));
+        materials.len() - 1
+    })
+}
+
+/// The animation's samplers and channels, all over one time accessor.
+struct Channels {
+    /// The time accessor every sampler reads.
+    input: usize,
+    samplers: Vec<Value>,
+    channels: Vec<Value>,
+}
+
+impl Channels {
+    /// Adds a sampler over `output` and the channel that drives `path` of `node` with it.
+    fn push(&mut self, output: usize, interpolation: &str, node: usize, path: &str) {
+        self.samplers
+            .push(json!({"input": self.input, "output": output, "interpolation": interpolation}));
+        self.channels.push(
+            json!({"sampler": self.samplers.len() - 1, "target": {"node": node, "path": path}}),
+        );
+    }
+}
+
+/// The animation: a rotation and a translation channel for each joint that moves, and a
+/// weights channel for each mesh with face frames.
+fn write_animation(
+    b: &mut GlbBuilder,
+    samples: &Samples,
+    rest_locals: &[(Vec3, Quat)],
+    meshes: &Meshes,
+) -> Result<Channels, GlbError> {
     // Sampler inputs need min/max (glTF §3.11 "Animations").
     let time_opts = AccessorOptions {
         target: None,
         bounds: true,
     };
-    let a_time = b.push_accessor(&times, time_opts).map_err(glb_err)?;
-    let mut samplers = Vec::new();
-    let mut channels = Vec::new();
-    for (k, l) in locals.iter().enumerate() {
+    let mut out = Channels {
+        input: b.push_accessor(&samples.times, time_opts)?,
+        samplers: Vec::new(),
+        channels: Vec::new(),
+    };
+    for (k, l) in samples.locals.iter().enumerate() {
         let (t0, r0) = rest_locals[k];
         let moves_t = l.iter().any(|(t, _)| (*t - t0).abs().max_element() > 1e-7);
         let moves_r = l.iter().any(|(_, r)| r.dot(r0).abs() < 1.0 - 1e-9);
         if moves_r {
             let rs: Vec<[f32; 4]> = continuous(l.iter().map(|(_, r)| *r)).collect();
-            let a = b
-                .push_accessor(&rs, AccessorOptions::plain())
-                .map_err(glb_err)?;
-            samplers.push(json!({"input": a_time, "output": a, "interpolation": "LINEAR"}));
-            channels.push(
-                json!({"sampler": samplers.len() - 1, "target": {"node": k, "path": "rotation"}}),
-            );
+            let a = b.push_accessor(&rs, AccessorOptions::plain())?;
+            out.push(a, "LINEAR", k, "rotation");
         }
         if moves_t {
             let ts: Vec<[f32; 3]> = l.iter().map(|(t, _)| t.to_array()).collect();
-            let a = b
-                .push_accessor(&ts, AccessorOptions::plain())
-                .map_err(glb_err)?;
-            samplers.push(json!({"input": a_time, "output": a, "interpolation": "LINEAR"}));
-            channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": k, "path": "translation"}}));
+            let a = b.push_accessor(&ts, AccessorOptions::plain())?;
+            out.push(a, "LINEAR", k, "translation");
         }
     }
-    for m in 0..nm {
-        let n = target_counts[m];
+    for (m, &n) in meshes.target_counts.iter().enumerate() {
         if n == 0 {
             continue;
         }
-        let mut w = Vec::with_capacity(frames as usize * n);
-        for on in &face_on[m] {
+        let on = &samples.faces.on[m];
+        let mut w = Vec::with_capacity(on.len() * n);
+        for on in on {
             w.extend((0..n).map(|t| if *on == Some(t) { 1.0f32 } else { 0.0 }));
         }
-        let a = b
-            .push_accessor(&w, AccessorOptions::plain())
-            .map_err(glb_err)?;
-        samplers.push(json!({"input": a_time, "output": a, "interpolation": "STEP"}));
-        channels.push(json!({"sampler": samplers.len() - 1, "target": {"node": mesh_nodes[m], "path": "weights"}}));
+        let a = b.push_accessor(&w, AccessorOptions::plain())?;
+        out.push(a, "STEP", meshes.nodes[m], "weights");
     }
-
-    let roots: Vec<usize> = (0..nj)
-        .filter(|&k| avatar.joints[k].parent.is_none())
-        .chain(uses_static.then_some(nj))
-        .chain(mesh_nodes.iter().copied())
-        .collect();
-    let mut doc = json!({
-        "asset": {
-            "version": "2.0",
-            "generator": concat!("fbaview ", env!("CARGO_PKG_VERSION")),
-        },
-        "scene": 0,
-        "scenes": [{"nodes": roots}],
-        "nodes": nodes,
-        "meshes": meshes_json,
-        "materials": materials,
-        "skins": [{"joints": skin_joints, "inverseBindMatrices": ibm_acc}],
-    });
-    if !channels.is_empty() {
-        doc["animations"] = json!([{
-            "name": if animation.name.is_empty() { "animation" } else { animation.name.as_str() },
-            "samplers": samplers,
-            "channels": channels,
-        }]);
-    }
-    b.finish(doc).map_err(glb_err)
+    Ok(out)
 }
 
 /// Writes the `.glb` of `animation` on `character` to `path` (temporary file + rename).
