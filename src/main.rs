@@ -350,14 +350,7 @@ fn ensure_runtime_dir() {
 
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
-        None if cli.files.is_empty() && !display_available() => {
-            // Nowhere to open a window: describe the bundled demo instead.
-            eprintln!(
-                "fbaview: no display (DISPLAY or WAYLAND_DISPLAY) to open the viewer on; the bundled demo:"
-            );
-            let files = load::demo()?;
-            print_info(&files, false, None, None)
-        }
+        None if cli.files.is_empty() && !display_available() => describe_demo(),
         None => view(ViewArgs {
             files: cli.files,
             no_settings: cli.no_settings,
@@ -367,111 +360,28 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Listen(args)) => cli_live::listen(args),
         Some(Command::Send(args)) => cli_live::send(args),
         Some(Command::Serve(args)) => cli_live::serve(args),
-        Some(Command::Completions { shell }) => {
-            let mut out = std::io::stdout().lock();
-            cli_docs::completions(shell, &mut out);
-            out.flush().map_err(|e| internal(e.into()))
-        }
-        Some(Command::Man { dir: None }) => {
-            let mut out = std::io::stdout().lock();
-            cli_docs::man_page(&mut out).map_err(|e| internal(e.into()))
-        }
-        Some(Command::Man { dir: Some(dir) }) => {
-            let pages = cli_docs::man_pages(&dir)
-                .map_err(|e| internal(anyhow::anyhow!("{}: {e}", dir.display())))?;
-            eprintln!(
-                "fbaview: wrote {} man pages to {}",
-                pages.len(),
-                dir.display()
-            );
-            Ok(())
-        }
+        Some(Command::Completions { shell }) => completions(shell),
+        Some(Command::Man { dir }) => man(dir.as_deref()),
         Some(Command::Info {
             files,
             json,
             convention,
             bap_angle_unit,
             bap_steps,
-        }) => {
-            let opts = LoadOptions { bap_steps };
-            for f in &files {
-                if is_model(f) {
-                    let avatar = Avatar::from_path(f).map_err(|e| bad_input(e.to_string()))?;
-                    let info = report::avatar_info(&avatar);
-                    if json {
-                        println_json(
-                            &serde_json::to_value(&info).map_err(|e| internal(e.into()))?,
-                        )?;
-                    } else {
-                        print_out(&info.to_text())?;
-                    }
-                    continue;
-                }
-                if TextFormat::from_path(f) == Some(TextFormat::Epf) {
-                    let (text, value) = epf_info(f)?;
-                    if json {
-                        println_json(&value)?;
-                    } else {
-                        print_out(&text)?;
-                    }
-                    continue;
-                }
-                match load::load_file_with(f, &opts) {
-                    Ok(l) => print_info(&[l], json, convention, bap_angle_unit)?,
-                    // A broken stream: describe what was decoded, then fail.
-                    Err(LoadError::Bitstream {
-                        partial,
-                        file,
-                        error,
-                    }) => {
-                        print_info(&[*partial], json, convention, bap_angle_unit)?;
-                        return Err(LoadError::Bitstream {
-                            file,
-                            error,
-                            partial: Box::new(empty_loaded()),
-                        }
-                        .into());
-                    }
-                    Err(e) => return Err(e.into()),
-                }
-            }
-            Ok(())
-        }
+        }) => info(
+            &files,
+            json,
+            convention,
+            bap_angle_unit,
+            &LoadOptions { bap_steps },
+        ),
         Some(Command::Dump {
             files,
             frames,
             json,
             bap_steps,
             convention,
-        }) => {
-            let (loaded, failure) = load_files_partial(&files, &LoadOptions { bap_steps })?;
-            let anim = load::combine(&loaded)?;
-            let reading = convention::detect_files(&loaded, convention);
-            let range = frames.unwrap_or(FrameRange {
-                first: 0,
-                last: None,
-            });
-            if json {
-                let mut v = report::dump_json(&anim, range);
-                if let Some(m) = v.as_object_mut() {
-                    m.insert(
-                        "convention".into(),
-                        serde_json::json!({
-                            "face": anim.face.as_ref().map(|_| reading.face.0.name()),
-                            "body": anim.body.as_ref().map(|_| reading.body.0.name()),
-                        }),
-                    );
-                }
-                println_json(&v)?;
-            } else {
-                let stdout = std::io::stdout();
-                let mut out = std::io::BufWriter::new(stdout.lock());
-                report::dump_text(&anim, range, &mut out)
-                    .and_then(|()| out.flush())
-                    .map_err(|e| internal(e.into()))?;
-            }
-            failure.map_or(Ok(()), Err)
-        }
+        }) => dump(&files, frames, json, convention, &LoadOptions { bap_steps }),
         Some(Command::Convert {
             inputs,
             output,
@@ -490,28 +400,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 bap_steps,
                 verify: true,
             };
-            if is_model(&output) {
-                return convert_gltf(
-                    &inputs,
-                    &output,
-                    bap_steps,
-                    epf.as_deref(),
-                    model.as_deref(),
-                    conventions,
-                );
-            }
-            if model.is_some() {
-                return Err(bad_input("--model applies only to .glb output".into()));
-            }
-            if is_bvh(&output) {
-                return convert_bvh(&inputs, &output, bap_steps, epf.as_deref(), conventions);
-            }
-            if conventions.overrides() || conventions.convention.is_some() {
-                return Err(bad_input(
-                    "--convention, --bap-signs and --bap-angle-unit apply only to .bvh and .glb output (the text and .fba formats carry the file's own numbers)".into(),
-                ));
-            }
-            convert(&inputs, &output, &enc, epf.as_deref())
+            convert_to(
+                &inputs,
+                &output,
+                &enc,
+                epf.as_deref(),
+                conventions,
+                model.as_deref(),
+            )
         }
         Some(Command::Render(args)) => render(args),
         Some(Command::Sheet {
@@ -528,6 +424,153 @@ fn run(cli: Cli) -> Result<(), Failure> {
             json,
         }) => pose(&files, model.as_deref(), frame, loa, reading, json),
     }
+}
+
+/// Nowhere to open a window: describe the bundled demo instead.
+fn describe_demo() -> Result<(), Failure> {
+    eprintln!(
+        "fbaview: no display (DISPLAY or WAYLAND_DISPLAY) to open the viewer on; the bundled demo:"
+    );
+    let files = load::demo()?;
+    print_info(&files, false, None, None)
+}
+
+/// `completions`: the shell's completion script on stdout.
+fn completions(shell: clap_complete::Shell) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    cli_docs::completions(shell, &mut out);
+    out.flush().map_err(|e| internal(e.into()))
+}
+
+/// `man`: the man page on stdout, or with `--dir` every page written there.
+fn man(dir: Option<&Path>) -> Result<(), Failure> {
+    let Some(dir) = dir else {
+        let mut out = std::io::stdout().lock();
+        return cli_docs::man_page(&mut out).map_err(|e| internal(e.into()));
+    };
+    let pages = cli_docs::man_pages(dir)
+        .map_err(|e| internal(anyhow::anyhow!("{}: {e}", dir.display())))?;
+    eprintln!(
+        "fbaview: wrote {} man pages to {}",
+        pages.len(),
+        dir.display()
+    );
+    Ok(())
+}
+
+/// `info`: a summary of each file (a model, an `.epf` or an animation), as text or JSON.
+fn info(
+    files: &[PathBuf],
+    json: bool,
+    convention: Option<ConventionId>,
+    bap_angle_unit: Option<BapAngleUnit>,
+    opts: &LoadOptions,
+) -> Result<(), Failure> {
+    for f in files {
+        if is_model(f) {
+            let avatar = Avatar::from_path(f).map_err(|e| bad_input(e.to_string()))?;
+            let info = report::avatar_info(&avatar);
+            if json {
+                println_json(&serde_json::to_value(&info).map_err(|e| internal(e.into()))?)?;
+            } else {
+                print_out(&info.to_text())?;
+            }
+            continue;
+        }
+        if TextFormat::from_path(f) == Some(TextFormat::Epf) {
+            let (text, value) = epf_info(f)?;
+            if json {
+                println_json(&value)?;
+            } else {
+                print_out(&text)?;
+            }
+            continue;
+        }
+        match load::load_file_with(f, opts) {
+            Ok(l) => print_info(&[l], json, convention, bap_angle_unit)?,
+            // A broken stream: describe what was decoded, then fail.
+            Err(LoadError::Bitstream {
+                partial,
+                file,
+                error,
+            }) => {
+                print_info(&[*partial], json, convention, bap_angle_unit)?;
+                return Err(LoadError::Bitstream {
+                    file,
+                    error,
+                    partial: Box::new(empty_loaded()),
+                }
+                .into());
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
+/// `dump`: the values in effect per frame of `frames`, as text or JSON (with the conventions
+/// that read them).
+fn dump(
+    files: &[PathBuf],
+    frames: Option<FrameRange>,
+    json: bool,
+    convention: Option<ConventionId>,
+    opts: &LoadOptions,
+) -> Result<(), Failure> {
+    let (loaded, failure) = load_files_partial(files, opts)?;
+    let anim = load::combine(&loaded)?;
+    let reading = convention::detect_files(&loaded, convention);
+    let range = frames.unwrap_or(FrameRange {
+        first: 0,
+        last: None,
+    });
+    if json {
+        let mut v = report::dump_json(&anim, range);
+        if let Some(m) = v.as_object_mut() {
+            m.insert(
+                "convention".into(),
+                serde_json::json!({
+                    "face": anim.face.as_ref().map(|_| reading.face.0.name()),
+                    "body": anim.body.as_ref().map(|_| reading.body.0.name()),
+                }),
+            );
+        }
+        println_json(&v)?;
+    } else {
+        let stdout = std::io::stdout();
+        let mut out = std::io::BufWriter::new(stdout.lock());
+        report::dump_text(&anim, range, &mut out)
+            .and_then(|()| out.flush())
+            .map_err(|e| internal(e.into()))?;
+    }
+    failure.map_or(Ok(()), Err)
+}
+
+/// `convert`: to `.glb`, `.bvh`, or a text or `.fba` format, by the output's extension; the
+/// options that apply only to some outputs are refused elsewhere.
+fn convert_to(
+    inputs: &[PathBuf],
+    output: &Path,
+    enc: &EncodeOptions,
+    epf: Option<&Path>,
+    conventions: ConventionArgs,
+    model: Option<&Path>,
+) -> Result<(), Failure> {
+    if is_model(output) {
+        return convert_gltf(inputs, output, enc.bap_steps, epf, model, conventions);
+    }
+    if model.is_some() {
+        return Err(bad_input("--model applies only to .glb output".into()));
+    }
+    if is_bvh(output) {
+        return convert_bvh(inputs, output, enc.bap_steps, epf, conventions);
+    }
+    if conventions.overrides() || conventions.convention.is_some() {
+        return Err(bad_input(
+            "--convention, --bap-signs and --bap-angle-unit apply only to .bvh and .glb output (the text and .fba formats carry the file's own numbers)".into(),
+        ));
+    }
+    convert(inputs, output, enc, epf)
 }
 
 /// Whether a window can be opened: a display server is named (Linux and the BSDs; elsewhere
@@ -734,14 +777,46 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
     } else {
         Some(load::combine(&loaded)?)
     };
-    let count = anim.as_ref().map_or(1, |x| x.frame_count());
+    let frames = render_frames(&a, anim.as_ref())?;
+    let view = View {
+        camera: a.camera,
+        overlays,
+    };
+    let bar = (frames.len() > 1).then(|| progress_bar(frames.len() as u64));
+    let last = render_to(
+        &character,
+        anim.as_ref(),
+        &frames,
+        (a.size.0, a.size.1),
+        view,
+        &output,
+        |_| {
+            if let Some(b) = &bar {
+                b.inc(1);
+            }
+        },
+    )
+    .map_err(Failure::from)?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    match &a.reference {
+        Some(reference) => compare_with_reference(&a, reference, &last),
+        None => Ok(()),
+    }
+}
+
+/// The frames `render` draws: `--frame`, `--time`, `--frames` or `--all` of the animation's
+/// frame grid (frame 0 when none is given or there is no animation).
+fn render_frames(a: &RenderArgs, anim: Option<&Animation>) -> Result<Vec<u64>, Failure> {
+    let count = anim.map_or(1, |x| x.frame_count());
     let past_end = |n: u64| {
         bad_input(format!(
             "frame {n} is past the end (the animation has {count} frames, 0..{})",
             count.saturating_sub(1)
         ))
     };
-    let frames: Vec<u64> = match (&anim, a.frame, a.time, a.frames, a.all) {
+    Ok(match (anim, a.frame, a.time, a.frames, a.all) {
         (None, ..) => vec![0],
         (Some(_), Some(n), ..) => {
             if n >= count {
@@ -768,61 +843,47 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         }
         (Some(_), None, None, None, true) => (0..count).collect(),
         (Some(_), None, None, None, false) => vec![0],
+    })
+}
+
+/// The progress bar of a render of `frames` frames.
+fn progress_bar(frames: u64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(frames);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} rendering [{bar:40}] {pos}/{len} frames, {per_sec}, eta {eta}",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    b
+}
+
+/// `--reference`: compares the last frame rendered with the image; when they differ, writes
+/// `<output>.diff.png` and fails.
+fn compare_with_reference(
+    a: &RenderArgs,
+    reference: &Path,
+    last: &image::RgbaImage,
+) -> Result<(), Failure> {
+    let expected = image::open(reference)
+        .map_err(|e| bad_input(format!("{}: {e}", reference.display())))?
+        .to_rgba8();
+    let tolerance = fbaview::render::Tolerance {
+        max_differing_fraction: a.reference_threshold,
+        ..Default::default()
     };
-    let view = View {
-        camera: a.camera,
-        overlays,
-    };
-    let bar = if frames.len() > 1 {
-        let b = indicatif::ProgressBar::new(frames.len() as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{spinner} rendering [{bar:40}] {pos}/{len} frames, {per_sec}, eta {eta}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-            .progress_chars("=> "),
-        );
-        Some(b)
-    } else {
-        None
-    };
-    let last = render_to(
-        &character,
-        anim.as_ref(),
-        &frames,
-        (a.size.0, a.size.1),
-        view,
-        &output,
-        |_| {
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
-        },
-    )
-    .map_err(Failure::from)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    if let Some(reference) = &a.reference {
-        let expected = image::open(reference)
-            .map_err(|e| bad_input(format!("{}: {e}", reference.display())))?
-            .to_rgba8();
-        let tolerance = fbaview::render::Tolerance {
-            max_differing_fraction: a.reference_threshold,
-            ..Default::default()
-        };
-        let cmp = fbaview::render::compare(&last, &expected, tolerance)
-            .map_err(|e| internal(anyhow::anyhow!("{}: {e}", reference.display())))?;
-        if !cmp.passed() {
-            let diff = format!("{}.diff.png", a.output);
-            fbaview::render::write_diff(&cmp, Path::new(&diff))
-                .map_err(|e| internal(anyhow::anyhow!("{diff}: {e}")))?;
-            return Err(internal(anyhow::anyhow!(
-                "the render differs from {}: {} (diff: {diff})",
-                reference.display(),
-                cmp.summary()
-            )));
-        }
+    let cmp = fbaview::render::compare(last, &expected, tolerance)
+        .map_err(|e| internal(anyhow::anyhow!("{}: {e}", reference.display())))?;
+    if !cmp.passed() {
+        let diff = format!("{}.diff.png", a.output);
+        fbaview::render::write_diff(&cmp, Path::new(&diff))
+            .map_err(|e| internal(anyhow::anyhow!("{diff}: {e}")))?;
+        return Err(internal(anyhow::anyhow!(
+            "the render differs from {}: {} (diff: {diff})",
+            reference.display(),
+            cmp.summary()
+        )));
     }
     Ok(())
 }
