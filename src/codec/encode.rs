@@ -22,7 +22,7 @@ use crate::anim::{
     Animation, EXPRESSION_SLOTS, ParamMask, Track, TrackBuilder, TrackKind, VISEME_SLOTS,
 };
 use crate::anim::{FrameRate, GroupMask, TimeCode};
-use crate::formats::epf::EncoderParams;
+use crate::formats::epf::{EncoderParams, PlaneParams};
 
 /// Encoder settings.
 #[derive(Debug, Clone, Copy)]
@@ -812,29 +812,15 @@ fn for_each_plane_auto(
         };
         let face_in = take(face_t, &mut fi, PartKind::Fap);
         let body_in = take(body_t, &mut bi, PartKind::Bap);
-        // The plane is intra if either part needs it (or the period says so).
         let (intra, face_p, body_p) = match forced {
             Some(types) => (types[k], None, None),
             None => {
                 let periodic = opts.intra_period > 0 && since_intra + 1 >= opts.intra_period;
-                let mut intra = k == 0 || periodic;
-                let mut p_levels = |sim: &mut Sim, input: &Option<PartInput>| {
-                    let inp = input.as_ref()?;
-                    if intra || sim.needs_intra(inp) {
-                        intra = true;
-                        return None;
-                    }
-                    let levels = sim.try_p(inp);
-                    intra |= levels.is_none();
-                    levels
-                };
-                let face_p = p_levels(&mut face_sim, &face_in);
-                let body_p = p_levels(&mut body_sim, &body_in);
-                if intra {
-                    (true, None, None)
-                } else {
-                    (false, face_p, body_p)
-                }
+                plane_type(
+                    k == 0 || periodic,
+                    [&mut face_sim, &mut body_sim],
+                    [&face_in, &body_in],
+                )
             }
         };
         let face = face_in
@@ -860,6 +846,32 @@ fn for_each_plane_auto(
             Some(m) => n = m,
             None => return Ok(()),
         }
+    }
+}
+
+/// The plane is intra if either part needs it (or the period says so: `intra`); a P-plane comes
+/// with the P levels of its face and body parts.
+fn plane_type(
+    mut intra: bool,
+    [face_sim, body_sim]: [&mut Sim; 2],
+    [face_in, body_in]: [&Option<PartInput>; 2],
+) -> (bool, Option<Vec<i64>>, Option<Vec<i64>>) {
+    let mut p_levels = |sim: &mut Sim, input: &Option<PartInput>| {
+        let inp = input.as_ref()?;
+        if intra || sim.needs_intra(inp) {
+            intra = true;
+            return None;
+        }
+        let levels = sim.try_p(inp);
+        intra |= levels.is_none();
+        levels
+    };
+    let face_p = p_levels(face_sim, face_in);
+    let body_p = p_levels(body_sim, body_in);
+    if intra {
+        (true, None, None)
+    } else {
+        (false, face_p, body_p)
     }
 }
 
@@ -909,6 +921,125 @@ struct EpfPart {
     given: [bool; 4],
 }
 
+impl EpfPart {
+    /// A part before the first plane: the default range codes, no mask yet.
+    fn new(kind: PartKind, quant: u8, bap_steps: BapSteps, keep_recon: bool) -> EpfPart {
+        EpfPart {
+            kind,
+            sim: Sim::new(kind, quant, bap_steps, keep_recon),
+            mask: None,
+            codes: (0..kind.params()).map(|i| kind.default_codes(i)).collect(),
+            given: [false; 4],
+        }
+    }
+
+    /// `FAP` or `BAP`, and the extension of the file that carries them.
+    fn names(&self) -> (&'static str, &'static str) {
+        match self.kind {
+            PartKind::Fap => ("FAP", ".fap"),
+            PartKind::Bap => ("BAP", ".bap"),
+        }
+    }
+
+    /// Takes an I-plane's quantiser, mask (its `FMT`/`BMT`, else `record_mask`, the file's) and
+    /// range tables; returns which tables it gave.
+    fn take_intra(&mut self, p: &PlaneParams, record_mask: Vec<bool>) -> [bool; 4] {
+        let (quant_tag, mask_types, lists) = match self.kind {
+            PartKind::Fap => (
+                p.fap_quant,
+                &p.fap_mask_types,
+                [&p.fap_i_max, &p.fap_i_min, &p.fap_p_max, &p.fap_p_min],
+            ),
+            PartKind::Bap => (
+                p.bap_quant,
+                &p.bap_mask_types,
+                [&p.bap_i_max, &p.bap_i_min, &p.bap_p_max, &p.bap_p_min],
+            ),
+        };
+        if let Some(q) = quant_tag {
+            self.sim.quant = q;
+        }
+        self.mask = Some(match mask_types {
+            Some(g) => epf_mask(self.kind, g),
+            None => record_mask,
+        });
+        let (g, codes) = epf_codes(self.kind, lists);
+        for (t, &on) in g.iter().enumerate() {
+            if on {
+                for (c, new) in self.codes.iter_mut().zip(&codes) {
+                    c[t] = new[t];
+                }
+            }
+        }
+        self.given = g;
+        g
+    }
+
+    /// Plans this part of EPF plane `k`, at frame number `number`: the `FFR`/`BFR` frame of its
+    /// track, with the plane's settings, checked against the ranges the EPF fixed.
+    fn plan(
+        &mut self,
+        anim: &Animation,
+        p: &PlaneParams,
+        k: usize,
+        number: u64,
+    ) -> Result<PartPlan, EncodeError> {
+        let err = |message: String| EncodeError::Epf { plane: k, message };
+        let (what, file) = self.names();
+        let (track, frame, tag) = match self.kind {
+            PartKind::Fap => (anim.face.as_ref(), p.face_frame, "FFR"),
+            PartKind::Bap => (anim.body.as_ref(), p.body_frame, "BFR"),
+        };
+        let Some(track) = track else {
+            return Err(err(format!(
+                "FBM {} asks for {what}s but no {file} file was given",
+                p.fba_mask
+            )));
+        };
+        let Some(frame) = frame else {
+            return Err(err(format!(
+                "FBM {} needs {tag} (the frame to take)",
+                p.fba_mask
+            )));
+        };
+        let (mut input, record_mask) = frame_input(track, self.kind, frame);
+        let given = if p.is_intra {
+            self.take_intra(p, record_mask)
+        } else {
+            [false; 4]
+        };
+        let Some(mask) = self.mask.clone() else {
+            return Err(err(format!(
+                "a P-plane (ISI 0) carries {what}s before any I-plane did"
+            )));
+        };
+        input.mask = mask;
+        let frame_no =
+            u32::try_from(number).map_err(|_| err("frame numbers beyond 2^32".into()))?;
+        if !p.is_intra && self.sim.needs_intra(&input) {
+            return Err(err("the mask changed in a P-plane".into()));
+        }
+        if !p.is_intra && self.sim.try_p(&input).is_none() {
+            return Err(err("AR coding out of range: a P residual exceeds every P range; make the plane an I-plane (ISI 1)".into()));
+        }
+        let mut plan = self.sim.plan(input, p.is_intra, frame_no, None)?;
+        plan.gender = p.gender.unwrap_or(false);
+        if plan.is_intra {
+            plan.codes = self.codes.clone();
+            plan.codes_given = given;
+        }
+        // Levels must fit the ranges the EPF fixed (the current I-plane's, or for P-planes
+        // the last I-plane's).
+        let check = if p.is_intra {
+            given
+        } else {
+            [false, false, self.given[P_MAX], self.given[P_MIN]]
+        };
+        check_epf_ranges(&plan, &self.codes, check, self.kind, k)?;
+        Ok(plan)
+    }
+}
+
 /// Plans the planes an encoder parameter file describes (overview Annex C;
 /// `docs/BITSTREAM.md` §8.3): its `FFR`/`BFR` frames, `ISI`, masks (which override the files'),
 /// quantisers, ranges, rates, time codes and skips. Ranges it does not give are chosen as in the
@@ -920,156 +1051,70 @@ fn for_each_plane_epf(
     keep_recon: bool,
     f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
 ) -> Result<(), EncodeError> {
-    let err = |plane: usize, message: String| EncodeError::Epf { plane, message };
     let mut parts = [
-        EpfPart {
-            kind: PartKind::Fap,
-            sim: Sim::new(PartKind::Fap, opts.fap_quant, opts.bap_steps, keep_recon),
-            mask: None,
-            codes: (0..68).map(|i| PartKind::Fap.default_codes(i)).collect(),
-            given: [false; 4],
-        },
-        EpfPart {
-            kind: PartKind::Bap,
-            sim: Sim::new(PartKind::Bap, opts.bap_quant, opts.bap_steps, keep_recon),
-            mask: None,
-            codes: (0..296).map(|i| PartKind::Bap.default_codes(i)).collect(),
-            given: [false; 4],
-        },
+        EpfPart::new(PartKind::Fap, opts.fap_quant, opts.bap_steps, keep_recon),
+        EpfPart::new(PartKind::Bap, opts.bap_quant, opts.bap_steps, keep_recon),
     ];
     let mut number: u64 = 0;
     for (k, p) in epf.planes.iter().enumerate() {
-        if p.coding_type == Some(1) {
-            return Err(err(
-                k,
-                "CDM 1: DCT-coded FBA (segment mode) is not supported".into(),
-            ));
-        }
-        if p.fba_mask == 0 {
-            return Err(err(k, "FBM 0 carries neither FAPs nor BAPs".into()));
-        }
-        let mut plane_parts: [Option<PartPlan>; 2] = [None, None];
-        for (slot, part) in parts.iter_mut().enumerate() {
-            let bit = 1u8 << slot;
-            if p.fba_mask & bit == 0 {
-                continue;
-            }
-            let (track, frame, tag) = match part.kind {
-                PartKind::Fap => (anim.face.as_ref(), p.face_frame, "FFR"),
-                PartKind::Bap => (anim.body.as_ref(), p.body_frame, "BFR"),
-            };
-            let Some(track) = track else {
-                return Err(err(
-                    k,
-                    format!(
-                        "FBM {} asks for {}s but no {} file was given",
-                        p.fba_mask,
-                        if slot == 0 { "FAP" } else { "BAP" },
-                        if slot == 0 { ".fap" } else { ".bap" }
-                    ),
-                ));
-            };
-            let Some(frame) = frame else {
-                return Err(err(
-                    k,
-                    format!("FBM {} needs {tag} (the frame to take)", p.fba_mask),
-                ));
-            };
-            let state_values = frame_input(track, part.kind, frame);
-            let (quant_tag, mask_types, lists) = match part.kind {
-                PartKind::Fap => (
-                    p.fap_quant,
-                    &p.fap_mask_types,
-                    [&p.fap_i_max, &p.fap_i_min, &p.fap_p_max, &p.fap_p_min],
-                ),
-                PartKind::Bap => (
-                    p.bap_quant,
-                    &p.bap_mask_types,
-                    [&p.bap_i_max, &p.bap_i_min, &p.bap_p_max, &p.bap_p_min],
-                ),
-            };
-            let mut given = [false; 4];
-            if p.is_intra {
-                if let Some(q) = quant_tag {
-                    part.sim.quant = q;
-                }
-                part.mask = Some(match mask_types {
-                    Some(g) => epf_mask(part.kind, g),
-                    None => state_values.1.clone(),
-                });
-                let (g, codes) = epf_codes(part.kind, lists);
-                for (t, &on) in g.iter().enumerate() {
-                    if on {
-                        for (c, new) in part.codes.iter_mut().zip(&codes) {
-                            c[t] = new[t];
-                        }
-                    }
-                }
-                given = g;
-                part.given = g;
-            }
-            let Some(mask) = part.mask.clone() else {
-                return Err(err(
-                    k,
-                    format!(
-                        "a P-plane (ISI 0) carries {}s before any I-plane did",
-                        if slot == 0 { "FAP" } else { "BAP" }
-                    ),
-                ));
-            };
-            let mut input = state_values.0;
-            input.mask = mask;
-            let frame_no =
-                u32::try_from(number).map_err(|_| err(k, "frame numbers beyond 2^32".into()))?;
-            if !p.is_intra && part.sim.needs_intra(&input) {
-                return Err(err(k, "the mask changed in a P-plane".into()));
-            }
-            if !p.is_intra && part.sim.try_p(&input).is_none() {
-                return Err(err(k, "AR coding out of range: a P residual exceeds every P range; make the plane an I-plane (ISI 1)".into()));
-            }
-            let mut plan = part.sim.plan(input, p.is_intra, frame_no, None)?;
-            plan.gender = p.gender.unwrap_or(false);
-            if plan.is_intra {
-                plan.codes = part.codes.clone();
-                plan.codes_given = given;
-            }
-            // Levels must fit the ranges the EPF fixed (the current I-plane's, or for P-planes
-            // the last I-plane's).
-            let check = if p.is_intra {
-                given
-            } else {
-                [false, false, part.given[P_MAX], part.given[P_MIN]]
-            };
-            check_epf_ranges(&plan, &part.codes, check, part.kind, k)?;
-            plane_parts[slot] = Some(plan);
-        }
-        let [face, body] = plane_parts;
-        let skip = if p.fba_mask & 1 != 0 {
-            p.face_skip_frames
-        } else {
-            p.body_skip_frames
-        }
-        .unwrap_or(0);
-        let (rate, tc) = if p.fba_mask & 1 != 0 {
-            (p.face_frame_rate, p.face_time_code)
-        } else {
-            (p.body_frame_rate, p.body_time_code)
-        };
-        f(Plane {
-            number: number as u32,
-            skip,
-            is_intra: p.is_intra,
-            frame_rate: if p.is_intra { rate } else { None },
-            time_code: if p.is_intra { tc } else { None },
-            face,
-            body,
-        })?;
+        let plane = epf_plane(anim, p, k, number, &mut parts)?;
+        let skip = plane.skip;
+        f(plane)?;
         number += u64::from(skip) + 1;
     }
     if epf.planes.is_empty() {
         return Err(EncodeError::Empty);
     }
     Ok(())
+}
+
+/// Plans plane `k` of an EPF, at frame number `number`: the parts its `FBM` names, and its
+/// skip, rate and time code (the face's when it carries FAPs, else the body's).
+fn epf_plane(
+    anim: &Animation,
+    p: &PlaneParams,
+    k: usize,
+    number: u64,
+    parts: &mut [EpfPart; 2],
+) -> Result<Plane, EncodeError> {
+    let err = |message: String| EncodeError::Epf { plane: k, message };
+    if p.coding_type == Some(1) {
+        return Err(err(
+            "CDM 1: DCT-coded FBA (segment mode) is not supported".into()
+        ));
+    }
+    if p.fba_mask == 0 {
+        return Err(err("FBM 0 carries neither FAPs nor BAPs".into()));
+    }
+    let mut plane_parts: [Option<PartPlan>; 2] = [None, None];
+    for (slot, part) in parts.iter_mut().enumerate() {
+        let bit = 1u8 << slot;
+        if p.fba_mask & bit == 0 {
+            continue;
+        }
+        plane_parts[slot] = Some(part.plan(anim, p, k, number)?);
+    }
+    let [face, body] = plane_parts;
+    let skip = if p.fba_mask & 1 != 0 {
+        p.face_skip_frames
+    } else {
+        p.body_skip_frames
+    }
+    .unwrap_or(0);
+    let (rate, tc) = if p.fba_mask & 1 != 0 {
+        (p.face_frame_rate, p.face_time_code)
+    } else {
+        (p.body_frame_rate, p.body_time_code)
+    };
+    Ok(Plane {
+        number: number as u32,
+        skip,
+        is_intra: p.is_intra,
+        frame_rate: if p.is_intra { rate } else { None },
+        time_code: if p.is_intra { tc } else { None },
+        face,
+        body,
+    })
 }
 
 /// Checks the levels of a planned part against the range tables an EPF gave (`check`): on an
@@ -1159,6 +1204,7 @@ pub fn encode_with_epf(
     encode_planned(anim, Some(epf), opts)
 }
 
+/// Encodes an animation, its planes planned from `epf` when given, else automatically.
 fn encode_planned(
     anim: &Animation,
     epf: Option<&EncoderParams>,
@@ -1178,24 +1224,77 @@ fn encode_planned(
         }
         Some(_) => None,
     };
-    let run = |forced: Option<&[bool]>, f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>| match (
-        epf, auto_rate,
-    ) {
+    let planner = Planner {
+        anim,
+        epf,
+        opts,
+        auto_rate,
+    };
+    let mut first = decide_planes(&planner)?;
+    let (bytes, recon) = write_planes(&planner, &mut first)?;
+    let report = EncodeReport {
+        bytes,
+        planes: first.types.len(),
+        i_planes: first.types.iter().filter(|&&t| t).count(),
+        frame_rate: first.rate.unwrap_or(FrameRate {
+            rate: 30,
+            seconds: 0,
+            frequency_offset: false,
+        }),
+        warnings,
+    };
+    if let Some((face, body)) = recon {
+        verify(&report.bytes, face.finish(), body.finish(), opts)?;
+    }
+    Ok(report)
+}
+
+/// Where the planes come from: an EPF, or the automatic planning at the stream's frame rate.
+struct Planner<'a> {
+    anim: &'a Animation,
+    epf: Option<&'a EncoderParams>,
+    opts: &'a EncodeOptions,
+    /// The frame rate of the automatic planning (`None` with an EPF).
+    auto_rate: Option<FrameRate>,
+}
+
+impl Planner<'_> {
+    /// Plans the planes and hands each to `f`; `forced`, in the writing pass, gives the plane
+    /// types of the first.
+    fn run(
+        &self,
+        forced: Option<&[bool]>,
+        f: &mut dyn FnMut(Plane) -> Result<(), EncodeError>,
+    ) -> Result<(), EncodeError> {
         // The reconstruction is kept only in the writing pass (`forced` is given there), and
         // only for the check.
-        (Some(e), _) => for_each_plane_epf(anim, e, opts, forced.is_some() && opts.verify, f),
-        (None, Some(rate)) => {
-            for_each_plane_auto(anim, opts, rate, forced, forced.is_some() && opts.verify, f)
+        let keep_recon = forced.is_some() && self.opts.verify;
+        match (self.epf, self.auto_rate) {
+            (Some(e), _) => for_each_plane_epf(self.anim, e, self.opts, keep_recon, f),
+            (None, Some(rate)) => {
+                for_each_plane_auto(self.anim, self.opts, rate, forced, keep_recon, f)
+            }
+            (None, None) => unreachable!("a rate without an EPF"),
         }
-        (None, None) => unreachable!("a rate without an EPF"),
-    };
+    }
+}
 
-    // Pass 1: decide the plane types and choose the range codes.
+/// What the first pass decides: each plane's type, the stream's frame rate and the range codes
+/// of every I-plane.
+struct FirstPass {
+    types: Vec<bool>,
+    rate: Option<FrameRate>,
+    face_codes: CodeChooser,
+    body_codes: CodeChooser,
+}
+
+/// Pass 1: decide the plane types and choose the range codes.
+fn decide_planes(planner: &Planner<'_>) -> Result<FirstPass, EncodeError> {
     let mut types = Vec::new();
-    let mut rate = auto_rate;
+    let mut rate = planner.auto_rate;
     let mut face_codes = CodeChooser::new(PartKind::Fap);
     let mut body_codes = CodeChooser::new(PartKind::Bap);
-    run(None, &mut |p: Plane| {
+    planner.run(None, &mut |p: Plane| {
         let k = types.len();
         types.push(p.is_intra);
         rate = rate.or(p.frame_rate);
@@ -1209,11 +1308,25 @@ fn encode_planned(
     })?;
     face_codes.close();
     body_codes.close();
+    Ok(FirstPass {
+        types,
+        rate,
+        face_codes,
+        body_codes,
+    })
+}
 
-    // Pass 2: the same planes again (the simulation is deterministic), written as they come,
-    // with what a decoder must reconstruct kept for the check.
+/// What a decoder must reconstruct of the face and the body, for the check.
+type Recon = (TrackBuilder, TrackBuilder);
+
+/// Pass 2: the same planes again (the simulation is deterministic), written as they come,
+/// with what a decoder must reconstruct kept for the check (when `verify` asks for it).
+fn write_planes(
+    planner: &Planner<'_>,
+    first: &mut FirstPass,
+) -> Result<(Vec<u8>, Option<Recon>), EncodeError> {
     let mut wr = Writer::new();
-    let mut recon = opts.verify.then(|| {
+    let mut recon = planner.opts.verify.then(|| {
         (
             TrackBuilder::new(TrackKind::Face, 0.0),
             TrackBuilder::new(TrackKind::Body, 0.0),
@@ -1221,7 +1334,13 @@ fn encode_planned(
     });
     let mut k = 0;
     let mut values = Vec::with_capacity(300);
-    run(Some(&types), &mut |mut p: Plane| {
+    let FirstPass {
+        types,
+        face_codes,
+        body_codes,
+        ..
+    } = first;
+    planner.run(Some(types), &mut |mut p: Plane| {
         if p.is_intra != types[k] {
             return Err(EncodeError::Verify(format!(
                 "plane {k} changed type between passes"
@@ -1229,8 +1348,8 @@ fn encode_planned(
         }
         if p.is_intra {
             for (part, codes) in [
-                (&mut p.face, &mut face_codes),
-                (&mut p.body, &mut body_codes),
+                (&mut p.face, &mut *face_codes),
+                (&mut p.body, &mut *body_codes),
             ] {
                 if let Some(part) = part {
                     part.codes = codes.done.remove(&k).expect("codes of every I-plane");
@@ -1238,37 +1357,32 @@ fn encode_planned(
             }
         }
         wr.plane(&p);
-        if let Some((face, body)) = &mut recon {
-            if let Some(part) = &p.face {
-                let mask = part.recon_record(PartKind::Fap, &mut values);
-                face.push(p.number, mask, &values)
-                    .map_err(|e| EncodeError::Verify(e.to_string()))?;
-            }
-            if let Some(part) = &p.body {
-                let mask = part.recon_record(PartKind::Bap, &mut values);
-                body.push(p.number, mask, &values)
-                    .map_err(|e| EncodeError::Verify(e.to_string()))?;
-            }
+        if let Some(recon) = &mut recon {
+            push_recon(recon, &p, &mut values)?;
         }
         k += 1;
         Ok(())
     })?;
-    let bytes = wr.finish();
-    let report = EncodeReport {
-        bytes,
-        planes: types.len(),
-        i_planes: types.iter().filter(|&&t| t).count(),
-        frame_rate: rate.unwrap_or(FrameRate {
-            rate: 30,
-            seconds: 0,
-            frequency_offset: false,
-        }),
-        warnings,
-    };
-    if let Some((face, body)) = recon {
-        verify(&report.bytes, face.finish(), body.finish(), opts)?;
+    Ok((wr.finish(), recon))
+}
+
+/// Adds what a decoder reconstructs of plane `p` to `recon` (`values` is scratch space).
+fn push_recon(
+    (face, body): &mut Recon,
+    p: &Plane,
+    values: &mut Vec<f32>,
+) -> Result<(), EncodeError> {
+    if let Some(part) = &p.face {
+        let mask = part.recon_record(PartKind::Fap, values);
+        face.push(p.number, mask, values)
+            .map_err(|e| EncodeError::Verify(e.to_string()))?;
     }
-    Ok(report)
+    if let Some(part) = &p.body {
+        let mask = part.recon_record(PartKind::Bap, values);
+        body.push(p.number, mask, values)
+            .map_err(|e| EncodeError::Verify(e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// Decodes the stream and checks it against the encoder's reconstruction, frame by frame.
