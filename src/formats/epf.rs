@@ -290,23 +290,50 @@ impl<R: BufRead> Parser<'_, R> {
     }
 }
 
-/// Reads an `.epf` stream.
-pub fn read_epf<R: BufRead>(reader: R, file: &str) -> Result<Loaded<EncoderParams>, Error> {
-    let mut warnings = Warnings::new(file);
-    let mut p = Parser {
-        toks: Toks::new(reader, file),
-        file: file.to_string(),
-        warnings: &mut warnings,
-    };
-    let fap_sizes: Vec<usize> = FAP_GROUPS.iter().map(|g| g.members.len()).collect();
-    let bap_sizes: Vec<usize> = BAP_GROUPS.iter().map(|g| g.members.len()).collect();
-    debug_assert_eq!(fap_sizes.len(), NUM_FAP_GROUPS);
-    debug_assert_eq!(bap_sizes.len(), NUM_BAP_GROUPS);
+/// The member counts of the FAP and BAP groups, which `FMT` and `BMT` follow.
+struct GroupSizes {
+    fap: Vec<usize>,
+    bap: Vec<usize>,
+}
 
-    let mut planes: Vec<PlaneParams> = Vec::new();
-    while let Some(t) = p.toks.next()? {
+impl GroupSizes {
+    /// The sizes of the standard's groups.
+    fn new() -> GroupSizes {
+        let fap: Vec<usize> = FAP_GROUPS.iter().map(|g| g.members.len()).collect();
+        let bap: Vec<usize> = BAP_GROUPS.iter().map(|g| g.members.len()).collect();
+        debug_assert_eq!(fap.len(), NUM_FAP_GROUPS);
+        debug_assert_eq!(bap.len(), NUM_BAP_GROUPS);
+        GroupSizes { fap, bap }
+    }
+}
+
+/// Which part a tag belongs to and whether only I-frames carry it: (a FAP tag, a BAP tag,
+/// I-frames only); `None` for a tag that is not an EPF tag.
+fn tag_scope(tag: &str) -> Option<(bool, bool, bool)> {
+    Some(match tag {
+        "FFR" | "FRR" | "TC" | "SKN" | "FQU" | "FMT" | "FIX" | "FIN" | "FPX" | "FPN" => {
+            (true, false, !matches!(tag, "FFR"))
+        }
+        "BFR" | "BRR" | "BTC" | "BSK" | "BQU" | "BMT" | "BIX" | "BIN" | "BPX" | "BPN" => {
+            (false, true, !matches!(tag, "BFR"))
+        }
+        "ISI" => (false, false, false),
+        "GDR" | "CDM" => (false, false, true),
+        _ => return None,
+    })
+}
+
+impl<R: BufRead> Parser<'_, R> {
+    /// Reads the tag `t` and its arguments: `FBM` starts a plane, any other tag sets a field of
+    /// the last one (with a warning where the plane does not use it).
+    fn tag(
+        &mut self,
+        t: &Tok,
+        planes: &mut Vec<PlaneParams>,
+        sizes: &GroupSizes,
+    ) -> Result<(), Error> {
         if !is_tag(&t.text) {
-            return Err(p.err(
+            return Err(self.err(
                 t.pos,
                 SyntaxError::Expected {
                     expected: "an EPF tag (FBM, FFR, ISI, …)".into(),
@@ -316,15 +343,15 @@ pub fn read_epf<R: BufRead>(reader: R, file: &str) -> Result<Loaded<EncoderParam
         }
         let tag = String::from_utf8_lossy(&t.text).to_ascii_uppercase();
         if tag == "FBM" {
-            let m = p.int("FBM", "fba_object_mask", 0, 3)? as u8;
+            let m = self.int("FBM", "fba_object_mask", 0, 3)? as u8;
             planes.push(PlaneParams {
                 fba_mask: m,
                 ..PlaneParams::default()
             });
-            continue;
+            return Ok(());
         }
         let Some(plane) = planes.last_mut() else {
-            return Err(p.err(
+            return Err(self.err(
                 t.pos,
                 SyntaxError::Expected {
                     expected: "FBM (each plane starts with FBM)".into(),
@@ -335,72 +362,14 @@ pub fn read_epf<R: BufRead>(reader: R, file: &str) -> Result<Loaded<EncoderParam
         let face = plane.fba_mask & 1 != 0;
         let body = plane.fba_mask & 2 != 0;
         let intra = plane.is_intra;
-        let (needs_face, needs_body, intra_only) = match tag.as_str() {
-            "FFR" | "FRR" | "TC" | "SKN" | "FQU" | "FMT" | "FIX" | "FIN" | "FPX" | "FPN" => {
-                (true, false, !matches!(tag.as_str(), "FFR"))
-            }
-            "BFR" | "BRR" | "BTC" | "BSK" | "BQU" | "BMT" | "BIX" | "BIN" | "BPX" | "BPN" => {
-                (false, true, !matches!(tag.as_str(), "BFR"))
-            }
-            "ISI" => (false, false, false),
-            "GDR" | "CDM" => (false, false, true),
-            _ => {
-                return Err(p.err(t.pos, SyntaxError::UnknownTag { found: t.display() }));
-            }
+        let Some((needs_face, needs_body, intra_only)) = tag_scope(&tag) else {
+            return Err(self.err(t.pos, SyntaxError::UnknownTag { found: t.display() }));
         };
-        let frr_typo = tag == "FRR" && p.single_argument()?;
-        let plane = planes.last_mut().expect("checked above");
-        let mut ignored = false;
-        if (needs_face && !face) || (needs_body && !body) {
-            ignored = true;
-        }
-        match tag.as_str() {
-            "FFR" => {
-                plane.face_frame = Some(p.int("FFR", "frame number", 0, u32::MAX.into())? as u32)
-            }
-            "FRR" if frr_typo => {
-                p.warnings.push(
-                    "frr-typo",
-                    t.pos,
-                    "FRR with one argument read as FFR (the frame number), as in the overview's \
-                     minimal example",
-                );
-                plane.face_frame = Some(p.int("FRR", "frame number", 0, u32::MAX.into())? as u32);
-            }
-            "BFR" => {
-                plane.body_frame = Some(p.int("BFR", "frame number", 0, u32::MAX.into())? as u32)
-            }
-            "ISI" => plane.is_intra = p.flag("ISI", "is_intra")?,
-            "FRR" => plane.face_frame_rate = Some(p.frame_rate("FRR")?),
-            "BRR" => plane.body_frame_rate = Some(p.frame_rate("BRR")?),
-            "TC" => plane.face_time_code = Some(p.time_code("TC")?),
-            "BTC" => plane.body_time_code = Some(p.time_code("BTC")?),
-            "SKN" => {
-                plane.face_skip_frames =
-                    Some(p.int("SKN", "frames to skip", 0, u32::MAX.into())? as u32)
-            }
-            "BSK" => {
-                plane.body_skip_frames =
-                    Some(p.int("BSK", "frames to skip", 0, u32::MAX.into())? as u32)
-            }
-            "FQU" => plane.fap_quant = Some(p.int("FQU", "fap_quant", 0, 31)? as u8),
-            "BQU" => plane.bap_quant = Some(p.int("BQU", "bap_quant", 0, 31)? as u8),
-            "FMT" => plane.fap_mask_types = Some(p.group_masks("FMT", &fap_sizes, true)?),
-            "BMT" => plane.bap_mask_types = Some(p.group_masks("BMT", &bap_sizes, false)?),
-            "FIX" => plane.fap_i_max = Some(p.ints("FIX", LOW_LEVEL_FAPS)?),
-            "FIN" => plane.fap_i_min = Some(p.ints("FIN", LOW_LEVEL_FAPS)?),
-            "FPX" => plane.fap_p_max = Some(p.ints("FPX", LOW_LEVEL_FAPS)?),
-            "FPN" => plane.fap_p_min = Some(p.ints("FPN", LOW_LEVEL_FAPS)?),
-            "BIX" => plane.bap_i_max = Some(p.ints("BIX", NUM_BAPS)?),
-            "BIN" => plane.bap_i_min = Some(p.ints("BIN", NUM_BAPS)?),
-            "BPX" => plane.bap_p_max = Some(p.ints("BPX", NUM_BAPS)?),
-            "BPN" => plane.bap_p_min = Some(p.ints("BPN", NUM_BAPS)?),
-            "GDR" => plane.gender = Some(p.flag("GDR", "gender")?),
-            "CDM" => plane.coding_type = Some(p.int("CDM", "coding type", 0, 1)? as u8),
-            _ => unreachable!("tags filtered above"),
-        }
+        let frr_typo = tag == "FRR" && self.single_argument()?;
+        let ignored = (needs_face && !face) || (needs_body && !body);
+        self.arguments(&tag, t.pos, frr_typo, plane, sizes)?;
         if ignored {
-            p.warnings.push(
+            self.warnings.push(
                 "epf-mask",
                 t.pos,
                 format!(
@@ -411,12 +380,87 @@ pub fn read_epf<R: BufRead>(reader: R, file: &str) -> Result<Loaded<EncoderParam
                 ),
             );
         } else if intra_only && !intra && !frr_typo {
-            p.warnings.push(
+            self.warnings.push(
                 "epf-intra-only",
                 t.pos,
                 format!("{tag} belongs only in an I-frame (after ISI 1); this plane is a P-frame"),
             );
         }
+        Ok(())
+    }
+
+    /// Reads the arguments of `tag` (at `pos`) into `plane`; `frr_typo`: an `FRR` with one
+    /// argument, read as `FFR`.
+    fn arguments(
+        &mut self,
+        tag: &str,
+        pos: Pos,
+        frr_typo: bool,
+        plane: &mut PlaneParams,
+        sizes: &GroupSizes,
+    ) -> Result<(), Error> {
+        match tag {
+            "FFR" => {
+                plane.face_frame = Some(self.int("FFR", "frame number", 0, u32::MAX.into())? as u32)
+            }
+            "FRR" if frr_typo => {
+                self.warnings.push(
+                    "frr-typo",
+                    pos,
+                    "FRR with one argument read as FFR (the frame number), as in the overview's \
+                     minimal example",
+                );
+                plane.face_frame =
+                    Some(self.int("FRR", "frame number", 0, u32::MAX.into())? as u32);
+            }
+            "BFR" => {
+                plane.body_frame = Some(self.int("BFR", "frame number", 0, u32::MAX.into())? as u32)
+            }
+            "ISI" => plane.is_intra = self.flag("ISI", "is_intra")?,
+            "FRR" => plane.face_frame_rate = Some(self.frame_rate("FRR")?),
+            "BRR" => plane.body_frame_rate = Some(self.frame_rate("BRR")?),
+            "TC" => plane.face_time_code = Some(self.time_code("TC")?),
+            "BTC" => plane.body_time_code = Some(self.time_code("BTC")?),
+            "SKN" => {
+                plane.face_skip_frames =
+                    Some(self.int("SKN", "frames to skip", 0, u32::MAX.into())? as u32)
+            }
+            "BSK" => {
+                plane.body_skip_frames =
+                    Some(self.int("BSK", "frames to skip", 0, u32::MAX.into())? as u32)
+            }
+            "FQU" => plane.fap_quant = Some(self.int("FQU", "fap_quant", 0, 31)? as u8),
+            "BQU" => plane.bap_quant = Some(self.int("BQU", "bap_quant", 0, 31)? as u8),
+            "FMT" => plane.fap_mask_types = Some(self.group_masks("FMT", &sizes.fap, true)?),
+            "BMT" => plane.bap_mask_types = Some(self.group_masks("BMT", &sizes.bap, false)?),
+            "FIX" => plane.fap_i_max = Some(self.ints("FIX", LOW_LEVEL_FAPS)?),
+            "FIN" => plane.fap_i_min = Some(self.ints("FIN", LOW_LEVEL_FAPS)?),
+            "FPX" => plane.fap_p_max = Some(self.ints("FPX", LOW_LEVEL_FAPS)?),
+            "FPN" => plane.fap_p_min = Some(self.ints("FPN", LOW_LEVEL_FAPS)?),
+            "BIX" => plane.bap_i_max = Some(self.ints("BIX", NUM_BAPS)?),
+            "BIN" => plane.bap_i_min = Some(self.ints("BIN", NUM_BAPS)?),
+            "BPX" => plane.bap_p_max = Some(self.ints("BPX", NUM_BAPS)?),
+            "BPN" => plane.bap_p_min = Some(self.ints("BPN", NUM_BAPS)?),
+            "GDR" => plane.gender = Some(self.flag("GDR", "gender")?),
+            "CDM" => plane.coding_type = Some(self.int("CDM", "coding type", 0, 1)? as u8),
+            _ => unreachable!("tags filtered above"),
+        }
+        Ok(())
+    }
+}
+
+/// Reads an `.epf` stream.
+pub fn read_epf<R: BufRead>(reader: R, file: &str) -> Result<Loaded<EncoderParams>, Error> {
+    let mut warnings = Warnings::new(file);
+    let mut p = Parser {
+        toks: Toks::new(reader, file),
+        file: file.to_string(),
+        warnings: &mut warnings,
+    };
+    let sizes = GroupSizes::new();
+    let mut planes: Vec<PlaneParams> = Vec::new();
+    while let Some(t) = p.toks.next()? {
+        p.tag(&t, &mut planes, &sizes)?;
     }
     let params = EncoderParams { planes };
     Ok(Loaded {
