@@ -9,6 +9,7 @@ use std::time::{Duration, Instant};
 
 use super::fba_take::FbaTake;
 use super::take::{LineOutcome, Take, TakeSoFar, TextTake};
+use super::thrift;
 use super::{Endpoint, LiveError};
 use crate::anim::Records;
 use crate::formats::lex::MAX_LINE_LEN;
@@ -202,54 +203,106 @@ fn receive_greta(
     clock: &mut Clock,
     report: &mut impl FnMut(Report<'_>),
 ) -> Result<(), LiveError> {
-    use super::thrift;
-    let mut buf: Vec<u8> = Vec::new();
-    let mut chunk = vec![0u8; 1 << 16];
-    let mut kind: Option<(String, usize)> = None;
-    let mut told = std::collections::HashSet::new();
-    let mut say = |report: &mut dyn FnMut(Report<'_>), key: String, m: String| {
-        if told.insert(key) {
-            report(Report::Bad(&m));
-        }
+    let mut greta = GretaConnection {
+        endpoint,
+        buf: Vec::new(),
+        kind: None,
+        told: std::collections::HashSet::new(),
     };
+    let mut chunk = vec![0u8; 1 << 16];
     while !clock.tick(&*take, report) {
         let n = match read_some(&mut stream, &mut chunk, endpoint)? {
             Some(0) => break,
             Some(n) => n,
             None => continue,
         };
-        buf.extend_from_slice(&chunk[..n]);
-        loop {
-            // A frame length first, unless the message starts right away (0x80 0x01).
-            let (body, frame_len) = match buf.first() {
-                None => break,
-                Some(0x80) => (&buf[..], None),
-                Some(_) if buf.len() < 4 => break,
-                Some(_) => {
-                    let len = u32::from_be_bytes(buf[..4].try_into().expect("4 bytes")) as usize;
-                    if len > MAX_DATAGRAM * 256 {
-                        let m = format!(
-                            "{endpoint}: a Thrift frame of {len} bytes; the connection is dropped"
-                        );
-                        say(report, "thrift-frame".into(), m);
-                        return Ok(());
-                    }
-                    if buf.len() < 4 + len {
-                        break;
-                    }
-                    (&buf[4..4 + len], Some(len))
+        greta.buf.extend_from_slice(&chunk[..n]);
+        if !greta.take_calls(&mut stream, take, clock, report)? {
+            return Ok(());
+        }
+    }
+    Ok(())
+}
+
+/// Where the next Thrift call lies in what has arrived.
+enum NextCall {
+    /// Not all of it has arrived.
+    Wait,
+    /// A frame too long to wait for: the connection is dropped.
+    Drop,
+    /// The call's bytes (all that arrived, when unframed), and its frame's length.
+    At(std::ops::Range<usize>, Option<usize>),
+}
+
+/// A Greta connection: what has arrived and not been read, the kind of frame the take plays
+/// (and its mask length), and the problems already told.
+struct GretaConnection<'a> {
+    endpoint: &'a Endpoint,
+    buf: Vec<u8>,
+    kind: Option<(String, usize)>,
+    told: std::collections::HashSet<String>,
+}
+
+impl GretaConnection<'_> {
+    /// Reports `m` as bad, the first time only for each `key`.
+    fn say(&mut self, report: &mut impl FnMut(Report<'_>), key: String, m: String) {
+        if self.told.insert(key) {
+            report(Report::Bad(&m));
+        }
+    }
+
+    /// A frame length first, unless the message starts right away (0x80 0x01).
+    fn next_call(&mut self, report: &mut impl FnMut(Report<'_>)) -> NextCall {
+        match self.buf.first() {
+            None => NextCall::Wait,
+            Some(0x80) => NextCall::At(0..self.buf.len(), None),
+            Some(_) if self.buf.len() < 4 => NextCall::Wait,
+            Some(_) => {
+                let len = u32::from_be_bytes(self.buf[..4].try_into().expect("4 bytes")) as usize;
+                if len > MAX_DATAGRAM * 256 {
+                    let m = format!(
+                        "{}: a Thrift frame of {len} bytes; the connection is dropped",
+                        self.endpoint
+                    );
+                    self.say(report, "thrift-frame".into(), m);
+                    return NextCall::Drop;
                 }
+                if self.buf.len() < 4 + len {
+                    return NextCall::Wait;
+                }
+                NextCall::At(4..4 + len, Some(len))
+            }
+        }
+    }
+
+    /// Reads, answers and plays every call that has arrived whole; false when the connection
+    /// is dropped.
+    fn take_calls(
+        &mut self,
+        stream: &mut std::net::TcpStream,
+        take: &mut TextTake,
+        clock: &mut Clock,
+        report: &mut impl FnMut(Report<'_>),
+    ) -> Result<bool, LiveError> {
+        let endpoint = self.endpoint;
+        loop {
+            let (body, frame_len) = match self.next_call(report) {
+                NextCall::Wait => return Ok(true),
+                NextCall::Drop => return Ok(false),
+                NextCall::At(body, frame_len) => (body, frame_len),
             };
-            let call = match thrift::read_call(body) {
+            let call = match thrift::read_call(&self.buf[body]) {
                 Ok(c) => c,
-                Err(thrift::ThriftError::Truncated { .. }) if frame_len.is_none() => break,
+                Err(thrift::ThriftError::Truncated { .. }) if frame_len.is_none() => {
+                    return Ok(true);
+                }
                 Err(e) => {
-                    say(
+                    self.say(
                         report,
                         "thrift".into(),
                         format!("{endpoint}: Thrift: {e}; the connection is dropped"),
                     );
-                    return Ok(());
+                    return Ok(false);
                 }
             };
             let used = frame_len.map_or(call.len, |l| l + 4);
@@ -263,61 +316,69 @@ fn receive_greta(
                     source,
                 })?;
             }
-            buf.drain(..used);
-            let Some(message) = call.message else {
-                continue;
-            };
-            let Some(first) = message.frames.first() else {
-                continue;
-            };
-            let (format, mask_len) = match message.kind.as_str() {
-                "FAPFrames" => ("fap", 68),
-                "BAPFrames" => ("bap", if first.entries > 187 { 296 } else { 186 }),
-                other => {
-                    say(
-                        report,
-                        format!("type {other}"),
-                        format!(
-                            "{endpoint}: a message of type {other:?}; only FAPFrames and BAPFrames are played"
-                        ),
-                    );
-                    continue;
-                }
-            };
-            match &kind {
-                None => {
-                    let version = match (format, mask_len) {
-                        ("fap", _) => "2.1",
-                        (_, 296) => "3.2",
-                        _ => "3.1",
-                    };
-                    take.line(format!("{version} greta 25 0").as_bytes());
-                    kind = Some((message.kind.clone(), mask_len));
-                }
-                Some((k, _)) if *k != message.kind => {
-                    say(
-                        report,
-                        "other-kind".into(),
-                        format!(
-                            "{endpoint}: {} after {k}: one kind of frame per take (listen on another port for the other)",
-                            message.kind
-                        ),
-                    );
-                    continue;
-                }
-                Some(_) => {}
+            self.buf.drain(..used);
+            if let Some(message) = call.message {
+                self.play(&message, take, clock, report);
             }
-            let mask_len = kind.as_ref().map_or(mask_len, |(_, l)| *l);
-            for f in &message.frames {
-                let (mask, values) = thrift::frame_lines(f, mask_len);
-                take.line(mask.as_bytes());
-                let outcome = take.line(values.as_bytes());
-                tell(&[outcome], report);
-            }
-            clock.frames(&*take, report);
         }
     }
-    Ok(())
+
+    /// Gives a `send`'s frames to `take` as `.fap` / `.bap` lines, after the header when they
+    /// are the take's first; frames of another type or kind are reported instead.
+    fn play(
+        &mut self,
+        message: &thrift::Message,
+        take: &mut TextTake,
+        clock: &mut Clock,
+        report: &mut impl FnMut(Report<'_>),
+    ) {
+        let endpoint = self.endpoint;
+        let Some(first) = message.frames.first() else {
+            return;
+        };
+        let (format, mask_len) = match message.kind.as_str() {
+            "FAPFrames" => ("fap", 68),
+            "BAPFrames" => ("bap", if first.entries > 187 { 296 } else { 186 }),
+            other => {
+                self.say(
+                    report,
+                    format!("type {other}"),
+                    format!(
+                        "{endpoint}: a message of type {other:?}; only FAPFrames and BAPFrames are played"
+                    ),
+                );
+                return;
+            }
+        };
+        match &self.kind {
+            None => {
+                let version = match (format, mask_len) {
+                    ("fap", _) => "2.1",
+                    (_, 296) => "3.2",
+                    _ => "3.1",
+                };
+                take.line(format!("{version} greta 25 0").as_bytes());
+                self.kind = Some((message.kind.clone(), mask_len));
+            }
+            Some((k, _)) if *k != message.kind => {
+                let m = format!(
+                    "{endpoint}: {} after {k}: one kind of frame per take (listen on another port for the other)",
+                    message.kind
+                );
+                self.say(report, "other-kind".into(), m);
+                return;
+            }
+            Some(_) => {}
+        }
+        let mask_len = self.kind.as_ref().map_or(mask_len, |(_, l)| *l);
+        for f in &message.frames {
+            let (mask, values) = thrift::frame_lines(f, mask_len);
+            take.line(mask.as_bytes());
+            let outcome = take.line(values.as_bytes());
+            tell(&[outcome], report);
+        }
+        clock.frames(&*take, report);
+    }
 }
 
 /// Takes datagrams until an empty one, or the duration is over.
