@@ -111,33 +111,15 @@ pub fn listen(
                 receive_greta(stream, endpoint, &mut take, &mut clock, &mut report)?;
             }
         }
-        Endpoint::Vreng { file, rate, .. } => {
-            // VREng's vaps (philippedax/vreng src/servers/vaps/vaps.cpp): a TCP command
-            // `setup p=PORT r=RATE f=FILE` makes the server play FILE as datagrams to the
-            // connection's address at PORT; `teardown` ends the session.
-            let local: SocketAddr = if addr.is_ipv4() {
-                ([0, 0, 0, 0], 0).into()
-            } else {
-                (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
-            };
-            let socket = UdpSocket::bind(local).map_err(io(format!("{endpoint}: cannot bind")))?;
-            let port = socket
-                .local_addr()
-                .map_err(io(endpoint.to_string()))?
-                .port();
-            let mut control = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(5))
-                .map_err(io(format!("{endpoint}: cannot reach the vaps server")))?;
-            report(Report::Bound(
-                socket.local_addr().map_err(io(endpoint.to_string()))?,
-            ));
-            report(Report::Connected(addr));
-            control
-                .write_all(format!("setup p={port} r={rate} f={file}").as_bytes())
-                .map_err(io(format!("{endpoint}: sending setup")))?;
-            receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
-            // The server may be gone already (it ends the session after the file).
-            let _ = control.write_all(b"teardown");
-        }
+        Endpoint::Vreng { file, rate, .. } => receive_vaps(
+            endpoint,
+            addr,
+            file,
+            *rate,
+            &mut take,
+            &mut clock,
+            &mut report,
+        )?,
         Endpoint::Tcp(_) => {
             let listener =
                 TcpListener::bind(addr).map_err(io(format!("{endpoint}: cannot bind")))?;
@@ -159,6 +141,44 @@ pub fn listen(
     }
     report(Report::Status(&take));
     take.finish()
+}
+
+/// VREng's vaps (philippedax/vreng src/servers/vaps/vaps.cpp): a TCP command
+/// `setup p=PORT r=RATE f=FILE` makes the server play FILE as datagrams to the connection's
+/// address at PORT; `teardown` ends the session.
+fn receive_vaps(
+    endpoint: &Endpoint,
+    addr: SocketAddr,
+    file: &str,
+    rate: u32,
+    take: &mut TextTake,
+    clock: &mut Clock,
+    report: &mut impl FnMut(Report<'_>),
+) -> Result<(), LiveError> {
+    let io = |what: String| move |source| LiveError::Io { what, source };
+    let local: SocketAddr = if addr.is_ipv4() {
+        ([0, 0, 0, 0], 0).into()
+    } else {
+        (std::net::Ipv6Addr::UNSPECIFIED, 0).into()
+    };
+    let socket = UdpSocket::bind(local).map_err(io(format!("{endpoint}: cannot bind")))?;
+    let port = socket
+        .local_addr()
+        .map_err(io(endpoint.to_string()))?
+        .port();
+    let mut control = std::net::TcpStream::connect_timeout(&addr, Duration::from_secs(5))
+        .map_err(io(format!("{endpoint}: cannot reach the vaps server")))?;
+    report(Report::Bound(
+        socket.local_addr().map_err(io(endpoint.to_string()))?,
+    ));
+    report(Report::Connected(addr));
+    control
+        .write_all(format!("setup p={port} r={rate} f={file}").as_bytes())
+        .map_err(io(format!("{endpoint}: sending setup")))?;
+    receive_datagrams(&socket, endpoint, take, clock, report)?;
+    // The server may be gone already (it ends the session after the file).
+    let _ = control.write_all(b"teardown");
+    Ok(())
 }
 
 /// Waits for one TCP sender (or the end of the duration).
