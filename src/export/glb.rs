@@ -17,6 +17,7 @@
 //! `preserve_order`), floats are written by serde_json's shortest round-trip formatting, and
 //! `f32` bounds are widened exactly to `f64`, so they equal the stored values bit for bit.
 
+use gltf::buffer::Source;
 use serde_json::{Map, Value, json};
 
 /// Why a document could not be written (or, for [`verify`], read back).
@@ -441,63 +442,10 @@ pub struct GlbSummary {
 /// Like the FBA encoder's check by decoding, this is the writer's proof that readers can use
 /// what it wrote.
 pub fn verify(bytes: &[u8]) -> Result<GlbSummary, GlbError> {
-    use gltf::buffer::Source;
-    let bad = |s: String| GlbError::Invalid(s);
-    let g = gltf::Gltf::from_slice(bytes).map_err(|e| bad(e.to_string()))?;
+    let g = gltf::Gltf::from_slice(bytes).map_err(|e| GlbError::Invalid(e.to_string()))?;
     let blob: &[u8] = g.blob.as_deref().unwrap_or(&[]);
-    for b in g.buffers() {
-        match b.source() {
-            Source::Bin if b.length() <= blob.len() => {}
-            Source::Bin => {
-                return Err(bad(format!(
-                    "buffer {} is {} bytes, the BIN chunk {}",
-                    b.index(),
-                    b.length(),
-                    blob.len()
-                )));
-            }
-            Source::Uri(_) => return Err(bad(format!("buffer {} is external", b.index()))),
-        }
-    }
-    for v in g.views() {
-        if v.offset() + v.length() > v.buffer().length() {
-            return Err(bad(format!(
-                "bufferView {} ends outside its buffer",
-                v.index()
-            )));
-        }
-    }
-    for a in g.accessors() {
-        if a.count() == 0 {
-            return Err(bad(format!("accessor {} is empty", a.index())));
-        }
-        if let Some(v) = a.view() {
-            let stride = v.stride().unwrap_or(a.size());
-            let end = a.offset() + stride * (a.count() - 1) + a.size();
-            if end > v.length() {
-                return Err(bad(format!("accessor {} ends outside its view", a.index())));
-            }
-        }
-        if let Some(s) = a.sparse() {
-            let iv = s.indices().view();
-            let vv = s.values().view();
-            let isize = s.indices().index_type().size();
-            if s.indices().offset() + s.count() * isize > iv.length()
-                || s.values().offset() + s.count() * a.size() > vv.length()
-            {
-                return Err(bad(format!(
-                    "sparse accessor {} ends outside its views",
-                    a.index()
-                )));
-            }
-        }
-    }
-    let get = |b: gltf::Buffer| -> Option<&[u8]> {
-        match b.source() {
-            Source::Bin => Some(blob),
-            Source::Uri(_) => None,
-        }
-    };
+    check_buffers(&g, blob)?;
+    check_accessors(&g)?;
     let mut summary = GlbSummary {
         nodes: g.nodes().len(),
         meshes: g.meshes().len(),
@@ -507,14 +455,100 @@ pub fn verify(bytes: &[u8]) -> Result<GlbSummary, GlbError> {
         morph_targets: 0,
         bin_bytes: blob.len(),
     };
+    read_primitives(&g, blob, &mut summary)?;
+    read_skins(&g, blob)?;
+    Ok(summary)
+}
+
+/// Checks that every buffer is the BIN chunk (and fits in it) and every bufferView lies inside
+/// its buffer.
+fn check_buffers(g: &gltf::Gltf, blob: &[u8]) -> Result<(), GlbError> {
+    for b in g.buffers() {
+        match b.source() {
+            Source::Bin if b.length() <= blob.len() => {}
+            Source::Bin => {
+                return Err(GlbError::Invalid(format!(
+                    "buffer {} is {} bytes, the BIN chunk {}",
+                    b.index(),
+                    b.length(),
+                    blob.len()
+                )));
+            }
+            Source::Uri(_) => {
+                return Err(GlbError::Invalid(format!(
+                    "buffer {} is external",
+                    b.index()
+                )));
+            }
+        }
+    }
+    for v in g.views() {
+        if v.offset() + v.length() > v.buffer().length() {
+            return Err(GlbError::Invalid(format!(
+                "bufferView {} ends outside its buffer",
+                v.index()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Checks that every accessor holds something and lies inside its view (a sparse one's indices
+/// and values inside theirs).
+fn check_accessors(g: &gltf::Gltf) -> Result<(), GlbError> {
+    for a in g.accessors() {
+        if a.count() == 0 {
+            return Err(GlbError::Invalid(format!(
+                "accessor {} is empty",
+                a.index()
+            )));
+        }
+        if let Some(v) = a.view() {
+            let stride = v.stride().unwrap_or(a.size());
+            let end = a.offset() + stride * (a.count() - 1) + a.size();
+            if end > v.length() {
+                return Err(GlbError::Invalid(format!(
+                    "accessor {} ends outside its view",
+                    a.index()
+                )));
+            }
+        }
+        if let Some(s) = a.sparse() {
+            let iv = s.indices().view();
+            let vv = s.values().view();
+            let isize = s.indices().index_type().size();
+            if s.indices().offset() + s.count() * isize > iv.length()
+                || s.values().offset() + s.count() * a.size() > vv.length()
+            {
+                return Err(GlbError::Invalid(format!(
+                    "sparse accessor {} ends outside its views",
+                    a.index()
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The buffer lookup of a GLB for the `gltf` readers: the BIN chunk, nothing external.
+fn bin_chunk<'a>(blob: &'a [u8]) -> impl Clone + Fn(gltf::Buffer<'_>) -> Option<&'a [u8]> {
+    move |b| match b.source() {
+        Source::Bin => Some(blob),
+        Source::Uri(_) => None,
+    }
+}
+
+/// Reads every primitive's positions, indices (each inside its vertices) and morph targets
+/// (each as long as the positions), counting them in `summary`.
+fn read_primitives(g: &gltf::Gltf, blob: &[u8], summary: &mut GlbSummary) -> Result<(), GlbError> {
     for m in g.meshes() {
         for p in m.primitives() {
             summary.primitives += 1;
-            let r = p.reader(get);
+            let r = p.reader(bin_chunk(blob));
             let n = r
                 .read_positions()
                 .ok_or_else(|| {
-                    bad(format!(
+                    GlbError::Invalid(format!(
                         "mesh {} has a primitive without POSITION",
                         m.index()
                     ))
@@ -523,7 +557,7 @@ pub fn verify(bytes: &[u8]) -> Result<GlbSummary, GlbError> {
             if let Some(ix) = r.read_indices()
                 && let Some(i) = ix.into_u32().find(|&i| i as usize >= n)
             {
-                return Err(bad(format!(
+                return Err(GlbError::Invalid(format!(
                     "mesh {}: index {i} outside {n} vertices",
                     m.index()
                 )));
@@ -531,7 +565,7 @@ pub fn verify(bytes: &[u8]) -> Result<GlbSummary, GlbError> {
             for (pos, _, _) in r.read_morph_targets() {
                 summary.morph_targets += 1;
                 if pos.is_some_and(|d| d.count() != n) {
-                    return Err(bad(format!(
+                    return Err(GlbError::Invalid(format!(
                         "mesh {}: a morph target's length differs",
                         m.index()
                     )));
@@ -539,17 +573,22 @@ pub fn verify(bytes: &[u8]) -> Result<GlbSummary, GlbError> {
             }
         }
     }
+    Ok(())
+}
+
+/// Reads every skin's inverse bind matrices: one for each joint at least.
+fn read_skins(g: &gltf::Gltf, blob: &[u8]) -> Result<(), GlbError> {
     for s in g.skins() {
-        if let Some(ibm) = s.reader(get).read_inverse_bind_matrices()
+        if let Some(ibm) = s.reader(bin_chunk(blob)).read_inverse_bind_matrices()
             && ibm.count() < s.joints().len()
         {
-            return Err(bad(format!(
+            return Err(GlbError::Invalid(format!(
                 "skin {} lacks inverse bind matrices",
                 s.index()
             )));
         }
     }
-    Ok(summary)
+    Ok(())
 }
 
 #[cfg(test)]
