@@ -5,6 +5,7 @@
 use std::ops::Range;
 
 use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt as _;
 
 use super::RenderError;
 use super::globals::MAX_JOINTS;
@@ -230,6 +231,60 @@ impl GpuMesh {
     }
 }
 
+/// The index buffer of a mesh: its primitives' triangles, then `reduction`'s (none when the
+/// mesh has no triangles).
+fn index_buffer(
+    device: &wgpu::Device,
+    data: &MeshData,
+    reduction: Option<&Reduction>,
+) -> Option<wgpu::Buffer> {
+    let all_indices: Vec<u32> = data
+        .primitives
+        .iter()
+        .map(|p| &p.indices)
+        .chain(reduction.iter().flat_map(|r| &r.primitives))
+        .flat_map(|i| i.iter().copied())
+        .collect();
+    (!all_indices.is_empty()).then(|| {
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh indices"),
+            contents: bytemuck::cast_slice(&all_indices),
+            usage: wgpu::BufferUsages::INDEX,
+        })
+    })
+}
+
+/// The wireframe's index buffer (each edge once) and its length; none without edges.
+fn edge_buffer(device: &wgpu::Device, data: &MeshData) -> Option<(wgpu::Buffer, u32)> {
+    let edge_list = unique_edges(data);
+    (!edge_list.is_empty()).then(|| {
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("mesh edges"),
+            contents: bytemuck::cast_slice(&edge_list),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+        (buffer, edge_list.len() as u32)
+    })
+}
+
+/// Where a reduction's primitives lie in the index buffer: after the `full_count` indices of
+/// the full mesh.
+fn gpu_reduction(r: &Reduction, full_count: usize) -> GpuReduction {
+    let mut start = full_count as u32;
+    GpuReduction {
+        indices: r
+            .primitives
+            .iter()
+            .map(|p| {
+                let range = start..start + p.len() as u32;
+                start = range.end;
+                range
+            })
+            .collect(),
+        error: r.error,
+    }
+}
+
 /// Every edge of `data`'s triangles once (either direction), as pairs of vertex indices in
 /// ascending order of (smaller, larger) index.
 pub(crate) fn unique_edges(data: &MeshData) -> Vec<u32> {
@@ -343,7 +398,6 @@ impl MeshPipeline {
         max_joint: Option<u32>,
         reduction: Option<&Reduction>,
     ) -> GpuMesh {
-        use wgpu::util::DeviceExt as _;
         let renumbered = reduction.map(|r| super::lod::reduced_first(data, r));
         let (data, reduction, order) = match &renumbered {
             Some((d, r, o)) => (d, Some(r), Some(o.clone())),
@@ -361,32 +415,29 @@ impl MeshPipeline {
             mapped_at_creation: false,
         });
         let full_count: usize = data.primitives.iter().map(|p| p.indices.len()).sum();
-        let all_indices: Vec<u32> = data
-            .primitives
-            .iter()
-            .map(|p| &p.indices)
-            .chain(reduction.iter().flat_map(|r| &r.primitives))
-            .flat_map(|i| i.iter().copied())
-            .collect();
-        let indices = (!all_indices.is_empty()).then(|| {
-            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh indices"),
-                contents: bytemuck::cast_slice(&all_indices),
-                usage: wgpu::BufferUsages::INDEX,
-            })
-        });
-        let edge_list = unique_edges(data);
-        let edges = (!edge_list.is_empty()).then(|| {
-            let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("mesh edges"),
-                contents: bytemuck::cast_slice(&edge_list),
-                usage: wgpu::BufferUsages::INDEX,
-            });
-            (buffer, edge_list.len() as u32)
-        });
+        let indices = index_buffer(device, data, reduction);
+        let edges = edge_buffer(device, data);
+        let primitives = self.primitives(device, data);
+        let reduced = reduction.map(|r| gpu_reduction(r, full_count));
+        GpuMesh {
+            vertices,
+            offsets,
+            offsets_dirty: false,
+            order,
+            scratch: Vec::new(),
+            indices,
+            primitives,
+            reduced,
+            edges,
+            vertex_count: data.positions.len(),
+            max_joint,
+        }
+    }
+
+    /// The primitives of a mesh: each one's range of the index buffer and its material.
+    fn primitives(&self, device: &wgpu::Device, data: &MeshData) -> Vec<GpuPrimitive> {
         let mut start = 0u32;
-        let primitives = data
-            .primitives
+        data.primitives
             .iter()
             .map(|p| {
                 let end = start + p.indices.len() as u32;
@@ -410,35 +461,7 @@ impl MeshPipeline {
                 start = end;
                 prim
             })
-            .collect();
-        let reduced = reduction.map(|r| {
-            let mut start = full_count as u32;
-            GpuReduction {
-                indices: r
-                    .primitives
-                    .iter()
-                    .map(|p| {
-                        let range = start..start + p.len() as u32;
-                        start = range.end;
-                        range
-                    })
-                    .collect(),
-                error: r.error,
-            }
-        });
-        GpuMesh {
-            vertices,
-            offsets,
-            offsets_dirty: false,
-            order,
-            scratch: Vec::new(),
-            indices,
-            primitives,
-            reduced,
-            edges,
-            vertex_count: data.positions.len(),
-            max_joint,
-        }
+            .collect()
     }
 
     /// Draws `mesh` (group 0 is already bound): its reduced level of detail when `reduced`
