@@ -137,12 +137,7 @@ fn send_fba(
         Ok(())
     };
     for p in &decoded.planes {
-        if let Some(dt) = interval {
-            let due = start + Duration::from_secs_f64(sent.frames as f64 * dt);
-            if let Some(wait) = due.checked_duration_since(Instant::now()) {
-                std::thread::sleep(wait);
-            }
-        }
+        wait_for_frame(start, sent.frames, interval);
         put((p.bit_offset + p.bits).div_ceil(8) as usize, &mut sent)?;
         sent.frames += 1;
         progress(sent.frames);
@@ -161,6 +156,73 @@ fn send_text(
     let script = Script::read(file)?;
     let addr = to.resolve()?;
     let interval = (options.rate > 0.0).then(|| 1.0 / (script.fps * options.rate));
+    let mut wire = open_wire(to, addr, options)?;
+    let udp = matches!(to, Endpoint::Udp(_));
+    let mut sent = Sent {
+        frames: 0,
+        bytes: 0,
+    };
+    let mut put = |bytes: &[u8], sent: &mut Sent| -> Result<(), LiveError> {
+        let n = wire(bytes).map_err(|source| LiveError::Io {
+            what: format!("{to}: sending"),
+            source,
+        })?;
+        sent.bytes += n as u64;
+        Ok(())
+    };
+    let span = script.span();
+    let start = Instant::now();
+    let mut buf = Vec::with_capacity(4096);
+    for pass in 0..u64::from(options.passes.max(1)) {
+        for item in &script.items {
+            let (mask, number, values) = match item {
+                // The header and comments go once, in the first pass.
+                Item::Line(line) if pass == 0 => {
+                    buf.clear();
+                    buf.extend_from_slice(line);
+                    buf.push(b'\n');
+                    put(&buf, &mut sent)?;
+                    continue;
+                }
+                Item::Line(_) => continue,
+                Item::Frame(mask, number, values) => (mask, number, values),
+            };
+            wait_for_frame(start, sent.frames, interval);
+            buf.clear();
+            buf.extend_from_slice(mask);
+            buf.push(if udp { b' ' } else { b'\n' });
+            write!(buf, "{}", number + pass * span).expect("writing to a Vec");
+            buf.extend_from_slice(values);
+            buf.push(b'\n');
+            put(&buf, &mut sent)?;
+            sent.frames += 1;
+            progress(sent.frames);
+        }
+    }
+    if udp {
+        put(&[], &mut sent)?;
+    }
+    Ok(sent)
+}
+
+/// Sleeps until frame `frames` is due, `interval` seconds a frame from `start` (at once when
+/// there is no interval: as fast as the socket takes it).
+fn wait_for_frame(start: Instant, frames: u64, interval: Option<f64>) {
+    if let Some(dt) = interval {
+        let due = start + Duration::from_secs_f64(frames as f64 * dt);
+        if let Some(wait) = due.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+    }
+}
+
+/// The wire text goes on to `to` (at `addr`): a UDP socket, or a TCP stream; `greta://` and
+/// `vreng://` are where others send from, refused.
+fn open_wire(
+    to: &Endpoint,
+    addr: SocketAddr,
+    options: &SendOptions,
+) -> Result<Box<Wire>, LiveError> {
     let io = |what: String| move |source| LiveError::Io { what, source };
     if let Endpoint::Greta(_) = to {
         return Err(LiveError::Url {
@@ -176,7 +238,7 @@ fn send_text(
                 .into(),
         });
     }
-    let mut wire: Box<Wire> = match to {
+    Ok(match to {
         Endpoint::Udp(_) => {
             let local: SocketAddr = if addr.is_ipv4() {
                 ([0, 0, 0, 0], 0).into()
@@ -195,65 +257,7 @@ fn send_text(
             stream.set_nodelay(true).ok();
             Box::new(move |b: &[u8]| stream.write_all(b).map(|()| b.len()))
         }
-    };
-    let udp = matches!(to, Endpoint::Udp(_));
-    let mut sent = Sent {
-        frames: 0,
-        bytes: 0,
-    };
-    let mut put = |bytes: &[u8], sent: &mut Sent| -> Result<(), LiveError> {
-        let n = wire(bytes).map_err(|source| LiveError::Io {
-            what: format!("{to}: sending"),
-            source,
-        })?;
-        sent.bytes += n as u64;
-        Ok(())
-    };
-    let numbers = script.items.iter().filter_map(|i| match i {
-        Item::Frame(_, n, _) => Some(*n),
-        Item::Line(_) => None,
-    });
-    let span = match (numbers.clone().min(), numbers.max()) {
-        (Some(first), Some(last)) => last - first + 1,
-        _ => 0,
-    };
-    let start = Instant::now();
-    let mut buf = Vec::with_capacity(4096);
-    for pass in 0..u64::from(options.passes.max(1)) {
-        for item in &script.items {
-            let (mask, number, values) = match item {
-                // The header and comments go once, in the first pass.
-                Item::Line(line) if pass == 0 => {
-                    buf.clear();
-                    buf.extend_from_slice(line);
-                    buf.push(b'\n');
-                    put(&buf, &mut sent)?;
-                    continue;
-                }
-                Item::Line(_) => continue,
-                Item::Frame(mask, number, values) => (mask, number, values),
-            };
-            if let Some(dt) = interval {
-                let due = start + Duration::from_secs_f64(sent.frames as f64 * dt);
-                if let Some(wait) = due.checked_duration_since(Instant::now()) {
-                    std::thread::sleep(wait);
-                }
-            }
-            buf.clear();
-            buf.extend_from_slice(mask);
-            buf.push(if udp { b' ' } else { b'\n' });
-            write!(buf, "{}", number + pass * span).expect("writing to a Vec");
-            buf.extend_from_slice(values);
-            buf.push(b'\n');
-            put(&buf, &mut sent)?;
-            sent.frames += 1;
-            progress(sent.frames);
-        }
-    }
-    if udp {
-        put(&[], &mut sent)?;
-    }
-    Ok(sent)
+    })
 }
 
 /// Connects, retrying while the receiver is not listening yet.
@@ -272,6 +276,19 @@ pub(crate) fn connect(addr: SocketAddr, patience: Duration) -> std::io::Result<T
 }
 
 impl Script {
+    /// The frame numbers a pass covers (the first to the last, both included): what the next
+    /// pass adds to them.
+    fn span(&self) -> u64 {
+        let numbers = self.items.iter().filter_map(|i| match i {
+            Item::Frame(_, n, _) => Some(*n),
+            Item::Line(_) => None,
+        });
+        match (numbers.clone().min(), numbers.max()) {
+            (Some(first), Some(last)) => last - first + 1,
+            _ => 0,
+        }
+    }
+
     /// Reads `file` whole first (a file the readers refuse is not sent), then cuts its content
     /// lines into the header and the frames.
     pub(crate) fn read(file: &Path) -> Result<Script, LiveError> {
