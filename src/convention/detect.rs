@@ -52,7 +52,6 @@ impl Detection {
 
 /// The convention of one loaded file.
 pub fn detect(f: &LoadedFile) -> Detection {
-    use ConventionId::{Greta, Mpeg4, Vreng, Xface};
     let s = &f.source;
     let version = s.version.as_deref().map(str::trim);
     // The header's name field (for a header-less file the name is the file stem: not evidence).
@@ -61,96 +60,113 @@ pub fn detect(f: &LoadedFile) -> Detection {
     } else {
         ""
     };
-    let lower = name.to_ascii_lowercase();
     match s.format.as_str() {
-        "bap" => match (version, s.mask_len) {
-            (_, Some(169)) => Detection::found(
-                Greta,
-                "169-entry masks, the pre-standard BAP set: Greta C++'s writer",
-            ),
-            (_, Some(295)) => {
-                Detection::found(Greta, "295-entry masks (BAPs 1-295): Greta Java's writer")
-            }
-            (Some("0.0"), _) => Detection::found(Greta, "version 0.0: Greta C++'s BAP writer"),
-            (Some(v), _) if v.starts_with("2.") => Detection::found(
-                Greta,
-                format!("the FAP-style version {v} in a BAP file: Greta Java's writer"),
-            ),
-            (Some("3.2"), Some(186)) => {
-                Detection::found(Vreng, "version 3.2 with 186-entry masks: VREng's player")
-            }
-            (Some("3.2"), Some(296)) => {
-                let ext_set = f
-                    .animation
-                    .body
-                    .as_ref()
-                    .is_some_and(|t| (187..=296).any(|n| t.ever_set().get(n - 1)));
-                if ext_set {
-                    Detection::found(
-                        Mpeg4,
-                        "version 3.2 with 296-entry masks and extension BAPs: the standard layout",
-                    )
-                } else {
-                    Detection::ambiguous(
-                        "version 3.2 with 296-entry masks: the standard layout",
-                        &[Mpeg4, Vreng],
-                        "no extension BAP (187-296) is set, so the values alone would also fit VREng's 3.2 reading (VREng writes 3.2 with 186 entries)",
-                    )
-                }
-            }
-            (Some(v), Some(n)) => Detection::ambiguous(
-                format!("version {v} with {n}-entry masks"),
-                &[Mpeg4, Vreng],
-                &format!(
-                    "version {v} with {n}-entry masks looks the same from every writer (the standard's layout, VREng's files)"
-                ),
-            ),
-            _ => Detection::ambiguous(
-                "no header",
-                &[Mpeg4, Vreng],
-                "a BAP file without a header names no writer",
-            ),
-        },
-        "fap" => {
-            if s.mask_len == Some(69) {
-                Detection::found(Greta, "69-entry masks (FAPs 1-69): Greta Java's writer")
-            } else if lower.contains("exml2fap") || name == "Xface::FapFile" {
+        "bap" => detect_bap(f, version),
+        "fap" => detect_fap(f, version, name),
+        "fba" => Detection::found(
+            ConventionId::Mpeg4,
+            "an FBA bitstream: the standard's own format",
+        ),
+        other => Detection::found(ConventionId::Mpeg4, format!("a .{other} file")),
+    }
+}
+
+/// The convention of a `.bap` file: its mask length, then its version (and for a 3.2 file with
+/// 296-entry masks, whether an extension BAP is set).
+fn detect_bap(f: &LoadedFile, version: Option<&str>) -> Detection {
+    use ConventionId::{Greta, Mpeg4, Vreng};
+    let s = &f.source;
+    match (version, s.mask_len) {
+        (_, Some(169)) => Detection::found(
+            Greta,
+            "169-entry masks, the pre-standard BAP set: Greta C++'s writer",
+        ),
+        (_, Some(295)) => {
+            Detection::found(Greta, "295-entry masks (BAPs 1-295): Greta Java's writer")
+        }
+        (Some("0.0"), _) => Detection::found(Greta, "version 0.0: Greta C++'s BAP writer"),
+        (Some(v), _) if v.starts_with("2.") => Detection::found(
+            Greta,
+            format!("the FAP-style version {v} in a BAP file: Greta Java's writer"),
+        ),
+        (Some("3.2"), Some(186)) => {
+            Detection::found(Vreng, "version 3.2 with 186-entry masks: VREng's player")
+        }
+        (Some("3.2"), Some(296)) => {
+            let ext_set = f
+                .animation
+                .body
+                .as_ref()
+                .is_some_and(|t| (187..=296).any(|n| t.ever_set().get(n - 1)));
+            if ext_set {
                 Detection::found(
-                    Xface,
-                    format!("header name `{name}`: Xface's exml2fap tool or FAPFile::save"),
-                )
-            } else if lower.contains("greta") {
-                Detection::found(Greta, format!("header name `{name}` names Greta"))
-            } else if version.is_none() {
-                Detection::found(
-                    Greta,
-                    "no header line: the SEMAINE frame stream Greta plays",
-                )
-            } else if s.comment_lines > 0 {
-                Detection::found(
-                    Greta,
-                    "comment lines around the header: Greta C++'s FAP writer",
-                )
-            } else if version == Some("2.0") {
-                Detection::ambiguous(
-                    "version 2.0",
-                    &[Mpeg4, Vreng, Xface],
-                    "version 2.0 names no writer (VREng divides 2.0 values by 20)",
+                    Mpeg4,
+                    "version 3.2 with 296-entry masks and extension BAPs: the standard layout",
                 )
             } else {
-                let v = version.unwrap_or("?");
                 Detection::ambiguous(
-                    format!("version {v}"),
-                    &[Mpeg4, Greta, Xface, Vreng],
-                    &format!(
-                        "version {v} with {}-entry masks names no writer",
-                        s.mask_len.unwrap_or(68)
-                    ),
+                    "version 3.2 with 296-entry masks: the standard layout",
+                    &[Mpeg4, Vreng],
+                    "no extension BAP (187-296) is set, so the values alone would also fit VREng's 3.2 reading (VREng writes 3.2 with 186 entries)",
                 )
             }
         }
-        "fba" => Detection::found(Mpeg4, "an FBA bitstream: the standard's own format"),
-        other => Detection::found(Mpeg4, format!("a .{other} file")),
+        (Some(v), Some(n)) => Detection::ambiguous(
+            format!("version {v} with {n}-entry masks"),
+            &[Mpeg4, Vreng],
+            &format!(
+                "version {v} with {n}-entry masks looks the same from every writer (the standard's layout, VREng's files)"
+            ),
+        ),
+        _ => Detection::ambiguous(
+            "no header",
+            &[Mpeg4, Vreng],
+            "a BAP file without a header names no writer",
+        ),
+    }
+}
+
+/// The convention of a `.fap` file: its mask length, then its header's name, then the shape
+/// of its header.
+fn detect_fap(f: &LoadedFile, version: Option<&str>, name: &str) -> Detection {
+    use ConventionId::{Greta, Mpeg4, Vreng, Xface};
+    let s = &f.source;
+    let lower = name.to_ascii_lowercase();
+    if s.mask_len == Some(69) {
+        Detection::found(Greta, "69-entry masks (FAPs 1-69): Greta Java's writer")
+    } else if lower.contains("exml2fap") || name == "Xface::FapFile" {
+        Detection::found(
+            Xface,
+            format!("header name `{name}`: Xface's exml2fap tool or FAPFile::save"),
+        )
+    } else if lower.contains("greta") {
+        Detection::found(Greta, format!("header name `{name}` names Greta"))
+    } else if version.is_none() {
+        Detection::found(
+            Greta,
+            "no header line: the SEMAINE frame stream Greta plays",
+        )
+    } else if s.comment_lines > 0 {
+        Detection::found(
+            Greta,
+            "comment lines around the header: Greta C++'s FAP writer",
+        )
+    } else if version == Some("2.0") {
+        Detection::ambiguous(
+            "version 2.0",
+            &[Mpeg4, Vreng, Xface],
+            "version 2.0 names no writer (VREng divides 2.0 values by 20)",
+        )
+    } else {
+        let v = version.unwrap_or("?");
+        Detection::ambiguous(
+            format!("version {v}"),
+            &[Mpeg4, Greta, Xface, Vreng],
+            &format!(
+                "version {v} with {}-entry masks names no writer",
+                s.mask_len.unwrap_or(68)
+            ),
+        )
     }
 }
 
