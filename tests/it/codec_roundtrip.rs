@@ -1,7 +1,7 @@
 //! Encode → decode round trips: every sample at several quantisers, every value within half a
 //! quantiser step (exact at quant 0), and random animations.
 
-mod common;
+use crate::common;
 
 use fbaview::anim::{Animation, ParamMask, TrackBuilder, TrackKind};
 use fbaview::codec::{self, BapSteps, DecodeOptions, EncodeOptions};

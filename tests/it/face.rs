@@ -2,7 +2,7 @@
 //! its direction (Annex 1), unrelated regions stay put, the mouth opens and the eyes close, and
 //! every sample plays with finite vertices.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 

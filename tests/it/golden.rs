@@ -1,9 +1,9 @@
 //! Golden images of the default avatar on lavapipe (320×240): neutral front and side, the six
 //! expressions (FAP 2), four visemes (FAP 1), single-BAP poses, and one frame of each real
-//! sample with motion, with and without overlays. `UPDATE_GOLDEN=1 cargo test --test golden`
+//! sample with motion, with and without overlays. `UPDATE_GOLDEN=1 cargo test --test it golden::`
 //! rewrites them; look at every one you commit (`target/golden-out/` holds the latest renders).
 
-mod common;
+use crate::common;
 
 use common::golden;
 use fbaview::anim::{Animation, Expression, Frame, Viseme};

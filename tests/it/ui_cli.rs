@@ -3,7 +3,7 @@
 //! exercised by `scripts/window-smoke` under Xvfb, and here, where Xvfb and xdotool are
 //! installed, for the remembered window size and position (issue #17).
 
-mod common;
+use crate::common;
 
 use std::io::BufRead;
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! keys, scrubbing, loading errors, and snapshot images of the timeline and the inspector
 //! (`tests/snapshots/*.png`; `UPDATE_SNAPSHOTS=1` rewrites them).
 
-mod common;
+use crate::common;
 
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Duration;
@@ -600,7 +600,7 @@ fn i_and_o_set_the_play_range_and_its_edges_drag_on_the_ruler() {
 
 /// The inspector names the convention each track plays with and the evidence, and choosing
 /// another in its combo box re-reads the file at once: VREng's `hi.bap` waves above the
-/// shoulder under the detected `vreng` and hangs low under `mpeg4` (`tests/conventions.rs` has
+/// shoulder under the detected `vreng` and hangs low under `mpeg4` (`conventions` has
 /// the numbers).
 #[test]
 fn the_inspector_shows_the_convention_and_switches_it_live() {

@@ -386,7 +386,7 @@ fn the_debian_package_installs_a_desktop_tool() {
 /// Starts Xvfb, runs `xdg-open file` in the scratch desktop and waits for a window named
 /// `title`; then closes everything.
 fn opens_in_the_viewer(u: &Unpacked, file: &Path, title: &str) {
-    let xvfb = super::common::xvfb::start().expect("Xvfb and xdotool (scripts/test installs them)");
+    let xvfb = crate::common::xvfb::start().expect("Xvfb and xdotool (scripts/test installs them)");
     let display = xvfb.display.clone();
     let log = u.dir.path().join("viewer.log");
     let mut cmd = Command::new("xdg-open");

@@ -1,7 +1,7 @@
 //! Broken streams: truncation, flipped bits, garbage, wrong start codes. The decoder never
 //! panics or hangs, names the plane and bit offset, and keeps every plane decoded before.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

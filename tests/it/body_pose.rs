@@ -5,7 +5,7 @@
 //! (`standard::joints`), with the rotation written out for the one joint that moves, never by
 //! calling the forward kinematics under test.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 
@@ -552,7 +552,7 @@ fn neutral_wrists() -> f32 {
 }
 
 /// `clap.bap` under the standard table composed `Rz·Ry·Rx` (the order before the conventions;
-/// the clap test under `vreng` is `tests/conventions.rs`), pinned so that a change shows.
+/// the clap test under `vreng` is `conventions`), pinned so that a change shows.
 #[test]
 fn clap_numbers_under_both_presets() {
     let n = neutral_wrists();

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use fbaview::formats::{Error, Pos};
 
-#[path = "../fuzz/src/lib.rs"]
+#[path = "../../fuzz/src/lib.rs"]
 #[allow(dead_code)]
 mod checks;
 

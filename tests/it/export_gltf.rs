@@ -1,7 +1,7 @@
 //! `convert IN -o out.glb`: the baked animation read back with the `gltf` crate gives our joint
 //! rotations at every frame, and the face frames come back as morph weights.
 
-mod common;
+use crate::common;
 
 use fbaview::body::PoseOptions;
 use fbaview::character::Character;

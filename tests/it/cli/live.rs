@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use super::common;
+use crate::common;
 
 /// The port in the first line a `listen` or `serve` prints: `fbaview: listening on
 /// udp://127.0.0.1:0 (127.0.0.1:PORT)` or `fbaview: serving VREng clients on 127.0.0.1:PORT`.

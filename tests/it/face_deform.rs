@@ -5,7 +5,7 @@
 //! (the `face` region, the eyelids): the largest difference between neighbouring vertices
 //! across those borders is no larger than on either side of them.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeSet;
 
@@ -244,7 +244,7 @@ fn every_sample_frame_deforms_without_flips_or_tears() {
 /// lids' border (3.86 mm, 3.21 mm beside it), because the lid's feature point is held where
 /// its FAP puts it (so the eye closes) and the skin around gives way; the Xface and SEMAINE
 /// files meet it. `docs/AVATAR.md`, "Deformation", has the numbers. Run it with
-/// `cargo test --test face_deform -- --ignored --nocapture`.
+/// `cargo test --test it face_deform:: -- --ignored --nocapture`.
 #[test]
 #[ignore = "issue #13: a border step on the upper lids under Greta's full blinks (docs/AVATAR.md)"]
 fn every_sample_frame_deforms_without_border_steps() {
@@ -304,7 +304,7 @@ fn synthetic_extremes_deform_without_flips_or_tears() {
 /// lids at ±1080 and ±600 IRISD, the brows at ±1800 ENS, the cheeks, the ears) put their largest
 /// neighbour step on an eyelid's or the face's border, above the largest beside it; and all FAPs
 /// at their extremes at once still fold. `docs/AVATAR.md`, "Deformation", has the numbers. Run
-/// it with `cargo test --test face_deform -- --ignored --nocapture`.
+/// it with `cargo test --test it face_deform:: -- --ignored --nocapture`.
 #[test]
 #[ignore = "issue #13: border steps at the far ends of the Annex 1 ranges (docs/AVATAR.md)"]
 fn synthetic_extremes_have_no_border_steps() {

@@ -2,7 +2,7 @@
 //! while a whole-figure view moves: a quarter of the triangles, and the picture the same but
 //! for a few pixels along the silhouette.
 
-mod common;
+use crate::common;
 
 use fbaview::body::PoseOptions;
 use fbaview::character::Character;

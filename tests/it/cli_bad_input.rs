@@ -1,7 +1,7 @@
 //! Malformed inputs through the real binary: exit code 2, one line on stderr naming
 //! file:line:column and what was expected, never a panic.
 
-mod common;
+use crate::common;
 
 use common::run;
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! Every real file in `../shared/samples/` loads, with frame counts, rates and values read by
 //! hand from the files.
 
-mod common;
+use crate::common;
 
 use common::{all_samples, load};
 use fbaview::anim::Track;

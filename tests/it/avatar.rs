@@ -1,7 +1,7 @@
 //! The avatar: the embedded default model in the MPEG-4 neutral posture, binding by H-Anim name
 //! and through rig name maps, the rest-pose correction of an A-pose model, and the CLI reports.
 
-mod common;
+use crate::common;
 
 use fbaview::avatar::{Avatar, BindKind, RigNaming};
 use fbaview::body::PoseOptions;

@@ -1,5 +1,5 @@
-//! A virtual X server for the tests that open real windows (`tests/ui_cli.rs`, and the package
-//! test in `tests/cli/install.rs`).
+//! A virtual X server for the tests that open real windows (`ui_cli`, and the package test in
+//! `cli::install`).
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

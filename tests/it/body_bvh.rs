@@ -1,7 +1,7 @@
 //! BVH export, read back by an independent parser (`bvh_anim`) whose forward kinematics,
 //! computed here from the parsed file alone, must match our joint positions.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::process::Command;

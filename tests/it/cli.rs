@@ -1,13 +1,10 @@
 //! The CLI on good input: info, dump and convert; installing (completions, man pages, the Debian
 //! package) in [`install`]; live streams sent and received over loopback in [`live`].
 
-mod common;
-#[path = "cli/install.rs"]
 mod install;
-#[path = "cli/live.rs"]
 mod live;
 
-use common::run;
+use crate::common::{self, run};
 
 fn s(p: &std::path::Path) -> &str {
     p.to_str().unwrap()
@@ -15,7 +12,7 @@ fn s(p: &std::path::Path) -> &str {
 
 #[test]
 fn no_arguments_without_a_display_describes_the_bundled_demo() {
-    // With a display, no arguments open the viewer (tests/ui_cli.rs); without one, `info`.
+    // With a display, no arguments open the viewer (`ui_cli`); without one, `info`.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_fbaview"))
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")

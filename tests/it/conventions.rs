@@ -3,7 +3,7 @@
 //! "Producer conventions"). Every check uses the default reading (the detected convention)
 //! unless it says otherwise, through the same path `fbaview pose` takes.
 
-mod common;
+use crate::common;
 
 use fbaview::body::{Pose, PoseRig};
 use fbaview::character::Character;

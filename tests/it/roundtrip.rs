@@ -1,6 +1,6 @@
 //! write -> read gives back the same animation: for every sample, and for random animations.
 
-mod common;
+use crate::common;
 
 use fbaview::anim::{Animation, ParamMask, TrackBuilder, TrackKind};
 use fbaview::formats::{bap, fap};
