@@ -1,4 +1,4 @@
-//! The checks the fuzz targets run, shared with `tests/fuzz_regressions.rs` (which includes this
+//! The checks the fuzz targets run, shared with `tests/it/fuzz_regressions.rs` (which includes this
 //! file with `#[path]`), so that a saved crash input is replayed through exactly the same logic
 //! without libFuzzer.
 //!
