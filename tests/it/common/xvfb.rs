@@ -67,7 +67,7 @@ fn free(n: u32) -> bool {
 /// them starting servers at once could both pick the same display.
 static STARTING: Mutex<()> = Mutex::new(());
 
-/// Xvfb as `scripts/window-smoke` starts it, on the first free display from :140 (one taken
+/// Xvfb as `scripts/window-smoke` starts it (and `-noreset`), on the first free display from :140 (one taken
 /// meanwhile, by another test or another process, is skipped: the display is ours once its lock
 /// file names our server); `None` when Xvfb or xdotool is not installed.
 pub fn start() -> Option<Xvfb> {
@@ -87,6 +87,10 @@ pub fn start() -> Option<Xvfb> {
                 "1280x800x24",
                 "-nolisten",
                 "tcp",
+                // No reset when the last client leaves: a reset closes the connections being
+                // opened meanwhile, and the package test's xdotool polls come and go while the
+                // viewer connects (about 1 client in 14 failed to connect so, on this machine).
+                "-noreset",
             ])
             .stdout(Stdio::null())
             .stderr(Stdio::null())
