@@ -243,6 +243,10 @@ struct ViewArgs {
     /// frame.
     #[arg(long, value_name = "URL")]
     listen: Option<String>,
+    /// With --listen: the jitter buffer, as `fbaview listen --delay` takes it (frames, `2`, or
+    /// a time, `80ms`).
+    #[arg(long, value_name = "DELAY", default_value = "2", requires = "listen")]
+    delay: fbaview::live::playout::Delay,
 }
 
 /// A failure and whether the input is to blame.
@@ -324,8 +328,8 @@ fn error_text(e: &anyhow::Error) -> String {
 }
 
 /// Mesa's Vulkan driver probes Wayland through `XDG_RUNTIME_DIR` and prints two `error:` lines
-/// when it is unset (graphics-stack.md §0.2), which reads as if fbaview failed. When it is unset or
-/// not a directory, point it at a private directory of our own.
+/// when it is unset (`docs/GRAPHICS.md` §0.2), which reads as if fbaview failed. When it is unset
+/// or not a directory, point it at a private directory of our own.
 fn ensure_runtime_dir() {
     let ok = std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|d| Path::new(&d).is_dir());
     if ok {
@@ -551,9 +555,8 @@ fn view(a: ViewArgs) -> Result<(), Failure> {
         .as_deref()
         .map(|url| {
             url.parse().map(|endpoint| fbaview::ui::live::LiveSpec {
-                endpoint,
-                duration: None,
-                on_end: None,
+                delay: a.delay,
+                ..fbaview::ui::live::LiveSpec::new(endpoint)
             })
         })
         .transpose()?;

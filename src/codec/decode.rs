@@ -1,5 +1,5 @@
 //! The FBA decoder (predictive mode): `fba_object` → planes → [`Animation`]
-//! (`fba-bitstream.md` §1, §2, §3.4, §4, §5, §7).
+//! (`docs/BITSTREAM.md` §1, §2, §3.4, §4, §5, §7).
 //!
 //! Every loop is bounded by the input, nothing is allocated in proportion to a value read from
 //! the stream, and an error stops decoding with the plane index and bit offset while every plane
@@ -689,6 +689,32 @@ impl StreamDecoder {
             name: String::new(),
             face: track(&self.face),
             body: track(&self.body),
+        }
+    }
+
+    /// Records of each track so far.
+    pub fn records(&self) -> crate::anim::Records {
+        crate::anim::Records {
+            face: self.face.as_ref().map_or(0, TrackBuilder::len),
+            body: self.body.as_ref().map_or(0, TrackBuilder::len),
+        }
+    }
+
+    /// The planes decoded since the tracks held `from` records ([`Animation::records`]): the
+    /// tail of [`StreamDecoder::snapshot`], O(planes since).
+    pub fn snapshot_since(&self, from: crate::anim::Records) -> Animation {
+        let rate = self.fps.unwrap_or(DEFAULT_FRAME_RATE);
+        let track = |b: &Option<TrackBuilder>, from: usize| {
+            b.as_ref().map(|b| {
+                let mut t = b.snapshot_since(from);
+                t.set_fps(rate);
+                t
+            })
+        };
+        Animation {
+            name: String::new(),
+            face: track(&self.face, from.face),
+            body: track(&self.body, from.body),
         }
     }
 

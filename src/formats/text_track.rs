@@ -1,6 +1,6 @@
 //! The reader shared by `.fap` and `.bap`: a header line, then per frame a mask line and a line
 //! with the frame number and the values of the masked parameters (overview Annexes A and B;
-//! `fba-bitstream.md` §8.1, §8.2).
+//! `docs/BITSTREAM.md` §8.1, §8.2).
 //!
 //! The mask length is taken from the first mask line, never from the version number. Frames are
 //! line pairs (as every writer seen in the wild produces them and as Greta reads them); comment
@@ -303,6 +303,28 @@ impl<F: TrackFormat> TrackReader<F> {
                     .map(|h| h.name.clone())
                     .unwrap_or_default(),
                 self.builder.snapshot(),
+            ),
+            source: self.source.clone(),
+            warnings: Vec::new(),
+        }
+    }
+
+    /// The frames read from record `from` on ([`crate::anim::TrackBuilder::snapshot_since`]),
+    /// and the header's name.
+    pub(crate) fn snapshot_since(&self, from: usize) -> Loaded<(String, Track)> {
+        let mut l = self.snapshot_header();
+        l.value.1 = self.builder.snapshot_since(from);
+        l
+    }
+
+    fn snapshot_header(&self) -> Loaded<(String, Track)> {
+        Loaded {
+            value: (
+                self.header
+                    .as_ref()
+                    .map(|h| h.name.clone())
+                    .unwrap_or_default(),
+                Track::new(self.builder.kind(), self.fps()),
             ),
             source: self.source.clone(),
             warnings: Vec::new(),

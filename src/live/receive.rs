@@ -10,6 +10,7 @@ use std::time::{Duration, Instant};
 use super::fba_take::FbaTake;
 use super::take::{LineOutcome, Take, TakeSoFar, TextTake};
 use super::{Endpoint, LiveError};
+use crate::anim::Records;
 use crate::formats::lex::MAX_LINE_LEN;
 
 /// How long a socket waits before the receiver looks at the clock again.
@@ -28,6 +29,12 @@ pub struct ListenOptions {
     pub duration: Option<Duration>,
     /// How often [`Report::Status`] is given.
     pub status_every: Duration,
+    /// The most frames a text take keeps ([`super::take::MAX_FRAMES`] by default; frames
+    /// beyond it are counted, not kept).
+    pub cap: u64,
+    /// A datagram to take first: what began this stream at the end of the last take
+    /// ([`Take::next`]; UDP only).
+    pub begin_with: Option<Vec<u8>>,
 }
 
 impl Default for ListenOptions {
@@ -35,6 +42,8 @@ impl Default for ListenOptions {
         ListenOptions {
             duration: None,
             status_every: Duration::from_secs(1),
+            cap: super::take::MAX_FRAMES,
+            begin_with: None,
         }
     }
 }
@@ -50,6 +59,9 @@ pub enum Report<'a> {
     Status(&'a dyn TakeSoFar),
     /// The first line of a kind the take refused (later ones are only counted).
     Bad(&'a str),
+    /// New frames were taken (as soon as they were, once per read: the viewer takes them with
+    /// [`TakeSoFar::tail`] and stamps their arrival).
+    Frames(&'a dyn TakeSoFar),
 }
 
 /// Receives one take from `endpoint`.
@@ -60,13 +72,14 @@ pub fn listen(
 ) -> Result<Take, LiveError> {
     let addr = endpoint.resolve()?;
     let io = |what: String| move |source| LiveError::Io { what, source };
-    let mut take = TextTake::new(&endpoint.to_string());
+    let mut take = TextTake::new(&endpoint.to_string()).with_cap(options.cap);
     let start = Instant::now();
     let mut clock = Clock {
         start,
         deadline: options.duration.map(|d| start + d),
         next_status: start + options.status_every,
         every: options.status_every,
+        seen: Records::default(),
     };
     match endpoint {
         Endpoint::Udp(_) => {
@@ -74,7 +87,18 @@ pub fn listen(
             report(Report::Bound(
                 socket.local_addr().map_err(io(endpoint.to_string()))?,
             ));
-            receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+            let ended = match &options.begin_with {
+                Some(d) => {
+                    let (ended, outcomes) = take.datagram(d);
+                    tell(&outcomes, &mut report);
+                    clock.frames(&take, &mut report);
+                    ended
+                }
+                None => false,
+            };
+            if !ended {
+                receive_datagrams(&socket, endpoint, &mut take, &mut clock, &mut report)?;
+            }
         }
         Endpoint::Greta(_) => {
             let listener =
@@ -290,6 +314,7 @@ fn receive_greta(
                 let outcome = take.line(values.as_bytes());
                 tell(&[outcome], report);
             }
+            clock.frames(&*take, report);
         }
     }
     Ok(())
@@ -315,6 +340,7 @@ fn receive_datagrams(
             Ok((n, _)) => {
                 let (ended, outcomes) = take.datagram(&buf[..n]);
                 tell(&outcomes, report);
+                clock.frames(&*take, report);
                 if ended {
                     break;
                 }
@@ -332,8 +358,8 @@ fn receive_datagrams(
 }
 
 /// Receives a TCP stream: `.fap` / `.bap` text into `take`, line by line, or, when its first
-/// bytes are a start code prefix (`00 00 01`, fba-bitstream.md §1), an `.fba` bitstream into the
-/// [`FbaTake`] returned.
+/// bytes are a start code prefix (`00 00 01`, `docs/BITSTREAM.md` §1), an `.fba` bitstream into
+/// the [`FbaTake`] returned.
 fn receive_tcp(
     mut stream: std::net::TcpStream,
     endpoint: &Endpoint,
@@ -375,9 +401,13 @@ fn receive_tcp(
             }
             let start = std::mem::take(&mut head);
             feed(&start, &mut fba, take, &mut line, &mut skipping, report);
-            continue;
+        } else {
+            feed(chunk, &mut fba, take, &mut line, &mut skipping, report);
         }
-        feed(chunk, &mut fba, take, &mut line, &mut skipping, report);
+        match &fba {
+            Some(f) => clock.frames(f, report),
+            None => clock.frames(&*take, report),
+        }
     }
     if !decided {
         // A stream of fewer than three bytes: text.
@@ -427,15 +457,27 @@ fn feed(
     }
 }
 
-/// The take's clock: reports the status when due and says when the duration is over.
+/// The take's clock: reports the status when due and says when the duration is over; and
+/// reports new frames.
 struct Clock {
     start: Instant,
     deadline: Option<Instant>,
     next_status: Instant,
     every: Duration,
+    /// Records reported by [`Report::Frames`] so far.
+    seen: Records,
 }
 
 impl Clock {
+    /// Reports [`Report::Frames`] when the take has frames not reported yet.
+    fn frames(&mut self, take: &dyn TakeSoFar, report: &mut impl FnMut(Report<'_>)) {
+        let now = take.records();
+        if now != self.seen {
+            self.seen = now;
+            report(Report::Frames(take));
+        }
+    }
+
     fn tick(&mut self, take: &dyn TakeSoFar, report: &mut impl FnMut(Report<'_>)) -> bool {
         let now = Instant::now();
         if now >= self.next_status {

@@ -888,9 +888,9 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     let frames = file.frame_count();
     let mut h = window(demo_app());
     h.state_mut().listen(LiveFeed::start(LiveSpec {
-        endpoint: Endpoint::Udp("127.0.0.1:0".into()),
         duration: Some(Duration::from_secs(60)),
-        on_end: None,
+        again: false,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
     }));
     // Wait for the socket.
     let start = std::time::Instant::now();
@@ -922,9 +922,11 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
         let n = app.transport.frame_count();
         if app.doc.title.starts_with("udp://") && seen.last() != Some(&n) {
             seen.push(n);
-            if scrubbed_back.is_none() {
-                // While "Live" is on, the playhead sits on the newest frame.
-                assert_eq!(app.transport.frame(), n - 1, "following the newest frame");
+            if scrubbed_back.is_none() && app.live.as_ref().unwrap().receiving() {
+                // While "Live" is on, the playhead follows the take's schedule: the buffer (two
+                // frames) behind the newest frame, and a few more for the test's own steps.
+                let behind = n - 1 - app.transport.frame();
+                assert!(behind <= 2 + 4, "{behind} frames behind the newest");
             }
         }
         if scrubbed_back.is_none() && n > frames / 2 && app.doc.title.starts_with("udp://") {
@@ -967,4 +969,235 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     h.get_by_label("Live").click();
     h.run_steps(2);
     assert_eq!(h.state().transport.frame(), frames - 1);
+}
+
+/// Issue #15: a TCP sender that disconnects and connects again begins a new take on the same
+/// port; each take is handed to `on_end` with its number, and the viewer shows the new one.
+#[test]
+fn a_tcp_sender_that_reconnects_begins_a_new_take() {
+    use fbaview::live::{Endpoint, SendOptions};
+    use fbaview::ui::live::{LiveFeed, LiveSpec, OnEnd};
+    use std::sync::{Arc, Mutex};
+
+    let ended: Arc<Mutex<Vec<(usize, u64)>>> = Arc::default();
+    let seen = ended.clone();
+    let on_end: OnEnd = Arc::new(move |take, number| {
+        seen.lock().unwrap().push((number, take.status.frames));
+        Ok(format!("take {number}"))
+    });
+    let mut h = window(demo_app());
+    h.state_mut().listen(LiveFeed::start(LiveSpec {
+        on_end: Some(on_end),
+        ..LiveSpec::new(Endpoint::Tcp("127.0.0.1:0".into()))
+    }));
+    let start = std::time::Instant::now();
+    let wait = |h: &mut Harness<'static, App>, what: &str, done: &dyn Fn(&App) -> bool| {
+        while !done(h.state()) {
+            h.run_steps(1);
+            std::thread::sleep(Duration::from_millis(10));
+            assert!(start.elapsed() < Duration::from_secs(60), "never {what}");
+        }
+    };
+    let bound = |app: &App| app.live.as_ref().and_then(|l| l.bound());
+    wait(&mut h, "bound", &|app| bound(app).is_some());
+    let addr = bound(h.state()).unwrap();
+    let fast = SendOptions {
+        rate: 0.0,
+        ..SendOptions::default()
+    };
+    let first = common::sample("xface_test.fap");
+    let second = common::sample("bof.bap");
+    fbaview::live::send(&first, &Endpoint::Tcp(addr.to_string()), &fast, |_| {}).unwrap();
+    wait(&mut h, "ended the first take", &|_| {
+        ended.lock().unwrap().len() == 1
+    });
+    // Listening again, on the same port.
+    wait(&mut h, "listened again", &|app| bound(app) == Some(addr));
+    fbaview::live::send(&second, &Endpoint::Tcp(addr.to_string()), &fast, |_| {}).unwrap();
+    wait(&mut h, "ended the second take", &|_| {
+        ended.lock().unwrap().len() == 2
+    });
+    wait(&mut h, "shown the second take", &|app| {
+        app.doc.animation.body.is_some()
+    });
+    let want = |p: &std::path::Path| fbaview::load::load_file(p).unwrap().animation;
+    let (a, b) = (want(&first), want(&second));
+    assert_eq!(
+        *ended.lock().unwrap(),
+        vec![
+            (1, a.face.as_ref().unwrap().len() as u64),
+            (2, b.body.as_ref().unwrap().len() as u64)
+        ]
+    );
+    let app = h.state();
+    assert_eq!(app.live.as_ref().unwrap().takes, 2);
+    assert!(app.doc.animation.body == b.body, "the second take is shown");
+    assert!(app.live.as_ref().unwrap().line().contains("take 2"));
+}
+
+/// Issue #15: a sender that floods (ten times its real rate) leaves the viewer drawing: the
+/// take keeps at most its cap of frames and counts the rest, the document never holds more;
+/// a sender that starts again after its end datagram begins a new take on the same port.
+#[test]
+fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
+    use fbaview::live::{Endpoint, SendOptions};
+    use fbaview::ui::live::{LiveFeed, LiveSpec};
+
+    let cap = 200;
+    let mut h = window(demo_app());
+    h.state_mut().listen(LiveFeed::start(LiveSpec {
+        cap,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
+    }));
+    let start = std::time::Instant::now();
+    let addr = loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            break a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let sample = common::sample("xface_test.fap");
+    let frames_per_pass = fbaview::formats::fap::read_fap_file(&sample)
+        .unwrap()
+        .value
+        .face
+        .unwrap()
+        .len() as u64;
+    let passes = 12;
+    let flood = {
+        let sample = sample.clone();
+        std::thread::spawn(move || {
+            let options = SendOptions {
+                rate: 10.0,
+                passes,
+                ..SendOptions::default()
+            };
+            fbaview::live::send(&sample, &Endpoint::Udp(addr.to_string()), &options, |_| {})
+                .unwrap()
+        })
+    };
+    let (mut steps, mut slowest, mut most) = (0u32, Duration::ZERO, 0usize);
+    let ended = |app: &App, n: usize| app.live.as_ref().is_some_and(|l| l.ended >= n);
+    while !flood.is_finished() || !ended(h.state(), 1) {
+        let t = std::time::Instant::now();
+        h.run_steps(1);
+        slowest = slowest.max(t.elapsed());
+        steps += 1;
+        if h.state().doc.title.starts_with("udp://") {
+            most = most.max(h.state().doc.animation.face.as_ref().map_or(0, |f| f.len()));
+        }
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "the flood never ended"
+        );
+    }
+    let sent = flood.join().unwrap();
+    assert_eq!(sent.frames, frames_per_pass * u64::from(passes));
+    eprintln!(
+        "flood: {} frames at 10x in {steps} UI steps (slowest {:.1} ms), kept {most}",
+        sent.frames,
+        slowest.as_secs_f64() * 1e3
+    );
+    let app = h.state();
+    let feed = app.live.as_ref().unwrap();
+    assert!(
+        steps >= 10,
+        "the viewer kept drawing through the flood ({steps} steps)"
+    );
+    assert_eq!(
+        most, cap as usize,
+        "the document never held more than the cap"
+    );
+    assert_eq!(feed.status.frames, cap);
+    assert_eq!(feed.status.over_cap, sent.frames - cap);
+    assert!(feed.line().contains("beyond the cap of"), "{}", feed.line());
+    // The sender starts again: a new take on the same port.
+    assert_eq!(feed.takes, 1);
+    let again = fbaview::live::send(
+        &sample,
+        &Endpoint::Udp(addr.to_string()),
+        &SendOptions {
+            rate: 0.0,
+            ..SendOptions::default()
+        },
+        |_| {},
+    )
+    .unwrap();
+    while !ended(h.state(), 2) {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(start.elapsed() < Duration::from_secs(60), "no second take");
+    }
+    let feed = h.state().live.as_ref().unwrap();
+    assert_eq!(feed.takes, 2);
+    assert_eq!(feed.status.frames, again.frames);
+    assert_eq!(feed.status.over_cap, 0);
+}
+
+/// Issue #15: a UDP sender that starts again without ending (its header comes again after
+/// frames, as when VREng or `fbaview send` is restarted) ends the take there, and the viewer
+/// takes the new stream from its header on.
+#[test]
+fn a_udp_sender_that_restarts_without_ending_begins_a_new_take() {
+    use fbaview::live::Endpoint;
+    use fbaview::ui::live::{LiveFeed, LiveSpec};
+
+    let mut h = window(demo_app());
+    h.state_mut()
+        .listen(LiveFeed::start(LiveSpec::new(Endpoint::Udp(
+            "127.0.0.1:0".into(),
+        ))));
+    let start = std::time::Instant::now();
+    let addr = loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            break a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    // The sample as VREng's vaps sends it: the header, then a frame per datagram (mask and
+    // values on one line).
+    let text = std::fs::read_to_string(common::sample("xface_test.fap")).unwrap();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    let header = lines[0];
+    let frames: Vec<String> = lines[1..]
+        .chunks(2)
+        .map(|p| format!("{} {}", p[0].trim(), p[1].trim()))
+        .collect();
+    let socket = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
+    let send = |d: &str| {
+        socket.send_to(d.as_bytes(), addr).unwrap();
+        std::thread::sleep(Duration::from_millis(2));
+    };
+    send(header);
+    for f in &frames[..5] {
+        send(f);
+    }
+    // Restarted: the header again, then the whole file and its end.
+    send(header);
+    for f in &frames {
+        send(f);
+    }
+    send("");
+    while h.state().live.as_ref().unwrap().ended < 2 {
+        h.run_steps(1);
+        std::thread::sleep(Duration::from_millis(5));
+        assert!(start.elapsed() < Duration::from_secs(60), "no second take");
+    }
+    let app = h.state();
+    let feed = app.live.as_ref().unwrap();
+    assert_eq!(feed.takes, 2);
+    assert_eq!(feed.status.frames, frames.len() as u64);
+    assert_eq!(feed.status.bad_total() + feed.status.late, 0);
+    assert!(
+        app.doc
+            .animation
+            .face
+            .as_ref()
+            .is_some_and(|f| f.len() == frames.len())
+    );
 }
