@@ -37,8 +37,7 @@ pub struct ListenArgs {
     pub headless: bool,
     /// The viewer's jitter buffer: each frame is shown this long after its time (frames of the
     /// stream, `2`, or a time, `80ms`), so that frames that arrive unevenly play evenly; a
-    /// frame later than that is counted as after its time. A take keeps at most 360000 frames
-    /// (4 hours at 25 fps) or 64 MiB of .fba; what comes beyond is counted, not kept.
+    /// frame later than that is counted as after its time.
     #[arg(long, value_name = "DELAY", default_value = "2")]
     pub delay: fbaview::live::playout::Delay,
 }
