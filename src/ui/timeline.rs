@@ -122,7 +122,13 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             paint_lane(&painter, app, *kind, strip, geo);
         }
     }
-    // The play range: everything outside it dimmed.
+    paint_play_range(&painter, app, geo);
+    paint_playhead(&painter, app, geo);
+}
+
+/// The play range: everything outside it dimmed, its edges marked on the ruler.
+fn paint_play_range(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
+    let area = geo.area;
     let (lo, hi) = app.transport.range();
     let dim = Color32::from_black_alpha(110);
     let (x_in, x_out) = (geo.x_of(lo as f64), geo.x_of(hi as f64 + 1.0));
@@ -146,7 +152,11 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             Stroke::new(2.0, RANGE_EDGE),
         );
     }
-    // The playhead.
+}
+
+/// The playhead: a line across the lanes with a marker on the ruler.
+fn paint_playhead(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
+    let area = geo.area;
     let x = geo.x_of(app.transport.position());
     painter.line_segment(
         [pos2(x, area.top()), pos2(x, area.bottom())],

@@ -380,22 +380,14 @@ impl WindowState {
     /// starts on this one. Only the copy into the surface image waits for that present.
     fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, String> {
         let t0 = Instant::now();
-        let raw = self.egui_state.take_egui_input(&self.window);
-        let ctx = self.egui_state.egui_ctx().clone();
-        let out = ctx.run_ui(raw, |ui| app.ui(ui));
-        self.egui_state
-            .handle_platform_output(&self.window, out.platform_output);
-        let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        let (ctx, pass) = self.lay_out(app);
+        let UiPass {
+            jobs,
+            screen,
+            repaint,
+            mut textures,
+        } = pass;
         let t_ui = t0.elapsed();
-        let screen = Screen {
-            size_in_pixels: [self.config.width, self.config.height],
-            pixels_per_point: out.pixels_per_point,
-        };
-        let repaint = out
-            .viewport_output
-            .get(&egui::ViewportId::ROOT)
-            .map(|v| v.repaint_delay);
-        let mut textures = out.textures_delta;
         let (device, queue) = (self.gpu.device().clone(), self.gpu.queue().clone());
         let size = (self.config.width, self.config.height);
         if self.copy_to_surface && self.offscreen.as_ref().is_none_or(|o| o.size != size) {
@@ -412,18 +404,9 @@ impl WindowState {
             t_acquire = t.elapsed();
             if direct.is_none() {
                 // Drained, as egui wants (`docs/GRAPHICS.md` §4, pitfall 2).
-                for (id, deltas) in textures.set.drain() {
-                    for d in &deltas {
-                        self.painter.update_texture(&device, &queue, id, d);
-                    }
-                }
-                for id in textures.free.drain() {
-                    self.painter.free_texture(id);
-                }
-                return Ok(FrameOutcome {
-                    repaint: Some(Duration::ZERO),
-                    screenshot: None,
-                });
+                set_textures(&mut self.painter, &device, &queue, &mut textures);
+                free_textures(&mut self.painter, &mut textures);
+                return Ok(FrameOutcome::again(None));
             }
         }
         let surface_view = direct.as_ref().map(|f| {
@@ -431,54 +414,19 @@ impl WindowState {
                 .create_view(&wgpu::TextureViewDescriptor::default())
         });
         let Some(view) = offscreen.map(|o| &o.view).or(surface_view.as_ref()) else {
-            return Ok(FrameOutcome {
-                repaint: Some(Duration::ZERO),
-                screenshot: None,
-            });
+            return Ok(FrameOutcome::again(None));
         };
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("window frame"),
         });
-        for (id, deltas) in textures.set.drain() {
-            for d in &deltas {
-                self.painter.update_texture(&device, &queue, id, d);
-            }
-        }
+        set_textures(&mut self.painter, &device, &queue, &mut textures);
         if offscreen.is_some() {
             // Cleared to the panels' colour first (they leave their background to it), the 3D
             // view copied in, then egui draws over both.
-            let [r, g, b, _] = ctx.global_style().visuals.panel_fill.to_array();
-            let c = |v: u8| f64::from(v) / 255.0;
-            encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("clear"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: c(r),
-                            g: c(g),
-                            b: c(b),
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                ..Default::default()
-            });
+            clear_to(&mut encoder, view, ctx.global_style().visuals.panel_fill);
         }
         let t2 = Instant::now();
-        // Playing, scrubbing, or a drag that began on the 3D view (orbit, pan): the view changes
-        // every frame. A press on the panels (a checkbox, a slider) does not count.
-        let view_rect = app.viewport.rect;
-        let orbiting = ctx.input(|i| {
-            i.pointer.any_down()
-                && i.pointer
-                    .press_origin()
-                    .is_some_and(|p| view_rect.is_some_and(|r| r.contains(p)))
-        });
-        let moving = app.transport.playing || app.timeline_drag.is_some() || orbiting;
+        let moving = view_is_moving(&ctx, app);
         if let Err(e) = self.viewport.render(
             app,
             &mut encoder,
@@ -490,43 +438,12 @@ impl WindowState {
         }
         let t_scene = t2.elapsed();
         self.painter.prepare(&device, &queue, &jobs, screen);
-        {
-            let mut pass = encoder
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("egui"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: if offscreen.is_some() {
-                                wgpu::LoadOp::Load
-                            } else {
-                                wgpu::LoadOp::Clear(wgpu::Color::BLACK)
-                            },
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    ..Default::default()
-                })
-                .forget_lifetime();
-            self.painter.paint(&mut pass);
-        }
+        paint_gui(&mut self.painter, &mut encoder, view, offscreen.is_some());
         let t3 = Instant::now();
         queue.submit([encoder.finish()]);
         let mut t_submit = t3.elapsed();
-        let shot = screenshot.then(|| match offscreen {
-            Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
-            None => screenshot::capture(
-                &self.gpu,
-                &self.painter,
-                screen.size_in_pixels,
-                self.config.format,
-            ),
-        });
-        for id in textures.free.drain() {
-            self.painter.free_texture(id);
-        }
+        let shot = screenshot.then(|| self.screenshot(offscreen, screen));
+        free_textures(&mut self.painter, &mut textures);
         let frame = match (direct, offscreen) {
             (Some(f), _) => Some(f),
             (None, Some(o)) => {
@@ -536,29 +453,14 @@ impl WindowState {
                 // Lost or outdated (`None`): the next frame draws again.
                 acquired.inspect(|f| {
                     let t = Instant::now();
-                    let mut copy = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                        label: Some("frame to surface"),
-                    });
-                    copy.copy_texture_to_texture(
-                        o.texture.as_image_copy(),
-                        f.texture.as_image_copy(),
-                        wgpu::Extent3d {
-                            width: size.0,
-                            height: size.1,
-                            depth_or_array_layers: 1,
-                        },
-                    );
-                    queue.submit([copy.finish()]);
+                    copy_to_surface(&device, &queue, o, f, size);
                     t_submit += t.elapsed();
                 })
             }
             (None, None) => None,
         };
         let Some(frame) = frame else {
-            return Ok(FrameOutcome {
-                repaint: Some(Duration::ZERO),
-                screenshot: shot,
-            });
+            return Ok(FrameOutcome::again(shot));
         };
         self.window.pre_present_notify();
         self.presenter.present(frame);
@@ -570,6 +472,181 @@ impl WindowState {
             screenshot: shot,
         })
     }
+}
+
+/// What laying out one frame gives: egui's triangles, the screen they are for, when egui wants
+/// the next frame, and its texture changes.
+struct UiPass {
+    jobs: Vec<egui::ClippedPrimitive>,
+    screen: Screen,
+    repaint: Option<Duration>,
+    textures: egui::TexturesDelta,
+}
+
+impl FrameOutcome {
+    /// Nothing was presented: draw again at once.
+    fn again(screenshot: Option<Result<image::RgbaImage, crate::render::RenderError>>) -> Self {
+        FrameOutcome {
+            repaint: Some(Duration::ZERO),
+            screenshot,
+        }
+    }
+}
+
+impl WindowState {
+    /// The picture just drawn: the offscreen frame, or what egui drew into the surface.
+    fn screenshot(
+        &self,
+        offscreen: Option<&Offscreen>,
+        screen: Screen,
+    ) -> Result<image::RgbaImage, crate::render::RenderError> {
+        match offscreen {
+            Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
+            None => screenshot::capture(
+                &self.gpu,
+                &self.painter,
+                screen.size_in_pixels,
+                self.config.format,
+            ),
+        }
+    }
+
+    /// Runs the app's UI for one frame (input in, platform output out) and tessellates it.
+    fn lay_out(&mut self, app: &mut App) -> (egui::Context, UiPass) {
+        let raw = self.egui_state.take_egui_input(&self.window);
+        let ctx = self.egui_state.egui_ctx().clone();
+        let out = ctx.run_ui(raw, |ui| app.ui(ui));
+        self.egui_state
+            .handle_platform_output(&self.window, out.platform_output);
+        let jobs = ctx.tessellate(out.shapes, out.pixels_per_point);
+        let screen = Screen {
+            size_in_pixels: [self.config.width, self.config.height],
+            pixels_per_point: out.pixels_per_point,
+        };
+        let repaint = out
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay);
+        let pass = UiPass {
+            jobs,
+            screen,
+            repaint,
+            textures: out.textures_delta,
+        };
+        (ctx, pass)
+    }
+}
+
+/// Uploads the textures egui set this frame.
+fn set_textures(
+    painter: &mut GuiPainter,
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    textures: &mut egui::TexturesDelta,
+) {
+    for (id, deltas) in textures.set.drain() {
+        for d in &deltas {
+            painter.update_texture(device, queue, id, d);
+        }
+    }
+}
+
+/// Frees the textures egui let go of this frame.
+fn free_textures(painter: &mut GuiPainter, textures: &mut egui::TexturesDelta) {
+    for id in textures.free.drain() {
+        painter.free_texture(id);
+    }
+}
+
+/// Clears `view` to `colour` (the panels' colour, behind the panels that leave their
+/// background to it).
+fn clear_to(encoder: &mut wgpu::CommandEncoder, view: &wgpu::TextureView, colour: egui::Color32) {
+    let [r, g, b, _] = colour.to_array();
+    let c = |v: u8| f64::from(v) / 255.0;
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("clear"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view,
+            depth_slice: None,
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: c(r),
+                    g: c(g),
+                    b: c(b),
+                    a: 1.0,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+        })],
+        ..Default::default()
+    });
+}
+
+/// Playing, scrubbing, or a drag that began on the 3D view (orbit, pan): the view changes
+/// every frame. A press on the panels (a checkbox, a slider) does not count.
+fn view_is_moving(ctx: &egui::Context, app: &App) -> bool {
+    let view_rect = app.viewport.rect;
+    let orbiting = ctx.input(|i| {
+        i.pointer.any_down()
+            && i.pointer
+                .press_origin()
+                .is_some_and(|p| view_rect.is_some_and(|r| r.contains(p)))
+    });
+    app.transport.playing || app.timeline_drag.is_some() || orbiting
+}
+
+/// Paints egui's triangles into `view`: over what is there (`over`: the cleared panels and
+/// the 3D view), or onto black.
+fn paint_gui(
+    painter: &mut GuiPainter,
+    encoder: &mut wgpu::CommandEncoder,
+    view: &wgpu::TextureView,
+    over: bool,
+) {
+    let mut pass = encoder
+        .begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("egui"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: if over {
+                        wgpu::LoadOp::Load
+                    } else {
+                        wgpu::LoadOp::Clear(wgpu::Color::BLACK)
+                    },
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            ..Default::default()
+        })
+        .forget_lifetime();
+    painter.paint(&mut pass);
+}
+
+/// Copies the offscreen frame into the surface image `f` (one submit).
+fn copy_to_surface(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    o: &Offscreen,
+    f: &wgpu::SurfaceTexture,
+    size: (u32, u32),
+) {
+    let mut copy = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("frame to surface"),
+    });
+    copy.copy_texture_to_texture(
+        o.texture.as_image_copy(),
+        f.texture.as_image_copy(),
+        wgpu::Extent3d {
+            width: size.0,
+            height: size.1,
+            depth_or_array_layers: 1,
+        },
+    );
+    queue.submit([copy.finish()]);
 }
 
 /// Waits until the frame in flight has been presented (wgpu hands out one surface image at a
