@@ -454,7 +454,10 @@ impl TrackBuilder {
     /// O(frames since `from`).
     pub fn snapshot_since(&self, from: usize) -> Track {
         let records = self.records.get(from..).unwrap_or_default();
-        let base = records.first().map_or(0, |r| r.start as usize);
+        // An empty tail holds no values (a stream's other track grew, not this one).
+        let base = records
+            .first()
+            .map_or(self.values.len(), |r| r.start as usize);
         let mut masks: Vec<ParamMask> = Vec::new();
         let mut ids: HashMap<u32, u32> = HashMap::new();
         let records = records
@@ -641,6 +644,16 @@ mod tests {
         }
     }
 
+    /// The tail of a builder after its last frame: no frames, no values.
+    fn b_again_empty() -> Track {
+        let mut b = TrackBuilder::new(TrackKind::Face, 25.0);
+        b.push(0, mask(&[2, 3]), &[1.0, 2.0]).unwrap();
+        let t = b.snapshot_since(1);
+        assert!(t.is_empty());
+        assert_eq!(t.value_count(), 0);
+        t
+    }
+
     /// A track grown from tails (cut at record counts on and off the checkpoint grid) equals
     /// the track built whole, state by state.
     #[test]
@@ -666,6 +679,12 @@ mod tests {
         for i in 0..whole.len() {
             assert_eq!(grown.state_at(i), whole.state_at(i), "record {i}");
         }
+        // A tail of no new frame changes nothing (found by the live_fba fuzz target: it once
+        // carried every value, which the last frame then took as its own).
+        let before = grown.clone();
+        grown.append(&b_again_empty()).unwrap();
+        assert_eq!(grown, before);
+        assert_eq!(grown.value_count(), before.value_count());
         // A tail that does not follow is refused; so is one of the other kind.
         let again = {
             let mut b = TrackBuilder::new(TrackKind::Face, 25.0);
