@@ -46,3 +46,145 @@ pub use loading::Document;
 pub use render3d::Antialiasing;
 pub use settings::{FileStore, Settings, SettingsStore};
 pub use window::{ViewOptions as WindowOptions, run};
+
+#[cfg(test)]
+mod module_graph {
+    //! No module cycles inside `src/ui` (issue #16): the graph of `super::X` and `crate::ui::X`
+    //! references between the files of `src/ui`, and its strongly connected components.
+
+    use std::collections::{BTreeMap, BTreeSet};
+
+    /// The files of `src/ui` (but `mod.rs`) and the sibling modules each refers to.
+    fn graph() -> BTreeMap<String, BTreeSet<String>> {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("src/ui");
+        let mut files = BTreeMap::new();
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            let name = path.file_stem().unwrap().to_string_lossy().into_owned();
+            if path.extension().is_some_and(|e| e == "rs") && name != "mod" {
+                files.insert(name, std::fs::read_to_string(&path).unwrap());
+            }
+        }
+        let names: BTreeSet<String> = files.keys().cloned().collect();
+        files
+            .iter()
+            .map(|(name, text)| {
+                let mut refs = BTreeSet::new();
+                for line in text.lines() {
+                    let code = line.split("//").next().unwrap_or("");
+                    for prefix in ["super::", "crate::ui::"] {
+                        for (at, _) in code.match_indices(prefix) {
+                            let rest = &code[at + prefix.len()..];
+                            let end = rest
+                                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                                .unwrap_or(rest.len());
+                            let target = &rest[..end];
+                            if target != name && names.contains(target) {
+                                refs.insert(target.to_string());
+                            }
+                        }
+                    }
+                }
+                (name.clone(), refs)
+            })
+            .collect()
+    }
+
+    /// The strongly connected components of more than one file (Tarjan's algorithm).
+    fn cycles(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<Vec<String>> {
+        struct State<'a> {
+            graph: &'a BTreeMap<String, BTreeSet<String>>,
+            index: BTreeMap<&'a str, usize>,
+            low: BTreeMap<&'a str, usize>,
+            stack: Vec<&'a str>,
+            on_stack: BTreeSet<&'a str>,
+            found: Vec<Vec<String>>,
+        }
+        fn visit<'a>(s: &mut State<'a>, v: &'a str) {
+            let i = s.index.len();
+            s.index.insert(v, i);
+            s.low.insert(v, i);
+            s.stack.push(v);
+            s.on_stack.insert(v);
+            for w in &s.graph[v] {
+                let w = w.as_str();
+                if !s.index.contains_key(w) {
+                    visit(s, w);
+                    let l = s.low[v].min(s.low[w]);
+                    s.low.insert(v, l);
+                } else if s.on_stack.contains(w) {
+                    let l = s.low[v].min(s.index[w]);
+                    s.low.insert(v, l);
+                }
+            }
+            if s.low[v] == s.index[v] {
+                let mut component = Vec::new();
+                while let Some(w) = s.stack.pop() {
+                    s.on_stack.remove(w);
+                    component.push(w.to_string());
+                    if w == v {
+                        break;
+                    }
+                }
+                if component.len() > 1 {
+                    component.sort();
+                    s.found.push(component);
+                }
+            }
+        }
+        let mut s = State {
+            graph,
+            index: BTreeMap::new(),
+            low: BTreeMap::new(),
+            stack: Vec::new(),
+            on_stack: BTreeSet::new(),
+            found: Vec::new(),
+        };
+        for v in graph.keys() {
+            if !s.index.contains_key(v.as_str()) {
+                visit(&mut s, v);
+            }
+        }
+        s.found.sort();
+        s.found
+    }
+
+    /// What the test reports: each component, and the two-way references in it.
+    fn report(graph: &BTreeMap<String, BTreeSet<String>>) -> String {
+        let mut out = String::new();
+        for component in cycles(graph) {
+            out += &format!("cycle among {}:", component.join(", "));
+            for a in &component {
+                for b in &graph[a] {
+                    if a < b && graph[b].contains(a) {
+                        out += &format!(" {a} <-> {b};");
+                    }
+                }
+            }
+            out += "\n";
+        }
+        out
+    }
+
+    #[test]
+    fn finds_a_cycle() {
+        let g: BTreeMap<String, BTreeSet<String>> = [
+            ("a", vec!["b"]),
+            ("b", vec!["c"]),
+            ("c", vec!["a"]),
+            ("d", vec!["a"]),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.into(), v.into_iter().map(String::from).collect()))
+        .collect();
+        assert_eq!(cycles(&g), vec![vec!["a", "b", "c"]]);
+    }
+
+    #[test]
+    #[ignore = "issue #16: cycles remain: app <-> curves, inspector, render3d, settings, timeline, \
+                toolbar, transport_bar, viewport (with conventions); audio <-> audio_out"]
+    fn no_cycles_among_ui_files() {
+        let report = report(&graph());
+        assert!(report.is_empty(), "module cycles in src/ui:\n{report}");
+    }
+}
