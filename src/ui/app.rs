@@ -16,45 +16,17 @@ use super::lanes::{self, Lanes};
 use super::loading::{Document, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
+pub use super::session::ViewOptions;
 use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
+use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
 use crate::anim::Frame;
 use crate::character::{Character, Posed};
 use crate::convention::{Choice, Reading};
-use crate::stage::{self, Overlays};
+use crate::stage;
 
 pub use crate::stage::CameraPreset;
-
-/// What the 3D view shows besides the avatar.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ViewOptions {
-    /// Skeleton, joints, feature points, grid.
-    pub overlays: Overlays,
-    /// Joint names and feature point labels beside the overlays.
-    pub labels: bool,
-    /// Lines from each feature point's neutral-face position to where the FAPs move it.
-    pub fap_vectors: bool,
-    /// Keep the camera on the figure as it moves.
-    pub follow: bool,
-    /// When the 3D view is multisampled (the window picks the default for its adapter).
-    pub antialiasing: super::render3d::Antialiasing,
-}
-
-impl Default for ViewOptions {
-    fn default() -> Self {
-        ViewOptions {
-            overlays: Overlays {
-                grid: true,
-                ..Overlays::default()
-            },
-            labels: true,
-            fap_vectors: false,
-            follow: false,
-            antialiasing: super::render3d::Antialiasing::default(),
-        }
-    }
-}
 
 /// The inspector's settings.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -554,12 +526,12 @@ impl App {
         };
         egui::Panel::top("toolbar")
             .frame(frame)
-            .show(ui, |ui| super::toolbar::show(ui, self));
+            .show(ui, |ui| self.toolbar(ui));
         egui::Panel::bottom("timeline")
             .frame(frame)
             .resizable(false)
             .show(ui, |ui| {
-                super::transport_bar::show(ui, self);
+                super::transport_bar::show(ui, &mut self.transport, self.live.as_mut());
                 super::timeline::show(ui, self);
             });
         if self.inspector.open {
@@ -584,6 +556,35 @@ impl App {
             ctx.request_repaint_after(next.min(super::live::STATUS_EVERY));
         } else if self.loading() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// The toolbar, and what it asked for.
+    fn toolbar(&mut self, ui: &mut egui::Ui) {
+        let actions = super::toolbar::show(
+            ui,
+            Toolbar {
+                title: &self.doc.title,
+                loading: self.loading(),
+                recent: &self.recent,
+                preset: self.preset,
+                view: &mut self.view,
+                antialiasing_chosen: &mut self.antialiasing_chosen,
+                inspector_open: &mut self.inspector.open,
+                show_stats: &mut self.show_stats,
+            },
+        );
+        let aspect = self.viewport_aspect();
+        for action in actions {
+            match action {
+                ToolbarAction::Preset(preset) => self.apply_preset(preset, aspect),
+                ToolbarAction::RefreshPose => self.refresh_pose(),
+                ToolbarAction::Open(files) => self.open(files),
+                ToolbarAction::ClearRecent => {
+                    self.recent.clear();
+                    let _ = self.save_settings();
+                }
+            }
         }
     }
 

@@ -12,6 +12,7 @@
 use std::sync::Arc;
 
 use super::audio_out::AudioError;
+pub use super::audio_out::AudioSink;
 use super::lanes::{LaneKind, Lanes};
 use super::transport::{Landing, PlayMode, Transport};
 use crate::formats::wav::Pcm;
@@ -22,18 +23,6 @@ const SPEED_TOLERANCE: f64 = 0.005;
 /// Seconds of wall time a started device may take to report a position before playback goes
 /// on without sound.
 const START_TIMEOUT: f64 = 2.0;
-
-/// A sound device that plays [`Pcm`] and says how far it got.
-pub trait AudioSink: Send {
-    /// Plays `pcm` from sample frame `from` on (negative: that many frames of silence first;
-    /// silence after its end), dropping whatever was playing.
-    fn start(&mut self, pcm: Arc<Pcm>, from: i64);
-    /// Stops at once, dropping what is queued.
-    fn stop(&mut self);
-    /// The sample frame being heard now, counted like `from` of the last start (fractional),
-    /// `Ok(None)` while the device is starting or stopped, or why there is no sound.
-    fn position(&mut self) -> Result<Option<f64>, AudioError>;
-}
 
 /// Why the sound is off.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -12,7 +12,6 @@ use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
-use super::audio::AudioSink;
 use crate::formats::wav::Pcm;
 
 /// The ALSA library looked for.
@@ -24,6 +23,18 @@ pub const DEFAULT_DEVICE: &str = "default";
 /// How much sound ALSA keeps queued, in microseconds: what a seek costs before the new sound
 /// is heard is nothing (the queue is dropped), so this only guards against underruns.
 const LATENCY_US: c_uint = 100_000;
+
+/// A sound device that plays [`Pcm`] and says how far it got.
+pub trait AudioSink: Send {
+    /// Plays `pcm` from sample frame `from` on (negative: that many frames of silence first;
+    /// silence after its end), dropping whatever was playing.
+    fn start(&mut self, pcm: Arc<Pcm>, from: i64);
+    /// Stops at once, dropping what is queued.
+    fn stop(&mut self);
+    /// The sample frame being heard now, counted like `from` of the last start (fractional),
+    /// `Ok(None)` while the device is starting or stopped, or why there is no sound.
+    fn position(&mut self) -> Result<Option<f64>, AudioError>;
+}
 
 /// Why there is no sound.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]

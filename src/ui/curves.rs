@@ -6,39 +6,11 @@ use egui_plot::{Legend, Line, Plot, VLine};
 
 use super::app::App;
 use super::lanes::Lanes;
-use crate::anim::{Animation, Frame};
-use crate::standard;
+pub use super::session::Param;
+use crate::anim::Animation;
 
 /// Samples per curve at most (long animations are decimated evenly).
 const MAX_SAMPLES: u64 = 2000;
-
-/// A plottable parameter (in settings files, issue #17: `{"fap": 3}`, `{"bap": 39}`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Param {
-    /// Low-level FAP 3–68.
-    Fap(u8),
-    /// BAP 1–296.
-    Bap(u16),
-}
-
-impl Param {
-    /// `FAP 3 open_jaw`.
-    pub fn label(self) -> String {
-        match self {
-            Param::Fap(n) => format!("FAP {n} {}", standard::fap::fap(n).map_or("?", |d| d.name)),
-            Param::Bap(n) => format!("BAP {n} {}", standard::bap::bap(n).map_or("?", |d| d.name)),
-        }
-    }
-
-    /// The value in file units in `frame`.
-    pub fn value(self, frame: &Frame) -> f32 {
-        match self {
-            Param::Fap(n) => frame.fap(usize::from(n)),
-            Param::Bap(n) => frame.bap(usize::from(n)),
-        }
-    }
-}
 
 /// Sampled curves for one document, lane setting and parameter list.
 #[derive(Debug, Clone, Default)]

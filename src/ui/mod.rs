@@ -32,6 +32,7 @@ pub mod picking;
 pub mod presenter;
 pub mod render3d;
 pub mod screenshot;
+pub mod session;
 pub mod settings;
 pub mod stats;
 pub mod timeline;

@@ -26,6 +26,7 @@ use super::app::App;
 use super::gui_painter::GuiPainter;
 use super::lanes::Lanes;
 use super::picking::Pick;
+pub use super::session::Antialiasing;
 use super::viewport;
 
 /// The largest deviation (pixels) of a reduced mesh ([`crate::render::lod`]) from the full one
@@ -51,71 +52,6 @@ fn srgb_of(format: wgpu::TextureFormat) -> Option<wgpu::TextureFormat> {
             Some(wgpu::TextureFormat::Rgba8UnormSrgb)
         }
         _ => None,
-    }
-}
-
-/// When the 3D view is multisampled ([`SAMPLE_COUNT`] samples per pixel) rather than drawn
-/// with one sample. Named in settings files (issue #17) as on the command line: `always`,
-/// `still`, `off`.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    Default,
-    clap::ValueEnum,
-    serde::Serialize,
-    serde::Deserialize,
-)]
-#[serde(rename_all = "kebab-case")]
-pub enum Antialiasing {
-    /// Always multisampled.
-    #[default]
-    Always,
-    /// One sample while the view moves (playing, scrubbing, dragging the camera), multisampled
-    /// again as soon as it stands still: on a software rasteriser a 4× frame of the avatar
-    /// costs about twice a 1× one (docs/PERFORMANCE.md).
-    #[value(name = "still")]
-    #[serde(rename = "still")]
-    WhenStill,
-    /// Never multisampled.
-    Off,
-}
-
-impl Antialiasing {
-    /// The three choices, in the order the toolbar offers them.
-    pub const ALL: [Antialiasing; 3] = [
-        Antialiasing::Always,
-        Antialiasing::WhenStill,
-        Antialiasing::Off,
-    ];
-
-    /// Samples per pixel for a view that is (`moving`) or is not changing from frame to frame.
-    pub fn samples(self, moving: bool) -> u32 {
-        match self {
-            Antialiasing::Always => SAMPLE_COUNT,
-            Antialiasing::WhenStill if !moving => SAMPLE_COUNT,
-            Antialiasing::WhenStill | Antialiasing::Off => 1,
-        }
-    }
-
-    /// A short label.
-    pub fn label(self) -> &'static str {
-        match self {
-            Antialiasing::Always => "AA 4×",
-            Antialiasing::WhenStill => "AA 4× still",
-            Antialiasing::Off => "AA off",
-        }
-    }
-
-    /// The default for an adapter: multisampling whenever a GPU does it in hardware, only
-    /// while still on a CPU rasteriser (lavapipe, llvmpipe, WARP).
-    pub fn for_adapter(device_type: wgpu::DeviceType) -> Self {
-        match device_type {
-            wgpu::DeviceType::Cpu => Antialiasing::WhenStill,
-            _ => Antialiasing::Always,
-        }
     }
 }
 

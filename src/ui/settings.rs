@@ -12,9 +12,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use super::app::ViewOptions;
-use super::curves::Param;
-use super::render3d::Antialiasing;
+use super::session::{Antialiasing, Param, ViewOptions};
 use crate::stage::{CameraPreset, Overlays};
 
 /// How many opened files the recent list keeps.

@@ -1,20 +1,57 @@
 //! The toolbar above the 3D view: the document and the Recent menu (issue #17), camera presets,
 //! overlay switches, panels.
 
-use super::app::{App, CameraPreset};
-use super::render3d::Antialiasing;
+use std::path::PathBuf;
 
-/// Draws the toolbar.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
+use super::session::{Antialiasing, ViewOptions};
+use super::settings::RecentFiles;
+use crate::stage::CameraPreset;
+
+/// What the toolbar shows and switches.
+#[derive(Debug)]
+pub struct Toolbar<'a> {
+    /// The document's title.
+    pub title: &'a str,
+    /// Loads are running.
+    pub loading: bool,
+    /// The files opened last.
+    pub recent: &'a RecentFiles,
+    /// The camera preset last chosen.
+    pub preset: CameraPreset,
+    /// Overlays and camera behaviour, switched in place.
+    pub view: &'a mut ViewOptions,
+    /// Set when anti-aliasing is chosen here.
+    pub antialiasing_chosen: &'a mut bool,
+    /// The inspector is shown.
+    pub inspector_open: &'a mut bool,
+    /// The frame-time overlay is shown.
+    pub show_stats: &'a mut bool,
+}
+
+/// What the toolbar asks of the viewer, in the order it was asked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ToolbarAction {
+    /// Apply this camera preset (the one in effect: reset the camera).
+    Preset(CameraPreset),
+    /// Pose again (the FAP vectors were switched).
+    RefreshPose,
+    /// Open these files (an entry of the Recent menu).
+    Open(Vec<PathBuf>),
+    /// Empty the recent list and save the settings.
+    ClearRecent,
+}
+
+/// Draws the toolbar; returns what it was asked to do.
+pub fn show(ui: &mut egui::Ui, bar: Toolbar<'_>) -> Vec<ToolbarAction> {
+    let mut actions = Vec::new();
     ui.horizontal_wrapped(|ui| {
-        ui.strong(format!("fbaview — {}", app.doc.title));
-        recent_menu(ui, app);
-        if app.loading() {
+        ui.strong(format!("fbaview — {}", bar.title));
+        recent_menu(ui, bar.recent, &mut actions);
+        if bar.loading {
             ui.spinner();
             ui.label("loading…");
         }
         ui.separator();
-        let aspect = app.viewport_aspect();
         for (label, preset, key) in [
             ("Front", CameraPreset::Front, "1"),
             ("Upper", CameraPreset::Upper, "2"),
@@ -22,11 +59,11 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             ("Face", CameraPreset::Face, "F"),
         ] {
             if ui
-                .selectable_label(app.preset == preset, label)
+                .selectable_label(bar.preset == preset, label)
                 .on_hover_text(format!("Camera preset ({key})"))
                 .clicked()
             {
-                app.apply_preset(preset, aspect);
+                actions.push(ToolbarAction::Preset(preset));
             }
         }
         if ui
@@ -34,35 +71,35 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             .on_hover_text("Reset the camera (R)")
             .clicked()
         {
-            app.apply_preset(app.preset, aspect);
+            actions.push(ToolbarAction::Preset(bar.preset));
         }
-        ui.checkbox(&mut app.view.follow, "Follow")
+        ui.checkbox(&mut bar.view.follow, "Follow")
             .on_hover_text("Keep the camera on the figure (C)");
         ui.separator();
-        let o = &mut app.view.overlays;
+        let o = &mut bar.view.overlays;
         ui.checkbox(&mut o.skeleton, "Skeleton");
         ui.checkbox(&mut o.joints, "Joints");
         ui.checkbox(&mut o.feature_points, "Feature points");
         let vectors = ui
-            .checkbox(&mut app.view.fap_vectors, "FAP vectors")
+            .checkbox(&mut bar.view.fap_vectors, "FAP vectors")
             .on_hover_text("From each feature point's neutral position to where the FAPs move it");
         if vectors.changed() {
-            app.refresh_pose();
+            actions.push(ToolbarAction::RefreshPose);
         }
-        ui.checkbox(&mut app.view.labels, "Labels");
-        ui.checkbox(&mut app.view.overlays.grid, "Grid");
-        ui.checkbox(&mut app.view.overlays.wireframe, "Wireframe")
+        ui.checkbox(&mut bar.view.labels, "Labels");
+        ui.checkbox(&mut bar.view.overlays.grid, "Grid");
+        ui.checkbox(&mut bar.view.overlays.wireframe, "Wireframe")
             .on_hover_text("The edges of the avatar's triangles (W)");
         egui::ComboBox::from_id_salt("antialiasing")
-            .selected_text(app.view.antialiasing.label())
+            .selected_text(bar.view.antialiasing.label())
             .show_ui(ui, |ui| {
                 for a in Antialiasing::ALL {
                     if ui
-                        .selectable_value(&mut app.view.antialiasing, a, a.label())
+                        .selectable_value(&mut bar.view.antialiasing, a, a.label())
                         .clicked()
                     {
                         // Remembered from now on; the adapter's default no longer applies.
-                        app.antialiasing_chosen = true;
+                        *bar.antialiasing_chosen = true;
                     }
                 }
             })
@@ -72,22 +109,23 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
                  still (one sample while playing or dragging: faster on a CPU rasteriser), or off",
             );
         ui.separator();
-        ui.toggle_value(&mut app.inspector.open, "Inspector");
-        ui.toggle_value(&mut app.show_stats, "Stats")
+        ui.toggle_value(bar.inspector_open, "Inspector");
+        ui.toggle_value(bar.show_stats, "Stats")
             .on_hover_text("Frame times (F3)");
     });
+    actions
 }
 
 /// The Recent menu: the files opened last by file name (full paths on hover), most recent first;
 /// one that is gone is shown disabled. A click opens the entry as a dropped file would be
 /// (its same-named companions paired again).
-fn recent_menu(ui: &mut egui::Ui, app: &mut App) {
+fn recent_menu(ui: &mut egui::Ui, recent: &RecentFiles, actions: &mut Vec<ToolbarAction>) {
     ui.menu_button("Recent", |ui| {
-        if app.recent.is_empty() {
+        if recent.is_empty() {
             ui.weak("No recent files");
             return;
         }
-        let entries = app.recent.entries().to_vec();
+        let entries = recent.entries().to_vec();
         let labels: Vec<String> = entries.iter().map(|e| e.label()).collect();
         let mut open = None;
         for (entry, label) in entries.iter().zip(&labels) {
@@ -112,11 +150,10 @@ fn recent_menu(ui: &mut egui::Ui, app: &mut App) {
         }
         ui.separator();
         if ui.button("Clear recent").clicked() {
-            app.recent.clear();
-            let _ = app.save_settings();
+            actions.push(ToolbarAction::ClearRecent);
         }
         if let Some(files) = open {
-            app.open(files);
+            actions.push(ToolbarAction::Open(files));
             ui.close();
         }
     });

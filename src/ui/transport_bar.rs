@@ -2,13 +2,11 @@
 //! play range and the playhead read out in frames and seconds; for a live take the Live
 //! toggle and its status line.
 
-use super::app::App;
 use super::live::LiveFeed;
 use super::transport::{PlayMode, SPEED_PRESETS, SPEED_RANGE, Transport};
 
-/// Draws the transport row, and below it the live row while a take is shown.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    let t = &mut app.transport;
+/// Draws the transport row for `t`, and below it the live row while a take (`live`) is shown.
+pub fn show(ui: &mut egui::Ui, t: &mut Transport, live: Option<&mut LiveFeed>) {
     ui.horizontal(|ui| {
         steps(ui, t);
         ui.separator();
@@ -18,7 +16,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         ui.separator();
         readout(ui, t);
     });
-    if let Some(feed) = &mut app.live {
+    if let Some(feed) = live {
         ui.horizontal(|ui| live_row(ui, feed, t));
     }
 }

@@ -39,7 +39,7 @@ fn timeline_window(app: App) -> Harness<'static, App> {
         .with_size(vec2(1280.0, 135.0))
         .build_ui_state(
             |ui, app: &mut App| {
-                transport_bar::show(ui, app);
+                transport_bar::show(ui, &mut app.transport, app.live.as_mut());
                 timeline::show(ui, app);
             },
             app,
