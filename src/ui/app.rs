@@ -19,6 +19,7 @@ use super::picking::Pick;
 pub use super::session::ViewOptions;
 use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
+use super::timeline::{Timeline, TimelinePanel};
 use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
 use crate::anim::Frame;
@@ -95,10 +96,8 @@ pub struct App {
     pub notice: Option<String>,
     /// The texture the window renders the 3D view into, and the view's size in points.
     pub viewport: ViewportLink,
-    /// Where the timeline's time area was last laid out (tests drag on it).
-    pub timeline: Option<super::timeline::TimelineGeometry>,
-    /// What a drag on the timeline moves, while one is going on.
-    pub timeline_drag: Option<super::timeline::DragTarget>,
+    /// The timeline's layout and drag.
+    pub timeline: TimelinePanel,
     /// Sampled curves of the plotted parameters.
     pub curves: super::curves::CurveCache,
     /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
@@ -171,8 +170,7 @@ impl App {
             quit_requested: false,
             notice: None,
             viewport: ViewportLink::default(),
-            timeline: None,
-            timeline_drag: None,
+            timeline: TimelinePanel::default(),
             curves: Default::default(),
             recent: RecentFiles::default(),
             window: WindowSettings::default(),
@@ -530,10 +528,7 @@ impl App {
         egui::Panel::bottom("timeline")
             .frame(frame)
             .resizable(false)
-            .show(ui, |ui| {
-                super::transport_bar::show(ui, &mut self.transport, self.live.as_mut());
-                super::timeline::show(ui, self);
-            });
+            .show(ui, |ui| self.transport_and_timeline(ui));
         if self.inspector.open {
             let panel = egui::Panel::right("inspector")
                 .frame(frame)
@@ -556,6 +551,23 @@ impl App {
             ctx.request_repaint_after(next.min(super::live::STATUS_EVERY));
         } else if self.loading() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// The transport bar and below it the timeline (a lane changed: the frame is posed again).
+    pub fn transport_and_timeline(&mut self, ui: &mut egui::Ui) {
+        super::transport_bar::show(ui, &mut self.transport, self.live.as_mut());
+        let changed = self.timeline.show(
+            ui,
+            Timeline {
+                doc: &self.doc,
+                transport: &mut self.transport,
+                lanes: &mut self.lanes,
+                audio: &mut self.audio,
+            },
+        );
+        if changed {
+            self.refresh_pose();
         }
     }
 

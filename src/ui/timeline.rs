@@ -6,8 +6,10 @@
 
 use egui::{Align2, Color32, FontId, Rect, Sense, Stroke, StrokeKind, pos2, vec2};
 
-use super::app::App;
-use super::lanes::LaneKind;
+use super::audio::AudioPlayer;
+use super::lanes::{LaneKind, Lanes};
+use super::loading::Document;
+use super::transport::Transport;
 
 /// Width of the lane headers on the left.
 pub const HEADER_WIDTH: f32 = 230.0;
@@ -59,77 +61,107 @@ pub enum DragTarget {
     RangeOut,
 }
 
-/// Draws the lanes and the ruler, and handles scrubbing.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    let lanes: Vec<LaneKind> = LaneKind::ALL
-        .into_iter()
-        .filter(|k| match k {
-            LaneKind::Face => app.doc.animation.face.is_some(),
-            LaneKind::Body => app.doc.animation.body.is_some(),
-            LaneKind::Audio => app.doc.audio.is_some(),
-        })
-        .collect();
-    let rows = lanes.len();
-    let width = ui.available_width();
-    let height = RULER_HEIGHT + rows as f32 * LANE_HEIGHT + 4.0;
-    let (outer, _) = ui.allocate_exact_size(vec2(width, height), Sense::hover());
-    let area = Rect::from_min_max(
-        pos2(outer.left() + HEADER_WIDTH, outer.top()),
-        pos2(outer.right() - 8.0, outer.bottom()),
-    );
-    let geo = TimelineGeometry {
-        area,
-        frames: app.transport.frame_count(),
-    };
-    app.timeline = Some(geo);
+/// The timeline's own state: where it was laid out and what a drag on it moves.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TimelinePanel {
+    /// Where the time area was last laid out (tests drag on it).
+    pub geometry: Option<TimelineGeometry>,
+    /// What a drag on the time area moves, while one is going on.
+    pub drag: Option<DragTarget>,
+}
 
-    // Lane headers: real widgets in the left column.
-    for (row, kind) in lanes.iter().enumerate() {
-        let top = outer.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
-        let rect = Rect::from_min_size(
-            pos2(outer.left(), top),
-            vec2(HEADER_WIDTH - 6.0, LANE_HEIGHT),
-        );
-        let mut header = ui.new_child(
-            egui::UiBuilder::new()
-                .max_rect(rect)
-                .layout(egui::Layout::left_to_right(egui::Align::Center)),
-        );
-        lane_header(&mut header, app, *kind);
+/// What the timeline shows and changes.
+pub struct Timeline<'a> {
+    /// The animation shown.
+    pub doc: &'a Document,
+    /// Playhead, play range and playback.
+    pub transport: &'a mut Transport,
+    /// Per-track enable/solo/offset.
+    pub lanes: &'a mut Lanes,
+    /// The paired `.wav` (mute, and why there is no sound).
+    pub audio: &'a mut AudioPlayer,
+}
+
+impl TimelinePanel {
+    /// Draws the lanes and the ruler of `cx`, and handles scrubbing; returns whether a lane
+    /// changed (the frame is then posed again).
+    pub fn show(&mut self, ui: &mut egui::Ui, mut cx: Timeline<'_>) -> bool {
+        self.lay_out(ui, &mut cx)
     }
 
-    let response = ui
-        .interact(
+    fn lay_out(&mut self, ui: &mut egui::Ui, cx: &mut Timeline<'_>) -> bool {
+        let lanes: Vec<LaneKind> = LaneKind::ALL
+            .into_iter()
+            .filter(|k| match k {
+                LaneKind::Face => cx.doc.animation.face.is_some(),
+                LaneKind::Body => cx.doc.animation.body.is_some(),
+                LaneKind::Audio => cx.doc.audio.is_some(),
+            })
+            .collect();
+        let rows = lanes.len();
+        let width = ui.available_width();
+        let height = RULER_HEIGHT + rows as f32 * LANE_HEIGHT + 4.0;
+        let (outer, _) = ui.allocate_exact_size(vec2(width, height), Sense::hover());
+        let area = Rect::from_min_max(
+            pos2(outer.left() + HEADER_WIDTH, outer.top()),
+            pos2(outer.right() - 8.0, outer.bottom()),
+        );
+        let geo = TimelineGeometry {
             area,
-            ui.scope_id().with("timeline-area"),
-            Sense::click_and_drag(),
-        )
-        .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
-    response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "Timeline"));
-    handle_drag(ui, app, &response, geo);
+            frames: cx.transport.frame_count(),
+        };
+        self.geometry = Some(geo);
 
-    let painter = ui.painter_at(outer);
-    paint_ruler(&painter, ui, app, geo);
-    for (row, kind) in lanes.iter().enumerate() {
-        let top = area.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
-        let strip = Rect::from_min_max(
-            pos2(area.left(), top + 2.0),
-            pos2(area.right(), top + LANE_HEIGHT - 2.0),
-        );
-        if *kind == LaneKind::Audio {
-            paint_waveform(&painter, ui, app, strip, geo);
-        } else {
-            paint_lane(&painter, app, *kind, strip, geo);
+        // Lane headers: real widgets in the left column.
+        let mut changed = false;
+        for (row, kind) in lanes.iter().enumerate() {
+            let top = outer.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
+            let rect = Rect::from_min_size(
+                pos2(outer.left(), top),
+                vec2(HEADER_WIDTH - 6.0, LANE_HEIGHT),
+            );
+            let mut header = ui.new_child(
+                egui::UiBuilder::new()
+                    .max_rect(rect)
+                    .layout(egui::Layout::left_to_right(egui::Align::Center)),
+            );
+            changed |= lane_header(&mut header, cx, *kind);
         }
+
+        let response = ui
+            .interact(
+                area,
+                ui.scope_id().with("timeline-area"),
+                Sense::click_and_drag(),
+            )
+            .on_hover_cursor(egui::CursorIcon::ResizeHorizontal);
+        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Slider, true, "Timeline"));
+        handle_drag(ui, &mut self.drag, cx.transport, &response, geo);
+
+        let painter = ui.painter_at(outer);
+        paint_ruler(&painter, ui, cx, geo);
+        for (row, kind) in lanes.iter().enumerate() {
+            let top = area.top() + RULER_HEIGHT + row as f32 * LANE_HEIGHT;
+            let strip = Rect::from_min_max(
+                pos2(area.left(), top + 2.0),
+                pos2(area.right(), top + LANE_HEIGHT - 2.0),
+            );
+            if *kind == LaneKind::Audio {
+                paint_waveform(&painter, ui, cx, strip, geo);
+            } else {
+                paint_lane(&painter, cx, *kind, strip, geo);
+            }
+        }
+        paint_play_range(&painter, cx, geo);
+        paint_playhead(&painter, cx, geo);
+        changed
     }
-    paint_play_range(&painter, app, geo);
-    paint_playhead(&painter, app, geo);
 }
 
 /// The play range: everything outside it dimmed, its edges marked on the ruler.
-fn paint_play_range(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
+fn paint_play_range(painter: &egui::Painter, cx: &Timeline<'_>, geo: TimelineGeometry) {
     let area = geo.area;
-    let (lo, hi) = app.transport.range();
+    let (lo, hi) = cx.transport.range();
     let dim = Color32::from_black_alpha(110);
     let (x_in, x_out) = (geo.x_of(lo as f64), geo.x_of(hi as f64 + 1.0));
     if x_in > area.left() {
@@ -155,9 +187,9 @@ fn paint_play_range(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
 }
 
 /// The playhead: a line across the lanes with a marker on the ruler.
-fn paint_playhead(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
+fn paint_playhead(painter: &egui::Painter, cx: &Timeline<'_>, geo: TimelineGeometry) {
     let area = geo.area;
-    let x = geo.x_of(app.transport.position());
+    let x = geo.x_of(cx.transport.position());
     painter.line_segment(
         [pos2(x, area.top()), pos2(x, area.bottom())],
         Stroke::new(2.0, PLAYHEAD),
@@ -174,9 +206,10 @@ fn paint_playhead(painter: &egui::Painter, app: &App, geo: TimelineGeometry) {
     ));
 }
 
-fn lane_header(ui: &mut egui::Ui, app: &mut App, kind: LaneKind) {
-    let audio_state = (kind == LaneKind::Audio).then(|| audio_state(app));
-    let lane = app.lanes.get_mut(kind);
+/// A lane's header; returns whether the lane changed.
+fn lane_header(ui: &mut egui::Ui, cx: &mut Timeline<'_>, kind: LaneKind) -> bool {
+    let audio_state = (kind == LaneKind::Audio).then(|| audio_state(cx));
+    let lane = cx.lanes.get_mut(kind);
     let before = *lane;
     ui.checkbox(&mut lane.enabled, "")
         .on_hover_text("Enable this track");
@@ -187,7 +220,7 @@ fn lane_header(ui: &mut egui::Ui, app: &mut App, kind: LaneKind) {
     ui.toggle_value(&mut lane.solo, "S")
         .on_hover_text("Solo: play only the soloed tracks");
     if let Some(state) = &audio_state {
-        ui.toggle_value(&mut app.audio.muted, "M")
+        ui.toggle_value(&mut cx.audio.muted, "M")
             .on_hover_text(format!(
                 "Mute the audio (the playhead then follows the wall clock)\n{state}"
             ));
@@ -202,23 +235,21 @@ fn lane_header(ui: &mut egui::Ui, app: &mut App, kind: LaneKind) {
     } else {
         "Offset in frames (positive: later)"
     });
-    if *lane != before {
-        app.refresh_pose();
-    }
+    *lane != before
 }
 
 /// The `.wav`'s name and what the audio does now, for the audio lane's tooltips.
-fn audio_state(app: &App) -> String {
-    let name = app
+fn audio_state(cx: &Timeline<'_>) -> String {
+    let name = cx
         .doc
         .audio
         .as_ref()
         .and_then(|a| a.file_name())
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let state = match app
+    let state = match cx
         .audio
-        .silence(&app.transport, app.doc.pcm.as_ref(), &app.lanes)
+        .silence(cx.transport, cx.doc.pcm.as_ref(), cx.lanes)
     {
         None => "Playing: the audio clock drives the playhead".into(),
         Some(s) => s.describe(),
@@ -226,19 +257,25 @@ fn audio_state(app: &App) -> String {
     format!("{name}\n{state}")
 }
 
-fn handle_drag(ui: &egui::Ui, app: &mut App, r: &egui::Response, geo: TimelineGeometry) {
+fn handle_drag(
+    ui: &egui::Ui,
+    drag: &mut Option<DragTarget>,
+    transport: &mut Transport,
+    r: &egui::Response,
+    geo: TimelineGeometry,
+) {
     let Some(pos) = r.interact_pointer_pos() else {
         if !r.dragged() {
-            app.timeline_drag = None;
+            *drag = None;
         }
         return;
     };
     // The target is chosen where the press began (egui recognises a drag only a few pixels
     // later, when the pointer may have left a range edge).
     let pressed = r.is_pointer_button_down_on() || r.drag_started() || r.clicked();
-    if pressed && app.timeline_drag.is_none() {
+    if pressed && drag.is_none() {
         // On the ruler, near a range edge: move that edge; anywhere else: scrub.
-        let (lo, hi) = app.transport.range();
+        let (lo, hi) = transport.range();
         let on_ruler = pos.y < geo.area.top() + RULER_HEIGHT;
         let near = |f: f64| (geo.x_of(f) - pos.x).abs() <= 5.0;
         let target = if on_ruler && near(lo as f64) && lo != 0 {
@@ -248,22 +285,20 @@ fn handle_drag(ui: &egui::Ui, app: &mut App, r: &egui::Response, geo: TimelineGe
         } else {
             DragTarget::Playhead
         };
-        app.timeline_drag = Some(target);
+        *drag = Some(target);
     }
     let f = geo.frame_at(pos.x);
-    match app.timeline_drag {
+    match *drag {
         Some(DragTarget::Playhead) => {
-            app.transport.playing = false;
-            app.transport.seek(f);
+            transport.playing = false;
+            transport.seek(f);
         }
-        Some(DragTarget::RangeIn) => app.transport.set_range_in(f.round() as u64),
-        Some(DragTarget::RangeOut) => app
-            .transport
-            .set_range_out((f.round() as u64).saturating_sub(1)),
+        Some(DragTarget::RangeIn) => transport.set_range_in(f.round() as u64),
+        Some(DragTarget::RangeOut) => transport.set_range_out((f.round() as u64).saturating_sub(1)),
         None => {}
     }
     if r.drag_stopped() || (!r.dragged() && !r.is_pointer_button_down_on()) {
-        app.timeline_drag = None;
+        *drag = None;
     }
     ui.ctx().request_repaint();
 }
@@ -285,11 +320,11 @@ fn tick_step(px_per_frame: f32, min_px: f32) -> u64 {
     }
 }
 
-fn paint_ruler(painter: &egui::Painter, ui: &egui::Ui, app: &App, geo: TimelineGeometry) {
+fn paint_ruler(painter: &egui::Painter, ui: &egui::Ui, cx: &Timeline<'_>, geo: TimelineGeometry) {
     let area = geo.area;
     let ruler = Rect::from_min_size(area.left_top(), vec2(area.width(), RULER_HEIGHT));
     painter.rect_filled(ruler, 2.0, ui.visuals().extreme_bg_color);
-    let fps = app.transport.fps();
+    let fps = cx.transport.fps();
     let ppf = area.width() / geo.frames.max(1) as f32;
     let major = tick_step(ppf, 80.0);
     let minor = tick_step(ppf, 8.0).min(major);
@@ -315,8 +350,8 @@ fn paint_ruler(painter: &egui::Painter, ui: &egui::Ui, app: &App, geo: TimelineG
         }
         f += minor;
     }
-    let x = geo.x_of(app.transport.position());
-    let label = format!("{}", app.transport.frame());
+    let x = geo.x_of(cx.transport.position());
+    let label = format!("{}", cx.transport.frame());
     let galley = painter.layout_no_wrap(label, FontId::monospace(11.0), Color32::WHITE);
     let r = Rect::from_min_size(
         pos2(x + 7.0, ruler.top() + 10.0),
@@ -329,20 +364,20 @@ fn paint_ruler(painter: &egui::Painter, ui: &egui::Ui, app: &App, geo: TimelineG
 
 fn paint_lane(
     painter: &egui::Painter,
-    app: &App,
+    cx: &Timeline<'_>,
     kind: LaneKind,
     strip: Rect,
     geo: TimelineGeometry,
 ) {
-    let anim = &app.doc.animation;
+    let anim = &cx.doc.animation;
     let (track, markers, colour) = match kind {
-        LaneKind::Face => (anim.face.as_ref(), &app.doc.face_markers, FACE),
-        LaneKind::Body => (anim.body.as_ref(), &app.doc.body_markers, BODY),
+        LaneKind::Face => (anim.face.as_ref(), &cx.doc.face_markers, FACE),
+        LaneKind::Body => (anim.body.as_ref(), &cx.doc.body_markers, BODY),
         LaneKind::Audio => return,
     };
     let Some(track) = track else { return };
-    let audible = app.lanes.audible(kind);
-    let offset = app.lanes.get(kind).offset as f64;
+    let audible = cx.lanes.audible(kind);
+    let offset = cx.lanes.get(kind).offset as f64;
     let fps = anim.fps();
     let (start, end) = match track.number_range() {
         Some((a, b)) => {
@@ -387,7 +422,7 @@ fn paint_lane(
     }
     marks.paint(painter);
     let mut last_px = i64::MIN;
-    for &p in &app.doc.i_planes {
+    for &p in &cx.doc.i_planes {
         let x = geo.x_of(p as f64 + offset);
         if x < strip.left() || x > strip.right() || x.round() as i64 == last_px {
             continue;
@@ -413,7 +448,7 @@ fn paint_lane(
 fn paint_waveform(
     painter: &egui::Painter,
     ui: &egui::Ui,
-    app: &App,
+    cx: &Timeline<'_>,
     strip: Rect,
     geo: TimelineGeometry,
 ) {
@@ -423,10 +458,10 @@ fn paint_waveform(
         Stroke::new(1.0, Color32::from_gray(60)),
         StrokeKind::Inside,
     );
-    if let Some(Ok(w)) = &app.doc.waveform {
-        paint_envelope(painter, app, w, strip, geo);
+    if let Some(Ok(w)) = &cx.doc.waveform {
+        paint_envelope(painter, cx, w, strip, geo);
     }
-    let problem = match (&app.doc.waveform, app.audio.problem()) {
+    let problem = match (&cx.doc.waveform, cx.audio.problem()) {
         (Some(Err(e)), _) => Some(e.clone()),
         (_, Some(why)) => Some(format!("audio: {why}")),
         _ => None,
@@ -443,19 +478,19 @@ fn paint_waveform(
 /// The min/max envelope of `w`, dimmed when the sound is not heard.
 fn paint_envelope(
     painter: &egui::Painter,
-    app: &App,
+    cx: &Timeline<'_>,
     w: &crate::formats::wav::Waveform,
     strip: Rect,
     geo: TimelineGeometry,
 ) {
-    let heard = app.lanes.audible(LaneKind::Audio) && !app.audio.muted;
+    let heard = cx.lanes.audible(LaneKind::Audio) && !cx.audio.muted;
     let colour = if heard {
         AUDIO
     } else {
         AUDIO.gamma_multiply(0.3)
     };
-    let offset = app.lanes.audio.offset as f64;
-    let fps = app.transport.fps();
+    let offset = cx.lanes.audio.offset as f64;
+    let fps = cx.transport.fps();
     let n = w.peaks.len().max(1) as f64;
     let mid = strip.center().y;
     let half = strip.height() * 0.5;

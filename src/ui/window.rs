@@ -593,7 +593,7 @@ fn view_is_moving(ctx: &egui::Context, app: &App) -> bool {
                 .press_origin()
                 .is_some_and(|p| view_rect.is_some_and(|r| r.contains(p)))
     });
-    app.transport.playing || app.timeline_drag.is_some() || orbiting
+    app.transport.playing || app.timeline.drag.is_some() || orbiting
 }
 
 /// Paints egui's triangles into `view`: over what is there (`over`: the cleared panels and

@@ -16,7 +16,7 @@ use fbaview::formats::wav::Pcm;
 use fbaview::ui::audio::{AudioPlayer, AudioSink};
 use fbaview::ui::audio_out::AudioError;
 use fbaview::ui::curves::Param;
-use fbaview::ui::{App, Document, inspector, timeline, transport_bar};
+use fbaview::ui::{App, Document, inspector};
 
 /// One character for every test in this process (loading the avatar takes a while).
 fn character() -> Arc<Character> {
@@ -37,13 +37,7 @@ fn demo_app() -> App {
 fn timeline_window(app: App) -> Harness<'static, App> {
     Harness::builder()
         .with_size(vec2(1280.0, 135.0))
-        .build_ui_state(
-            |ui, app: &mut App| {
-                transport_bar::show(ui, &mut app.transport, app.live.as_mut());
-                timeline::show(ui, app);
-            },
-            app,
-        )
+        .build_ui_state(|ui, app: &mut App| app.transport_and_timeline(ui), app)
 }
 
 fn window(app: App) -> Harness<'static, App> {
@@ -115,7 +109,7 @@ fn dragging_the_playhead_changes_the_frame_and_pauses() {
     h.key_press(Key::Space);
     h.run_steps(2);
     assert!(h.state().transport.playing);
-    let geo = h.state().timeline.expect("timeline laid out");
+    let geo = h.state().timeline.geometry.expect("timeline laid out");
     let y = geo.area.top() + 40.0;
     let start = pos2(geo.x_of(10.5), y);
     let end = pos2(geo.x_of(40.5), y);
@@ -577,7 +571,7 @@ fn i_and_o_set_the_play_range_and_its_edges_drag_on_the_ruler() {
     h.run_steps(1);
     assert_eq!(h.state().transport.range(), (20, 50));
     // Drag the "in" edge on the ruler from frame 20 to frame 30.
-    let geo = h.state().timeline.expect("timeline laid out");
+    let geo = h.state().timeline.geometry.expect("timeline laid out");
     let y = geo.area.top() + 12.0;
     let from = pos2(geo.x_of(20.0), y);
     let to = pos2(geo.x_of(30.0), y);
