@@ -12,6 +12,7 @@ use glam::Vec3;
 
 use super::audio::AudioPlayer;
 use super::curves::Param;
+use super::inspector::{Inspector, InspectorPanel, Units};
 use super::lanes::{self, Lanes};
 use super::loading::{Document, Loader};
 use super::orbit::Orbit;
@@ -26,22 +27,9 @@ use crate::anim::Frame;
 use crate::character::{Character, Posed};
 use crate::convention::{Choice, Reading};
 use crate::stage;
+use crate::standard;
 
 pub use crate::stage::CameraPreset;
-
-/// The inspector's settings.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct InspectorState {
-    /// The side panel is shown.
-    pub open: bool,
-    /// List every parameter set so far, not only those the frame in effect sets.
-    pub show_all_set: bool,
-    /// Parameters drawn in the curve plot.
-    pub plotted: Vec<Param>,
-    /// The panel's width (margins included) as last laid out, or remembered (issue #17) and
-    /// given to the panel as its width when it is first laid out.
-    pub width: Option<f32>,
-}
 
 /// The posed character at the playhead.
 pub struct Scene {
@@ -75,8 +63,8 @@ pub struct App {
     pub preset: CameraPreset,
     /// Overlays and camera behaviour.
     pub view: ViewOptions,
-    /// Inspector settings.
-    pub inspector: InspectorState,
+    /// The inspector's layout, plotted parameters and their curves.
+    pub inspector: InspectorPanel,
     /// The producer conventions the user chose per track over the detected ones (kept across
     /// documents; [`App::set_conventions`]).
     pub conventions: Choice,
@@ -98,8 +86,6 @@ pub struct App {
     pub viewport: ViewportLink,
     /// The timeline's layout and drag.
     pub timeline: TimelinePanel,
-    /// Sampled curves of the plotted parameters.
-    pub curves: super::curves::CurveCache,
     /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
     pub recent: RecentFiles,
     /// The window's size and position as the window last reported them, or as remembered (the
@@ -157,9 +143,9 @@ impl App {
             orbit: Orbit::default(),
             preset: CameraPreset::Upper,
             view: ViewOptions::default(),
-            inspector: InspectorState {
+            inspector: InspectorPanel {
                 open: true,
-                ..InspectorState::default()
+                ..InspectorPanel::default()
             },
             conventions: Choice::default(),
             selection: None,
@@ -171,7 +157,6 @@ impl App {
             notice: None,
             viewport: ViewportLink::default(),
             timeline: TimelinePanel::default(),
-            curves: Default::default(),
             recent: RecentFiles::default(),
             window: WindowSettings::default(),
             antialiasing_chosen: false,
@@ -534,7 +519,7 @@ impl App {
                 .frame(frame)
                 .default_size(self.inspector.width.unwrap_or(400.0).max(260.0))
                 .min_size(260.0)
-                .show(ui, |ui| super::inspector::show(ui, self));
+                .show(ui, |ui| self.inspector_ui(ui));
             self.inspector.width = Some(panel.response.rect.width());
         }
         egui::CentralPanel::no_frame().show(ui, |ui| super::viewport::show(ui, self));
@@ -568,6 +553,97 @@ impl App {
         );
         if changed {
             self.refresh_pose();
+        }
+    }
+
+    /// The inspector: a choice of conventions re-reads the animation, clearing the selection
+    /// clears it.
+    pub fn inspector_ui(&mut self, ui: &mut egui::Ui) {
+        let selection = self.selection.as_ref().map(|p| self.selection_params(p));
+        let outcome = self.inspector.show(
+            ui,
+            Inspector {
+                doc: &self.doc,
+                doc_key: self.doc_key(),
+                frame: &self.frame,
+                conventions: self.conventions,
+                character: self.scene.as_ref().map(|s| &*s.character),
+                selection,
+                lanes: &self.lanes,
+                transport: &mut self.transport,
+            },
+        );
+        if outcome.clear_selection {
+            self.selection = None;
+        }
+        self.set_conventions(outcome.conventions);
+    }
+
+    /// What physical values need from the character and the conventions in effect.
+    pub fn units(&self) -> Units {
+        super::inspector::units(&self.reading(), self.scene.as_ref().map(|s| &*s.character))
+    }
+
+    /// Selects `pick` (or clears the selection) and plots the curves of its parameters that
+    /// the animation sets; a selection whose parameters the animation never sets leaves the
+    /// plot as it was.
+    pub fn select(&mut self, pick: Option<Pick>) {
+        if let Some(p) = &pick {
+            let (faps, baps, _) = self.selection_params(p);
+            let anim = &self.doc.animation;
+            let face = anim.face.as_ref().map(|t| t.ever_set());
+            let body = anim.body.as_ref().map(|t| t.ever_set());
+            let set: Vec<Param> = faps
+                .iter()
+                .filter(|&&n| face.is_some_and(|m| m.get(usize::from(n) - 1)))
+                .map(|&n| Param::Fap(n))
+                .chain(
+                    baps.iter()
+                        .filter(|&&n| body.is_some_and(|m| m.get(usize::from(n) - 1)))
+                        .map(|&n| Param::Bap(n)),
+                )
+                .collect();
+            if !set.is_empty() {
+                self.inspector.plotted = set;
+            }
+        }
+        self.selection = pick;
+    }
+
+    /// The FAPs and BAPs of a picked joint or feature point, and its title.
+    pub fn selection_params(&self, pick: &Pick) -> (Vec<u8>, Vec<u16>, String) {
+        match pick {
+            Pick::FeaturePoint(label) => {
+                let faps = standard::fap::FAPS
+                    .iter()
+                    .filter(|d| {
+                        d.feature_point == Some(label.as_str())
+                            || d.feature_point_2 == Some(label.as_str())
+                    })
+                    .map(|d| d.number)
+                    .collect();
+                let desc =
+                    standard::feature_points::feature_point(label).map_or("", |d| d.description);
+                (faps, Vec::new(), format!("feature point {label} {desc}"))
+            }
+            Pick::Joint(k) => {
+                let joint = self
+                    .scene
+                    .as_ref()
+                    .and_then(|s| s.character.avatar.joints.get(*k));
+                let hanim = joint.and_then(|j| j.hanim);
+                let baps = standard::bap::BAPS
+                    .iter()
+                    .filter(|d| hanim.is_some() && d.joint == hanim)
+                    .map(|d| d.number)
+                    .collect();
+                let name = joint.map_or("?".to_string(), |j| j.name.clone());
+                let title = match hanim {
+                    Some(h) if h != name => format!("joint {name} ({h})"),
+                    _ => format!("joint {name}"),
+                };
+                (Vec::new(), baps, title)
+            }
         }
     }
 

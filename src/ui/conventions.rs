@@ -5,7 +5,6 @@
 
 use egui::RichText;
 
-use super::app::App;
 use crate::convention::{Choice, ConventionId, FileDetection};
 
 /// Which track a row is about.
@@ -70,13 +69,15 @@ pub fn tracks(files: &[FileDetection], choice: Choice) -> Vec<TrackConvention> {
     out
 }
 
-/// Draws the section; a new choice re-reads the animation through [`App::set_conventions`].
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    let rows = tracks(&app.doc.conventions, app.conventions);
+/// Draws the section for the document's `files` and the conventions chosen; returns the choice
+/// made (the viewer re-reads the animation with a new one through
+/// [`super::app::App::set_conventions`]).
+pub fn show(ui: &mut egui::Ui, files: &[FileDetection], chosen: Choice) -> Choice {
+    let rows = tracks(files, chosen);
     if rows.is_empty() {
-        return;
+        return chosen;
     }
-    let mut choice = app.conventions;
+    let mut choice = chosen;
     egui::CollapsingHeader::new(RichText::new("Conventions").strong())
         .id_salt("conventions")
         .default_open(true)
@@ -126,8 +127,8 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
                 }
             }
         });
-    app.set_conventions(choice);
     ui.separator();
+    choice
 }
 
 #[cfg(test)]

@@ -4,9 +4,9 @@
 use egui::Color32;
 use egui_plot::{Legend, Line, Plot, VLine};
 
-use super::app::App;
 use super::lanes::Lanes;
 pub use super::session::Param;
+use super::transport::Transport;
 use crate::anim::Animation;
 
 /// Samples per curve at most (long animations are decimated evenly).
@@ -77,21 +77,30 @@ const COLOURS: [Color32; 6] = [
     Color32::from_rgb(150, 150, 250),
 ];
 
-/// Draws the plot of the chosen parameters.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    if app.inspector.plotted.is_empty() {
+/// What the curve plot shows and changes.
+#[derive(Debug)]
+pub struct Curves<'a> {
+    /// The parameters plotted (cleared by "Clear plot").
+    pub plotted: &'a mut Vec<Param>,
+    /// What the cache is keyed by ([`super::app::App::doc_key`]).
+    pub doc_key: (usize, u64),
+    /// The animation sampled.
+    pub anim: &'a Animation,
+    /// The lanes it is sampled through.
+    pub lanes: &'a Lanes,
+    /// The playhead (a click in the plot moves it).
+    pub transport: &'a mut Transport,
+}
+
+/// Draws the plot of the chosen parameters, sampled into `cache`.
+pub fn show(ui: &mut egui::Ui, cache: &mut CurveCache, cx: Curves<'_>) {
+    if cx.plotted.is_empty() {
         ui.weak("Tick the box beside a parameter to plot its curve.");
         return;
     }
-    let doc_id = app.doc_key();
-    app.curves.update(
-        doc_id,
-        &app.doc.animation,
-        &app.lanes,
-        &app.inspector.plotted,
-    );
-    let playhead = app.transport.position();
-    let last = app.transport.frame_count().saturating_sub(1) as f64;
+    cache.update(cx.doc_key, cx.anim, cx.lanes, cx.plotted);
+    let playhead = cx.transport.position();
+    let last = cx.transport.frame_count().saturating_sub(1) as f64;
     let response = Plot::new("curves")
         .height(180.0)
         .legend(Legend::default())
@@ -103,13 +112,7 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
         .allow_scroll(false)
         .allow_boxed_zoom(false)
         .show(ui, |plot| {
-            for (k, (p, s)) in app
-                .inspector
-                .plotted
-                .iter()
-                .zip(&app.curves.series)
-                .enumerate()
-            {
+            for (k, (p, s)) in cx.plotted.iter().zip(&cache.series).enumerate() {
                 plot.line(
                     Line::new(p.label(), s.clone())
                         .color(COLOURS[k % COLOURS.len()])
@@ -126,11 +129,11 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
     if response.response.clicked()
         && let Some(p) = response.inner
     {
-        app.transport.playing = false;
-        app.transport.seek(p.x);
+        cx.transport.playing = false;
+        cx.transport.seek(p.x);
     }
     if ui.small_button("Clear plot").clicked() {
-        app.inspector.plotted.clear();
+        cx.plotted.clear();
     }
 }
 

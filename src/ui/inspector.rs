@@ -5,14 +5,80 @@
 
 use egui::RichText;
 
-use super::app::App;
-use super::curves::{self, Param};
-use super::picking::Pick;
+use super::curves::{self, CurveCache, Curves, Param};
+use super::lanes::Lanes;
+use super::loading::Document;
+use super::transport::Transport;
 use crate::anim::Frame;
+use crate::character::Character;
+use crate::convention::{Choice, Reading};
 use crate::standard::{self, bap::BapKind, fap::Fapu};
 
 /// Degrees per angle unit (1e-5 rad) of FAPs 23-26 and 48-50 (`docs/BODY-AND-FACE.md` §4.3).
 const DEG_PER_AU: f64 = 1e-5 * 180.0 / std::f64::consts::PI;
+
+/// The inspector's own state.
+#[derive(Debug, Clone, Default)]
+pub struct InspectorPanel {
+    /// The side panel is shown.
+    pub open: bool,
+    /// List every parameter set so far, not only those the frame in effect sets.
+    pub show_all_set: bool,
+    /// Parameters drawn in the curve plot.
+    pub plotted: Vec<Param>,
+    /// The panel's width (margins included) as last laid out, or remembered (issue #17) and
+    /// given to the panel as its width when it is first laid out.
+    pub width: Option<f32>,
+    /// Sampled curves of the plotted parameters.
+    pub curves: CurveCache,
+}
+
+/// What the inspector shows.
+#[derive(Debug)]
+pub struct Inspector<'a> {
+    /// The animation shown (its conventions, its tracks for the curves).
+    pub doc: &'a Document,
+    /// What the curve cache is keyed by ([`super::app::App::doc_key`]).
+    pub doc_key: (usize, u64),
+    /// The frame in effect at the playhead.
+    pub frame: &'a Frame,
+    /// The conventions chosen per track.
+    pub conventions: Choice,
+    /// The character (its scale and face for physical units).
+    pub character: Option<&'a Character>,
+    /// The FAPs and BAPs of what is selected, and its title
+    /// ([`super::app::App::selection_params`]).
+    pub selection: Option<(Vec<u8>, Vec<u16>, String)>,
+    /// The lanes the curves are sampled through.
+    pub lanes: &'a Lanes,
+    /// The playhead (a click in the curve plot moves it).
+    pub transport: &'a mut Transport,
+}
+
+/// What the inspector asks of the viewer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct InspectorOutcome {
+    /// The conventions chosen in the conventions section.
+    pub conventions: Choice,
+    /// The selection was cleared.
+    pub clear_selection: bool,
+}
+
+/// What physical values need from the `character` and the conventions of `reading`.
+pub fn units(reading: &Reading, character: Option<&Character>) -> Units {
+    let body = reading.pose_options();
+    let mut units = Units {
+        fap_scale: reading.fap_reading().scale,
+        bap_degrees: body.angle_unit.radians_per_unit().to_degrees(),
+        bap_mm: f64::from(body.translation.metres_per_unit) * 1000.0,
+        ..Units::MPEG4
+    };
+    if let Some(c) = character {
+        units.mm_per_unit = 1000.0 / c.avatar.units_per_metre;
+        units.fapu = c.face.as_ref().ok().map(|f| f.fapu());
+    }
+    units
+}
 
 /// One parameter row.
 #[derive(Debug, Clone, PartialEq)]
@@ -154,75 +220,86 @@ pub fn expression_text(frame: &Frame) -> Option<String> {
     ))
 }
 
-/// Draws the inspector.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    ui.heading("Inspector");
-    super::conventions::show(ui, app);
-    let frame = &app.frame;
-    ui.label(format!(
-        "frame {}   face record {}   body record {}",
-        app.transport.frame(),
-        frame.face_frame.map_or("—".into(), |n| n.to_string()),
-        frame.body_frame.map_or("—".into(), |n| n.to_string()),
-    ));
-    ui.checkbox(
-        &mut app.inspector.show_all_set,
-        "Every parameter set so far",
-    )
-    .on_hover_text("Off: only those the frame in effect sets (its mask)");
-    egui::Grid::new("highlevel").num_columns(2).show(ui, |ui| {
-        ui.label("Viseme");
-        ui.label(viseme_text(frame).unwrap_or_else(|| "—".into()));
-        ui.end_row();
-        ui.label("Expression");
-        ui.label(expression_text(frame).unwrap_or_else(|| "—".into()));
-        ui.end_row();
-    });
-    let units = app.units();
-    let all = app.inspector.show_all_set;
-    let (faps, baps, title) = match &app.selection {
-        None => (
-            fap_rows(frame, units, all, None),
-            bap_rows(frame, units, all, None),
-            None,
-        ),
-        Some(pick) => {
-            let (f, b, t) = app.selection_params(pick);
-            (
+impl InspectorPanel {
+    /// Draws the inspector of `cx`; returns what it asks of the viewer.
+    pub fn show(&mut self, ui: &mut egui::Ui, cx: Inspector<'_>) -> InspectorOutcome {
+        ui.heading("Inspector");
+        let conventions = super::conventions::show(ui, &cx.doc.conventions, cx.conventions);
+        let mut clear_selection = false;
+        let frame = cx.frame;
+        ui.label(format!(
+            "frame {}   face record {}   body record {}",
+            cx.transport.frame(),
+            frame.face_frame.map_or("—".into(), |n| n.to_string()),
+            frame.body_frame.map_or("—".into(), |n| n.to_string()),
+        ));
+        ui.checkbox(&mut self.show_all_set, "Every parameter set so far")
+            .on_hover_text("Off: only those the frame in effect sets (its mask)");
+        egui::Grid::new("highlevel").num_columns(2).show(ui, |ui| {
+            ui.label("Viseme");
+            ui.label(viseme_text(frame).unwrap_or_else(|| "—".into()));
+            ui.end_row();
+            ui.label("Expression");
+            ui.label(expression_text(frame).unwrap_or_else(|| "—".into()));
+            ui.end_row();
+        });
+        let units = units(&Reading::of(&cx.doc.conventions, conventions), cx.character);
+        let all = self.show_all_set;
+        let (faps, baps, title) = match cx.selection {
+            None => (
+                fap_rows(frame, units, all, None),
+                bap_rows(frame, units, all, None),
+                None,
+            ),
+            Some((f, b, t)) => (
                 fap_rows(frame, units, true, Some(&f)),
                 bap_rows(frame, units, true, Some(&b)),
                 Some(t),
-            )
+            ),
+        };
+        if let Some(t) = title {
+            ui.horizontal(|ui| {
+                ui.label(RichText::new(format!("Selected: {t}")).strong());
+                if ui
+                    .small_button("x")
+                    .on_hover_text("Clear the selection")
+                    .clicked()
+                {
+                    clear_selection = true;
+                }
+            });
         }
-    };
-    if let Some(t) = title {
-        ui.horizontal(|ui| {
-            ui.label(RichText::new(format!("Selected: {t}")).strong());
-            if ui
-                .small_button("x")
-                .on_hover_text("Clear the selection")
-                .clicked()
-            {
-                app.selection = None;
-            }
-        });
+        ui.separator();
+        let list_height = if self.plotted.is_empty() {
+            (ui.available_height() - 40.0).max(120.0)
+        } else {
+            (ui.available_height() - 230.0).max(120.0)
+        };
+        let plotted = &mut self.plotted;
+        egui::ScrollArea::vertical()
+            .max_height(list_height)
+            .auto_shrink([false, false])
+            .show(ui, |ui| {
+                rows_ui(ui, "FAPs", &faps, plotted);
+                rows_ui(ui, "BAPs", &baps, plotted);
+            });
+        ui.separator();
+        curves::show(
+            ui,
+            &mut self.curves,
+            Curves {
+                plotted: &mut self.plotted,
+                doc_key: cx.doc_key,
+                anim: &cx.doc.animation,
+                lanes: cx.lanes,
+                transport: cx.transport,
+            },
+        );
+        InspectorOutcome {
+            conventions,
+            clear_selection,
+        }
     }
-    ui.separator();
-    let list_height = if app.inspector.plotted.is_empty() {
-        (ui.available_height() - 40.0).max(120.0)
-    } else {
-        (ui.available_height() - 230.0).max(120.0)
-    };
-    let plotted = &mut app.inspector.plotted;
-    egui::ScrollArea::vertical()
-        .max_height(list_height)
-        .auto_shrink([false, false])
-        .show(ui, |ui| {
-            rows_ui(ui, "FAPs", &faps, plotted);
-            rows_ui(ui, "BAPs", &baps, plotted);
-        });
-    ui.separator();
-    curves::show(ui, app);
 }
 
 /// Names longer than this many characters are shortened in the rows.
@@ -277,88 +354,6 @@ fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param
                 ui.end_row();
             }
         });
-}
-
-impl App {
-    /// What physical values need from the character and the conventions in effect.
-    pub fn units(&self) -> Units {
-        let reading = self.reading();
-        let body = reading.pose_options();
-        let mut units = Units {
-            fap_scale: reading.fap_reading().scale,
-            bap_degrees: body.angle_unit.radians_per_unit().to_degrees(),
-            bap_mm: f64::from(body.translation.metres_per_unit) * 1000.0,
-            ..Units::MPEG4
-        };
-        if let Some(s) = &self.scene {
-            units.mm_per_unit = 1000.0 / s.character.avatar.units_per_metre;
-            units.fapu = s.character.face.as_ref().ok().map(|f| f.fapu());
-        }
-        units
-    }
-
-    /// Selects `pick` (or clears the selection) and plots the curves of its parameters that
-    /// the animation sets; a selection whose parameters the animation never sets leaves the
-    /// plot as it was.
-    pub fn select(&mut self, pick: Option<Pick>) {
-        if let Some(p) = &pick {
-            let (faps, baps, _) = self.selection_params(p);
-            let anim = &self.doc.animation;
-            let face = anim.face.as_ref().map(|t| t.ever_set());
-            let body = anim.body.as_ref().map(|t| t.ever_set());
-            let set: Vec<Param> = faps
-                .iter()
-                .filter(|&&n| face.is_some_and(|m| m.get(usize::from(n) - 1)))
-                .map(|&n| Param::Fap(n))
-                .chain(
-                    baps.iter()
-                        .filter(|&&n| body.is_some_and(|m| m.get(usize::from(n) - 1)))
-                        .map(|&n| Param::Bap(n)),
-                )
-                .collect();
-            if !set.is_empty() {
-                self.inspector.plotted = set;
-            }
-        }
-        self.selection = pick;
-    }
-
-    /// The FAPs and BAPs of a picked joint or feature point, and its title.
-    pub fn selection_params(&self, pick: &Pick) -> (Vec<u8>, Vec<u16>, String) {
-        match pick {
-            Pick::FeaturePoint(label) => {
-                let faps = standard::fap::FAPS
-                    .iter()
-                    .filter(|d| {
-                        d.feature_point == Some(label.as_str())
-                            || d.feature_point_2 == Some(label.as_str())
-                    })
-                    .map(|d| d.number)
-                    .collect();
-                let desc =
-                    standard::feature_points::feature_point(label).map_or("", |d| d.description);
-                (faps, Vec::new(), format!("feature point {label} {desc}"))
-            }
-            Pick::Joint(k) => {
-                let joint = self
-                    .scene
-                    .as_ref()
-                    .and_then(|s| s.character.avatar.joints.get(*k));
-                let hanim = joint.and_then(|j| j.hanim);
-                let baps = standard::bap::BAPS
-                    .iter()
-                    .filter(|d| hanim.is_some() && d.joint == hanim)
-                    .map(|d| d.number)
-                    .collect();
-                let name = joint.map_or("?".to_string(), |j| j.name.clone());
-                let title = match hanim {
-                    Some(h) if h != name => format!("joint {name} ({h})"),
-                    _ => format!("joint {name}"),
-                };
-                (Vec::new(), baps, title)
-            }
-        }
-    }
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@ use fbaview::formats::wav::Pcm;
 use fbaview::ui::audio::{AudioPlayer, AudioSink};
 use fbaview::ui::audio_out::AudioError;
 use fbaview::ui::curves::Param;
-use fbaview::ui::{App, Document, inspector};
+use fbaview::ui::{App, Document};
 
 /// One character for every test in this process (loading the avatar takes a while).
 fn character() -> Arc<Character> {
@@ -204,7 +204,7 @@ fn inspector_snapshot() {
     app.inspector.plotted = vec![Param::Fap(3), Param::Bap(39)];
     let mut h = Harness::builder()
         .with_size(vec2(400.0, 700.0))
-        .build_ui_state(|ui, app: &mut App| inspector::show(ui, app), app);
+        .build_ui_state(|ui, app: &mut App| app.inspector_ui(ui), app);
     h.run_steps(2);
     h.snapshot("inspector");
 }
