@@ -17,31 +17,20 @@ use super::lanes::{self, Lanes};
 use super::loading::{Document, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
-pub use super::session::ViewOptions;
+pub use super::session::{Scene, ViewOptions, ViewportLink};
 use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
 use super::timeline::{Timeline, TimelinePanel};
 use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
+use super::viewport::{ViewportInput, ViewportPaint};
 use crate::anim::Frame;
-use crate::character::{Character, Posed};
+use crate::character::Character;
 use crate::convention::{Choice, Reading};
 use crate::stage;
 use crate::standard;
 
 pub use crate::stage::CameraPreset;
-
-/// The posed character at the playhead.
-pub struct Scene {
-    /// The avatar and its rigs.
-    pub character: Arc<Character>,
-    /// The pose of the frame at the playhead.
-    pub posed: Posed,
-    /// The same body with a neutral face (for FAP displacement vectors).
-    pub neutral_face: Posed,
-    /// What the whole-figure presets frame.
-    pub bounds: (Vec3, Vec3),
-}
 
 /// The viewer.
 pub struct App {
@@ -103,20 +92,6 @@ pub struct App {
     loader: Loader,
     posed_for: Option<(u64, Lanes, (usize, u64))>,
     framed_for: Option<(usize, f32)>,
-}
-
-/// What the drawing and the window's 3D renderer share about the 3D view.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ViewportLink {
-    /// The texture showing the 3D view (set by the window; `None` in tests).
-    pub texture: Option<egui::TextureId>,
-    /// The view's rectangle in points, as last laid out.
-    pub rect: Option<egui::Rect>,
-    /// Pixels per point of the last layout.
-    pub pixels_per_point: f32,
-    /// The window copies the 3D view into the frame under the panels (egui draws nothing
-    /// there but labels).
-    pub drawn_behind: bool,
 }
 
 impl App {
@@ -522,7 +497,7 @@ impl App {
                 .show(ui, |ui| self.inspector_ui(ui));
             self.inspector.width = Some(panel.response.rect.width());
         }
-        egui::CentralPanel::no_frame().show(ui, |ui| super::viewport::show(ui, self));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui));
 
         if self.transport.playing {
             ctx.request_repaint();
@@ -645,6 +620,59 @@ impl App {
                 (Vec::new(), baps, title)
             }
         }
+    }
+
+    /// The 3D view: framed once per document and view shape, the camera moved by the pointer, a
+    /// click selects what is under it; then its image, labels, overlay and messages.
+    fn viewport_ui(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        self.frame_view_once(rect.width() / rect.height().max(1.0));
+        let picked = super::viewport::input(
+            ui,
+            rect,
+            ViewportInput {
+                link: &mut self.viewport,
+                orbit: &mut self.orbit,
+                scene: self.scene.as_ref(),
+                overlays: self.view.overlays,
+                stats: &mut self.stats,
+            },
+        );
+        if let Some(pick) = picked {
+            self.select(pick);
+        }
+        let selection = self
+            .selection
+            .as_ref()
+            .map(|p| (p, self.selection_params(p).2));
+        super::viewport::paint(
+            ui,
+            rect,
+            ViewportPaint {
+                link: &self.viewport,
+                scene: self.scene.as_ref(),
+                orbit: &self.orbit,
+                view: &self.view,
+                selection,
+                show_stats: self.show_stats,
+                stats: &self.stats,
+                live: self.live.as_ref(),
+                error: &mut self.error,
+                notice: &mut self.notice,
+            },
+        );
+    }
+
+    /// What is under `at` (points from the 3D view's corner) in a view of `size` points
+    /// ([`super::viewport::pick_at`]).
+    pub fn pick_at(&self, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
+        super::viewport::pick_at(
+            self.scene.as_ref(),
+            &self.orbit,
+            self.view.overlays,
+            at,
+            size,
+        )
     }
 
     /// The toolbar, and what it asked for.

@@ -182,8 +182,6 @@ mod module_graph {
     }
 
     #[test]
-    #[ignore = "issue #16: cycles remain: app <-> curves, inspector, render3d, settings, timeline, \
-                toolbar, transport_bar, viewport (with conventions); audio <-> audio_out"]
     fn no_cycles_among_ui_files() {
         let report = report(&graph());
         assert!(report.is_empty(), "module cycles in src/ui:\n{report}");

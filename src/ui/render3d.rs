@@ -263,7 +263,13 @@ impl ViewportRenderer {
             self.lines.extend_from_slice(&self.stage.lines);
             self.points.extend_from_slice(&self.stage.points);
         }
-        viewport::overlay_extras(app, &mut self.lines, &mut self.points);
+        viewport::overlay_extras(
+            app.scene.as_ref(),
+            app.view.fap_vectors,
+            app.selection.as_ref(),
+            &mut self.lines,
+            &mut self.points,
+        );
         let posed = app.scene.is_some();
         let (scene, meshes, targets) = if samples > 1 {
             (&mut self.fine, &self.fine_meshes, &a.fine)

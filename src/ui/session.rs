@@ -2,7 +2,12 @@
 //! its anti-aliasing, the parameters a curve can plot. This file imports no panel, so the panels
 //! and [`super::app`] import it without a module cycle.
 
+use std::sync::Arc;
+
+use glam::Vec3;
+
 use crate::anim::Frame;
+use crate::character::{Character, Posed};
 use crate::render::SAMPLE_COUNT;
 use crate::stage::Overlays;
 use crate::standard;
@@ -128,4 +133,30 @@ impl Param {
             Param::Bap(n) => frame.bap(usize::from(n)),
         }
     }
+}
+
+/// The posed character at the playhead.
+pub struct Scene {
+    /// The avatar and its rigs.
+    pub character: Arc<Character>,
+    /// The pose of the frame at the playhead.
+    pub posed: Posed,
+    /// The same body with a neutral face (for FAP displacement vectors).
+    pub neutral_face: Posed,
+    /// What the whole-figure presets frame.
+    pub bounds: (Vec3, Vec3),
+}
+
+/// What the drawing and the window's 3D renderer share about the 3D view.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ViewportLink {
+    /// The texture showing the 3D view (set by the window; `None` in tests).
+    pub texture: Option<egui::TextureId>,
+    /// The view's rectangle in points, as last laid out.
+    pub rect: Option<egui::Rect>,
+    /// Pixels per point of the last layout.
+    pub pixels_per_point: f32,
+    /// The window copies the 3D view into the frame under the panels (egui draws nothing
+    /// there but labels).
+    pub drawn_behind: bool,
 }

@@ -5,9 +5,13 @@
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, pos2, vec2};
 use glam::{Mat4, Vec2, Vec3};
 
-use super::app::App;
+use super::live::LiveFeed;
+use super::orbit::Orbit;
 use super::picking::{self, Pick, Picker, Sphere, pixel_ray};
+use super::session::{Scene, ViewOptions, ViewportLink};
+use super::stats::FrameStats;
 use crate::render::{LineSegment, Point};
+use crate::stage::Overlays;
 
 /// Background of the view when no image is there (tests, before the first render): the
 /// renderer's default background in sRGB.
@@ -15,38 +19,78 @@ const EMPTY: Color32 = Color32::from_rgb(64, 66, 70);
 const SELECTED: [f32; 4] = [0.1, 1.0, 0.3, 1.0];
 const FAP_VECTOR: [f32; 4] = [1.0, 0.9, 0.1, 1.0];
 
-/// Draws the view and handles its input.
-pub fn show(ui: &mut egui::Ui, app: &mut App) {
-    let rect = ui.available_rect_before_wrap();
+/// What the pointer acts on in the 3D view.
+pub struct ViewportInput<'a> {
+    /// Where the view was laid out (set here).
+    pub link: &'a mut ViewportLink,
+    /// The camera the pointer moves.
+    pub orbit: &'a mut Orbit,
+    /// What a click picks in.
+    pub scene: Option<&'a Scene>,
+    /// Feature points are pickable while shown.
+    pub overlays: Overlays,
+    /// Where the time of the last pick goes.
+    pub stats: &'a mut FrameStats,
+}
+
+/// What the 3D view draws over its image.
+pub struct ViewportPaint<'a> {
+    /// The image and the view's layout.
+    pub link: &'a ViewportLink,
+    /// The posed character (labels).
+    pub scene: Option<&'a Scene>,
+    /// The camera.
+    pub orbit: &'a Orbit,
+    /// Which labels are shown.
+    pub view: &'a ViewOptions,
+    /// What is selected and its title.
+    pub selection: Option<(&'a Pick, String)>,
+    /// Show the frame-time overlay.
+    pub show_stats: bool,
+    /// Frame-time statistics.
+    pub stats: &'a FrameStats,
+    /// A live take being shown (its latency in the overlay).
+    pub live: Option<&'a LiveFeed>,
+    /// The last load error (dismissed here).
+    pub error: &'a mut Option<String>,
+    /// Where the last screenshot went, or why it failed (dismissed here).
+    pub notice: &'a mut Option<String>,
+}
+
+/// Lays out the view in `rect` and handles its input: drags and the wheel move the camera, a
+/// click picks. Returns what a click picked (`Some(None)`: nothing under it).
+pub fn input(ui: &mut egui::Ui, rect: Rect, cx: ViewportInput<'_>) -> Option<Option<Pick>> {
     let response = ui.allocate_rect(rect, Sense::click_and_drag());
-    app.viewport.rect = Some(rect);
-    app.viewport.pixels_per_point = ui.ctx().pixels_per_point();
-    let aspect = rect.width() / rect.height().max(1.0);
-    app.frame_view_once(aspect);
-    camera_input(ui, app, &response, rect);
+    cx.link.rect = Some(rect);
+    cx.link.pixels_per_point = ui.ctx().pixels_per_point();
+    camera_input(ui, cx.orbit, &response, rect);
     if response.clicked()
         && let Some(p) = response.interact_pointer_pos()
     {
         let start = std::time::Instant::now();
-        let pick = pick_at(app, p - rect.min, rect.size());
-        app.stats.last_pick = Some(start.elapsed());
-        app.select(pick);
+        let pick = pick_at(cx.scene, cx.orbit, cx.overlays, p - rect.min, rect.size());
+        cx.stats.last_pick = Some(start.elapsed());
+        return Some(pick);
     }
+    None
+}
 
+/// Draws the view in `rect`: its image, labels, the frame-time overlay and messages.
+pub fn paint(ui: &mut egui::Ui, rect: Rect, cx: ViewportPaint<'_>) {
     let painter = ui.painter_at(rect);
-    match app.viewport.texture {
+    match cx.link.texture {
         Some(tex) => {
             let uv = Rect::from_min_max(pos2(0.0, 0.0), pos2(1.0, 1.0));
             painter.image(tex, rect, uv, Color32::WHITE);
         }
-        None if app.viewport.drawn_behind => {}
+        None if cx.link.drawn_behind => {}
         None => {
             painter.rect_filled(rect, 0.0, EMPTY);
         }
     }
-    labels(&painter, app, rect);
-    if app.show_stats {
-        stats_overlay(&painter, app, rect);
+    labels(&painter, &cx, rect);
+    if cx.show_stats {
+        stats_overlay(&painter, &cx, rect);
     }
     if ui.ctx().input(|i| !i.raw.hovered_files.is_empty()) {
         painter.rect_filled(rect, 0.0, Color32::from_black_alpha(140));
@@ -58,32 +102,32 @@ pub fn show(ui: &mut egui::Ui, app: &mut App) {
             Color32::WHITE,
         );
     }
-    messages(ui, app, rect);
+    messages(ui, cx.error, cx.notice, rect);
 }
 
-fn camera_input(ui: &egui::Ui, app: &mut App, r: &egui::Response, rect: Rect) {
+fn camera_input(ui: &egui::Ui, orbit: &mut Orbit, r: &egui::Response, rect: Rect) {
     let shift = ui.input(|i| i.modifiers.shift);
     let d = r.drag_delta();
     if r.dragged_by(egui::PointerButton::Primary) && !shift {
-        app.orbit.rotate(d.x, d.y);
+        orbit.rotate(d.x, d.y);
     } else if r.dragged_by(egui::PointerButton::Secondary)
         || r.dragged_by(egui::PointerButton::Middle)
         || (r.dragged_by(egui::PointerButton::Primary) && shift)
     {
-        app.orbit.pan(d.x, d.y, rect.height());
+        orbit.pan(d.x, d.y, rect.height());
     }
     if r.hovered() {
         let (scroll, zoom) = ui.input(|i| (i.smooth_scroll_delta.y, i.zoom_delta()));
         let factor = (scroll / 300.0).exp() * zoom;
         if factor != 1.0 {
-            app.orbit.zoom(factor);
+            orbit.zoom(factor);
         }
     }
 }
 
 /// The view-projection matrix of the current camera for a view of `size`.
-fn view_proj(app: &App, size: egui::Vec2) -> Mat4 {
-    app.orbit.camera().view_proj(size.x / size.y.max(1.0))
+fn view_proj(orbit: &Orbit, size: egui::Vec2) -> Mat4 {
+    orbit.camera().view_proj(size.x / size.y.max(1.0))
 }
 
 /// Where world point `p` lands in `rect` (points), `None` behind the eye.
@@ -100,8 +144,8 @@ fn to_screen(vp: Mat4, p: Vec3, rect: Rect) -> Option<Pos2> {
 }
 
 /// The pickable spheres of the current pose: bound joints always, feature points when shown.
-pub fn pick_spheres(app: &App) -> Vec<Sphere> {
-    let Some(s) = &app.scene else {
+pub fn pick_spheres(scene: Option<&Scene>, overlays: Overlays) -> Vec<Sphere> {
+    let Some(s) = scene else {
         return Vec::new();
     };
     let c = &s.character;
@@ -121,7 +165,7 @@ pub fn pick_spheres(app: &App) -> Vec<Sphere> {
             })
         })
         .collect();
-    if app.view.overlays.feature_points {
+    if overlays.feature_points {
         out.extend(
             c.feature_point_positions(&s.posed)
                 .into_iter()
@@ -139,22 +183,28 @@ pub fn pick_spheres(app: &App) -> Vec<Sphere> {
 /// feature point sphere the ray passes through, else the joint that moves the skinned surface
 /// under the pointer most (the largest skin weight of the triangle's corner nearest the hit,
 /// or its nearest ancestor bound to an H-Anim joint).
-pub fn pick_at(app: &App, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
-    let picker = Picker::new(pick_spheres(app));
+pub fn pick_at(
+    scene: Option<&Scene>,
+    orbit: &Orbit,
+    overlays: Overlays,
+    at: egui::Vec2,
+    size: egui::Vec2,
+) -> Option<Pick> {
+    let picker = Picker::new(pick_spheres(scene, overlays));
     let (o, d) = pixel_ray(
         Vec2::new(at.x, at.y),
         Vec2::new(size.x, size.y),
-        view_proj(app, size),
+        view_proj(orbit, size),
     );
     if let Some((s, _)) = picker.pick(o, d) {
         return Some(s.pick.clone());
     }
-    surface_joint(app, o, d).map(Pick::Joint)
+    surface_joint(scene, o, d).map(Pick::Joint)
 }
 
 /// The joint that moves the surface where the ray `o + t·d` first meets the posed avatar.
-fn surface_joint(app: &App, o: Vec3, d: Vec3) -> Option<usize> {
-    let s = app.scene.as_ref()?;
+fn surface_joint(scene: Option<&Scene>, o: Vec3, d: Vec3) -> Option<usize> {
+    let s = scene?;
     let avatar = &s.character.avatar;
     let mut skinned = Vec::new();
     let mut best: Option<(f32, usize, u32)> = None;
@@ -187,10 +237,16 @@ fn surface_joint(app: &App, o: Vec3, d: Vec3) -> Option<usize> {
 }
 
 /// Extra overlays the 3D renderer draws: the selection and the FAP displacement vectors.
-pub fn overlay_extras(app: &App, lines: &mut Vec<LineSegment>, points: &mut Vec<Point>) {
-    let Some(s) = &app.scene else { return };
+pub fn overlay_extras(
+    scene: Option<&Scene>,
+    fap_vectors: bool,
+    selection: Option<&Pick>,
+    lines: &mut Vec<LineSegment>,
+    points: &mut Vec<Point>,
+) {
+    let Some(s) = scene else { return };
     let c = &s.character;
-    if app.view.fap_vectors {
+    if fap_vectors {
         let neutral: std::collections::HashMap<String, Vec3> = c
             .feature_point_positions(&s.neutral_face)
             .into_iter()
@@ -210,7 +266,7 @@ pub fn overlay_extras(app: &App, lines: &mut Vec<LineSegment>, points: &mut Vec<
             }
         }
     }
-    match &app.selection {
+    match selection {
         Some(Pick::Joint(k)) => {
             if let Some(&p) = s.posed.pose.positions.get(*k) {
                 points.push(Point {
@@ -259,13 +315,13 @@ impl Placed {
     }
 }
 
-fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
-    let Some(s) = &app.scene else { return };
-    let vp = view_proj(app, rect.size());
+fn labels(painter: &egui::Painter, cx: &ViewportPaint<'_>, rect: Rect) {
+    let Some(s) = cx.scene else { return };
+    let vp = view_proj(cx.orbit, rect.size());
     let font = FontId::proportional(11.0);
-    let o = app.view.overlays;
+    let o = cx.view.overlays;
     let mut placed = Placed(Vec::new());
-    if app.view.labels && (o.skeleton || o.joints) {
+    if cx.view.labels && (o.skeleton || o.joints) {
         for (k, j) in s.character.avatar.joints.iter().enumerate() {
             let (Some(h), Some(&p)) = (j.hanim, s.posed.pose.positions.get(k)) else {
                 continue;
@@ -282,7 +338,7 @@ fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
             }
         }
     }
-    if app.view.labels && o.feature_points {
+    if cx.view.labels && o.feature_points {
         for (l, p) in s.character.feature_point_positions(&s.posed) {
             if let Some(at) = to_screen(vp, p, rect) {
                 placed.text(
@@ -296,7 +352,7 @@ fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
             }
         }
     }
-    if let Some(sel) = &app.selection {
+    if let Some((sel, title)) = &cx.selection {
         let p = match sel {
             Pick::Joint(k) => s.posed.pose.positions.get(*k).copied(),
             Pick::FeaturePoint(l) => s
@@ -308,7 +364,6 @@ fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
         };
         if let Some(at) = p.and_then(|p| to_screen(vp, p, rect)) {
             painter.circle_stroke(at, 9.0, Stroke::new(2.0, Color32::from_rgb(30, 255, 80)));
-            let (_, _, title) = app.selection_params(sel);
             painter.text(
                 at + vec2(12.0, -12.0),
                 Align2::LEFT_BOTTOM,
@@ -320,17 +375,17 @@ fn labels(painter: &egui::Painter, app: &App, rect: Rect) {
     }
 }
 
-fn stats_overlay(painter: &egui::Painter, app: &App, rect: Rect) {
-    let i = app.stats.interval();
-    let w = app.stats.work();
+fn stats_overlay(painter: &egui::Painter, cx: &ViewportPaint<'_>, rect: Rect) {
+    let i = cx.stats.interval();
+    let w = cx.stats.work();
     let mut text = format!(
         "frame interval {:5.2} ms mean, {:5.2} p95, {:5.2} max ({} frames)\nUI work       {:5.2} ms mean, {:5.2} p95, {:5.2} max",
         i.mean, i.p95, i.max, i.count, w.mean, w.p95, w.max
     );
-    if let Some(p) = app.stats.last_pick {
+    if let Some(p) = cx.stats.last_pick {
         text.push_str(&format!("\nlast pick {:.3} ms", p.as_secs_f64() * 1e3));
     }
-    if let Some(feed) = &app.live {
+    if let Some(feed) = cx.live {
         // Issue #15: from a frame's arrival to the drawn frame that shows it.
         let l = feed.latency();
         text.push_str(&format!(
@@ -343,8 +398,8 @@ fn stats_overlay(painter: &egui::Painter, app: &App, rect: Rect) {
             feed.late_for_buffer()
         ));
     }
-    if let Some(r) = app.viewport.rect {
-        let ppp = app.viewport.pixels_per_point;
+    if let Some(r) = cx.link.rect {
+        let ppp = cx.link.pixels_per_point;
         text.push_str(&format!(
             "\n3D view {}×{} px",
             (r.width() * ppp).round(),
@@ -361,7 +416,12 @@ fn stats_overlay(painter: &egui::Painter, app: &App, rect: Rect) {
     painter.galley(at + vec2(6.0, 4.0), galley, Color32::WHITE);
 }
 
-fn messages(ui: &mut egui::Ui, app: &mut App, rect: Rect) {
+fn messages(
+    ui: &mut egui::Ui,
+    error: &mut Option<String>,
+    notice: &mut Option<String>,
+    rect: Rect,
+) {
     let area = Rect::from_min_max(
         pos2(rect.left() + 8.0, rect.bottom() - 120.0),
         pos2(rect.right() - 8.0, rect.bottom() - 8.0),
@@ -371,7 +431,7 @@ fn messages(ui: &mut egui::Ui, app: &mut App, rect: Rect) {
             .max_rect(area)
             .layout(egui::Layout::bottom_up(egui::Align::LEFT)),
     );
-    if let Some(e) = app.error.clone() {
+    if let Some(e) = error.clone() {
         egui::Frame::new()
             .fill(Color32::from_rgb(120, 30, 30))
             .inner_margin(8.0)
@@ -382,12 +442,12 @@ fn messages(ui: &mut egui::Ui, app: &mut App, rect: Rect) {
                         egui::RichText::new(format!("Could not open: {e}")).color(Color32::WHITE),
                     );
                     if ui.button("Dismiss").clicked() {
-                        app.error = None;
+                        *error = None;
                     }
                 });
             });
     }
-    if let Some(n) = app.notice.clone() {
+    if let Some(n) = notice.clone() {
         egui::Frame::new()
             .fill(Color32::from_rgb(30, 70, 40))
             .inner_margin(6.0)
@@ -396,7 +456,7 @@ fn messages(ui: &mut egui::Ui, app: &mut App, rect: Rect) {
                 ui.horizontal(|ui| {
                     ui.label(egui::RichText::new(n).color(Color32::WHITE));
                     if ui.small_button("x").clicked() {
-                        app.notice = None;
+                        *notice = None;
                     }
                 });
             });

@@ -231,7 +231,7 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     assert!(rect.contains(target.1));
     // The pick itself, timed on the real avatar.
     let start = std::time::Instant::now();
-    let pick = fbaview::ui::viewport::pick_at(h.state(), target.1 - rect.min, rect.size());
+    let pick = h.state().pick_at(target.1 - rect.min, rect.size());
     let took = start.elapsed();
     // Timed for the record only (no timing asserts in tests: the machine's load varies); the
     // budget is measured in docs/PERFORMANCE.md.
@@ -283,7 +283,7 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
         );
         let mid = (s.posed.pose.positions[a] + s.posed.pose.positions[b]) * 0.5;
         let start = std::time::Instant::now();
-        let pick = fbaview::ui::viewport::pick_at(app, screen(mid), rect.size());
+        let pick = app.pick_at(screen(mid), rect.size());
         eprintln!("surface pick {upper}: {:?}", start.elapsed());
         assert_eq!(
             pick,
@@ -294,10 +294,7 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
     // Beside the figure: nothing.
     let beside = screen(s.posed.pose.positions[avatar.joint_for("r_hip").unwrap()])
         + egui::vec2(-0.3 * rect.width(), 0.0);
-    assert_eq!(
-        fbaview::ui::viewport::pick_at(app, beside, rect.size()),
-        None
-    );
+    assert_eq!(app.pick_at(beside, rect.size()), None);
 }
 
 #[test]
