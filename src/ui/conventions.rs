@@ -29,6 +29,7 @@ pub struct TrackConvention {
 
 impl TrackConvention {
     /// The convention the track plays with.
+    #[cfg(test)]
     pub fn in_effect(&self) -> ConventionId {
         self.chosen.unwrap_or(self.file.detection.convention)
     }

@@ -3,50 +3,62 @@
 //!
 //! State and drawing are apart: [`App`] holds everything the viewer knows (document, transport,
 //! lanes, camera, overlays, inspector, selection, messages) and lays out the panels from it, so
-//! tests run it headless through egui_kittest; [`window`] is the only part that needs a display
+//! tests run it headless through egui_kittest; `window` is the only part that needs a display
 //! (the winit event loop, the surface, the 3D render into a texture, screenshots).
 //!
-//! Files: [`app`] (the model and the layout), [`transport`] (playhead and playback),
-//! [`transport_bar`], [`timeline`], [`lanes`] (enable/solo/offset per track), [`inspector`],
-//! [`conventions`] (the producer convention per track, chosen live), [`live`] (a live take
+//! Files: `app` (the model and the layout), `transport` (playhead and playback),
+//! `transport_bar`, `timeline`, `lanes` (enable/solo/offset per track), `inspector`,
+//! `conventions` (the producer convention per track, chosen live), [`live`] (a live take
 //! shown as it grows),
-//! [`curves`], [`viewport`] (the 3D view's egui side), [`orbit`] (the camera), [`picking`],
-//! [`loading`] (files off the UI thread), [`gui_painter`] (egui's triangles on wgpu), [`presenter`] (frames presented off the UI thread), [`toolbar`], [`stats`] (F3), [`render3d`] (the 3D view
-//! into a texture), [`screenshot`] (F12) (a paired `.wav` is read by `formats::wav`),
-//! [`settings`] (what the viewer remembers between runs, issue #17),
-//! [`audio`] (playback in sync: the audio clock drives the playhead), [`audio_out`] (ALSA,
-//! loaded at run time), [`window`].
+//! `curves`, `viewport` (the 3D view's egui side), `orbit` (the camera), `picking`,
+//! `loading` (files off the UI thread), `gui_painter` (egui's triangles on wgpu), `presenter` (frames presented off the UI thread), `toolbar`, `stats` (F3), `render3d` (the 3D view
+//! into a texture), `screenshot` (F12) (a paired `.wav` is read by `formats::wav`),
+//! `settings` (what the viewer remembers between runs, issue #17),
+//! `audio` (playback in sync: the audio clock drives the playhead), `audio_out` (ALSA,
+//! loaded at run time), `window`.
 
-pub mod app;
-pub mod audio;
-pub mod audio_out;
-pub mod conventions;
-pub mod curves;
-pub mod gui_painter;
-pub mod inspector;
-pub mod lanes;
+mod app;
+mod audio;
+mod audio_out;
+mod conventions;
+mod curves;
+mod gui_painter;
+mod inspector;
+mod lanes;
 pub mod live;
-pub mod loading;
-pub mod orbit;
-pub mod picking;
-pub mod presenter;
-pub mod render3d;
-pub mod screenshot;
-pub mod session;
-pub mod settings;
-pub mod stats;
-pub mod timeline;
-pub mod toolbar;
-pub mod transport;
-pub mod transport_bar;
-pub mod viewport;
-pub mod window;
+mod loading;
+mod orbit;
+mod picking;
+mod presenter;
+mod render3d;
+mod screenshot;
+mod session;
+mod settings;
+mod stats;
+mod timeline;
+mod toolbar;
+mod transport;
+mod transport_bar;
+mod viewport;
+mod window;
 
-pub use app::App;
-pub use loading::Document;
+// What `main` runs (`fbaview view`, `fbaview listen`: [`run`], [`WindowOptions`],
+// [`Antialiasing`], [`live`]).
 pub use render3d::Antialiasing;
-pub use settings::{FileStore, Settings, SettingsStore};
 pub use window::{ViewOptions as WindowOptions, run};
+
+// What the tests and benches drive: the viewer headless, its settings, its sound device, the
+// GUI painter and the 3D view's readback.
+pub use app::{App, CameraPreset};
+pub use audio::{AudioPlayer, AudioSink};
+pub use audio_out::AudioError;
+pub use curves::Param;
+pub use gui_painter::{GuiPainter, Screen};
+pub use loading::Document;
+pub use picking::Pick;
+pub use render3d::MAX_REDUCTION_PX;
+pub use screenshot::read_texture;
+pub use settings::{FileStore, Settings, SettingsStore};
 
 #[cfg(test)]
 mod module_graph {

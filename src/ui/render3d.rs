@@ -158,11 +158,6 @@ impl ViewportRenderer {
         })
     }
 
-    /// How the view reaches the screen.
-    pub fn placement(&self) -> Placement {
-        self.placement
-    }
-
     /// The view's rectangle in pixels of a `frame_size` frame, as last laid out (clamped).
     fn pixel_rect(app: &App, frame_size: (u32, u32), max: u32) -> Option<(u32, u32, u32, u32)> {
         let rect = app.viewport.rect?;

@@ -7,7 +7,7 @@ use egui::{Color32, Pos2, Rect, Stroke, vec2};
 use fbaview::render::Gpu;
 use fbaview::render::readback::Readback;
 use fbaview::render::targets::texture_2d;
-use fbaview::ui::gui_painter::{GuiPainter, Screen};
+use fbaview::ui::{GuiPainter, Screen};
 use image::RgbaImage;
 
 const W: u32 = 320;

@@ -8,7 +8,7 @@ use fbaview::body::PoseOptions;
 use fbaview::character::Character;
 use fbaview::render::{Camera, FrameInput, Gpu, OffscreenRenderer};
 use fbaview::stage::{self, CameraPreset, Overlays, StageFrame};
-use fbaview::ui::render3d::MAX_REDUCTION_PX;
+use fbaview::ui::MAX_REDUCTION_PX;
 
 /// The viewer's 3D view at 1280×720 with the inspector open.
 const W: u32 = 880;

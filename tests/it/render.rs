@@ -1099,7 +1099,7 @@ fn a_frame_over_a_copied_backdrop_matches_one_drawn_whole() {
         .expect("frame over the backdrop");
     gpu().queue().submit([encoder.finish()]);
     let read = |t: &wgpu::Texture| {
-        fbaview::ui::screenshot::read_texture(gpu(), t, OFFSCREEN_FORMAT).expect("read back")
+        fbaview::ui::read_texture(gpu(), t, OFFSCREEN_FORMAT).expect("read back")
     };
     let (a, b, g) = (read(&whole), read(&over), read(&backdrop));
     save_for_inspection("backdrop_whole", &a);

@@ -13,10 +13,10 @@ use egui_kittest::kittest::{NodeT, Queryable};
 
 use fbaview::character::Character;
 use fbaview::formats::wav::Pcm;
-use fbaview::ui::audio::{AudioPlayer, AudioSink};
-use fbaview::ui::audio_out::AudioError;
-use fbaview::ui::curves::Param;
+use fbaview::ui::AudioError;
+use fbaview::ui::Param;
 use fbaview::ui::{App, Document};
+use fbaview::ui::{AudioPlayer, AudioSink};
 
 /// One character for every test in this process (loading the avatar takes a while).
 fn character() -> Arc<Character> {
@@ -236,7 +236,7 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     // Timed for the record only (no timing asserts in tests: the machine's load varies); the
     // budget is measured in docs/PERFORMANCE.md.
     eprintln!("pick on the avatar: {took:?}");
-    assert_eq!(pick, Some(fbaview::ui::picking::Pick::Joint(target.0)));
+    assert_eq!(pick, Some(fbaview::ui::Pick::Joint(target.0)));
     // Through the UI: a click (press and release without moving).
     h.hover_at(target.1);
     h.run_steps(1);
@@ -246,15 +246,12 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     h.run_steps(2);
     assert_eq!(
         h.state().selection,
-        Some(fbaview::ui::picking::Pick::Joint(target.0))
+        Some(fbaview::ui::Pick::Joint(target.0))
     );
     assert!(h.query_by_label_contains("Selected: joint").is_some());
     assert!(h.query_by_label("r_elbow_flexion").is_some());
     // Its curves are plotted: the demo sets r_elbow_flexion (BAP 39) and no other r_elbow BAP.
-    assert_eq!(
-        h.state().inspector.plotted,
-        [fbaview::ui::curves::Param::Bap(39)]
-    );
+    assert_eq!(h.state().inspector.plotted, [fbaview::ui::Param::Bap(39)]);
 }
 
 #[test]
@@ -287,7 +284,7 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
         eprintln!("surface pick {upper}: {:?}", start.elapsed());
         assert_eq!(
             pick,
-            Some(fbaview::ui::picking::Pick::Joint(a)),
+            Some(fbaview::ui::Pick::Joint(a)),
             "halfway from {upper} to {lower}"
         );
     }
@@ -321,7 +318,7 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     let mut h = window(demo_app());
     h.run_steps(1);
     // The viewer starts on the upper-body framing (hips up, from the front).
-    assert_eq!(h.state().preset, fbaview::ui::app::CameraPreset::Upper);
+    assert_eq!(h.state().preset, fbaview::ui::CameraPreset::Upper);
     let upper = h.state().orbit;
     assert!(upper.yaw.abs() < 1e-3, "{upper:?}");
     let front = upper;
@@ -678,8 +675,8 @@ fn copy_demo_as(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
 fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     use egui::accesskit::Role;
     use fbaview::stage::CameraPreset;
-    use fbaview::ui::settings::{FileStore, Settings};
     use fbaview::ui::{Antialiasing, SettingsStore};
+    use fbaview::ui::{FileStore, Settings};
 
     let dir = tempfile::tempdir().unwrap();
     let settings = dir.path().join("config").join("settings.json");
@@ -824,7 +821,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
 /// and the next save keeps the unreadable file as `settings.json.corrupt`.
 #[test]
 fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
-    use fbaview::ui::settings::{FileStore, Settings};
+    use fbaview::ui::{FileStore, Settings};
 
     for (text, at, message) in [
         ("{\"camera\": ", "1:11", "EOF while parsing a value"),
