@@ -18,7 +18,7 @@ use super::loading::{Document, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
 pub use super::session::{Scene, ViewOptions, ViewportLink};
-use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
+use super::settings::{RecentFiles, Settings, SettingsError, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
 use super::timeline::{Timeline, TimelinePanel};
 use super::toolbar::{Toolbar, ToolbarAction};
@@ -339,7 +339,7 @@ impl App {
     /// Saves the settings to the store given to [`App::use_settings`] (none: nothing to do). The
     /// window calls this when it closes; [`App::install`] when the recent list changed. A failure
     /// is returned and printed as one line on stderr (the first one of a session only).
-    pub fn save_settings(&mut self) -> Result<(), String> {
+    pub fn save_settings(&mut self) -> Result<(), SettingsError> {
         let settings = self.settings();
         let Some(store) = &mut self.settings_store else {
             return Ok(());

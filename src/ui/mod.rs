@@ -58,7 +58,7 @@ pub use loading::Document;
 pub use picking::Pick;
 pub use render3d::MAX_REDUCTION_PX;
 pub use screenshot::read_texture;
-pub use settings::{FileStore, Settings, SettingsStore};
+pub use settings::{FileStore, Settings, SettingsError, SettingsStore};
 
 #[cfg(test)]
 mod module_graph {

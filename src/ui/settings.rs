@@ -295,14 +295,45 @@ impl RecentFiles {
     }
 }
 
+/// Why settings could not be read or kept: one line naming where.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum SettingsError {
+    /// The file could not be read or written.
+    #[error("{}: {reason}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the system said.
+        reason: String,
+    },
+    /// What the file holds is not settings.
+    #[error("{}:{at}", path.display())]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// `LINE:COLUMN: message` ([`Settings::from_json`]).
+        at: String,
+    },
+    /// The unreadable file could not be kept aside before the save.
+    #[error("{}: cannot keep the unreadable file as {}: {reason}", path.display(), kept.display())]
+    KeepCorrupt {
+        /// The file.
+        path: PathBuf,
+        /// Where it was to be kept.
+        kept: PathBuf,
+        /// What the system said.
+        reason: String,
+    },
+}
+
 /// Where settings are kept: a file ([`FileStore`]), or in a web build the browser's storage.
 pub trait SettingsStore {
     /// The kept settings: `Ok(None)` when none are kept yet; `Err` (one line naming where and,
     /// for a syntax error, the line and column) when what is kept cannot be read.
-    fn load(&mut self) -> Result<Option<Settings>, String>;
+    fn load(&mut self) -> Result<Option<Settings>, SettingsError>;
 
     /// Keeps `settings` in place of what was kept (`Err`: one line saying why not).
-    fn save(&mut self, settings: &Settings) -> Result<(), String>;
+    fn save(&mut self, settings: &Settings) -> Result<(), SettingsError>;
 }
 
 /// The directory of `settings.json`: `$FBAVIEW_CONFIG_DIR`, else `$XDG_CONFIG_HOME/fbaview`
@@ -368,11 +399,16 @@ impl FileStore {
 }
 
 impl SettingsStore for FileStore {
-    fn load(&mut self) -> Result<Option<Settings>, String> {
+    fn load(&mut self) -> Result<Option<Settings>, SettingsError> {
         let bytes = match std::fs::read(&self.path) {
             Ok(b) => b,
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
-            Err(e) => return Err(format!("{}: {e}", self.path.display())),
+            Err(e) => {
+                return Err(SettingsError::Io {
+                    path: self.path.clone(),
+                    reason: e.to_string(),
+                });
+            }
         };
         match Settings::from_json(&bytes) {
             Ok(s) => {
@@ -381,17 +417,23 @@ impl SettingsStore for FileStore {
             }
             Err(e) => {
                 self.corrupt = true;
-                Err(format!("{}:{e}", self.path.display()))
+                Err(SettingsError::Parse {
+                    path: self.path.clone(),
+                    at: e,
+                })
             }
         }
     }
 
-    fn save(&mut self, settings: &Settings) -> Result<(), String> {
+    fn save(&mut self, settings: &Settings) -> Result<(), SettingsError> {
         let text = settings.to_json();
         if self.kept.as_deref() == Some(text.as_str()) && self.path.is_file() {
             return Ok(());
         }
-        let here = |e: std::io::Error| format!("{}: {e}", self.path.display());
+        let here = |e: std::io::Error| SettingsError::Io {
+            path: self.path.clone(),
+            reason: e.to_string(),
+        };
         let dir = match self.path.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
@@ -402,11 +444,11 @@ impl SettingsStore for FileStore {
                 Ok(()) => {}
                 Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
                 Err(e) => {
-                    return Err(format!(
-                        "{}: cannot keep the unreadable file as {}: {e}",
-                        self.path.display(),
-                        self.corrupt_path().display()
-                    ));
+                    return Err(SettingsError::KeepCorrupt {
+                        path: self.path.clone(),
+                        kept: self.corrupt_path(),
+                        reason: e.to_string(),
+                    });
                 }
             }
             self.corrupt = false;
@@ -575,7 +617,7 @@ mod tests {
         // Corrupt: the error names file:line:column, and the next save keeps the old text aside.
         std::fs::write(&path, "{\"camera\": ").unwrap();
         let mut store = FileStore::new(&path);
-        let e = store.load().unwrap_err();
+        let e = store.load().unwrap_err().to_string();
         assert_eq!(
             e,
             format!("{}:1:11: EOF while parsing a value", path.display())
@@ -599,7 +641,7 @@ mod tests {
         let blocker = dir.path().join("not-a-dir");
         std::fs::write(&blocker, "x").unwrap();
         let mut store = FileStore::new(blocker.join(FILE_NAME));
-        let e = store.save(&Settings::default()).unwrap_err();
+        let e = store.save(&Settings::default()).unwrap_err().to_string();
         assert!(
             e.starts_with(&blocker.join(FILE_NAME).display().to_string()),
             "{e}"
