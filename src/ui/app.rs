@@ -14,7 +14,7 @@ use super::audio::AudioPlayer;
 use super::curves::Param;
 use super::inspector::{Inspector, InspectorPanel, Units};
 use super::lanes::{self, Lanes};
-use super::loading::{Document, Loader};
+use super::loading::{Document, LoadError, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
 pub use super::session::{Scene, ViewOptions, ViewportLink};
@@ -175,11 +175,11 @@ impl App {
         self.take_results(results);
     }
 
-    fn take_results(&mut self, results: Vec<Result<Arc<Document>, String>>) {
+    fn take_results(&mut self, results: Vec<Result<Arc<Document>, LoadError>>) {
         for r in results {
             match r {
                 Ok(doc) => self.install(doc),
-                Err(e) => self.error = Some(e),
+                Err(e) => self.error = Some(e.to_string()),
             }
         }
     }

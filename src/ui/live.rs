@@ -477,7 +477,7 @@ fn document(
         warnings: l.warnings,
         stream: None,
     };
-    Document::from_loaded(std::slice::from_ref(&file), url.to_string())
+    Document::from_loaded(std::slice::from_ref(&file), url.to_string()).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

@@ -13,6 +13,34 @@ use crate::load::{self, LoadedFile};
 /// Extensions looked for beside a named file with the same base name.
 const COMPANIONS: [&str; 5] = ["fap", "bap", "fba", "wav", "epf"];
 
+/// Why files could not be shown (one line, naming the file where there is one).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LoadError {
+    /// A file could not be read or decoded: the reader's message.
+    #[error("{0}")]
+    Read(String),
+    /// The files hold no animation.
+    #[error("no animation in the files (expected a .fap, .bap or .fba)")]
+    NoAnimation,
+    /// A live take's new frames do not fit its animation: why.
+    #[error("{0}")]
+    Append(String),
+    /// The sound could not be decoded.
+    #[error("{}: {reason}", path.display())]
+    Sound {
+        /// The `.wav`.
+        path: PathBuf,
+        /// The decoder's message.
+        reason: String,
+    },
+    /// The loading thread failed.
+    #[error("internal error while loading")]
+    Internal,
+    /// No loading thread could be started: why.
+    #[error("could not start loading: {0}")]
+    Start(String),
+}
+
 /// A loaded animation and what the timeline shows about it.
 #[derive(Debug, Clone, Default)]
 pub struct Document {
@@ -51,10 +79,10 @@ pub struct Document {
 
 impl Document {
     /// Builds the document of loaded files; `None` paths (the demo) still get markers.
-    pub fn from_loaded(files: &[LoadedFile], title: String) -> Result<Document, String> {
-        let animation = load::combine(files).map_err(|e| e.to_string())?;
+    pub fn from_loaded(files: &[LoadedFile], title: String) -> Result<Document, LoadError> {
+        let animation = load::combine(files).map_err(|e| LoadError::Read(e.to_string()))?;
         if animation.face.is_none() && animation.body.is_none() {
-            return Err("no animation in the files (expected a .fap, .bap or .fba)".into());
+            return Err(LoadError::NoAnimation);
         }
         let fps = animation.fps();
         let grid = |number: u32, track_fps: f64| -> u64 {
@@ -114,14 +142,16 @@ impl Document {
 
     /// Appends the frames of `tail` (a live take's new frames, issue #15) and the mask-change
     /// markers they bring. O(frames of `tail`).
-    pub fn grow(&mut self, tail: &Animation) -> Result<(), String> {
+    pub fn grow(&mut self, tail: &Animation) -> Result<(), LoadError> {
         let fps = self.animation.fps();
         let before = self.animation.records();
         let last_masks = [&self.animation.face, &self.animation.body].map(|t| {
             t.as_ref()
                 .and_then(|t| t.len().checked_sub(1).map(|i| *t.frame(i).mask))
         });
-        self.animation.append(tail).map_err(|e| e.to_string())?;
+        self.animation
+            .append(tail)
+            .map_err(|e| LoadError::Append(e.to_string()))?;
         let grown = [
             (&self.animation.face, before.face, &mut self.face_markers),
             (&self.animation.body, before.body, &mut self.body_markers),
@@ -148,11 +178,14 @@ impl Document {
     }
 
     /// The bundled demo (`assets/demo.fba` with its voice, `assets/demo.wav`).
-    pub fn demo() -> Result<Document, String> {
-        let files = load::demo().map_err(|e| e.to_string())?;
+    pub fn demo() -> Result<Document, LoadError> {
+        let files = load::demo().map_err(|e| LoadError::Read(e.to_string()))?;
         let mut doc = Document::from_loaded(&files, "demo".into())?;
-        let sound = crate::formats::wav::decode(crate::demo::WAV)
-            .map_err(|e| format!("assets/demo.wav: {e}"))?;
+        let sound =
+            crate::formats::wav::decode(crate::demo::WAV).map_err(|e| LoadError::Sound {
+                path: PathBuf::from("assets/demo.wav"),
+                reason: e.to_string(),
+            })?;
         doc.pcm = Some(sound.pcm);
         doc.waveform = Some(Ok(sound.waveform));
         doc.audio = Some(PathBuf::from("assets/demo.wav"));
@@ -160,7 +193,7 @@ impl Document {
     }
 
     /// Reads `paths` (with their same-named companions) into a document.
-    pub fn load(paths: &[PathBuf]) -> Result<Document, String> {
+    pub fn load(paths: &[PathBuf]) -> Result<Document, LoadError> {
         let set = pair_files(paths);
         let mut loaded = Vec::new();
         let mut audio = None;
@@ -169,10 +202,11 @@ impl Document {
             match extension(p).as_deref() {
                 Some("wav") => audio = Some(p.clone()),
                 Some("epf") => {
-                    crate::formats::epf::read_epf_file(p).map_err(|e| e.to_string())?;
+                    crate::formats::epf::read_epf_file(p)
+                        .map_err(|e| LoadError::Read(e.to_string()))?;
                     epf = Some(p.clone());
                 }
-                _ => loaded.push(load::load_file(p).map_err(|e| e.to_string())?),
+                _ => loaded.push(load::load_file(p).map_err(|e| LoadError::Read(e.to_string()))?),
             }
         }
         let mut title: Vec<String> = set
@@ -240,7 +274,7 @@ pub fn pair_files(paths: &[PathBuf]) -> Vec<PathBuf> {
 }
 
 /// A finished load: its request number and the document or the error to show.
-type Outcome = (u64, Result<Document, String>);
+type Outcome = (u64, Result<Document, LoadError>);
 
 /// Runs loads on worker threads and hands back the newest one that finished.
 pub struct Loader {
@@ -273,14 +307,12 @@ impl Loader {
             .name("fbaview-load".into())
             .spawn(move || {
                 let result = std::panic::catch_unwind(|| Document::load(&paths))
-                    .unwrap_or_else(|_| Err("internal error while loading".into()));
+                    .unwrap_or(Err(LoadError::Internal));
                 // The receiver lives as long as the app; a failed send means it is gone.
                 let _ = tx.send((id, result));
             });
         if let Err(e) = spawned {
-            let _ = self
-                .tx
-                .send((id, Err(format!("could not start loading: {e}"))));
+            let _ = self.tx.send((id, Err(LoadError::Start(e.to_string()))));
         }
     }
 
@@ -291,7 +323,7 @@ impl Loader {
 
     /// Finished loads since the last call, oldest first; results of loads that a newer request
     /// superseded while running are dropped.
-    pub fn poll(&mut self) -> Vec<Result<Arc<Document>, String>> {
+    pub fn poll(&mut self) -> Vec<Result<Arc<Document>, LoadError>> {
         let mut out = Vec::new();
         while let Ok((id, r)) = self.rx.try_recv() {
             self.pending = self.pending.saturating_sub(1);
@@ -303,7 +335,7 @@ impl Loader {
     }
 
     /// Waits (at most `timeout`) until no load is running; for tests and the smoke script.
-    pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<Result<Arc<Document>, String>> {
+    pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<Result<Arc<Document>, LoadError>> {
         let deadline = std::time::Instant::now() + timeout;
         let mut out = self.poll();
         while self.pending > 0 {
@@ -362,7 +394,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("bad.fap");
         std::fs::write(&p, "2.1 bad 25 3\n1 1 x\n").unwrap();
-        let e = Document::load(&[p]).unwrap_err();
+        let e = Document::load(&[p]).unwrap_err().to_string();
         assert!(e.contains("bad.fap"), "{e}");
         let mut l = Loader::default();
         l.request(vec![dir.path().join("missing.bap")]);

@@ -54,7 +54,7 @@ pub use audio::{AudioPlayer, AudioSink};
 pub use audio_out::AudioError;
 pub use curves::Param;
 pub use gui_painter::{GuiPainter, Screen};
-pub use loading::Document;
+pub use loading::{Document, LoadError};
 pub use picking::Pick;
 pub use render3d::MAX_REDUCTION_PX;
 pub use screenshot::read_texture;
