@@ -45,7 +45,7 @@ mod window;
 // What `main` runs (`fbaview view`, `fbaview listen`: [`run`], [`WindowOptions`],
 // [`Antialiasing`], [`live`]).
 pub use render3d::Antialiasing;
-pub use window::{ViewOptions as WindowOptions, run};
+pub use window::{ViewOptions as WindowOptions, WindowError, run};
 
 // What the tests and benches drive: the viewer headless, its settings, its sound device, the
 // GUI painter and the 3D view's readback.

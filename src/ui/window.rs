@@ -58,9 +58,32 @@ pub struct ViewOptions {
     pub no_settings: bool,
 }
 
+/// Why the viewer window could not be shown or drawn (one line).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum WindowError {
+    /// No event loop (no display): winit's words.
+    #[error("cannot open a window: {0}")]
+    Open(String),
+    /// The event loop stopped with an error: winit's words.
+    #[error("the event loop failed: {0}")]
+    EventLoop(String),
+    /// The window could not be created: winit's words.
+    #[error("cannot create the window: {0}")]
+    Create(String),
+    /// No surface to draw into: wgpu's words.
+    #[error("cannot draw into the window: {0}")]
+    Surface(String),
+    /// No GPU adapter or device, or the 3D view's renderer could not be made: why.
+    #[error("{0}")]
+    Gpu(String),
+    /// The surface offers no format to draw in.
+    #[error("the window surface offers no format")]
+    NoFormat,
+}
+
 /// Opens the viewer window and runs until it is closed.
-pub fn run(options: ViewOptions) -> Result<(), String> {
-    let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window: {e}"))?;
+pub fn run(options: ViewOptions) -> Result<(), WindowError> {
+    let event_loop = EventLoop::new().map_err(|e| WindowError::Open(e.to_string()))?;
     let mut app = App::demo();
     if !options.no_settings {
         match super::settings::FileStore::from_env() {
@@ -119,7 +142,7 @@ pub fn run(options: ViewOptions) -> Result<(), String> {
     };
     event_loop
         .run_app(&mut handler)
-        .map_err(|e| format!("the event loop failed: {e}"))?;
+        .map_err(|e| WindowError::EventLoop(e.to_string()))?;
     match handler.error {
         Some(e) => Err(e),
         None => Ok(()),
@@ -130,7 +153,7 @@ struct Handler {
     options: ViewOptions,
     app: App,
     window: Option<WindowState>,
-    error: Option<String>,
+    error: Option<WindowError>,
     frames: u64,
     last_start: Option<Instant>,
     /// The window was destroyed from outside (not closed through the window manager): it can no
@@ -265,7 +288,11 @@ fn remember_geometry(window: &Window, app: &mut App) {
 }
 
 impl WindowState {
-    fn new(event_loop: &ActiveEventLoop, app: &App, geometry: &Geometry) -> Result<Self, String> {
+    fn new(
+        event_loop: &ActiveEventLoop,
+        app: &App,
+        geometry: &Geometry,
+    ) -> Result<Self, WindowError> {
         let size = geometry.size;
         let mut attrs = Window::default_attributes()
             .with_title("fbaview")
@@ -277,15 +304,16 @@ impl WindowState {
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
-                .map_err(|e| format!("cannot create the window: {e}"))?,
+                .map_err(|e| WindowError::Create(e.to_string()))?,
         );
         let desc =
             instance_descriptor().with_display_handle(Box::new(event_loop.owned_display_handle()));
         let instance = wgpu::Instance::new(desc);
         let surface = instance
             .create_surface(window.clone())
-            .map_err(|e| format!("cannot draw into the window: {e}"))?;
-        let gpu = Gpu::new(instance, Some(&surface)).map_err(|e| e.to_string())?;
+            .map_err(|e| WindowError::Surface(e.to_string()))?;
+        let gpu =
+            Gpu::new(instance, Some(&surface)).map_err(|e| WindowError::Gpu(e.to_string()))?;
         let caps = surface.get_capabilities(gpu.adapter());
         let format = caps
             .formats
@@ -293,7 +321,7 @@ impl WindowState {
             .copied()
             .find(|f| !f.is_srgb())
             .or_else(|| caps.formats.first().copied())
-            .ok_or("the window surface offers no format")?;
+            .ok_or(WindowError::NoFormat)?;
         // Draw into an offscreen texture and copy it to the surface where the surface allows:
         // software swapchain images can be slow to read back, and egui blends (reads) a lot.
         let copy_to_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
@@ -334,8 +362,8 @@ impl WindowState {
         } else {
             Placement::Egui
         };
-        let viewport =
-            ViewportRenderer::new(&gpu, character, placement).map_err(|e| e.to_string())?;
+        let viewport = ViewportRenderer::new(&gpu, character, placement)
+            .map_err(|e| WindowError::Gpu(e.to_string()))?;
         let antialiasing = Antialiasing::for_adapter(gpu.adapter().get_info().device_type);
         let presenter = Presenter::new(gpu.queue());
         eprintln!(
@@ -378,7 +406,7 @@ impl WindowState {
     /// With an offscreen frame the whole UI is submitted before the surface is acquired: the
     /// [`Presenter`] may still be presenting the previous frame meanwhile, and the rasteriser
     /// starts on this one. Only the copy into the surface image waits for that present.
-    fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, String> {
+    fn frame(&mut self, app: &mut App, screenshot: bool) -> Result<FrameOutcome, WindowError> {
         let t0 = Instant::now();
         let (ctx, pass) = self.lay_out(app);
         let UiPass {
@@ -683,7 +711,7 @@ struct FrameOutcome {
 }
 
 impl Handler {
-    fn fail(&mut self, event_loop: &ActiveEventLoop, e: String) {
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: WindowError) {
         self.error = Some(e);
         event_loop.exit();
     }
