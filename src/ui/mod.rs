@@ -1,12 +1,17 @@
 //! The interactive viewer (issue #7): a winit window with egui panels around a 3D view drawn by
 //! [`crate::render::SceneRenderer`].
 //!
-//! State and drawing are apart: [`App`] holds everything the viewer knows (document, transport,
-//! lanes, camera, overlays, inspector, selection, messages) and lays out the panels from it, so
-//! tests run it headless through egui_kittest; `window` is the only part that needs a display
-//! (the winit event loop, the surface, the 3D render into a texture, screenshots).
+//! State and drawing are apart: [`App`] holds the document, transport, lanes, scene, audio,
+//! camera, selection and messages, and one value per panel that owns the panel's own state
+//! (`TimelinePanel`, `InspectorPanel`); it lays out the panels, giving each a narrow context of
+//! what it shows (`Timeline`, `Inspector`, `Toolbar`, `ViewportInput`/`ViewportPaint`) and
+//! acting on what the panel returns (`ToolbarAction`, `InspectorOutcome`), so no panel imports
+//! `app` and the files of `ui` have no module cycle (a test below checks). Tests run it headless
+//! through egui_kittest; `window` is the only part that needs a display (the winit event loop,
+//! the surface, the 3D render into a texture, screenshots).
 //!
-//! Files: `app` (the model and the layout), `transport` (playhead and playback),
+//! Files: `app` (the model and the layout), `session` (what the panels share and none owns:
+//! view options, anti-aliasing, plottable parameters, the scene), `transport` (playhead and playback),
 //! `transport_bar`, `timeline`, `lanes` (enable/solo/offset per track), `inspector`,
 //! `conventions` (the producer convention per track, chosen live), [`live`] (a live take
 //! shown as it grows),
@@ -82,16 +87,16 @@ mod module_graph {
         files
             .iter()
             .map(|(name, text)| {
+                // Comments are no references.
+                let code: String = text
+                    .lines()
+                    .map(|l| l.split("//").next().unwrap_or(""))
+                    .collect::<Vec<_>>()
+                    .join("\n");
                 let mut refs = BTreeSet::new();
-                for line in text.lines() {
-                    let code = line.split("//").next().unwrap_or("");
-                    for prefix in ["super::", "crate::ui::"] {
-                        for (at, _) in code.match_indices(prefix) {
-                            let rest = &code[at + prefix.len()..];
-                            let end = rest
-                                .find(|c: char| !(c.is_alphanumeric() || c == '_'))
-                                .unwrap_or(rest.len());
-                            let target = &rest[..end];
+                for prefix in ["super::", "crate::ui::"] {
+                    for (at, _) in code.match_indices(prefix) {
+                        for target in first_segments(&code[at + prefix.len()..]) {
                             if target != name && names.contains(target) {
                                 refs.insert(target.to_string());
                             }
@@ -101,6 +106,38 @@ mod module_graph {
                 (name.clone(), refs)
             })
             .collect()
+    }
+
+    /// The first path segment after a `super::` (`x` of `x::Y`), or of each path in a group
+    /// (`{x::Y, z}`, over several lines too).
+    fn first_segments(rest: &str) -> Vec<&str> {
+        let ident = |s: &str| -> usize {
+            s.find(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .unwrap_or(s.len())
+        };
+        let Some(group) = rest.strip_prefix('{') else {
+            return vec![&rest[..ident(rest)]];
+        };
+        let mut out = Vec::new();
+        let (mut depth, mut start) = (0usize, 0usize);
+        for (i, c) in group.char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' if depth == 0 => {
+                    let part = group[start..i].trim_start();
+                    out.push(&part[..ident(part)]);
+                    break;
+                }
+                '}' => depth -= 1,
+                ',' if depth == 0 => {
+                    let part = group[start..i].trim_start();
+                    out.push(&part[..ident(part)]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        out
     }
 
     /// The strongly connected components of more than one file (Tarjan's algorithm).
@@ -177,6 +214,15 @@ mod module_graph {
             out += "\n";
         }
         out
+    }
+
+    #[test]
+    fn reads_paths_and_groups() {
+        assert_eq!(first_segments("app::App;"), ["app"]);
+        assert_eq!(
+            first_segments("{app::{App, Scene},\n    lanes, transport::Transport};"),
+            ["app", "lanes", "transport"]
+        );
     }
 
     #[test]
