@@ -12,75 +12,25 @@ use glam::Vec3;
 
 use super::audio::AudioPlayer;
 use super::curves::Param;
+use super::inspector::{Inspector, InspectorPanel, Units};
 use super::lanes::{self, Lanes};
-use super::loading::{Document, Loader};
+use super::loading::{Document, LoadError, Loader};
 use super::orbit::Orbit;
 use super::picking::Pick;
-use super::settings::{RecentFiles, Settings, SettingsStore, WindowSettings};
+pub use super::session::{Scene, ViewOptions, ViewportLink};
+use super::settings::{RecentFiles, Settings, SettingsError, SettingsStore, WindowSettings};
 use super::stats::FrameStats;
+use super::timeline::{Timeline, TimelinePanel};
+use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
+use super::viewport::{ViewportInput, ViewportPaint};
 use crate::anim::Frame;
-use crate::character::{Character, Posed};
+use crate::character::Character;
 use crate::convention::{Choice, Reading};
-use crate::stage::{self, Overlays};
+use crate::stage;
+use crate::standard;
 
 pub use crate::stage::CameraPreset;
-
-/// What the 3D view shows besides the avatar.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct ViewOptions {
-    /// Skeleton, joints, feature points, grid.
-    pub overlays: Overlays,
-    /// Joint names and feature point labels beside the overlays.
-    pub labels: bool,
-    /// Lines from each feature point's neutral-face position to where the FAPs move it.
-    pub fap_vectors: bool,
-    /// Keep the camera on the figure as it moves.
-    pub follow: bool,
-    /// When the 3D view is multisampled (the window picks the default for its adapter).
-    pub antialiasing: super::render3d::Antialiasing,
-}
-
-impl Default for ViewOptions {
-    fn default() -> Self {
-        ViewOptions {
-            overlays: Overlays {
-                grid: true,
-                ..Overlays::default()
-            },
-            labels: true,
-            fap_vectors: false,
-            follow: false,
-            antialiasing: super::render3d::Antialiasing::default(),
-        }
-    }
-}
-
-/// The inspector's settings.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct InspectorState {
-    /// The side panel is shown.
-    pub open: bool,
-    /// List every parameter set so far, not only those the frame in effect sets.
-    pub show_all_set: bool,
-    /// Parameters drawn in the curve plot.
-    pub plotted: Vec<Param>,
-    /// The panel's width (margins included) as last laid out, or remembered (issue #17) and
-    /// given to the panel as its width when it is first laid out.
-    pub width: Option<f32>,
-}
-
-/// The posed character at the playhead.
-pub struct Scene {
-    /// The avatar and its rigs.
-    pub character: Arc<Character>,
-    /// The pose of the frame at the playhead.
-    pub posed: Posed,
-    /// The same body with a neutral face (for FAP displacement vectors).
-    pub neutral_face: Posed,
-    /// What the whole-figure presets frame.
-    pub bounds: (Vec3, Vec3),
-}
 
 /// The viewer.
 pub struct App {
@@ -102,8 +52,8 @@ pub struct App {
     pub preset: CameraPreset,
     /// Overlays and camera behaviour.
     pub view: ViewOptions,
-    /// Inspector settings.
-    pub inspector: InspectorState,
+    /// The inspector's layout, plotted parameters and their curves.
+    pub inspector: InspectorPanel,
     /// The producer conventions the user chose per track over the detected ones (kept across
     /// documents; [`App::set_conventions`]).
     pub conventions: Choice,
@@ -123,12 +73,8 @@ pub struct App {
     pub notice: Option<String>,
     /// The texture the window renders the 3D view into, and the view's size in points.
     pub viewport: ViewportLink,
-    /// Where the timeline's time area was last laid out (tests drag on it).
-    pub timeline: Option<super::timeline::TimelineGeometry>,
-    /// What a drag on the timeline moves, while one is going on.
-    pub timeline_drag: Option<super::timeline::DragTarget>,
-    /// Sampled curves of the plotted parameters.
-    pub curves: super::curves::CurveCache,
+    /// The timeline's layout and drag.
+    pub timeline: TimelinePanel,
     /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
     pub recent: RecentFiles,
     /// The window's size and position as the window last reported them, or as remembered (the
@@ -146,20 +92,6 @@ pub struct App {
     loader: Loader,
     posed_for: Option<(u64, Lanes, (usize, u64))>,
     framed_for: Option<(usize, f32)>,
-}
-
-/// What the drawing and the window's 3D renderer share about the 3D view.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ViewportLink {
-    /// The texture showing the 3D view (set by the window; `None` in tests).
-    pub texture: Option<egui::TextureId>,
-    /// The view's rectangle in points, as last laid out.
-    pub rect: Option<egui::Rect>,
-    /// Pixels per point of the last layout.
-    pub pixels_per_point: f32,
-    /// The window copies the 3D view into the frame under the panels (egui draws nothing
-    /// there but labels).
-    pub drawn_behind: bool,
 }
 
 impl App {
@@ -186,9 +118,9 @@ impl App {
             orbit: Orbit::default(),
             preset: CameraPreset::Upper,
             view: ViewOptions::default(),
-            inspector: InspectorState {
+            inspector: InspectorPanel {
                 open: true,
-                ..InspectorState::default()
+                ..InspectorPanel::default()
             },
             conventions: Choice::default(),
             selection: None,
@@ -199,9 +131,7 @@ impl App {
             quit_requested: false,
             notice: None,
             viewport: ViewportLink::default(),
-            timeline: None,
-            timeline_drag: None,
-            curves: Default::default(),
+            timeline: TimelinePanel::default(),
             recent: RecentFiles::default(),
             window: WindowSettings::default(),
             antialiasing_chosen: false,
@@ -245,11 +175,11 @@ impl App {
         self.take_results(results);
     }
 
-    fn take_results(&mut self, results: Vec<Result<Arc<Document>, String>>) {
+    fn take_results(&mut self, results: Vec<Result<Arc<Document>, LoadError>>) {
         for r in results {
             match r {
                 Ok(doc) => self.install(doc),
-                Err(e) => self.error = Some(e),
+                Err(e) => self.error = Some(e.to_string()),
             }
         }
     }
@@ -409,7 +339,7 @@ impl App {
     /// Saves the settings to the store given to [`App::use_settings`] (none: nothing to do). The
     /// window calls this when it closes; [`App::install`] when the recent list changed. A failure
     /// is returned and printed as one line on stderr (the first one of a session only).
-    pub fn save_settings(&mut self) -> Result<(), String> {
+    pub fn save_settings(&mut self) -> Result<(), SettingsError> {
         let settings = self.settings();
         let Some(store) = &mut self.settings_store else {
             return Ok(());
@@ -554,23 +484,20 @@ impl App {
         };
         egui::Panel::top("toolbar")
             .frame(frame)
-            .show(ui, |ui| super::toolbar::show(ui, self));
+            .show(ui, |ui| self.toolbar(ui));
         egui::Panel::bottom("timeline")
             .frame(frame)
             .resizable(false)
-            .show(ui, |ui| {
-                super::transport_bar::show(ui, self);
-                super::timeline::show(ui, self);
-            });
+            .show(ui, |ui| self.transport_and_timeline(ui));
         if self.inspector.open {
             let panel = egui::Panel::right("inspector")
                 .frame(frame)
                 .default_size(self.inspector.width.unwrap_or(400.0).max(260.0))
                 .min_size(260.0)
-                .show(ui, |ui| super::inspector::show(ui, self));
+                .show(ui, |ui| self.inspector_ui(ui));
             self.inspector.width = Some(panel.response.rect.width());
         }
-        egui::CentralPanel::no_frame().show(ui, |ui| super::viewport::show(ui, self));
+        egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui));
 
         if self.transport.playing {
             ctx.request_repaint();
@@ -584,6 +511,196 @@ impl App {
             ctx.request_repaint_after(next.min(super::live::STATUS_EVERY));
         } else if self.loading() {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+    }
+
+    /// The transport bar and below it the timeline (a lane changed: the frame is posed again).
+    pub fn transport_and_timeline(&mut self, ui: &mut egui::Ui) {
+        super::transport_bar::show(ui, &mut self.transport, self.live.as_mut());
+        let changed = self.timeline.show(
+            ui,
+            Timeline {
+                doc: &self.doc,
+                transport: &mut self.transport,
+                lanes: &mut self.lanes,
+                audio: &mut self.audio,
+            },
+        );
+        if changed {
+            self.refresh_pose();
+        }
+    }
+
+    /// The inspector: a choice of conventions re-reads the animation, clearing the selection
+    /// clears it.
+    pub fn inspector_ui(&mut self, ui: &mut egui::Ui) {
+        let selection = self.selection.as_ref().map(|p| self.selection_params(p));
+        let outcome = self.inspector.show(
+            ui,
+            Inspector {
+                doc: &self.doc,
+                doc_key: self.doc_key(),
+                frame: &self.frame,
+                conventions: self.conventions,
+                character: self.scene.as_ref().map(|s| &*s.character),
+                selection,
+                lanes: &self.lanes,
+                transport: &mut self.transport,
+            },
+        );
+        if outcome.clear_selection {
+            self.selection = None;
+        }
+        self.set_conventions(outcome.conventions);
+    }
+
+    /// What physical values need from the character and the conventions in effect.
+    pub fn units(&self) -> Units {
+        super::inspector::units(&self.reading(), self.scene.as_ref().map(|s| &*s.character))
+    }
+
+    /// Selects `pick` (or clears the selection) and plots the curves of its parameters that
+    /// the animation sets; a selection whose parameters the animation never sets leaves the
+    /// plot as it was.
+    pub fn select(&mut self, pick: Option<Pick>) {
+        if let Some(p) = &pick {
+            let (faps, baps, _) = self.selection_params(p);
+            let anim = &self.doc.animation;
+            let face = anim.face.as_ref().map(|t| t.ever_set());
+            let body = anim.body.as_ref().map(|t| t.ever_set());
+            let set: Vec<Param> = faps
+                .iter()
+                .filter(|&&n| face.is_some_and(|m| m.get(usize::from(n) - 1)))
+                .map(|&n| Param::Fap(n))
+                .chain(
+                    baps.iter()
+                        .filter(|&&n| body.is_some_and(|m| m.get(usize::from(n) - 1)))
+                        .map(|&n| Param::Bap(n)),
+                )
+                .collect();
+            if !set.is_empty() {
+                self.inspector.plotted = set;
+            }
+        }
+        self.selection = pick;
+    }
+
+    /// The FAPs and BAPs of a picked joint or feature point, and its title.
+    pub fn selection_params(&self, pick: &Pick) -> (Vec<u8>, Vec<u16>, String) {
+        match pick {
+            Pick::FeaturePoint(label) => {
+                let faps = standard::fap::FAPS
+                    .iter()
+                    .filter(|d| {
+                        d.feature_point == Some(label.as_str())
+                            || d.feature_point_2 == Some(label.as_str())
+                    })
+                    .map(|d| d.number)
+                    .collect();
+                let desc =
+                    standard::feature_points::feature_point(label).map_or("", |d| d.description);
+                (faps, Vec::new(), format!("feature point {label} {desc}"))
+            }
+            Pick::Joint(k) => {
+                let joint = self
+                    .scene
+                    .as_ref()
+                    .and_then(|s| s.character.avatar.joints.get(*k));
+                let hanim = joint.and_then(|j| j.hanim);
+                let baps = standard::bap::BAPS
+                    .iter()
+                    .filter(|d| hanim.is_some() && d.joint == hanim)
+                    .map(|d| d.number)
+                    .collect();
+                let name = joint.map_or("?".to_string(), |j| j.name.clone());
+                let title = match hanim {
+                    Some(h) if h != name => format!("joint {name} ({h})"),
+                    _ => format!("joint {name}"),
+                };
+                (Vec::new(), baps, title)
+            }
+        }
+    }
+
+    /// The 3D view: framed once per document and view shape, the camera moved by the pointer, a
+    /// click selects what is under it; then its image, labels, overlay and messages.
+    fn viewport_ui(&mut self, ui: &mut egui::Ui) {
+        let rect = ui.available_rect_before_wrap();
+        self.frame_view_once(rect.width() / rect.height().max(1.0));
+        let picked = super::viewport::input(
+            ui,
+            rect,
+            ViewportInput {
+                link: &mut self.viewport,
+                orbit: &mut self.orbit,
+                scene: self.scene.as_ref(),
+                overlays: self.view.overlays,
+                stats: &mut self.stats,
+            },
+        );
+        if let Some(pick) = picked {
+            self.select(pick);
+        }
+        let selection = self
+            .selection
+            .as_ref()
+            .map(|p| (p, self.selection_params(p).2));
+        super::viewport::paint(
+            ui,
+            rect,
+            ViewportPaint {
+                link: &self.viewport,
+                scene: self.scene.as_ref(),
+                orbit: &self.orbit,
+                view: &self.view,
+                selection,
+                show_stats: self.show_stats,
+                stats: &self.stats,
+                live: self.live.as_ref(),
+                error: &mut self.error,
+                notice: &mut self.notice,
+            },
+        );
+    }
+
+    /// What is under `at` (points from the 3D view's corner) in a view of `size` points
+    /// ([`super::viewport::pick_at`]).
+    pub fn pick_at(&self, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
+        super::viewport::pick_at(
+            self.scene.as_ref(),
+            &self.orbit,
+            self.view.overlays,
+            at,
+            size,
+        )
+    }
+
+    /// The toolbar, and what it asked for.
+    fn toolbar(&mut self, ui: &mut egui::Ui) {
+        let actions = super::toolbar::show(
+            ui,
+            Toolbar {
+                title: &self.doc.title,
+                loading: self.loading(),
+                recent: &self.recent,
+                preset: self.preset,
+                view: &mut self.view,
+                antialiasing_chosen: &mut self.antialiasing_chosen,
+                inspector_open: &mut self.inspector.open,
+                show_stats: &mut self.show_stats,
+            },
+        );
+        let aspect = self.viewport_aspect();
+        for action in actions {
+            match action {
+                ToolbarAction::Preset(preset) => self.apply_preset(preset, aspect),
+                ToolbarAction::RefreshPose => self.refresh_pose(),
+                ToolbarAction::Open(files) => self.open(files),
+                ToolbarAction::ClearRecent => {
+                    self.recent.clear();
+                    let _ = self.save_settings();
+                }
+            }
         }
     }
 

@@ -13,10 +13,10 @@ use egui_kittest::kittest::{NodeT, Queryable};
 
 use fbaview::character::Character;
 use fbaview::formats::wav::Pcm;
-use fbaview::ui::audio::{AudioPlayer, AudioSink};
-use fbaview::ui::audio_out::AudioError;
-use fbaview::ui::curves::Param;
-use fbaview::ui::{App, Document, inspector, timeline, transport_bar};
+use fbaview::ui::AudioError;
+use fbaview::ui::Param;
+use fbaview::ui::{App, Document};
+use fbaview::ui::{AudioPlayer, AudioSink};
 
 /// One character for every test in this process (loading the avatar takes a while).
 fn character() -> Arc<Character> {
@@ -37,13 +37,7 @@ fn demo_app() -> App {
 fn timeline_window(app: App) -> Harness<'static, App> {
     Harness::builder()
         .with_size(vec2(1280.0, 135.0))
-        .build_ui_state(
-            |ui, app: &mut App| {
-                transport_bar::show(ui, app);
-                timeline::show(ui, app);
-            },
-            app,
-        )
+        .build_ui_state(|ui, app: &mut App| app.transport_and_timeline(ui), app)
 }
 
 fn window(app: App) -> Harness<'static, App> {
@@ -115,7 +109,7 @@ fn dragging_the_playhead_changes_the_frame_and_pauses() {
     h.key_press(Key::Space);
     h.run_steps(2);
     assert!(h.state().transport.playing);
-    let geo = h.state().timeline.expect("timeline laid out");
+    let geo = h.state().timeline.geometry.expect("timeline laid out");
     let y = geo.area.top() + 40.0;
     let start = pos2(geo.x_of(10.5), y);
     let end = pos2(geo.x_of(40.5), y);
@@ -210,7 +204,7 @@ fn inspector_snapshot() {
     app.inspector.plotted = vec![Param::Fap(3), Param::Bap(39)];
     let mut h = Harness::builder()
         .with_size(vec2(400.0, 700.0))
-        .build_ui_state(|ui, app: &mut App| inspector::show(ui, app), app);
+        .build_ui_state(|ui, app: &mut App| app.inspector_ui(ui), app);
     h.run_steps(2);
     h.snapshot("inspector");
 }
@@ -237,12 +231,12 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     assert!(rect.contains(target.1));
     // The pick itself, timed on the real avatar.
     let start = std::time::Instant::now();
-    let pick = fbaview::ui::viewport::pick_at(h.state(), target.1 - rect.min, rect.size());
+    let pick = h.state().pick_at(target.1 - rect.min, rect.size());
     let took = start.elapsed();
     // Timed for the record only (no timing asserts in tests: the machine's load varies); the
     // budget is measured in docs/PERFORMANCE.md.
     eprintln!("pick on the avatar: {took:?}");
-    assert_eq!(pick, Some(fbaview::ui::picking::Pick::Joint(target.0)));
+    assert_eq!(pick, Some(fbaview::ui::Pick::Joint(target.0)));
     // Through the UI: a click (press and release without moving).
     h.hover_at(target.1);
     h.run_steps(1);
@@ -252,15 +246,12 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     h.run_steps(2);
     assert_eq!(
         h.state().selection,
-        Some(fbaview::ui::picking::Pick::Joint(target.0))
+        Some(fbaview::ui::Pick::Joint(target.0))
     );
     assert!(h.query_by_label_contains("Selected: joint").is_some());
     assert!(h.query_by_label("r_elbow_flexion").is_some());
     // Its curves are plotted: the demo sets r_elbow_flexion (BAP 39) and no other r_elbow BAP.
-    assert_eq!(
-        h.state().inspector.plotted,
-        [fbaview::ui::curves::Param::Bap(39)]
-    );
+    assert_eq!(h.state().inspector.plotted, [fbaview::ui::Param::Bap(39)]);
 }
 
 #[test]
@@ -289,21 +280,18 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
         );
         let mid = (s.posed.pose.positions[a] + s.posed.pose.positions[b]) * 0.5;
         let start = std::time::Instant::now();
-        let pick = fbaview::ui::viewport::pick_at(app, screen(mid), rect.size());
+        let pick = app.pick_at(screen(mid), rect.size());
         eprintln!("surface pick {upper}: {:?}", start.elapsed());
         assert_eq!(
             pick,
-            Some(fbaview::ui::picking::Pick::Joint(a)),
+            Some(fbaview::ui::Pick::Joint(a)),
             "halfway from {upper} to {lower}"
         );
     }
     // Beside the figure: nothing.
     let beside = screen(s.posed.pose.positions[avatar.joint_for("r_hip").unwrap()])
         + egui::vec2(-0.3 * rect.width(), 0.0);
-    assert_eq!(
-        fbaview::ui::viewport::pick_at(app, beside, rect.size()),
-        None
-    );
+    assert_eq!(app.pick_at(beside, rect.size()), None);
 }
 
 #[test]
@@ -330,7 +318,7 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     let mut h = window(demo_app());
     h.run_steps(1);
     // The viewer starts on the upper-body framing (hips up, from the front).
-    assert_eq!(h.state().preset, fbaview::ui::app::CameraPreset::Upper);
+    assert_eq!(h.state().preset, fbaview::ui::CameraPreset::Upper);
     let upper = h.state().orbit;
     assert!(upper.yaw.abs() < 1e-3, "{upper:?}");
     let front = upper;
@@ -577,7 +565,7 @@ fn i_and_o_set_the_play_range_and_its_edges_drag_on_the_ruler() {
     h.run_steps(1);
     assert_eq!(h.state().transport.range(), (20, 50));
     // Drag the "in" edge on the ruler from frame 20 to frame 30.
-    let geo = h.state().timeline.expect("timeline laid out");
+    let geo = h.state().timeline.geometry.expect("timeline laid out");
     let y = geo.area.top() + 12.0;
     let from = pos2(geo.x_of(20.0), y);
     let to = pos2(geo.x_of(30.0), y);
@@ -687,8 +675,8 @@ fn copy_demo_as(dir: &std::path::Path, name: &str) -> std::path::PathBuf {
 fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     use egui::accesskit::Role;
     use fbaview::stage::CameraPreset;
-    use fbaview::ui::settings::{FileStore, Settings};
     use fbaview::ui::{Antialiasing, SettingsStore};
+    use fbaview::ui::{FileStore, Settings};
 
     let dir = tempfile::tempdir().unwrap();
     let settings = dir.path().join("config").join("settings.json");
@@ -833,7 +821,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
 /// and the next save keeps the unreadable file as `settings.json.corrupt`.
 #[test]
 fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
-    use fbaview::ui::settings::{FileStore, Settings};
+    use fbaview::ui::{FileStore, Settings};
 
     for (text, at, message) in [
         ("{\"camera\": ", "1:11", "EOF while parsing a value"),
