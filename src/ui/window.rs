@@ -287,6 +287,46 @@ fn remember_geometry(window: &Window, app: &mut App) {
     }
 }
 
+/// The surface's configuration for the window's size: a format without sRGB encoding (egui
+/// blends in gamma space), and whether frames are drawn offscreen and copied in (true where the
+/// surface takes copies: software swapchain images can be slow to read back, and egui blends,
+/// that is reads, a lot).
+fn surface_config(
+    surface: &wgpu::Surface<'_>,
+    gpu: &Gpu,
+    inner: winit::dpi::PhysicalSize<u32>,
+) -> Result<(wgpu::SurfaceConfiguration, bool), WindowError> {
+    let caps = surface.get_capabilities(gpu.adapter());
+    let format = caps
+        .formats
+        .iter()
+        .copied()
+        .find(|f| !f.is_srgb())
+        .or_else(|| caps.formats.first().copied())
+        .ok_or(WindowError::NoFormat)?;
+    let copy_to_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
+    let config = wgpu::SurfaceConfiguration {
+        usage: if copy_to_surface {
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
+        } else {
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+        },
+        format,
+        width: inner.width.max(1),
+        height: inner.height.max(1),
+        present_mode: wgpu::PresentMode::AutoVsync,
+        desired_maximum_frame_latency: 2,
+        alpha_mode: caps
+            .alpha_modes
+            .first()
+            .copied()
+            .unwrap_or(wgpu::CompositeAlphaMode::Auto),
+        view_formats: vec![],
+        color_space: wgpu::SurfaceColorSpace::Auto,
+    };
+    Ok((config, copy_to_surface))
+}
+
 impl WindowState {
     fn new(
         event_loop: &ActiveEventLoop,
@@ -314,37 +354,8 @@ impl WindowState {
             .map_err(|e| WindowError::Surface(e.to_string()))?;
         let gpu =
             Gpu::new(instance, Some(&surface)).map_err(|e| WindowError::Gpu(e.to_string()))?;
-        let caps = surface.get_capabilities(gpu.adapter());
-        let format = caps
-            .formats
-            .iter()
-            .copied()
-            .find(|f| !f.is_srgb())
-            .or_else(|| caps.formats.first().copied())
-            .ok_or(WindowError::NoFormat)?;
-        // Draw into an offscreen texture and copy it to the surface where the surface allows:
-        // software swapchain images can be slow to read back, and egui blends (reads) a lot.
-        let copy_to_surface = caps.usages.contains(wgpu::TextureUsages::COPY_DST);
-        let inner = window.inner_size();
-        let config = wgpu::SurfaceConfiguration {
-            usage: if copy_to_surface {
-                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_DST
-            } else {
-                wgpu::TextureUsages::RENDER_ATTACHMENT
-            },
-            format,
-            width: inner.width.max(1),
-            height: inner.height.max(1),
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps
-                .alpha_modes
-                .first()
-                .copied()
-                .unwrap_or(wgpu::CompositeAlphaMode::Auto),
-            view_formats: vec![],
-            color_space: wgpu::SurfaceColorSpace::Auto,
-        };
+        let (config, copy_to_surface) = surface_config(&surface, &gpu, window.inner_size())?;
+        let format = config.format;
         surface.configure(gpu.device(), &config);
         let ctx = egui::Context::default();
         let egui_state = egui_winit::State::new(
