@@ -430,7 +430,7 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
         let ended = result.map_err(|e| e.to_string()).and_then(|take| {
             take_number += 1;
             let said = on_end.as_ref().map(|f| f(&take, take_number)).transpose()?;
-            let doc = document(&url, take.animation)?;
+            let doc = document(&url, take.animation).map_err(|e| e.to_string())?;
             Ok((Box::new(doc), take.status, said))
         });
         let failed_to_start = ended.is_err() && !got_frames && bound.is_none();
@@ -469,7 +469,7 @@ fn numbers(animation: &Animation, from: Records) -> Vec<u64> {
 fn document(
     url: &str,
     l: crate::formats::Loaded<crate::anim::Animation>,
-) -> Result<Document, String> {
+) -> Result<Document, super::loading::LoadError> {
     let file = LoadedFile {
         path: PathBuf::from(url),
         animation: l.value,
@@ -477,7 +477,7 @@ fn document(
         warnings: l.warnings,
         stream: None,
     };
-    Document::from_loaded(std::slice::from_ref(&file), url.to_string()).map_err(|e| e.to_string())
+    Document::from_loaded(std::slice::from_ref(&file), url.to_string())
 }
 
 #[cfg(test)]

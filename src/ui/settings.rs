@@ -136,14 +136,18 @@ impl Default for InspectorSettings {
 impl Settings {
     /// Reads settings from JSON text; a syntax error or a value of the wrong shape is
     /// `LINE:COLUMN: message` (serde's message without its own "at line … column …").
-    pub fn from_json(text: &[u8]) -> Result<Settings, String> {
+    pub fn from_json(text: &[u8]) -> Result<Settings, JsonError> {
         serde_json::from_slice::<Settings>(text)
             .map(Settings::sanitized)
             .map_err(|e| {
                 let full = e.to_string();
                 let suffix = format!(" at line {} column {}", e.line(), e.column());
-                let message = full.strip_suffix(&suffix).unwrap_or(&full);
-                format!("{}:{}: {message}", e.line(), e.column())
+                let message = full.strip_suffix(&suffix).unwrap_or(&full).to_string();
+                JsonError {
+                    line: e.line(),
+                    column: e.column(),
+                    message,
+                }
             })
     }
 
@@ -295,6 +299,18 @@ impl RecentFiles {
     }
 }
 
+/// Where and why a settings file is not settings: `LINE:COLUMN: message`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{line}:{column}: {message}")]
+pub struct JsonError {
+    /// The line, from 1.
+    pub line: usize,
+    /// The column, from 1.
+    pub column: usize,
+    /// What the JSON reader said.
+    pub message: String,
+}
+
 /// Why settings could not be read or kept: one line naming where.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum SettingsError {
@@ -312,7 +328,7 @@ pub enum SettingsError {
         /// The file.
         path: PathBuf,
         /// `LINE:COLUMN: message` ([`Settings::from_json`]).
-        at: String,
+        at: JsonError,
     },
     /// The unreadable file could not be kept aside before the save.
     #[error("{}: cannot keep the unreadable file as {}: {reason}", path.display(), kept.display())]
@@ -559,12 +575,15 @@ mod tests {
     #[test]
     fn errors_name_line_and_column() {
         let e = Settings::from_json(b"{\n  \"camera\": ").unwrap_err();
-        assert_eq!(e, "2:12: EOF while parsing a value");
-        let e = Settings::from_json(b"{\"camera\": \"fisheye\"}").unwrap_err();
+        assert_eq!(e.to_string(), "2:12: EOF while parsing a value");
+        assert_eq!((e.line, e.column), (2, 12));
+        let e = Settings::from_json(b"{\"camera\": \"fisheye\"}")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("1:20: unknown variant `fisheye`"), "{e}");
         let e = Settings::from_json(b"\n  true").unwrap_err();
         assert_eq!(
-            e,
+            e.to_string(),
             "2:6: invalid type: boolean `true`, expected struct Settings"
         );
     }
