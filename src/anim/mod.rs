@@ -167,6 +167,16 @@ impl Frame {
     }
 }
 
+/// The frame of a grid at `grid_fps` that frame `number` of a stream at `fps` starts in (the
+/// number itself when the rates agree).
+pub fn grid_frame(number: u32, fps: f64, grid_fps: f64) -> u64 {
+    if fps == grid_fps {
+        u64::from(number)
+    } else {
+        (f64::from(number) / fps * grid_fps).floor() as u64
+    }
+}
+
 /// Records per track of an [`Animation`]: where a tail of it starts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Records {

@@ -424,7 +424,6 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
                 gone |= !send(Update::Bad(m.to_string()));
             }
         });
-        let got_frames = handed != Records::default();
         // A sender that started again without ending: its first datagram begins the next take.
         options.begin_with = result.as_mut().ok().and_then(|t| t.next.take());
         let ended = result.map_err(|e| e.to_string()).and_then(|take| {
@@ -433,12 +432,11 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
             let doc = document(&url, take.animation).map_err(|e| e.to_string())?;
             Ok((Box::new(doc), take.status, said))
         });
-        let failed_to_start = ended.is_err() && !got_frames && bound.is_none();
         gone |= !send(Update::Ended(ended));
-        // A socket that could not be bound will not be bound by trying again.
-        let next = bound.and_then(|a| endpoint.at(a));
-        match next {
-            Some(e) if again && !gone && !failed_to_start => endpoint = e,
+        // A socket that could not be bound will not be bound by trying again: no address, no
+        // next take.
+        match bound.and_then(|a| endpoint.at(a)) {
+            Some(e) if again && !gone => endpoint = e,
             _ => break,
         }
     }
@@ -452,12 +450,7 @@ fn numbers(animation: &Animation, from: Records) -> Vec<u64> {
     for (t, from) in [(&animation.face, from.face), (&animation.body, from.body)] {
         let Some(t) = t else { continue };
         for i in from..t.len() {
-            let n = t.frame(i).number;
-            out.push(if t.fps() == fps {
-                u64::from(n)
-            } else {
-                (f64::from(n) / t.fps() * fps).floor() as u64
-            });
+            out.push(crate::anim::grid_frame(t.frame(i).number, t.fps(), fps));
         }
     }
     out.sort_unstable();

@@ -85,13 +85,7 @@ impl Document {
             return Err(LoadError::NoAnimation);
         }
         let fps = animation.fps();
-        let grid = |number: u32, track_fps: f64| -> u64 {
-            if track_fps == fps {
-                u64::from(number)
-            } else {
-                (f64::from(number) / track_fps * fps).floor() as u64
-            }
-        };
+        let grid = |number: u32, track_fps: f64| crate::anim::grid_frame(number, track_fps, fps);
         let markers = |t: Option<&Track>| -> Vec<u64> {
             let Some(t) = t else { return Vec::new() };
             let mut out = Vec::new();
@@ -161,11 +155,7 @@ impl Document {
             for i in from..t.len() {
                 let r = t.frame(i);
                 if previous != Some(*r.mask) {
-                    let at = if t.fps() == fps {
-                        u64::from(r.number)
-                    } else {
-                        (f64::from(r.number) / t.fps() * fps).floor() as u64
-                    };
+                    let at = crate::anim::grid_frame(r.number, t.fps(), fps);
                     if markers.last() != Some(&at) {
                         markers.push(at);
                     }
