@@ -93,6 +93,40 @@ fn live(c: &mut Criterion) {
     g.finish();
 }
 
+/// The viewer's live feed on a UDP port of its choosing (one take), once bound: the feed and
+/// the address.
+fn udp_feed() -> (fbaview::ui::live::LiveFeed, std::net::SocketAddr) {
+    use fbaview::ui::live::{LiveFeed, LiveSpec};
+    let mut feed = LiveFeed::start(LiveSpec {
+        again: false,
+        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
+    });
+    loop {
+        feed.poll();
+        if let Some(a) = feed.bound() {
+            return (feed, a);
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// `xface_anger.fap` of the shared samples (108 frames at 25 fps).
+fn anger_sample() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap")
+}
+
+/// What the feed brought, into the document as the viewer takes it: a take's first frames and
+/// its end replace it, new frames grow it.
+fn take_polled(feed: &mut fbaview::ui::live::LiveFeed, doc: &mut Option<fbaview::ui::Document>) {
+    use fbaview::ui::live::Polled;
+    for p in feed.poll() {
+        match p {
+            Polled::Started(d) | Polled::Ended(d) => *doc = Some(d),
+            Polled::Tail(t) => doc.as_mut().expect("a take").grow(&t).expect("grows"),
+        }
+    }
+}
+
 /// One session: `passes` times through `xface_anger.fap` (108 frames at 25 fps) over UDP
 /// loopback, presented as the viewer presents a live take.
 fn latency_session(passes: u32) {
@@ -100,7 +134,6 @@ fn latency_session(passes: u32) {
     use fbaview::character::Character;
     use fbaview::render_job::{Renderer, View};
     use fbaview::stage::{CameraPreset, Overlays};
-    use fbaview::ui::live::{LiveFeed, LiveSpec, Polled};
     use std::time::Instant;
 
     let ch = Character::default_avatar(PoseOptions::default()).expect("default avatar");
@@ -118,19 +151,8 @@ fn latency_session(passes: u32) {
         overlays: Overlays::default(),
     };
     let mut posed = ch.new_posed();
-    let mut feed = LiveFeed::start(LiveSpec {
-        again: false,
-        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
-    });
-    let addr = loop {
-        feed.poll();
-        if let Some(a) = feed.bound() {
-            break a;
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    };
-    let sample =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap");
+    let (mut feed, addr) = udp_feed();
+    let sample = anger_sample();
     let sender = std::thread::spawn(move || {
         let options = SendOptions {
             passes,
@@ -145,12 +167,7 @@ fn latency_session(passes: u32) {
     let mut render_time = Duration::ZERO;
     let start = Instant::now();
     while feed.running() {
-        for p in feed.poll() {
-            match p {
-                Polled::Started(d) | Polled::Ended(d) => doc = Some(d),
-                Polled::Tail(t) => doc.as_mut().expect("a take").grow(&t).expect("grows"),
-            }
-        }
+        take_polled(&mut feed, &mut doc);
         let now = Instant::now();
         // The schedule is read for when the picture will be ready: the mean render time so far.
         let ahead = render_time / renders.max(1);
@@ -202,7 +219,6 @@ fn latency_session(passes: u32) {
 /// append them to the document, move the playhead): how long each poll takes and how much the
 /// process grows.
 fn flood_session(seconds: f64) {
-    use fbaview::ui::live::{LiveFeed, LiveSpec, Polled};
     use std::time::Instant;
 
     fn rss_mib() -> f64 {
@@ -214,19 +230,8 @@ fn flood_session(seconds: f64) {
             .unwrap_or(0.0);
         pages * 4096.0 / (1 << 20) as f64
     }
-    let mut feed = LiveFeed::start(LiveSpec {
-        again: false,
-        ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
-    });
-    let addr = loop {
-        feed.poll();
-        if let Some(a) = feed.bound() {
-            break a;
-        }
-        std::thread::sleep(Duration::from_millis(1));
-    };
-    let sample =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/samples/xface_anger.fap");
+    let (mut feed, addr) = udp_feed();
+    let sample = anger_sample();
     // 108 frames at 25 fps: 0.432 s a pass at ten times the rate.
     let passes = (seconds / 0.432).ceil() as u32;
     let rss_before = rss_mib();
@@ -244,12 +249,7 @@ fn flood_session(seconds: f64) {
     let start = Instant::now();
     while feed.running() {
         let began = Instant::now();
-        for p in feed.poll() {
-            match p {
-                Polled::Started(d) | Polled::Ended(d) => doc = Some(d),
-                Polled::Tail(t) => doc.as_mut().expect("a take").grow(&t).expect("grows"),
-            }
-        }
+        take_polled(&mut feed, &mut doc);
         black_box(feed.playhead(Instant::now(), Duration::ZERO));
         polls.push_back(began.elapsed());
         std::thread::sleep(Duration::from_millis(16));

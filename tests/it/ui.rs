@@ -866,6 +866,19 @@ fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
     }
 }
 
+/// Runs the viewer until its live feed has bound its socket (within 20 s of `start`): the
+/// address.
+fn bound_address(h: &mut Harness<'static, App>, start: std::time::Instant) -> std::net::SocketAddr {
+    loop {
+        h.run_steps(1);
+        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+            return a;
+        }
+        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
+
 #[test]
 fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_back() {
     use fbaview::live::{Endpoint, SendOptions};
@@ -882,14 +895,7 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     }));
     // Wait for the socket.
     let start = std::time::Instant::now();
-    let addr = loop {
-        h.run_steps(1);
-        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
-            break a;
-        }
-        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    let addr = bound_address(&mut h, start);
     h.get_by_label_contains("no frame yet");
     // The sender at its real frame rate (25 fps: 4.3 s for 108 frames).
     let sender = std::thread::spawn(move || {
@@ -1038,14 +1044,7 @@ fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
         ..LiveSpec::new(Endpoint::Udp("127.0.0.1:0".into()))
     }));
     let start = std::time::Instant::now();
-    let addr = loop {
-        h.run_steps(1);
-        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
-            break a;
-        }
-        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    let addr = bound_address(&mut h, start);
     let sample = common::sample("xface_test.fap");
     let frames_per_pass = fbaview::formats::fap::read_fap_file(&sample)
         .unwrap()
@@ -1139,14 +1138,7 @@ fn a_udp_sender_that_restarts_without_ending_begins_a_new_take() {
             "127.0.0.1:0".into(),
         ))));
     let start = std::time::Instant::now();
-    let addr = loop {
-        h.run_steps(1);
-        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
-            break a;
-        }
-        assert!(start.elapsed() < Duration::from_secs(20), "never bound");
-        std::thread::sleep(Duration::from_millis(10));
-    };
+    let addr = bound_address(&mut h, start);
     // The sample as VREng's vaps sends it: the header, then a frame per datagram (mask and
     // values on one line).
     let text = std::fs::read_to_string(common::sample("xface_test.fap")).unwrap();
