@@ -15,15 +15,13 @@ use super::curves::Param;
 use super::inspector::{Inspector, InspectorPanel, Units};
 use super::lanes::{self, Lanes};
 use super::loading::{Document, LoadError, Loader};
-use super::orbit::Orbit;
 use super::picking::Pick;
-pub use super::session::{Scene, ViewOptions, ViewportLink};
-use super::settings::{RecentFiles, Settings, SettingsError, SettingsStore, WindowSettings};
-use super::stats::FrameStats;
+use super::session::{Messages, Requests, Scene};
+use super::settings::{Remembered, Settings, SettingsError, SettingsStore};
 use super::timeline::{Timeline, TimelinePanel};
 use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
-use super::viewport::{ViewportInput, ViewportPaint};
+use super::viewport::{Viewport, ViewportPanel};
 use crate::anim::Frame;
 use crate::character::Character;
 use crate::convention::{Choice, Reading};
@@ -32,7 +30,8 @@ use crate::standard;
 
 pub use crate::stage::CameraPreset;
 
-/// The viewer.
+/// The viewer: the document and what plays it (transport, lanes, audio, the posed scene), the
+/// panels, each owning its own state, and what they share (selection, conventions, messages).
 pub struct App {
     /// The animation shown.
     pub doc: Arc<Document>,
@@ -42,56 +41,31 @@ pub struct App {
     pub lanes: Lanes,
     /// The paired `.wav` played in sync (the audio clock drives the playhead while it plays).
     pub audio: AudioPlayer,
-    /// The frame in effect at the playhead (after the lanes).
-    pub frame: Frame,
     /// The character, when one could be loaded.
     pub scene: Option<Scene>,
-    /// The camera.
-    pub orbit: Orbit,
-    /// The preset last chosen (re-applied on reset).
-    pub preset: CameraPreset,
-    /// Overlays and camera behaviour.
-    pub view: ViewOptions,
+    /// The 3D view: camera, overlays, frame-time statistics.
+    pub viewport: ViewportPanel,
     /// The inspector's layout, plotted parameters and their curves.
     pub inspector: InspectorPanel,
-    /// The producer conventions the user chose per track over the detected ones (kept across
-    /// documents; [`App::set_conventions`]).
-    pub conventions: Choice,
-    /// What the user picked in the 3D view.
-    pub selection: Option<Pick>,
-    /// The last load error (shown until dismissed or the next successful load).
-    pub error: Option<String>,
-    /// Frame-time statistics (F3).
-    pub stats: FrameStats,
-    /// Show the frame-time overlay.
-    pub show_stats: bool,
-    /// A screenshot was asked for (F12); the window takes it after drawing.
-    pub screenshot_requested: bool,
-    /// Closing was asked for (Ctrl+Q); the window closes after drawing, as for a close request.
-    pub quit_requested: bool,
-    /// Where the last screenshot went, or why it failed.
-    pub notice: Option<String>,
-    /// The texture the window renders the 3D view into, and the view's size in points.
-    pub viewport: ViewportLink,
     /// The timeline's layout and drag.
     pub timeline: TimelinePanel,
-    /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
-    pub recent: RecentFiles,
-    /// The window's size and position as the window last reported them, or as remembered (the
-    /// window opens with them; issue #17).
-    pub window: WindowSettings,
-    /// [`ViewOptions::antialiasing`] was chosen (in the toolbar, on the command line or in the
-    /// remembered settings) rather than left to the adapter's default.
-    pub antialiasing_chosen: bool,
+    /// The frame in effect at the playhead (after the lanes).
+    pub(crate) frame: Frame,
+    /// The producer conventions the user chose per track over the detected ones (kept across
+    /// documents; [`App::set_conventions`]).
+    pub(crate) conventions: Choice,
+    /// What the user picked in the 3D view.
+    pub(crate) selection: Option<Pick>,
+    /// The error and notice shown over the 3D view.
+    pub(crate) messages: Messages,
+    /// What the window does after drawing (F12, Ctrl+Q).
+    pub(crate) requests: Requests,
+    /// The recent files and window geometry, and where the settings are kept.
+    pub(crate) remembered: Remembered,
     /// A live take being shown (issue #15; `view --listen`, `fbaview listen`).
-    pub live: Option<super::live::LiveFeed>,
-    /// Where the settings are remembered (`None`: they are not; `--no-settings`, tests).
-    settings_store: Option<Box<dyn SettingsStore>>,
-    /// A failed save was reported (once a session is enough).
-    settings_warned: bool,
+    pub(crate) live: Option<super::live::LiveFeed>,
     loader: Loader,
     posed_for: Option<(u64, Lanes, (usize, u64))>,
-    framed_for: Option<(usize, f32)>,
 }
 
 impl App {
@@ -115,32 +89,20 @@ impl App {
             lanes: Lanes::default(),
             audio: AudioPlayer::alsa(),
             scene,
-            orbit: Orbit::default(),
-            preset: CameraPreset::Upper,
-            view: ViewOptions::default(),
+            viewport: ViewportPanel::showing(CameraPreset::Upper),
             inspector: InspectorPanel {
                 open: true,
                 ..InspectorPanel::default()
             },
+            timeline: TimelinePanel::default(),
             conventions: Choice::default(),
             selection: None,
-            error: None,
-            stats: FrameStats::default(),
-            show_stats: false,
-            screenshot_requested: false,
-            quit_requested: false,
-            notice: None,
-            viewport: ViewportLink::default(),
-            timeline: TimelinePanel::default(),
-            recent: RecentFiles::default(),
-            window: WindowSettings::default(),
-            antialiasing_chosen: false,
+            messages: Messages::default(),
+            requests: Requests::default(),
+            remembered: Remembered::default(),
             live: None,
-            settings_store: None,
-            settings_warned: false,
             loader: Loader::default(),
             posed_for: None,
-            framed_for: None,
         };
         app.apply_reading();
         app.install_bounds();
@@ -179,7 +141,7 @@ impl App {
         for r in results {
             match r {
                 Ok(doc) => self.install(doc),
-                Err(e) => self.error = Some(e.to_string()),
+                Err(e) => self.messages.error = Some(e.to_string()),
             }
         }
     }
@@ -188,16 +150,16 @@ impl App {
     /// it was opened from go first in the recent list, and the settings are saved when the list
     /// changed.
     pub fn install(&mut self, doc: Arc<Document>) {
-        if self.recent.add(doc.opened.clone()) {
+        if self.remembered.recent.add(doc.opened.clone()) {
             let _ = self.save_settings();
         }
         self.transport
             .reset_grid(doc.animation.frame_count(), doc.animation.fps());
         self.doc = doc;
         self.lanes = Lanes::default();
-        self.error = None;
+        self.messages.error = None;
         self.posed_for = None;
-        self.framed_for = None;
+        self.viewport.reframe();
         self.inspector.plotted.clear();
         self.apply_reading();
         self.install_bounds();
@@ -244,7 +206,7 @@ impl App {
                     // not move while the take grows.
                     let grown = Arc::make_mut(&mut self.doc).grow(&tail);
                     if let Err(e) = grown {
-                        self.error = Some(format!("{}: {e}", self.doc.title));
+                        self.messages.error = Some(format!("{}: {e}", self.doc.title));
                     }
                     self.transport.grow_grid(self.doc.animation.frame_count());
                     self.apply_reading();
@@ -257,7 +219,8 @@ impl App {
             let last = self.transport.frame_count().saturating_sub(1) as f64;
             let at = if feed.receiving() {
                 // The picture shows about one frame's work after now.
-                let ahead = std::time::Duration::from_secs_f64(self.stats.work().mean / 1e3);
+                let ahead =
+                    std::time::Duration::from_secs_f64(self.viewport.stats.work().mean / 1e3);
                 feed.playhead(now, ahead).map(|x| x.clamp(0.0, last))
             } else {
                 Some(last)
@@ -279,8 +242,8 @@ impl App {
     /// warning to print (one line, `fbaview: ignoring settings PATH:LINE:COLUMN: …; starting with
     /// defaults`) when what it holds cannot be read; the viewer then starts with the defaults and
     /// the next save replaces it ([`super::settings::FileStore`] keeps the unreadable file aside).
-    pub fn use_settings(&mut self, mut store: Box<dyn SettingsStore>) -> Option<String> {
-        let warning = match store.load() {
+    pub fn use_settings(&mut self, store: Box<dyn SettingsStore>) -> Option<String> {
+        match self.remembered.use_store(store) {
             Ok(Some(s)) => {
                 self.apply_settings(&s);
                 None
@@ -289,50 +252,50 @@ impl App {
             Err(e) => Some(format!(
                 "fbaview: ignoring settings {e}; starting with defaults"
             )),
-        };
-        self.settings_store = Some(store);
-        warning
+        }
     }
 
     /// The settings as they are now.
     pub fn settings(&self) -> Settings {
+        let v = &self.viewport;
         Settings {
-            window: self.window,
+            window: self.remembered.window,
             inspector: super::settings::InspectorSettings {
                 open: self.inspector.open,
                 width: self.inspector.width,
                 show_all_set: self.inspector.show_all_set,
                 plotted: self.inspector.plotted.clone(),
             },
-            camera: self.preset,
-            overlays: self.view.overlays,
-            labels: self.view.labels,
-            fap_vectors: self.view.fap_vectors,
-            follow: self.view.follow,
-            antialiasing: self.antialiasing_chosen.then_some(self.view.antialiasing),
-            recent: self.recent.clone(),
+            camera: v.preset,
+            overlays: v.view.overlays,
+            labels: v.view.labels,
+            fap_vectors: v.view.fap_vectors,
+            follow: v.view.follow,
+            antialiasing: v.antialiasing_chosen.then_some(v.view.antialiasing),
+            recent: self.remembered.recent.clone(),
         }
     }
 
     /// Takes over `s`: camera preset (framed at the next layout), overlays, inspector layout,
     /// anti-aliasing when one was chosen, the window's geometry, the recent list.
     pub fn apply_settings(&mut self, s: &Settings) {
-        self.window = s.window;
+        self.remembered.window = s.window;
         self.inspector.open = s.inspector.open;
         self.inspector.width = s.inspector.width;
         self.inspector.show_all_set = s.inspector.show_all_set;
         self.inspector.plotted = s.inspector.plotted.clone();
-        self.preset = s.camera;
-        self.framed_for = None;
-        self.view.overlays = s.overlays;
-        self.view.labels = s.labels;
-        self.view.fap_vectors = s.fap_vectors;
-        self.view.follow = s.follow;
+        let v = &mut self.viewport;
+        v.preset = s.camera;
+        v.reframe();
+        v.view.overlays = s.overlays;
+        v.view.labels = s.labels;
+        v.view.fap_vectors = s.fap_vectors;
+        v.view.follow = s.follow;
         if let Some(a) = s.antialiasing {
-            self.view.antialiasing = a;
-            self.antialiasing_chosen = true;
+            v.view.antialiasing = a;
+            v.antialiasing_chosen = true;
         }
-        self.recent = s.recent.clone();
+        self.remembered.recent = s.recent.clone();
         self.refresh_pose();
     }
 
@@ -341,14 +304,7 @@ impl App {
     /// is returned and printed as one line on stderr (the first one of a session only).
     pub fn save_settings(&mut self) -> Result<(), SettingsError> {
         let settings = self.settings();
-        let Some(store) = &mut self.settings_store else {
-            return Ok(());
-        };
-        store.save(&settings).inspect_err(|e| {
-            if !std::mem::replace(&mut self.settings_warned, true) {
-                eprintln!("fbaview: cannot save settings: {e}");
-            }
-        })
+        self.remembered.save(&settings)
     }
 
     /// The conventions the document plays with: what its files point to, each track replaced
@@ -412,16 +368,16 @@ impl App {
         if let Some(s) = &mut self.scene {
             let before = stage::joint_bounds(&s.posed, 0.0);
             s.character.pose_into(&self.frame, &mut s.posed);
-            if self.view.fap_vectors {
+            if self.viewport.view.fap_vectors {
                 s.character
                     .pose_into(&lanes::without_face(&self.frame), &mut s.neutral_face);
             }
-            if self.view.follow {
+            if self.viewport.view.follow {
                 let after = stage::joint_bounds(&s.posed, 0.0);
                 let centre = |b: (Vec3, Vec3)| (b.0 + b.1) * 0.5;
                 let d = centre(after) - centre(before);
                 if d.is_finite() {
-                    self.orbit.target += d;
+                    self.viewport.orbit.target += d;
                 }
             }
         }
@@ -435,22 +391,8 @@ impl App {
 
     /// Applies a camera preset for a view of `aspect`.
     pub fn apply_preset(&mut self, preset: CameraPreset, aspect: f32) {
-        self.preset = preset;
-        let Some(s) = &self.scene else {
-            self.orbit = Orbit::default();
-            return;
-        };
-        let camera = stage::camera(preset, &s.character, &s.posed, s.bounds, aspect);
-        self.orbit = Orbit::from_camera(&camera);
-    }
-
-    /// Frames the figure once per document and view shape (the first layout, a new file).
-    pub(crate) fn frame_view_once(&mut self, aspect: f32) {
-        let key = (Arc::as_ptr(&self.doc) as usize, (aspect * 100.0).round());
-        if self.framed_for.map(|(d, _)| d) != Some(key.0) {
-            self.framed_for = Some(key);
-            self.apply_preset(self.preset, aspect);
-        }
+        self.viewport
+            .apply_preset(preset, self.scene.as_ref(), aspect);
     }
 
     /// The whole frame: input, playback, panels.
@@ -477,7 +419,7 @@ impl App {
         // Where the window clears to the panel colour, the panels leave their background to
         // the clear: on a software rasteriser every egui pixel costs (docs/PERFORMANCE.md).
         let frame = egui::Frame::side_top_panel(ui.style());
-        let frame = if self.viewport.drawn_behind {
+        let frame = if self.viewport.link.drawn_behind {
             frame.fill(egui::Color32::TRANSPARENT)
         } else {
             frame
@@ -626,53 +568,31 @@ impl App {
     /// click selects what is under it; then its image, labels, overlay and messages.
     fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();
-        self.frame_view_once(rect.width() / rect.height().max(1.0));
-        let picked = super::viewport::input(
-            ui,
-            rect,
-            ViewportInput {
-                link: &mut self.viewport,
-                orbit: &mut self.orbit,
-                scene: self.scene.as_ref(),
-                overlays: self.view.overlays,
-                stats: &mut self.stats,
-            },
-        );
-        if let Some(pick) = picked {
+        let doc = self.doc_key().0;
+        let aspect = rect.width() / rect.height().max(1.0);
+        self.viewport.frame_once(doc, self.scene.as_ref(), aspect);
+        if let Some(pick) = self.viewport.input(ui, rect, self.scene.as_ref()) {
             self.select(pick);
         }
         let selection = self
             .selection
             .as_ref()
             .map(|p| (p, self.selection_params(p).2));
-        super::viewport::paint(
+        self.viewport.paint(
             ui,
             rect,
-            ViewportPaint {
-                link: &self.viewport,
+            Viewport {
                 scene: self.scene.as_ref(),
-                orbit: &self.orbit,
-                view: &self.view,
                 selection,
-                show_stats: self.show_stats,
-                stats: &self.stats,
                 live: self.live.as_ref(),
-                error: &mut self.error,
-                notice: &mut self.notice,
+                messages: &mut self.messages,
             },
         );
     }
 
-    /// What is under `at` (points from the 3D view's corner) in a view of `size` points
-    /// ([`super::viewport::pick_at`]).
+    /// What is under `at` (points from the 3D view's corner) in a view of `size` points.
     pub fn pick_at(&self, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
-        super::viewport::pick_at(
-            self.scene.as_ref(),
-            &self.orbit,
-            self.view.overlays,
-            at,
-            size,
-        )
+        self.viewport.pick_at(self.scene.as_ref(), at, size)
     }
 
     /// The toolbar, and what it asked for.
@@ -682,22 +602,22 @@ impl App {
             Toolbar {
                 title: &self.doc.title,
                 loading: self.loading(),
-                recent: &self.recent,
-                preset: self.preset,
-                view: &mut self.view,
-                antialiasing_chosen: &mut self.antialiasing_chosen,
+                recent: &self.remembered.recent,
+                preset: self.viewport.preset,
+                view: &mut self.viewport.view,
+                antialiasing_chosen: &mut self.viewport.antialiasing_chosen,
                 inspector_open: &mut self.inspector.open,
-                show_stats: &mut self.show_stats,
+                show_stats: &mut self.viewport.show_stats,
             },
         );
-        let aspect = self.viewport_aspect();
+        let aspect = self.viewport.aspect();
         for action in actions {
             match action {
                 ToolbarAction::Preset(preset) => self.apply_preset(preset, aspect),
                 ToolbarAction::RefreshPose => self.refresh_pose(),
                 ToolbarAction::Open(files) => self.open(files),
                 ToolbarAction::ClearRecent => {
-                    self.recent.clear();
+                    self.remembered.recent.clear();
                     let _ = self.save_settings();
                 }
             }
@@ -774,18 +694,18 @@ impl App {
                 i.consume_key(Modifiers::COMMAND, Key::Q),
             )
         });
-        self.screenshot_requested |= f12;
-        self.quit_requested |= quit;
-        self.show_stats ^= f3;
-        self.view.overlays.wireframe ^= wire;
-        self.view.follow ^= follow;
-        let aspect = self.viewport_aspect();
+        self.requests.screenshot |= f12;
+        self.requests.quit |= quit;
+        self.viewport.show_stats ^= f3;
+        self.viewport.view.overlays.wireframe ^= wire;
+        self.viewport.view.follow ^= follow;
+        let aspect = self.viewport.aspect();
         for (on, preset) in [
             (front, CameraPreset::Front),
             (upper, CameraPreset::Upper),
             (side, CameraPreset::Side),
             (face, CameraPreset::Face),
-            (reset, self.preset),
+            (reset, self.viewport.preset),
         ] {
             if on {
                 self.apply_preset(preset, aspect);
@@ -793,12 +713,38 @@ impl App {
         }
     }
 
-    /// Width / height of the 3D view as last laid out.
-    pub fn viewport_aspect(&self) -> f32 {
-        self.viewport
-            .rect
-            .map(|r| r.width() / r.height().max(1.0))
-            .filter(|a| a.is_finite() && *a > 0.0)
-            .unwrap_or(16.0 / 9.0)
+    /// The last load error shown (until dismissed or the next successful load).
+    pub fn error(&self) -> Option<&str> {
+        self.messages.error.as_deref()
+    }
+
+    /// The frame in effect at the playhead (after the lanes).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// What the user picked in the 3D view.
+    pub fn selection(&self) -> Option<&Pick> {
+        self.selection.as_ref()
+    }
+
+    /// What the window will do after drawing this frame (F12, Ctrl+Q).
+    pub fn requests(&self) -> Requests {
+        self.requests
+    }
+
+    /// The live take being shown.
+    pub fn live(&self) -> Option<&super::live::LiveFeed> {
+        self.live.as_ref()
+    }
+
+    /// The conventions chosen per track over the detected ones.
+    pub fn conventions(&self) -> Choice {
+        self.conventions
+    }
+
+    /// The files opened last, most recent first.
+    pub fn recent(&self) -> &super::settings::RecentFiles {
+        &self.remembered.recent
     }
 }

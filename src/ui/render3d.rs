@@ -22,12 +22,30 @@ use crate::render::targets::{Targets, texture_2d};
 use crate::render::{FrameInput, Gpu, LineSegment, MeshId, Point, RenderError, SceneRenderer};
 use crate::stage::{self, Overlays, StageFrame};
 
-use super::app::App;
 use super::gui_painter::GuiPainter;
 use super::lanes::Lanes;
 use super::picking::Pick;
 pub use super::session::Antialiasing;
-use super::viewport;
+use super::session::{Scene, ViewportLink};
+use super::viewport::{self, ViewportPanel};
+
+/// What the 3D view draws, lent by the viewer for one frame: the view's own state (its camera
+/// and options read, its link to egui written) and what it shows.
+pub struct ViewState<'a> {
+    /// The 3D view's panel.
+    pub panel: &'a mut ViewportPanel,
+    /// The posed character.
+    pub scene: Option<&'a Scene>,
+    /// What is selected.
+    pub selection: Option<&'a Pick>,
+    /// The document's key ([`super::app::App::doc_key`]), the frame at the playhead and the
+    /// lanes: with the camera and options, what decides whether the picture changed.
+    pub doc_key: (usize, u64),
+    /// The frame at the playhead.
+    pub frame: u64,
+    /// The lanes in effect.
+    pub lanes: Lanes,
+}
 
 /// The largest deviation (pixels) of a reduced mesh ([`crate::render::lod`]) from the full one
 /// that a moving view may show.
@@ -159,9 +177,13 @@ impl ViewportRenderer {
     }
 
     /// The view's rectangle in pixels of a `frame_size` frame, as last laid out (clamped).
-    fn pixel_rect(app: &App, frame_size: (u32, u32), max: u32) -> Option<(u32, u32, u32, u32)> {
-        let rect = app.viewport.rect?;
-        let ppp = app.viewport.pixels_per_point.max(0.1);
+    fn pixel_rect(
+        link: &ViewportLink,
+        frame_size: (u32, u32),
+        max: u32,
+    ) -> Option<(u32, u32, u32, u32)> {
+        let rect = link.rect?;
+        let ppp = link.pixels_per_point.max(0.1);
         let x = ((rect.left() * ppp).round().max(0.0) as u32).min(frame_size.0.saturating_sub(1));
         let y = ((rect.top() * ppp).round().max(0.0) as u32).min(frame_size.1.saturating_sub(1));
         let w = ((rect.width() * ppp).round() as u32)
@@ -173,14 +195,14 @@ impl ViewportRenderer {
         Some((x, y, w, h))
     }
 
-    /// Records the 3D view of `app` (re-rendered only when it changed) and its copy: into
+    /// Records the 3D view `v` (re-rendered only when it changed) and its copy: into
     /// `frame` at the view's place ([`Placement::Frame`]), or into the texture egui shows
-    /// (`app.viewport.texture`). `moving`: the view is changing from frame to frame (playing,
+    /// (`v.panel.link.texture`). `moving`: the view is changing from frame to frame (playing,
     /// a pointer held down), which [`Antialiasing::WhenStill`] draws single-sampled; the first
     /// frame that stands still is drawn again multisampled.
     pub fn render(
         &mut self,
-        app: &mut App,
+        v: ViewState<'_>,
         encoder: &mut wgpu::CommandEncoder,
         painter: &mut GuiPainter,
         frame: Option<&wgpu::Texture>,
@@ -188,32 +210,33 @@ impl ViewportRenderer {
     ) -> Result<(), RenderError> {
         let frame_size = frame.map_or((u32::MAX, u32::MAX), |f| (f.width(), f.height()));
         let max = self.fine.gpu().device().limits().max_texture_dimension_2d;
-        let Some((x, y, width, height)) = Self::pixel_rect(app, frame_size, max) else {
+        let Some((x, y, width, height)) = Self::pixel_rect(&v.panel.link, frame_size, max) else {
             return Ok(());
         };
         self.ensure_size(width, height, painter);
-        app.viewport.texture = match self.placement {
+        v.panel.link.texture = match self.placement {
             Placement::Egui => self.texture_id,
             Placement::Frame(_) => None,
         };
-        app.viewport.drawn_behind = matches!(self.placement, Placement::Frame(_));
-        let c = app.orbit.camera();
-        let samples = app.view.antialiasing.samples(moving);
+        v.panel.link.drawn_behind = matches!(self.placement, Placement::Frame(_));
+        let c = v.panel.orbit.camera();
+        let view = &v.panel.view;
+        let samples = view.antialiasing.samples(moving);
         let shown = Shown {
             size: (width, height),
             samples,
-            doc: app.doc_key(),
-            frame: app.transport.frame(),
-            lanes: app.lanes,
-            overlays: app.view.overlays,
-            fap_vectors: app.view.fap_vectors,
+            doc: v.doc_key,
+            frame: v.frame,
+            lanes: v.lanes,
+            overlays: view.overlays,
+            fap_vectors: view.fap_vectors,
             camera: [
                 c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z,
             ],
-            selection: app.selection.clone(),
+            selection: v.selection.cloned(),
         };
         if self.shown.as_ref() != Some(&shown) {
-            self.encode_scene(app, encoder, samples)?;
+            self.encode_scene(&v, encoder, samples)?;
             self.shown = Some(shown);
         }
         let Some(a) = &self.sized else {
@@ -244,7 +267,7 @@ impl ViewportRenderer {
 
     fn encode_scene(
         &mut self,
-        app: &App,
+        v: &ViewState<'_>,
         encoder: &mut wgpu::CommandEncoder,
         samples: u32,
     ) -> Result<(), RenderError> {
@@ -253,19 +276,20 @@ impl ViewportRenderer {
         };
         self.lines.clear();
         self.points.clear();
-        if let Some(s) = &app.scene {
-            self.stage.update(&s.character, &s.posed, app.view.overlays);
+        if let Some(s) = v.scene {
+            self.stage
+                .update(&s.character, &s.posed, v.panel.view.overlays);
             self.lines.extend_from_slice(&self.stage.lines);
             self.points.extend_from_slice(&self.stage.points);
         }
         viewport::overlay_extras(
-            app.scene.as_ref(),
-            app.view.fap_vectors,
-            app.selection.as_ref(),
+            v.scene,
+            v.panel.view.fap_vectors,
+            v.selection,
             &mut self.lines,
             &mut self.points,
         );
-        let posed = app.scene.is_some();
+        let posed = v.scene.is_some();
         let (scene, meshes, targets) = if samples > 1 {
             (&mut self.fine, &self.fine_meshes, &a.fine)
         } else {
@@ -278,8 +302,8 @@ impl ViewportRenderer {
         };
         // One sample per pixel means the view is moving: draw the reduced meshes where their
         // deviation from the full surface stays under MAX_REDUCTION_PX.
-        if let (1, false, Some(s)) = (samples, app.view.overlays.wireframe, &app.scene) {
-            let camera = app.orbit.camera();
+        if let (1, false, Some(s)) = (samples, v.panel.view.overlays.wireframe, v.scene) {
+            let camera = v.panel.orbit.camera();
             let flesh = stage::flesh(&s.character.avatar);
             let px_per_m = stage::nearest_pixels_per_metre(&camera, &s.posed, flesh, a.height);
             // The palette maps bind space (where the error is measured) to the world.
@@ -294,13 +318,13 @@ impl ViewportRenderer {
             }
         }
         let mut input = FrameInput {
-            camera: app.orbit.camera(),
+            camera: v.panel.orbit.camera(),
             meshes: &instances,
             joint_matrices: if posed { &self.stage.palette } else { &[] },
             lines: &self.lines,
             points: &self.points,
-            grid: app.view.overlays.grid,
-            wireframe: app.view.overlays.wireframe,
+            grid: v.panel.view.overlays.grid,
+            wireframe: v.panel.view.overlays.wireframe,
             ..FrameInput::default()
         };
         // Single-sampled (moving) frames start from a copy of the backdrop, drawn again only

@@ -160,3 +160,21 @@ pub struct ViewportLink {
     /// there but labels).
     pub drawn_behind: bool,
 }
+
+/// What the viewer has to tell the user, shown over the 3D view until dismissed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Messages {
+    /// The last load error (shown until dismissed or the next successful load).
+    pub error: Option<String>,
+    /// Where the last screenshot went, or why it failed.
+    pub notice: Option<String>,
+}
+
+/// What a key or a button asked of the window, taken by the window after it drew the frame.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Requests {
+    /// A screenshot (F12).
+    pub screenshot: bool,
+    /// Closing (Ctrl+Q), as for a close request.
+    pub quit: bool,
+}

@@ -352,6 +352,46 @@ pub trait SettingsStore {
     fn save(&mut self, settings: &Settings) -> Result<(), SettingsError>;
 }
 
+/// What the viewer remembers that no panel owns (the recent files, the window's geometry), and
+/// where it remembers it.
+#[derive(Default)]
+pub struct Remembered {
+    /// The files opened last, most recent first (the toolbar's Recent menu; issue #17).
+    pub recent: RecentFiles,
+    /// The window's size and position as the window last reported them, or as remembered (the
+    /// window opens with them; issue #17).
+    pub window: WindowSettings,
+    /// Where the settings are kept (`None`: they are not; `--no-settings`, tests).
+    store: Option<Box<dyn SettingsStore>>,
+    /// A failed save was reported (once a session is enough).
+    warned: bool,
+}
+
+impl Remembered {
+    /// Keeps settings in `store` from now on; returns what it holds.
+    pub fn use_store(
+        &mut self,
+        mut store: Box<dyn SettingsStore>,
+    ) -> Result<Option<Settings>, SettingsError> {
+        let held = store.load();
+        self.store = Some(store);
+        held
+    }
+
+    /// Keeps `settings` in the store (none: nothing to do). A failure is returned and printed
+    /// as one line on stderr (the first one of a session only).
+    pub fn save(&mut self, settings: &Settings) -> Result<(), SettingsError> {
+        let Some(store) = &mut self.store else {
+            return Ok(());
+        };
+        store.save(settings).inspect_err(|e| {
+            if !std::mem::replace(&mut self.warned, true) {
+                eprintln!("fbaview: cannot save settings: {e}");
+            }
+        })
+    }
+}
+
 /// The directory of `settings.json`: `$FBAVIEW_CONFIG_DIR`, else `$XDG_CONFIG_HOME/fbaview`
 /// (an absolute path, as the XDG base directory specification requires), else
 /// `$HOME/.config/fbaview`; `None` with none of them set.

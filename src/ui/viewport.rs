@@ -1,6 +1,8 @@
 //! The 3D view's egui side: the rendered image (the window renders it into a texture), camera
 //! input (drag to orbit, right/middle or Shift-drag to pan, wheel to zoom), picking on click,
 //! labels of joints and feature points, the selection, the frame-time overlay and messages.
+//! [`ViewportPanel`] owns what is the view's own (the camera, the preset it was framed with, what
+//! it shows, the frame-time statistics); the viewer lends it the rest ([`Viewport`]).
 
 use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Stroke, pos2, vec2};
 use glam::{Mat4, Vec2, Vec3};
@@ -8,10 +10,10 @@ use glam::{Mat4, Vec2, Vec3};
 use super::live::LiveFeed;
 use super::orbit::Orbit;
 use super::picking::{self, Pick, Picker, Sphere, pixel_ray};
-use super::session::{Scene, ViewOptions, ViewportLink};
+use super::session::{Messages, Scene, ViewOptions, ViewportLink};
 use super::stats::FrameStats;
 use crate::render::{LineSegment, Point};
-use crate::stage::Overlays;
+use crate::stage::{self, CameraPreset, Overlays};
 
 /// Background of the view when no image is there (tests, before the first render): the
 /// renderer's default background in sRGB.
@@ -19,8 +21,133 @@ const EMPTY: Color32 = Color32::from_rgb(64, 66, 70);
 const SELECTED: [f32; 4] = [0.1, 1.0, 0.3, 1.0];
 const FAP_VECTOR: [f32; 4] = [1.0, 0.9, 0.1, 1.0];
 
+/// The 3D view's own state (issue #16).
+#[derive(Debug, Default)]
+pub struct ViewportPanel {
+    /// The camera.
+    pub orbit: Orbit,
+    /// The preset last chosen (re-applied on reset).
+    pub preset: CameraPreset,
+    /// Overlays and camera behaviour.
+    pub view: ViewOptions,
+    /// [`ViewOptions::antialiasing`] was chosen (in the toolbar, on the command line or in the
+    /// remembered settings) rather than left to the adapter's default.
+    pub antialiasing_chosen: bool,
+    /// The texture the window renders the view into, and the view's layout.
+    pub link: ViewportLink,
+    /// Frame-time statistics (F3).
+    pub stats: FrameStats,
+    /// Show the frame-time overlay.
+    pub show_stats: bool,
+    /// The document (its address) and view shape (aspect × 100) the camera was framed for.
+    framed_for: Option<(usize, f32)>,
+}
+
+/// What the 3D view shows and does not own.
+pub struct Viewport<'a> {
+    /// The posed character.
+    pub scene: Option<&'a Scene>,
+    /// What is selected and its title.
+    pub selection: Option<(&'a Pick, String)>,
+    /// A live take being shown (its latency in the overlay).
+    pub live: Option<&'a LiveFeed>,
+    /// The error and the notice shown over the view (dismissed here).
+    pub messages: &'a mut Messages,
+}
+
+impl ViewportPanel {
+    /// A view to be framed by `preset` at its first layout.
+    pub fn showing(preset: CameraPreset) -> Self {
+        ViewportPanel {
+            preset,
+            ..ViewportPanel::default()
+        }
+    }
+
+    /// Applies a camera preset for a view of `aspect` (no scene: the default camera).
+    pub fn apply_preset(&mut self, preset: CameraPreset, scene: Option<&Scene>, aspect: f32) {
+        self.preset = preset;
+        let Some(s) = scene else {
+            self.orbit = Orbit::default();
+            return;
+        };
+        let camera = stage::camera(preset, &s.character, &s.posed, s.bounds, aspect);
+        self.orbit = Orbit::from_camera(&camera);
+    }
+
+    /// Frames the figure once per document (its address, `doc`) and view shape: the first
+    /// layout, a new file.
+    pub fn frame_once(&mut self, doc: usize, scene: Option<&Scene>, aspect: f32) {
+        if self.framed_for.map(|(d, _)| d) != Some(doc) {
+            self.framed_for = Some((doc, (aspect * 100.0).round()));
+            self.apply_preset(self.preset, scene, aspect);
+        }
+    }
+
+    /// Frames again at the next layout (a new document, a preset from the settings).
+    pub fn reframe(&mut self) {
+        self.framed_for = None;
+    }
+
+    /// Width / height of the view as last laid out.
+    pub fn aspect(&self) -> f32 {
+        self.link
+            .rect
+            .map(|r| r.width() / r.height().max(1.0))
+            .filter(|a| a.is_finite() && *a > 0.0)
+            .unwrap_or(16.0 / 9.0)
+    }
+
+    /// Lays out the view in `rect` and handles its input ([`input`]): returns what a click
+    /// picked in `scene` (`Some(None)`: nothing under it).
+    pub fn input(
+        &mut self,
+        ui: &mut egui::Ui,
+        rect: Rect,
+        scene: Option<&Scene>,
+    ) -> Option<Option<Pick>> {
+        input(
+            ui,
+            rect,
+            ViewportInput {
+                link: &mut self.link,
+                orbit: &mut self.orbit,
+                scene,
+                overlays: self.view.overlays,
+                stats: &mut self.stats,
+            },
+        )
+    }
+
+    /// Draws the view in `rect` ([`paint`]).
+    pub fn paint(&self, ui: &mut egui::Ui, rect: Rect, cx: Viewport<'_>) {
+        paint(
+            ui,
+            rect,
+            ViewportPaint {
+                link: &self.link,
+                scene: cx.scene,
+                orbit: &self.orbit,
+                view: &self.view,
+                selection: cx.selection,
+                show_stats: self.show_stats,
+                stats: &self.stats,
+                live: cx.live,
+                error: &mut cx.messages.error,
+                notice: &mut cx.messages.notice,
+            },
+        );
+    }
+
+    /// What is under `at` (points from the view's corner) in a view of `size` points
+    /// ([`pick_at`]).
+    pub fn pick_at(&self, scene: Option<&Scene>, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
+        pick_at(scene, &self.orbit, self.view.overlays, at, size)
+    }
+}
+
 /// What the pointer acts on in the 3D view.
-pub struct ViewportInput<'a> {
+struct ViewportInput<'a> {
     /// Where the view was laid out (set here).
     pub link: &'a mut ViewportLink,
     /// The camera the pointer moves.
@@ -34,7 +161,7 @@ pub struct ViewportInput<'a> {
 }
 
 /// What the 3D view draws over its image.
-pub struct ViewportPaint<'a> {
+struct ViewportPaint<'a> {
     /// The image and the view's layout.
     pub link: &'a ViewportLink,
     /// The posed character (labels).
@@ -59,7 +186,7 @@ pub struct ViewportPaint<'a> {
 
 /// Lays out the view in `rect` and handles its input: drags and the wheel move the camera, a
 /// click picks. Returns what a click picked (`Some(None)`: nothing under it).
-pub fn input(ui: &mut egui::Ui, rect: Rect, cx: ViewportInput<'_>) -> Option<Option<Pick>> {
+fn input(ui: &mut egui::Ui, rect: Rect, cx: ViewportInput<'_>) -> Option<Option<Pick>> {
     let response = ui.allocate_rect(rect, Sense::click_and_drag());
     cx.link.rect = Some(rect);
     cx.link.pixels_per_point = ui.ctx().pixels_per_point();
@@ -76,7 +203,7 @@ pub fn input(ui: &mut egui::Ui, rect: Rect, cx: ViewportInput<'_>) -> Option<Opt
 }
 
 /// Draws the view in `rect`: its image, labels, the frame-time overlay and messages.
-pub fn paint(ui: &mut egui::Ui, rect: Rect, cx: ViewportPaint<'_>) {
+fn paint(ui: &mut egui::Ui, rect: Rect, cx: ViewportPaint<'_>) {
     let painter = ui.painter_at(rect);
     match cx.link.texture {
         Some(tex) => {

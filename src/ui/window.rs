@@ -16,7 +16,7 @@ use winit::window::{Window, WindowId};
 use super::app::App;
 use super::gui_painter::{GuiPainter, Screen};
 use super::presenter::Presenter;
-use super::render3d::{Antialiasing, Placement, ViewportRenderer};
+use super::render3d::{Antialiasing, Placement, ViewState, ViewportRenderer};
 use super::screenshot;
 use crate::render::targets::texture_2d;
 use crate::render::{Gpu, gpu::instance_descriptor};
@@ -111,19 +111,19 @@ pub fn run(options: ViewOptions) -> Result<(), WindowError> {
         app.inspector.plotted = plotted;
     }
     if let Some(o) = options.overlays {
-        app.view.overlays = o;
+        app.viewport.view.overlays = o;
     }
     if let Some(f) = options.frame {
         app.transport.seek(f as f64);
     }
-    app.show_stats = options.stats;
+    app.viewport.show_stats = options.stats;
     if let Some(c) = options.camera {
-        app.preset = c;
+        app.viewport.preset = c;
     }
-    app.view.fap_vectors |= options.fap_vectors;
+    app.viewport.view.fap_vectors |= options.fap_vectors;
     if let Some(a) = options.antialiasing {
-        app.view.antialiasing = a;
-        app.antialiasing_chosen = true;
+        app.viewport.view.antialiasing = a;
+        app.viewport.antialiasing_chosen = true;
     }
     if options.every_frame {
         app.transport.mode = super::transport::PlayMode::EveryFrame;
@@ -234,7 +234,7 @@ impl Geometry {
     /// `--size` over the remembered size over 1280×720; the remembered position when enough of
     /// the window would be on a monitor there (a monitor unplugged since: the platform's choice).
     fn new(event_loop: &ActiveEventLoop, options: &ViewOptions, app: &App) -> Geometry {
-        let remembered = app.window;
+        let remembered = app.remembered.window;
         let size = options
             .size
             .or(remembered
@@ -269,7 +269,7 @@ impl Geometry {
 /// fullscreen window keeps the size and position from before.
 fn remember_geometry(window: &Window, app: &mut App) {
     let maximized = window.is_maximized();
-    app.window.maximized = maximized;
+    app.remembered.window.maximized = maximized;
     if maximized || window.fullscreen().is_some() || window.is_minimized() == Some(true) {
         return;
     }
@@ -279,11 +279,11 @@ fn remember_geometry(window: &Window, app: &mut App) {
         height: size.height.round() as u32,
     };
     if size.is_sensible() {
-        app.window.size = Some(size);
+        app.remembered.window.size = Some(size);
     }
     // Wayland does not say where a window is: the position stays as it was.
     if let Ok(p) = window.outer_position() {
-        app.window.position = Some(super::settings::WindowPosition { x: p.x, y: p.y });
+        app.remembered.window.position = Some(super::settings::WindowPosition { x: p.x, y: p.y });
     }
 }
 
@@ -466,14 +466,22 @@ impl WindowState {
         }
         let t2 = Instant::now();
         let moving = view_is_moving(&ctx, app);
+        let shown = ViewState {
+            doc_key: app.doc_key(),
+            frame: app.transport.frame(),
+            lanes: app.lanes,
+            panel: &mut app.viewport,
+            scene: app.scene.as_ref(),
+            selection: app.selection.as_ref(),
+        };
         if let Err(e) = self.viewport.render(
-            app,
+            shown,
             &mut encoder,
             &mut self.painter,
             offscreen.map(|o| &o.texture),
             moving,
         ) {
-            app.error = Some(format!("3D view: {e}"));
+            app.messages.error = Some(format!("3D view: {e}"));
         }
         let t_scene = t2.elapsed();
         self.painter.prepare(&device, &queue, &jobs, screen);
@@ -625,7 +633,7 @@ fn clear_to(encoder: &mut wgpu::CommandEncoder, view: &wgpu::TextureView, colour
 /// Playing, scrubbing, or a drag that began on the 3D view (orbit, pan): the view changes
 /// every frame. A press on the panels (a checkbox, a slider) does not count.
 fn view_is_moving(ctx: &egui::Context, app: &App) -> bool {
-    let view_rect = app.viewport.rect;
+    let view_rect = app.viewport.link.rect;
     let orbiting = ctx.input(|i| {
         i.pointer.any_down()
             && i.pointer
@@ -734,7 +742,7 @@ impl Handler {
             .options
             .exit_after_frames
             .is_some_and(|n| self.frames + 1 >= n);
-        let wanted = std::mem::take(&mut self.app.screenshot_requested);
+        let wanted = std::mem::take(&mut self.app.requests.screenshot);
         let shot = wanted || (last && self.options.screenshot.is_some());
         let outcome = match w.frame(&mut self.app, shot) {
             Ok(o) => o,
@@ -742,7 +750,7 @@ impl Handler {
         };
         let work = start.elapsed();
         if let Some(prev) = self.last_start {
-            self.app.stats.record(start - prev, work);
+            self.app.viewport.stats.record(start - prev, work);
         }
         self.last_start = Some(start);
         self.frames += 1;
@@ -760,7 +768,7 @@ impl Handler {
                 (Some(p), true) => p.clone(),
                 _ => screenshot::next_path(std::path::Path::new(".")),
             };
-            self.app.notice = Some(
+            self.app.messages.notice = Some(
                 match result.map_err(|e| e.to_string()).and_then(|img| {
                     img.save(&path)
                         .map_err(|e| format!("{}: {e}", path.display()))
@@ -774,8 +782,8 @@ impl Handler {
             );
         }
         if last {
-            let i = self.app.stats.interval();
-            let k = self.app.stats.work();
+            let i = self.app.viewport.stats.interval();
+            let k = self.app.viewport.stats.work();
             eprintln!(
                 "fbaview: {} frames; frame interval mean {:.2} ms, p95 {:.2} ms, max {:.2} ms; UI work mean {:.2} ms, p95 {:.2} ms, max {:.2} ms",
                 self.frames, i.mean, i.p95, i.max, k.mean, k.p95, k.max
@@ -792,7 +800,7 @@ impl Handler {
             event_loop.exit();
             return;
         }
-        if std::mem::take(&mut self.app.quit_requested) {
+        if std::mem::take(&mut self.app.requests.quit) {
             // Ctrl+Q: closes as a close request does (`exiting` saves the settings).
             event_loop.exit();
             return;
@@ -817,8 +825,8 @@ impl ApplicationHandler for Handler {
         let geometry = Geometry::new(event_loop, &self.options, &self.app);
         match WindowState::new(event_loop, &self.app, &geometry) {
             Ok(w) => {
-                if !self.app.antialiasing_chosen {
-                    self.app.view.antialiasing = w.antialiasing;
+                if !self.app.viewport.antialiasing_chosen {
+                    self.app.viewport.view.antialiasing = w.antialiasing;
                 }
                 w.window.request_redraw();
                 self.window = Some(w);

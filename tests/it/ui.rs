@@ -96,7 +96,7 @@ fn the_inspector_follows_the_playhead() {
     let mut h = window(demo_app());
     h.key_press(Key::ArrowUp);
     h.run_steps(1);
-    assert_eq!(h.state().frame, {
+    assert_eq!(*h.state().frame(), {
         let app = h.state();
         app.lanes.compose(&app.doc.animation, 10)
     });
@@ -145,7 +145,7 @@ fn a_malformed_file_shows_its_error_and_keeps_the_animation() {
     h.state_mut().wait_for_loads(Duration::from_secs(20));
     h.run_steps(2);
     let app = h.state();
-    let e = app.error.as_deref().expect("an error is shown");
+    let e = app.error().expect("an error is shown");
     assert!(e.contains("broken.fap:"), "{e}");
     assert_eq!(app.doc.title, "demo");
     assert_eq!(app.transport.frame_count(), frames);
@@ -153,7 +153,7 @@ fn a_malformed_file_shows_its_error_and_keeps_the_animation() {
     assert!(h.query_by_label_contains("Could not open").is_some());
     h.get_by_label("Dismiss").click();
     h.run_steps(1);
-    assert!(h.state().error.is_none());
+    assert!(h.state().error().is_none());
 }
 
 #[test]
@@ -177,7 +177,7 @@ fn a_good_file_replaces_the_demo() {
     h.state_mut().wait_for_loads(Duration::from_secs(20));
     h.run_steps(1);
     let app = h.state();
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.error().is_none(), "{:?}", app.error());
     assert_eq!(app.doc.title, "nod");
     assert_eq!(app.transport.frame_count(), 2);
 }
@@ -215,10 +215,10 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     h.run_steps(2);
     let (rect, target) = {
         let app = h.state();
-        let rect = app.viewport.rect.expect("3D view laid out");
+        let rect = app.viewport.link.rect.expect("3D view laid out");
         let s = app.scene.as_ref().expect("character");
         let k = s.character.avatar.joint_for("r_elbow").expect("r_elbow");
-        let cam = app.orbit.camera();
+        let cam = app.viewport.orbit.camera();
         let vp = cam.view_proj(rect.width() / rect.height());
         let clip = vp * s.posed.pose.positions[k].extend(1.0);
         let ndc = clip.truncate() / clip.w;
@@ -245,8 +245,8 @@ fn clicking_a_joint_selects_it_and_the_inspector_shows_its_baps() {
     h.drop_at(target.1);
     h.run_steps(2);
     assert_eq!(
-        h.state().selection,
-        Some(fbaview::ui::Pick::Joint(target.0))
+        h.state().selection(),
+        Some(&fbaview::ui::Pick::Joint(target.0))
     );
     assert!(h.query_by_label_contains("Selected: joint").is_some());
     assert!(h.query_by_label("r_elbow_flexion").is_some());
@@ -259,10 +259,10 @@ fn clicking_the_skin_between_joints_selects_the_joint_that_moves_it() {
     let mut h = window(demo_app());
     h.run_steps(2);
     let app = h.state();
-    let rect = app.viewport.rect.expect("3D view laid out");
+    let rect = app.viewport.link.rect.expect("3D view laid out");
     let s = app.scene.as_ref().expect("character");
     let avatar = &s.character.avatar;
-    let cam = app.orbit.camera();
+    let cam = app.viewport.orbit.camera();
     let vp = cam.view_proj(rect.width() / rect.height());
     let screen = |p: glam::Vec3| {
         let clip = vp * p.extend(1.0);
@@ -299,18 +299,18 @@ fn f3_toggles_the_frame_times_f12_asks_for_a_screenshot_and_ctrl_q_to_close() {
     let mut h = window(demo_app());
     h.key_press(Key::F3);
     h.run_steps(1);
-    assert!(h.state().show_stats);
+    assert!(h.state().viewport.show_stats);
     h.key_press(Key::F12);
     h.run_steps(1);
-    assert!(h.state().screenshot_requested);
+    assert!(h.state().requests().screenshot);
     h.key_press(Key::F3);
     h.run_steps(1);
-    assert!(!h.state().show_stats);
+    assert!(!h.state().viewport.show_stats);
     // Ctrl+Q asks the window to close (it then saves the settings, issue #17).
-    assert!(!h.state().quit_requested);
+    assert!(!h.state().requests().quit);
     h.key_press_modifiers(egui::Modifiers::COMMAND, Key::Q);
     h.run_steps(1);
-    assert!(h.state().quit_requested);
+    assert!(h.state().requests().quit);
 }
 
 #[test]
@@ -318,25 +318,25 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     let mut h = window(demo_app());
     h.run_steps(1);
     // The viewer starts on the upper-body framing (hips up, from the front).
-    assert_eq!(h.state().preset, fbaview::ui::CameraPreset::Upper);
-    let upper = h.state().orbit;
+    assert_eq!(h.state().viewport.preset, fbaview::ui::CameraPreset::Upper);
+    let upper = h.state().viewport.orbit;
     assert!(upper.yaw.abs() < 1e-3, "{upper:?}");
     let front = upper;
     h.key_press(Key::Num3);
     h.run_steps(1);
-    let side = h.state().orbit;
+    let side = h.state().viewport.orbit;
     assert!(
         (side.yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-3,
         "{side:?}"
     );
     h.key_press(Key::F);
     h.run_steps(1);
-    assert!(h.state().orbit.distance < front.distance / 2.0);
+    assert!(h.state().viewport.orbit.distance < front.distance / 2.0);
     h.get_by_label("Front").click();
     h.run_steps(1);
-    assert!((h.state().orbit.yaw).abs() < 1e-3);
+    assert!((h.state().viewport.orbit.yaw).abs() < 1e-3);
     // The whole figure needs the camera farther back than the upper body.
-    let whole = h.state().orbit;
+    let whole = h.state().viewport.orbit;
     assert!(
         whole.distance > upper.distance * 1.3,
         "front {} upper {}",
@@ -345,15 +345,15 @@ fn camera_presets_and_lanes_change_the_view_and_the_frame() {
     );
     h.key_press(Key::Num2);
     h.run_steps(1);
-    assert!((h.state().orbit.distance - upper.distance).abs() < 1e-4);
+    assert!((h.state().viewport.orbit.distance - upper.distance).abs() < 1e-4);
     // Disabling the body lane makes the frame's BAPs neutral.
     h.key_press(Key::ArrowUp);
     h.key_press(Key::ArrowUp);
     h.run_steps(1);
-    assert!(h.state().frame.baps.iter().any(|&v| v != 0.0));
+    assert!(h.state().frame().baps.iter().any(|&v| v != 0.0));
     h.state_mut().lanes.body.enabled = false;
     h.state_mut().refresh_pose();
-    assert!(h.state().frame.baps.iter().all(|&v| v == 0.0));
+    assert!(h.state().frame().baps.iter().all(|&v| v == 0.0));
 }
 
 /// A file dropped onto the window, as egui-winit hands it over.
@@ -384,7 +384,7 @@ fn dropping_a_file_opens_it_with_its_same_named_partner() {
     h.state_mut().wait_for_loads(Duration::from_secs(20));
     h.run_steps(1);
     let app = h.state();
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.error().is_none(), "{:?}", app.error());
     assert_eq!(app.doc.title, "talk");
     assert!(app.doc.animation.face.is_some() && app.doc.animation.body.is_some());
     assert_eq!(app.doc.files.len(), 2);
@@ -423,7 +423,7 @@ fn a_wav_beside_the_animation_shows_its_waveform() {
     let mut app = demo_app();
     app.open(vec![dir.path().join("talk.fap")]);
     app.wait_for_loads(Duration::from_secs(20));
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.error().is_none(), "{:?}", app.error());
     assert!(app.doc.audio.is_some());
     let w = app.doc.waveform.clone().expect("read").expect("a waveform");
     assert!((w.duration - 2.0).abs() < 1e-6);
@@ -442,7 +442,7 @@ fn talking_app(dir: &std::path::Path) -> App {
     let mut app = demo_app();
     app.open(vec![dir.join("talk.fap")]);
     app.wait_for_loads(Duration::from_secs(20));
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.error().is_none(), "{:?}", app.error());
     app
 }
 
@@ -597,7 +597,7 @@ fn the_inspector_shows_the_convention_and_switches_it_live() {
     h.state_mut().open(vec![common::sample("hi.bap")]);
     h.state_mut().wait_for_loads(Duration::from_secs(20));
     h.run_steps(2);
-    assert!(h.state().error.is_none(), "{:?}", h.state().error);
+    assert!(h.state().error().is_none(), "{:?}", h.state().error());
     assert!(
         h.query_by_label_contains("vreng (version 3.2 with 186-entry masks: VREng's player)")
             .is_some()
@@ -639,7 +639,7 @@ fn the_inspector_shows_the_convention_and_switches_it_live() {
     h.get_by_label("mpeg4").click();
     h.run_steps(2);
     let app = h.state();
-    assert_eq!(app.conventions.body, Some(ConventionId::Mpeg4));
+    assert_eq!(app.conventions().body, Some(ConventionId::Mpeg4));
     assert_eq!(app.reading().body.0, ConventionId::Mpeg4);
     assert_eq!(
         app.scene.as_ref().unwrap().character.reading().body.0,
@@ -709,7 +709,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     // Drag the inspector's left edge 80 points to the left.
     let edge = {
         let app = h.state();
-        let view = app.viewport.rect.expect("3D view laid out");
+        let view = app.viewport.link.rect.expect("3D view laid out");
         pos2(view.right() + 1.0, view.center().y)
     };
     h.hover_at(edge);
@@ -731,7 +731,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
         h.state_mut().open(vec![f.clone()]);
         h.state_mut().wait_for_loads(Duration::from_secs(20));
         h.run_steps(1);
-        assert!(h.state().error.is_none(), "{:?}", h.state().error);
+        assert!(h.state().error().is_none(), "{:?}", h.state().error());
     }
     // The recent list changed: saved at once, before the viewer closes.
     let saved = FileStore::new(&settings).load().unwrap().expect("saved");
@@ -748,19 +748,19 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     let mut app = demo_app();
     assert_eq!(app.use_settings(Box::new(FileStore::new(&settings))), None);
     assert_eq!(app.settings(), before);
-    assert_eq!(app.preset, CameraPreset::Side);
-    let o = app.view.overlays;
+    assert_eq!(app.viewport.preset, CameraPreset::Side);
+    let o = app.viewport.view.overlays;
     assert!(o.skeleton && o.feature_points && !o.grid && !o.joints && !o.wireframe);
-    assert!(!app.view.labels && app.view.fap_vectors && app.view.follow);
-    assert_eq!(app.view.antialiasing, Antialiasing::Off);
+    assert!(!app.viewport.view.labels && app.viewport.view.fap_vectors && app.viewport.view.follow);
+    assert_eq!(app.viewport.view.antialiasing, Antialiasing::Off);
     assert!(
-        app.antialiasing_chosen,
+        app.viewport.antialiasing_chosen,
         "the adapter's default does not replace it"
     );
     assert!(app.inspector.open && app.inspector.show_all_set);
     assert_eq!(app.inspector.plotted, [Param::Fap(3), Param::Bap(39)]);
     let recent: Vec<_> = app
-        .recent
+        .recent()
         .entries()
         .iter()
         .map(|r| r.files.clone())
@@ -771,7 +771,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     // Laid out as remembered: the inspector as wide, the camera from the side.
     let laid_out = h.state().inspector.width.unwrap();
     assert!((laid_out - width).abs() < 1.0, "{laid_out} vs {width}");
-    assert!((h.state().orbit.yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-3);
+    assert!((h.state().viewport.orbit.yaw - std::f32::consts::FRAC_PI_2).abs() < 1e-3);
     assert!(
         h.query(
             egui_kittest::kittest::by()
@@ -796,14 +796,14 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     h.state_mut().wait_for_loads(Duration::from_secs(20));
     h.run_steps(1);
     let app = h.state();
-    assert!(app.error.is_none(), "{:?}", app.error);
+    assert!(app.error().is_none(), "{:?}", app.error());
     assert_eq!(app.doc.title, "talk");
     assert_eq!(
         app.doc.files.len(),
         2,
         "paired with talk.bap as when dropped"
     );
-    assert_eq!(app.recent.entries()[0].files, std::slice::from_ref(&talk));
+    assert_eq!(app.recent().entries()[0].files, std::slice::from_ref(&talk));
 
     // Closed with the inspector hidden: it stays hidden.
     h.get_by_role_and_label(Role::Button, "Inspector").click();
@@ -813,7 +813,7 @@ fn settings_survive_a_restart_and_the_recent_menu_reopens_a_file() {
     let mut app = demo_app();
     app.use_settings(Box::new(FileStore::new(&settings)));
     assert!(!app.inspector.open);
-    assert_eq!(app.recent.entries()[0].files, [talk]);
+    assert_eq!(app.recent().entries()[0].files, [talk]);
 }
 
 /// Issue #17: a settings file that cannot be read (cut short, or valid JSON of the wrong shape)
@@ -871,7 +871,7 @@ fn a_corrupt_settings_file_warns_once_and_starts_with_the_defaults() {
 fn bound_address(h: &mut Harness<'static, App>, start: std::time::Instant) -> std::net::SocketAddr {
     loop {
         h.run_steps(1);
-        if let Some(a) = h.state().live.as_ref().and_then(|l| l.bound()) {
+        if let Some(a) = h.state().live().and_then(|l| l.bound()) {
             return a;
         }
         assert!(start.elapsed() < Duration::from_secs(20), "never bound");
@@ -909,14 +909,14 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     });
     let mut seen = Vec::new();
     let mut scrubbed_back = None;
-    while h.state().live.as_ref().is_some_and(|l| l.running()) {
+    while h.state().live().is_some_and(|l| l.running()) {
         h.run_steps(1);
         std::thread::sleep(Duration::from_millis(20));
         let app = h.state();
         let n = app.transport.frame_count();
         if app.doc.title.starts_with("udp://") && seen.last() != Some(&n) {
             seen.push(n);
-            if scrubbed_back.is_none() && app.live.as_ref().unwrap().receiving() {
+            if scrubbed_back.is_none() && app.live().unwrap().receiving() {
                 // While "Live" is on, the playhead follows the take's schedule: the buffer (two
                 // frames) behind the newest frame, and a few more for the test's own steps.
                 let behind = n - 1 - app.transport.frame();
@@ -937,10 +937,7 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
     let sent = sender.join().unwrap();
     assert_eq!(sent.frames, frames);
     let app = h.state();
-    assert!(matches!(
-        app.live.as_ref().unwrap().state,
-        LiveState::Ended(_)
-    ));
+    assert!(matches!(app.live().unwrap().state, LiveState::Ended(_)));
     assert!(
         seen.len() >= 5 && seen.windows(2).all(|w| w[0] < w[1]),
         "the timeline grew step by step: {seen:?}"
@@ -952,10 +949,7 @@ fn a_live_take_grows_the_timeline_follows_its_newest_frame_and_can_be_scrubbed_b
         0,
         "the playhead stayed where it was scrubbed to"
     );
-    assert!(
-        !app.live.as_ref().unwrap().follow,
-        "moving the playhead left Live"
-    );
+    assert!(!app.live().unwrap().follow, "moving the playhead left Live");
     // The take is the file.
     assert!(app.doc.animation.face == file.face);
     h.get_by_label_contains("108 frames (fap, 25 fps), 0 late, 0 lost, 0 bad");
@@ -992,7 +986,7 @@ fn a_tcp_sender_that_reconnects_begins_a_new_take() {
             assert!(start.elapsed() < Duration::from_secs(60), "never {what}");
         }
     };
-    let bound = |app: &App| app.live.as_ref().and_then(|l| l.bound());
+    let bound = |app: &App| app.live().and_then(|l| l.bound());
     wait(&mut h, "bound", &|app| bound(app).is_some());
     let addr = bound(h.state()).unwrap();
     let fast = SendOptions {
@@ -1024,9 +1018,9 @@ fn a_tcp_sender_that_reconnects_begins_a_new_take() {
         ]
     );
     let app = h.state();
-    assert_eq!(app.live.as_ref().unwrap().takes, 2);
+    assert_eq!(app.live().unwrap().takes, 2);
     assert!(app.doc.animation.body == b.body, "the second take is shown");
-    assert!(app.live.as_ref().unwrap().line().contains("take 2"));
+    assert!(app.live().unwrap().line().contains("take 2"));
 }
 
 /// Issue #15: a sender that floods (ten times its real rate) leaves the viewer drawing: the
@@ -1066,7 +1060,7 @@ fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
         })
     };
     let (mut steps, mut slowest, mut most) = (0u32, Duration::ZERO, 0usize);
-    let ended = |app: &App, n: usize| app.live.as_ref().is_some_and(|l| l.ended >= n);
+    let ended = |app: &App, n: usize| app.live().is_some_and(|l| l.ended >= n);
     while !flood.is_finished() || !ended(h.state(), 1) {
         let t = std::time::Instant::now();
         h.run_steps(1);
@@ -1089,7 +1083,7 @@ fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
         slowest.as_secs_f64() * 1e3
     );
     let app = h.state();
-    let feed = app.live.as_ref().unwrap();
+    let feed = app.live().unwrap();
     assert!(
         steps >= 10,
         "the viewer kept drawing through the flood ({steps} steps)"
@@ -1118,7 +1112,7 @@ fn a_flood_is_capped_and_a_sender_that_starts_again_begins_a_new_take() {
         std::thread::sleep(Duration::from_millis(5));
         assert!(start.elapsed() < Duration::from_secs(60), "no second take");
     }
-    let feed = h.state().live.as_ref().unwrap();
+    let feed = h.state().live().unwrap();
     assert_eq!(feed.takes, 2);
     assert_eq!(feed.status.frames, again.frames);
     assert_eq!(feed.status.over_cap, 0);
@@ -1163,13 +1157,13 @@ fn a_udp_sender_that_restarts_without_ending_begins_a_new_take() {
         send(f);
     }
     send("");
-    while h.state().live.as_ref().unwrap().ended < 2 {
+    while h.state().live().unwrap().ended < 2 {
         h.run_steps(1);
         std::thread::sleep(Duration::from_millis(5));
         assert!(start.elapsed() < Duration::from_secs(60), "no second take");
     }
     let app = h.state();
-    let feed = app.live.as_ref().unwrap();
+    let feed = app.live().unwrap();
     assert_eq!(feed.takes, 2);
     assert_eq!(feed.status.frames, frames.len() as u64);
     assert_eq!(feed.status.bad_total() + feed.status.late, 0);
