@@ -148,7 +148,7 @@ pub fn listen(a: ListenArgs) -> Result<(), Failure> {
                                 out.display()
                             )
                         })
-                        .map_err(|f| format!("{:#}", f.error))
+                        .map_err(|f| format!("{:#}", f.error).into())
                 }
                 None => Ok("the take ended".into()),
             });

@@ -395,7 +395,7 @@ pub const WAV_NAME: &str = "fuzz.wav";
 /// Decodes `data` as a WAV file (the viewer's audio lane and playback). Nothing may panic; on
 /// success the samples are whole frames, the envelope lies in −1..1 with min ≤ max, and the
 /// length agrees with the samples.
-pub fn check_wav(data: &[u8]) -> Result<(), String> {
+pub fn check_wav(data: &[u8]) -> Result<(), fbaview::formats::wav::WavError> {
     let sound = fbaview::formats::wav::decode(data)?;
     let (pcm, w) = (&sound.pcm, &sound.waveform);
     assert!(pcm.channels >= 1 && pcm.rate >= 1, "channels and rate set");

@@ -59,16 +59,40 @@ pub struct Sound {
     pub waveform: Waveform,
 }
 
+/// Why a `.wav` could not be read.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum WavError {
+    /// The first 12 bytes are not `RIFF`, a length, `WAVE`.
+    #[error("not a WAV file I can read: no RIFF/WAVE header")]
+    NoHeader,
+    /// The `data` chunk comes before any `fmt ` chunk.
+    #[error("not a WAV file I can read: data before fmt")]
+    DataBeforeFmt,
+    /// No `data` chunk.
+    #[error("not a WAV file I can read: no data chunk")]
+    NoData,
+    /// A sample format other than integer PCM of 8, 16, 24 or 32 bits or 32-bit float.
+    #[error("unsupported WAV sample format {format} with {bits} bits")]
+    SampleFormat {
+        /// The `fmt ` chunk's format tag.
+        format: u16,
+        /// Bits per sample.
+        bits: u16,
+    },
+    /// No channels or a sample rate of 0.
+    #[error("a WAV file without channels or sample rate")]
+    NoChannelsOrRate,
+}
+
 /// Reads the waveform of a WAV file's bytes.
-pub fn read(bytes: &[u8]) -> Result<Waveform, String> {
+pub fn read(bytes: &[u8]) -> Result<Waveform, WavError> {
     decode(bytes).map(|s| s.waveform)
 }
 
 /// Decodes a WAV file's bytes into samples and their waveform.
-pub fn decode(bytes: &[u8]) -> Result<Sound, String> {
-    let bad = |m: &str| Err(format!("not a WAV file I can read: {m}"));
+pub fn decode(bytes: &[u8]) -> Result<Sound, WavError> {
     if bytes.len() < 12 || &bytes[0..4] != b"RIFF" || &bytes[8..12] != b"WAVE" {
-        return bad("no RIFF/WAVE header");
+        return Err(WavError::NoHeader);
     }
     let u16_at = |b: &[u8], i: usize| u16::from_le_bytes([b[i], b[i + 1]]);
     let u32_at = |b: &[u8], i: usize| u32::from_le_bytes([b[i], b[i + 1], b[i + 2], b[i + 3]]);
@@ -87,28 +111,30 @@ pub fn decode(bytes: &[u8]) -> Result<Sound, String> {
             ));
         } else if id == b"data" {
             let Some((format, channels, rate, bits)) = fmt else {
-                return bad("data before fmt");
+                return Err(WavError::DataBeforeFmt);
             };
             return convert(body, format, channels, rate, bits);
         }
         at += 8 + len + (len & 1);
     }
-    bad("no data chunk")
+    Err(WavError::NoData)
 }
 
-fn convert(data: &[u8], format: u16, channels: u16, rate: u32, bits: u16) -> Result<Sound, String> {
+fn convert(
+    data: &[u8],
+    format: u16,
+    channels: u16,
+    rate: u32,
+    bits: u16,
+) -> Result<Sound, WavError> {
     // 1 PCM, 3 IEEE float, 0xFFFE extensible (read as integer PCM of its bit depth).
     let float = match (format, bits) {
         (1 | 0xFFFE, 8 | 16 | 24 | 32) => false,
         (3, 32) => true,
-        _ => {
-            return Err(format!(
-                "unsupported WAV sample format {format} with {bits} bits"
-            ));
-        }
+        _ => return Err(WavError::SampleFormat { format, bits }),
     };
     if channels == 0 || rate == 0 {
-        return Err("a WAV file without channels or sample rate".into());
+        return Err(WavError::NoChannelsOrRate);
     }
     let width = usize::from(bits / 8);
     let frame = width * usize::from(channels);
@@ -291,11 +317,17 @@ pub(crate) mod tests {
 
     #[test]
     fn rejects_what_it_cannot_read_without_panicking() {
-        assert!(read(b"").is_err());
-        assert!(read(b"RIFF\0\0\0\0WAVE").is_err());
+        assert_eq!(read(b""), Err(WavError::NoHeader));
+        assert_eq!(read(b"RIFF\0\0\0\0WAVE"), Err(WavError::NoData));
         let mut w = sine_wav(0.1, 0.5);
         w[20] = 2; // ADPCM
-        assert!(read(&w).is_err());
+        assert_eq!(
+            read(&w),
+            Err(WavError::SampleFormat {
+                format: 2,
+                bits: 16
+            })
+        );
         let mut w = sine_wav(0.1, 0.5);
         w.truncate(50);
         assert!(read(&w).is_ok_and(|w| w.peaks.len() <= 3));

@@ -12,7 +12,7 @@ use glam::Vec3;
 
 use super::audio::AudioPlayer;
 use super::curves::Param;
-use super::inspector::{Inspector, InspectorPanel, Units};
+use super::inspector::{Inspector, InspectorPanel};
 use super::lanes::{self, Lanes};
 use super::loading::{Document, LoadError, Loader};
 use super::picking::Pick;
@@ -497,7 +497,8 @@ impl App {
     }
 
     /// What physical values need from the character and the conventions in effect.
-    pub fn units(&self) -> Units {
+    #[cfg(feature = "testing")]
+    pub fn units(&self) -> super::inspector::Units {
         super::inspector::units(&self.reading(), self.scene.as_ref().map(|s| &*s.character))
     }
 
@@ -591,6 +592,7 @@ impl App {
     }
 
     /// What is under `at` (points from the 3D view's corner) in a view of `size` points.
+    #[cfg(feature = "testing")]
     pub fn pick_at(&self, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
         self.viewport.pick_at(self.scene.as_ref(), at, size)
     }
@@ -712,7 +714,11 @@ impl App {
             }
         }
     }
+}
 
+/// What the tests read (the `testing` feature).
+#[cfg(feature = "testing")]
+impl App {
     /// The last load error shown (until dismissed or the next successful load).
     pub fn error(&self) -> Option<&str> {
         self.messages.error.as_deref()

@@ -115,6 +115,7 @@ impl AudioPlayer {
     }
 
     /// Whether the audio clock drives the playhead now.
+    #[cfg(feature = "testing")]
     pub fn driving(&self) -> bool {
         self.running.is_some()
     }

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
-use super::loading::Document;
+use super::loading::{Document, LoadError};
 use super::stats::Summary;
 use crate::anim::{Animation, Records};
 use crate::live::playout::{Delay, Playout};
@@ -32,7 +32,24 @@ const LATENCIES_KEPT: usize = 1000;
 
 /// What a take does when it ends, besides being shown (e.g. `--record`); what it says (or its
 /// error) is shown on the status line. Its argument counts the takes (1 for the first).
-pub type OnEnd = Arc<dyn Fn(&Take, usize) -> Result<String, String> + Send + Sync>;
+pub type OnEnd = Arc<dyn Fn(&Take, usize) -> Result<String, OnEndError> + Send + Sync>;
+
+/// Why an [`OnEnd`] failed (a recording that could not be written, say): the caller's own error.
+pub type OnEndError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Why a take ended without being shown whole.
+#[derive(Debug, thiserror::Error)]
+enum TakeError {
+    /// Listening failed.
+    #[error(transparent)]
+    Listen(#[from] crate::live::LiveError),
+    /// What the take does at its end failed.
+    #[error(transparent)]
+    OnEnd(OnEndError),
+    /// The take's animation makes no document.
+    #[error(transparent)]
+    Document(#[from] LoadError),
+}
 
 /// What to listen to: the endpoint, how long at most, what to do with the take at its end.
 #[derive(Clone)]
@@ -96,7 +113,7 @@ enum Update {
     Status(TakeStatus),
     Bad(String),
     /// The take as it ended (its warnings with it), what `on_end` said; or why it failed.
-    Ended(Result<(Box<Document>, TakeStatus, Option<String>), String>),
+    Ended(Result<(Box<Document>, TakeStatus, Option<String>), TakeError>),
     /// The worker is done: no take will follow.
     Done,
 }
@@ -231,8 +248,8 @@ impl LiveFeed {
                 }
                 Update::Ended(Err(e)) => {
                     self.ended += 1;
-                    self.last_said = Some(e.clone());
-                    self.state = LiveState::Ended(e);
+                    self.last_said = Some(e.to_string());
+                    self.state = LiveState::Ended(e.to_string());
                 }
                 Update::Done => self.worker_done = true,
             }
@@ -426,10 +443,14 @@ fn worker(spec: LiveSpec, send: impl Fn(Update) -> bool) {
         });
         // A sender that started again without ending: its first datagram begins the next take.
         options.begin_with = result.as_mut().ok().and_then(|t| t.next.take());
-        let ended = result.map_err(|e| e.to_string()).and_then(|take| {
+        let ended = result.map_err(TakeError::from).and_then(|take| {
             take_number += 1;
-            let said = on_end.as_ref().map(|f| f(&take, take_number)).transpose()?;
-            let doc = document(&url, take.animation).map_err(|e| e.to_string())?;
+            let said = on_end
+                .as_ref()
+                .map(|f| f(&take, take_number))
+                .transpose()
+                .map_err(TakeError::OnEnd)?;
+            let doc = document(&url, take.animation)?;
             Ok((Box::new(doc), take.status, said))
         });
         gone |= !send(Update::Ended(ended));

@@ -64,7 +64,7 @@ pub struct Document {
     /// A `.wav` beside the animation (played in sync, its waveform shown).
     pub audio: Option<PathBuf>,
     /// The `.wav`'s waveform, or why it could not be read.
-    pub waveform: Option<Result<crate::formats::wav::Waveform, String>>,
+    pub waveform: Option<Result<crate::formats::wav::Waveform, LoadError>>,
     /// The `.wav`'s samples, when it could be read.
     pub pcm: Option<Arc<crate::formats::wav::Pcm>>,
     /// An `.epf` beside the animation (checked; shown).
@@ -206,10 +206,14 @@ impl Document {
         title.dedup();
         let mut doc = Document::from_loaded(&loaded, title.join(" + "))?;
         let sound = audio.as_ref().map(|p| {
+            let sound_error = |reason: String| LoadError::Sound {
+                path: p.clone(),
+                reason,
+            };
             std::fs::read(p)
-                .map_err(|e| format!("{}: {e}", p.display()))
+                .map_err(|e| sound_error(e.to_string()))
                 .and_then(|b| {
-                    crate::formats::wav::decode(&b).map_err(|e| format!("{}: {e}", p.display()))
+                    crate::formats::wav::decode(&b).map_err(|e| sound_error(e.to_string()))
                 })
         });
         doc.pcm = sound
@@ -218,7 +222,7 @@ impl Document {
             .map(|s| s.pcm.clone());
         doc.waveform = sound.map(|s| s.map(|s| s.waveform));
         if let Some(Err(e)) = &doc.waveform {
-            doc.warnings.push(e.clone());
+            doc.warnings.push(e.to_string());
         }
         doc.audio = audio;
         doc.epf = epf;

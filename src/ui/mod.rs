@@ -52,18 +52,22 @@ mod window;
 pub use render3d::Antialiasing;
 pub use window::{ViewOptions as WindowOptions, WindowError, run};
 
-// What the tests and benches drive: the viewer headless, its settings, its sound device, the
-// GUI painter and the 3D view's readback.
-pub use app::{App, CameraPreset};
-pub use audio::{AudioPlayer, AudioSink};
-pub use audio_out::AudioError;
-pub use curves::Param;
-pub use gui_painter::{GuiPainter, Screen};
-pub use loading::{Document, LoadError};
-pub use picking::Pick;
-pub use render3d::MAX_REDUCTION_PX;
-pub use screenshot::read_texture;
-pub use settings::{FileStore, Settings, SettingsError, SettingsStore};
+// What the tests and benches drive (the `testing` feature, which the crate's dev-dependency on
+// itself turns on): the viewer headless, its settings, its sound device, the GUI painter and the
+// 3D view's readback.
+#[cfg(feature = "testing")]
+pub use {
+    app::{App, CameraPreset},
+    audio::{AudioPlayer, AudioSink},
+    audio_out::AudioError,
+    curves::Param,
+    gui_painter::{GuiPainter, Screen},
+    loading::{Document, LoadError},
+    picking::Pick,
+    render3d::MAX_REDUCTION_PX,
+    screenshot::read_texture,
+    settings::{FileStore, Settings, SettingsError, SettingsStore},
+};
 
 #[cfg(test)]
 mod module_graph {

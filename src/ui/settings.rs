@@ -442,6 +442,7 @@ impl FileStore {
     }
 
     /// The file.
+    #[cfg(feature = "testing")]
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -51,6 +51,7 @@ impl FrameStats {
     }
 
     /// Forgets the samples (after a stall such as loading).
+    #[cfg(feature = "testing")]
     pub fn clear(&mut self) {
         self.intervals.clear();
         self.work.clear();

@@ -462,7 +462,7 @@ fn paint_waveform(
         paint_envelope(painter, cx, w, strip, geo);
     }
     let problem = match (&cx.doc.waveform, cx.audio.problem()) {
-        (Some(Err(e)), _) => Some(e.clone()),
+        (Some(Err(e)), _) => Some(e.to_string()),
         (_, Some(why)) => Some(format!("audio: {why}")),
         _ => None,
     };

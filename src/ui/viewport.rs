@@ -141,6 +141,7 @@ impl ViewportPanel {
 
     /// What is under `at` (points from the view's corner) in a view of `size` points
     /// ([`pick_at`]).
+    #[cfg(feature = "testing")]
     pub fn pick_at(&self, scene: Option<&Scene>, at: egui::Vec2, size: egui::Vec2) -> Option<Pick> {
         pick_at(scene, &self.orbit, self.view.overlays, at, size)
     }
