@@ -626,62 +626,13 @@ impl App {
         }
     }
 
-    /// Blender's animation-player keys (unless a text field has the keyboard).
+    /// Blender's animation-player keys (unless a text field has the keyboard): the transport's
+    /// ([`transport_keys`]), then the view's and the window's.
     fn handle_keys(&mut self, ctx: &egui::Context) {
         if ctx.egui_wants_keyboard_input() {
             return;
         }
-        let shift = Modifiers::SHIFT;
-        let ctrl_shift = Modifiers::CTRL | Modifiers::SHIFT;
-        let t = &mut self.transport;
-        ctx.input_mut(|i| {
-            if i.consume_key(ctrl_shift, Key::Space) {
-                t.reverse = true;
-                t.toggle_play();
-            }
-            if i.consume_key(Modifiers::NONE, Key::Space) {
-                if !t.playing {
-                    t.reverse = false;
-                }
-                t.toggle_play();
-            }
-            if i.consume_key(shift, Key::ArrowLeft) {
-                t.go_start();
-            }
-            if i.consume_key(shift, Key::ArrowRight) {
-                t.go_end();
-            }
-            if i.consume_key(Modifiers::NONE, Key::ArrowLeft) {
-                t.step(-1);
-            }
-            if i.consume_key(Modifiers::NONE, Key::ArrowRight) {
-                t.step(1);
-            }
-            if i.consume_key(Modifiers::NONE, Key::ArrowUp) {
-                t.step(10);
-            }
-            if i.consume_key(Modifiers::NONE, Key::ArrowDown) {
-                t.step(-10);
-            }
-            if i.consume_key(Modifiers::NONE, Key::Home) {
-                t.go_start();
-            }
-            if i.consume_key(Modifiers::NONE, Key::End) {
-                t.go_end();
-            }
-            if i.consume_key(Modifiers::NONE, Key::L) {
-                t.looping = !t.looping;
-            }
-            if i.consume_key(Modifiers::NONE, Key::I) {
-                t.set_range_in(t.frame());
-            }
-            if i.consume_key(Modifiers::NONE, Key::O) {
-                t.set_range_out(t.frame());
-            }
-            if i.consume_key(Modifiers::ALT, Key::P) {
-                t.clear_range();
-            }
-        });
+        transport_keys(ctx, &mut self.transport);
         let (f12, f3, wire, front, upper, side, face, reset, follow, quit) = ctx.input_mut(|i| {
             (
                 i.consume_key(Modifiers::NONE, Key::F12),
@@ -753,4 +704,59 @@ impl App {
     pub fn recent(&self) -> &super::settings::RecentFiles {
         &self.remembered.recent
     }
+}
+
+/// The transport's keys: Space (Ctrl+Shift+Space backwards), arrows, Home/End, L(oop), I/O
+/// (range in/out), Alt+P (clear the range).
+fn transport_keys(ctx: &egui::Context, t: &mut Transport) {
+    let shift = Modifiers::SHIFT;
+    let ctrl_shift = Modifiers::CTRL | Modifiers::SHIFT;
+    ctx.input_mut(|i| {
+        if i.consume_key(ctrl_shift, Key::Space) {
+            t.reverse = true;
+            t.toggle_play();
+        }
+        if i.consume_key(Modifiers::NONE, Key::Space) {
+            if !t.playing {
+                t.reverse = false;
+            }
+            t.toggle_play();
+        }
+        if i.consume_key(shift, Key::ArrowLeft) {
+            t.go_start();
+        }
+        if i.consume_key(shift, Key::ArrowRight) {
+            t.go_end();
+        }
+        if i.consume_key(Modifiers::NONE, Key::ArrowLeft) {
+            t.step(-1);
+        }
+        if i.consume_key(Modifiers::NONE, Key::ArrowRight) {
+            t.step(1);
+        }
+        if i.consume_key(Modifiers::NONE, Key::ArrowUp) {
+            t.step(10);
+        }
+        if i.consume_key(Modifiers::NONE, Key::ArrowDown) {
+            t.step(-10);
+        }
+        if i.consume_key(Modifiers::NONE, Key::Home) {
+            t.go_start();
+        }
+        if i.consume_key(Modifiers::NONE, Key::End) {
+            t.go_end();
+        }
+        if i.consume_key(Modifiers::NONE, Key::L) {
+            t.looping = !t.looping;
+        }
+        if i.consume_key(Modifiers::NONE, Key::I) {
+            t.set_range_in(t.frame());
+        }
+        if i.consume_key(Modifiers::NONE, Key::O) {
+            t.set_range_out(t.frame());
+        }
+        if i.consume_key(Modifiers::ALT, Key::P) {
+            t.clear_range();
+        }
+    });
 }

@@ -466,23 +466,14 @@ impl WindowState {
         }
         let t2 = Instant::now();
         let moving = view_is_moving(&ctx, app);
-        let shown = ViewState {
-            doc_key: app.doc_key(),
-            frame: app.transport.frame(),
-            lanes: app.lanes,
-            panel: &mut app.viewport,
-            scene: app.scene.as_ref(),
-            selection: app.selection.as_ref(),
-        };
-        if let Err(e) = self.viewport.render(
-            shown,
-            &mut encoder,
+        render_view(
+            &mut self.viewport,
             &mut self.painter,
+            app,
+            &mut encoder,
             offscreen.map(|o| &o.texture),
             moving,
-        ) {
-            app.messages.error = Some(format!("3D view: {e}"));
-        }
+        );
         let t_scene = t2.elapsed();
         self.painter.prepare(&device, &queue, &jobs, screen);
         paint_gui(&mut self.painter, &mut encoder, view, offscreen.is_some());
@@ -518,6 +509,29 @@ impl WindowState {
             repaint,
             screenshot: shot,
         })
+    }
+}
+
+/// Records the 3D view of `app` into `target` (the offscreen frame) or egui's texture; a failure
+/// is shown as the app's error.
+fn render_view(
+    renderer: &mut ViewportRenderer,
+    painter: &mut GuiPainter,
+    app: &mut App,
+    encoder: &mut wgpu::CommandEncoder,
+    target: Option<&wgpu::Texture>,
+    moving: bool,
+) {
+    let shown = ViewState {
+        doc_key: app.doc_key(),
+        frame: app.transport.frame(),
+        lanes: app.lanes,
+        panel: &mut app.viewport,
+        scene: app.scene.as_ref(),
+        selection: app.selection.as_ref(),
+    };
+    if let Err(e) = renderer.render(shown, encoder, painter, target, moving) {
+        app.messages.error = Some(format!("3D view: {e}"));
     }
 }
 
