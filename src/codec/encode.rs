@@ -163,26 +163,33 @@ impl PartInput {
             at += w;
             p.mask[i] = true;
             match (kind, i) {
-                (PartKind::Fap, 0) => {
-                    debug_assert_eq!(w, VISEME_SLOTS);
-                    p.viseme = [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])];
-                    p.viseme_def = v[3] != 0.0;
-                }
-                (PartKind::Fap, 1) => {
-                    debug_assert_eq!(w, EXPRESSION_SLOTS);
-                    p.expression = [
-                        f64::from(v[0]),
-                        f64::from(v[1]),
-                        f64::from(v[2]),
-                        f64::from(v[3]),
-                    ];
-                    p.init_face = v[4] != 0.0;
-                    p.expression_def = v[5] != 0.0;
-                }
+                (PartKind::Fap, 0) => p.set_viseme(v),
+                (PartKind::Fap, 1) => p.set_expression(v),
                 _ => p.values[i] = f64::from(v[0]),
             }
         }
         p
+    }
+
+    /// FAP 1 from its [`VISEME_SLOTS`] slots in file order (`anim::Viseme::to_slots`), as
+    /// given (not clamped: the planner clamps what it codes).
+    fn set_viseme(&mut self, v: &[f32]) {
+        debug_assert_eq!(v.len(), VISEME_SLOTS);
+        self.viseme = [f64::from(v[0]), f64::from(v[1]), f64::from(v[2])];
+        self.viseme_def = v[3] != 0.0;
+    }
+
+    /// FAP 2 from its [`EXPRESSION_SLOTS`] slots in file order (`anim::Expression::to_slots`).
+    fn set_expression(&mut self, v: &[f32]) {
+        debug_assert_eq!(v.len(), EXPRESSION_SLOTS);
+        self.expression = [
+            f64::from(v[0]),
+            f64::from(v[1]),
+            f64::from(v[2]),
+            f64::from(v[3]),
+        ];
+        self.init_face = v[4] != 0.0;
+        self.expression_def = v[5] != 0.0;
     }
 }
 
@@ -1168,17 +1175,9 @@ fn frame_input(track: &Track, kind: PartKind, frame: u32) -> (PartInput, Vec<boo
         input.values[i] = f64::from(state.slots[tk.slot_start(i)]);
     }
     if kind == PartKind::Fap {
-        let s = &state.slots;
-        input.viseme = [f64::from(s[0]), f64::from(s[1]), f64::from(s[2])];
-        input.viseme_def = s[3] != 0.0;
-        input.expression = [
-            f64::from(s[4]),
-            f64::from(s[5]),
-            f64::from(s[6]),
-            f64::from(s[7]),
-        ];
-        input.init_face = s[8] != 0.0;
-        input.expression_def = s[9] != 0.0;
+        // FAPs 1 and 2 take the face track's first slots (`TrackKind::slot_start`).
+        input.set_viseme(&state.slots[tk.slot_start(0)..tk.slot_start(1)]);
+        input.set_expression(&state.slots[tk.slot_start(1)..tk.slot_start(2)]);
     }
     let record_mask = match track.record_at_number(u64::from(frame)) {
         Some(r) if track.frame(r).number == frame => {
