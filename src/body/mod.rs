@@ -17,7 +17,7 @@ mod skeleton;
 
 pub use fold::rotation_sources;
 pub use pose::{
-    BapTerm, JointRule, JointTable, ORDER_ZXY, ORDER_ZYX, Pose, PoseOptions, PoseRig,
+    BapMeaning, BapTerm, JointRule, JointTable, ORDER_ZXY, ORDER_ZYX, Pose, PoseOptions, PoseRig,
     RootTranslation, RotationOrder,
 };
 pub use signs::SignPreset;

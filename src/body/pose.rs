@@ -142,6 +142,48 @@ impl PoseOptions {
     }
 }
 
+/// What one BAP number does under a reading (the inspector names it by this: under VREng's old
+/// numbering BAP 170 is the root's vertical translation, not `r_thumb_flexion`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BapMeaning {
+    /// It turns this H-Anim joint (the standard table's joint, or the player's).
+    Rotation {
+        /// The joint it turns.
+        joint: &'static str,
+    },
+    /// It moves the root: 0 vertical, 1 lateral, 2 frontal.
+    Translation {
+        /// Which of the three translations.
+        along: usize,
+    },
+    /// It moves nothing under this reading (an extension BAP, or one the player ignores).
+    Nothing,
+}
+
+impl PoseOptions {
+    /// What BAP `number` (1–296) does under this reading.
+    pub fn meaning(&self, number: u16) -> BapMeaning {
+        if let Some(along) = self.translation.baps.iter().position(|&b| b == number) {
+            return BapMeaning::Translation { along };
+        }
+        match self.joints {
+            JointTable::Standard { .. } => match bap(number) {
+                Some(d) if d.kind == BapKind::Rotation => d
+                    .joint
+                    .map_or(BapMeaning::Nothing, |joint| BapMeaning::Rotation { joint }),
+                _ => BapMeaning::Nothing,
+            },
+            JointTable::Listed(lists) => lists
+                .iter()
+                .flat_map(|rules| rules.iter())
+                .find(|r| r.terms.iter().any(|t| t.bap == number))
+                .map_or(BapMeaning::Nothing, |r| BapMeaning::Rotation {
+                    joint: r.joint,
+                }),
+        }
+    }
+}
+
 /// One BAP feeding one axis: angle = `baps[slot] * scale` radians.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Term {

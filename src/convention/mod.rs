@@ -234,6 +234,37 @@ impl Convention {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::body::BapMeaning;
+
+    /// What a BAP number does follows the numbering the detected layout picks: VREng's old
+    /// `3.2` files with 296-entry masks move the root by 170-172 and the head by 48-50; the
+    /// standard reading names the table's joints (`docs/FORMATS.md`, "VREng's numbering").
+    #[test]
+    fn a_baps_meaning_follows_the_players_numbering() {
+        let old = ConventionId::Vreng
+            .convention()
+            .pose_options(Some("3.2"), Some(296));
+        assert_eq!(old.meaning(170), BapMeaning::Translation { along: 0 });
+        assert_eq!(old.meaning(172), BapMeaning::Translation { along: 2 });
+        assert_eq!(old.meaning(48), BapMeaning::Rotation { joint: "vc1" });
+        assert_eq!(old.meaning(181), BapMeaning::Nothing);
+        let new = ConventionId::Vreng
+            .convention()
+            .pose_options(Some("3.2"), Some(186));
+        assert_eq!(new.meaning(181), BapMeaning::Translation { along: 0 });
+        assert_eq!(new.meaning(51), BapMeaning::Rotation { joint: "vc1" });
+        // VREng's player turns no vertebra between vc1 and vc4.
+        assert_eq!(new.meaning(54), BapMeaning::Nothing);
+        let mpeg4 = ConventionId::Mpeg4.convention().pose_options(None, None);
+        assert_eq!(
+            mpeg4.meaning(170),
+            BapMeaning::Rotation {
+                joint: crate::standard::bap::bap(170).unwrap().joint.unwrap()
+            }
+        );
+        assert_eq!(mpeg4.meaning(183), BapMeaning::Translation { along: 2 });
+        assert_eq!(mpeg4.meaning(200), BapMeaning::Nothing);
+    }
 
     #[test]
     fn names_parse_and_round_trip() {

@@ -23,6 +23,7 @@ use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
 use super::viewport::{Viewport, ViewportPanel};
 use crate::anim::Frame;
+use crate::body::BapMeaning;
 use crate::character::Character;
 use crate::convention::{Choice, Reading};
 use crate::stage;
@@ -550,10 +551,17 @@ impl App {
                     .as_ref()
                     .and_then(|s| s.character.avatar.joints.get(*k));
                 let hanim = joint.and_then(|j| j.hanim);
+                // What turns the joint under the body's convention (VREng's old numbering turns
+                // vc1 by 48-50), and for the root its translations too.
+                let body = self.reading().pose_options();
                 let baps = standard::bap::BAPS
                     .iter()
-                    .filter(|d| hanim.is_some() && d.joint == hanim)
                     .map(|d| d.number)
+                    .filter(|&n| match (body.meaning(n), hanim) {
+                        (BapMeaning::Rotation { joint }, Some(h)) => joint == h,
+                        (BapMeaning::Translation { .. }, Some(h)) => h == "HumanoidRoot",
+                        _ => false,
+                    })
                     .collect();
                 let name = joint.map_or("?".to_string(), |j| j.name.clone());
                 let title = match hanim {

@@ -10,6 +10,7 @@ use super::lanes::Lanes;
 use super::loading::Document;
 use super::transport::Transport;
 use crate::anim::Frame;
+use crate::body::{BapMeaning, PoseOptions};
 use crate::character::Character;
 use crate::convention::{Choice, Reading};
 use crate::standard::{self, bap::BapKind, fap::Fapu};
@@ -71,7 +72,8 @@ pub fn units(reading: &Reading, character: Option<&Character>) -> Units {
         fap_scale: reading.fap_reading().scale,
         bap_degrees: body.angle_unit.radians_per_unit().to_degrees(),
         bap_mm: f64::from(body.translation.metres_per_unit) * 1000.0,
-        ..Units::MPEG4
+        body,
+        ..Units::mpeg4()
     };
     if let Some(c) = character {
         units.mm_per_unit = 1000.0 / c.avatar.units_per_metre;
@@ -91,6 +93,9 @@ pub struct Row {
     pub value: f32,
     /// The value in physical units (`"4.2 mm"`, `"-12.0°"`), when known.
     pub physical: Option<String>,
+    /// What the parameter does under the convention in effect where that is not what its
+    /// standard name says (`"root vertical translation"`, `"turns vc1"`, `"moves nothing"`).
+    pub read_as: Option<String>,
     /// Set by the record in effect (not only earlier).
     pub active: bool,
 }
@@ -108,17 +113,22 @@ pub struct Units {
     pub bap_degrees: f64,
     /// Millimetres per translational BAP unit under the body convention.
     pub bap_mm: f64,
+    /// The body convention's reading: what each BAP number does ([`PoseOptions::meaning`]).
+    pub body: PoseOptions,
 }
 
 impl Units {
     /// The overview's units (1e-5 rad, mm, FAPs as written) on a model in metres.
-    pub const MPEG4: Units = Units {
-        mm_per_unit: 1000.0,
-        fapu: None,
-        fap_scale: 1.0,
-        bap_degrees: DEG_PER_AU,
-        bap_mm: 1.0,
-    };
+    pub fn mpeg4() -> Units {
+        Units {
+            mm_per_unit: 1000.0,
+            fapu: None,
+            fap_scale: 1.0,
+            bap_degrees: DEG_PER_AU,
+            bap_mm: 1.0,
+            body: PoseOptions::default(),
+        }
+    }
 }
 
 /// The FAP rows of `frame`: active ones, or every one set so far with `all`; `only` limits them
@@ -151,6 +161,7 @@ pub fn fap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u8]>) -> 
                 name: d.name,
                 value,
                 physical,
+                read_as: None,
                 active: frame.fap_active.get(usize::from(d.number) - 1),
             }
         })
@@ -170,20 +181,48 @@ pub fn bap_rows(frame: &Frame, units: Units, all: bool, only: Option<&[u16]>) ->
         .filter(|d| only.is_none_or(|o| o.contains(&d.number)))
         .map(|d| {
             let value = frame.bap(usize::from(d.number));
-            let physical = match d.kind {
-                BapKind::Rotation => Some(format!("{:.2}°", f64::from(value) * units.bap_degrees)),
-                BapKind::Translation => Some(format!("{:.1} mm", f64::from(value) * units.bap_mm)),
-                BapKind::Extension => None,
+            let meaning = units.body.meaning(d.number);
+            let physical = match meaning {
+                BapMeaning::Rotation { .. } => {
+                    Some(format!("{:.2}°", f64::from(value) * units.bap_degrees))
+                }
+                BapMeaning::Translation { .. } => {
+                    Some(format!("{:.1} mm", f64::from(value) * units.bap_mm))
+                }
+                BapMeaning::Nothing => None,
             };
             Row {
                 param: Param::Bap(d.number),
                 name: d.name,
                 value,
                 physical,
+                read_as: read_as(d, meaning),
                 active: frame.bap_active.get(usize::from(d.number) - 1),
             }
         })
         .collect()
+}
+
+/// What BAP `d` does under a reading, said where its standard name says something else.
+fn read_as(d: &standard::bap::BapDef, meaning: BapMeaning) -> Option<String> {
+    const ALONG: [&str; 3] = ["vertical", "lateral", "frontal"];
+    let standard_meaning = match d.kind {
+        BapKind::Rotation => d
+            .joint
+            .map_or(BapMeaning::Nothing, |joint| BapMeaning::Rotation { joint }),
+        BapKind::Translation => BapMeaning::Translation {
+            along: usize::from(d.number.saturating_sub(181)),
+        },
+        BapKind::Extension => BapMeaning::Nothing,
+    };
+    if meaning == standard_meaning {
+        return None;
+    }
+    Some(match meaning {
+        BapMeaning::Rotation { joint } => format!("turns {joint}"),
+        BapMeaning::Translation { along } => format!("root {} translation", ALONG[along.min(2)]),
+        BapMeaning::Nothing => "moves nothing".into(),
+    })
 }
 
 /// `"aa" 70 % + "oh" 30 %` for FAP 1, `None` when no face record set it.
@@ -345,9 +384,18 @@ fn rows_ui(ui: &mut egui::Ui, title: &str, rows: &[Row], plotted: &mut Vec<Param
                 ui.label(text(format!("{number:>3}")));
                 // Long BAP names (`r_sternoclavicular_abduct`) are shortened so that the values
                 // stay in a panel of the default width; the whole name is on hover.
-                match short_name(r.name) {
-                    Some(short) => ui.label(text(short)).on_hover_text(r.name.to_string()),
-                    None => ui.label(text(r.name.to_string())),
+                // A BAP the convention reads otherwise (VREng's old numbering) shows what it does
+                // there, in italics; the standard name is on hover.
+                match (&r.read_as, short_name(r.name)) {
+                    (Some(read), _) => {
+                        ui.label(text(read.clone()).italics())
+                            .on_hover_text(format!(
+                                "{} in the standard; under this convention: {read}",
+                                r.name
+                            ))
+                    }
+                    (None, Some(short)) => ui.label(text(short)).on_hover_text(r.name.to_string()),
+                    (None, None) => ui.label(text(r.name.to_string())),
                 };
                 ui.label(text(format!("{:>8}", r.value)));
                 ui.label(text(r.physical.clone().unwrap_or_default()));
@@ -388,7 +436,7 @@ mod tests {
             body: Some(body.finish()),
         };
         let f = anim.frame(0);
-        let units = Units::MPEG4;
+        let units = Units::mpeg4();
         let faps = fap_rows(&f, units, false, None);
         assert_eq!(faps.len(), 2);
         assert_eq!(faps[0].name, "open_jaw");
@@ -401,5 +449,49 @@ mod tests {
         assert_eq!(baps[1].physical.as_deref(), Some("25.0 mm"));
         assert!(viseme_text(&f).unwrap().starts_with("aa 100 % + TH 0 %"));
         assert_eq!(expression_text(&f), None);
+        assert!(baps.iter().all(|r| r.read_as.is_none()));
+    }
+
+    /// Under VREng's old numbering (a `3.2` file with 296-entry masks) BAP 170 moves the root:
+    /// its row says so and gives millimetres at VREng's 1/300 m, not a finger's degrees.
+    #[test]
+    fn rows_name_what_a_bap_does_under_the_players_numbering() {
+        let mut body = TrackBuilder::new(TrackKind::Body, 10.0);
+        // BAP 4 (old and new: l_hip_flexion), 170 (old TR_VERTICAL), 54 (C2 in the new
+        // numbering: VREng's player turns no C2).
+        body.push(
+            0,
+            ParamMask::from_indices(&[3, 53, 169]),
+            &[-50_000.0, 1000.0, -90.0],
+        )
+        .unwrap();
+        let anim = crate::anim::Animation {
+            name: String::new(),
+            face: None,
+            body: Some(body.finish()),
+        };
+        let f = anim.frame(0);
+        let reading = Reading {
+            face: (crate::convention::ConventionId::Mpeg4, None),
+            body: (
+                crate::convention::ConventionId::Vreng,
+                Some("3.2".into()),
+                Some(296),
+            ),
+        };
+        let units = units(&reading, None);
+        let baps = bap_rows(&f, units, false, None);
+        let row = |n: u16| baps.iter().find(|r| r.param == Param::Bap(n)).unwrap();
+        assert_eq!(row(4).read_as, None);
+        // VREng divides 3.2 angles by 555 to get degrees: −50000 is a sitting hip, −90.09°.
+        assert_eq!(row(4).physical.as_deref(), Some("-90.09°"));
+        assert_eq!(row(170).name, "r_index3_flexion");
+        assert_eq!(
+            row(170).read_as.as_deref(),
+            Some("root vertical translation")
+        );
+        assert_eq!(row(170).physical.as_deref(), Some("-300.0 mm"));
+        assert_eq!(row(54).read_as.as_deref(), Some("moves nothing"));
+        assert_eq!(row(54).physical, None);
     }
 }
