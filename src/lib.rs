@@ -23,6 +23,8 @@ pub mod report;
 pub mod stage;
 pub mod standard;
 pub mod ui;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod web_server;
 
 /// The bundled demo animation (authored for fbaview by `cargo xtask demo`; see
 /// `assets/README.md`).

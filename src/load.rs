@@ -114,6 +114,26 @@ pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<LoadedFile, Loa
     })
 }
 
+/// Reads an animation file held in memory (a browser's file input has no path): `path` names
+/// it and its extension picks the reader, as [`load_file_with`] does for a file on disk.
+pub fn load_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result<LoadedFile, LoadError> {
+    let file = path.display().to_string();
+    let loaded: Loaded<Animation> = match FileType::from_path(path) {
+        Some(FileType::Text(TextFormat::Fap)) => formats::fap::read_fap(bytes, &file)?,
+        Some(FileType::Text(TextFormat::Bap)) => formats::bap::read_bap(bytes, &file)?,
+        Some(FileType::Text(TextFormat::Epf)) => return Err(LoadError::NotAnimation { file }),
+        Some(FileType::Fba) => return load_fba(bytes, path, opts),
+        None => return Err(LoadError::UnknownType { file }),
+    };
+    Ok(LoadedFile {
+        path: path.to_path_buf(),
+        animation: loaded.value,
+        source: loaded.source,
+        warnings: loaded.warnings,
+        stream: None,
+    })
+}
+
 /// Decodes an `.fba` stream held in memory; `path` names it.
 pub fn load_fba(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<LoadedFile, LoadError> {
     let file = path.display().to_string();

@@ -170,6 +170,16 @@ enum Command {
     /// Answer VREng clients as VREng's vaps server does (--vreng [PORT]), playing the .bap/.fap
     /// files of a folder to them.
     Serve(cli_live::ServeArgs),
+    /// Serve the web viewer (the dist/ folder scripts/web builds) on http://127.0.0.1:PORT/;
+    /// open that address in a browser. ?src=FILE opens a file served beside it.
+    Web {
+        /// The port (0: a free one, printed).
+        #[arg(long, default_value_t = 8080)]
+        port: u16,
+        /// The folder to serve.
+        #[arg(long, default_value = "dist")]
+        dir: PathBuf,
+    },
     /// Print a shell completion script: `fbaview completions bash > /etc/bash_completion.d/fbaview`
     /// (zsh: a `_fbaview` file on $fpath; fish: ~/.config/fish/completions/fbaview.fish).
     Completions {
@@ -183,6 +193,20 @@ enum Command {
         #[arg(long)]
         dir: Option<PathBuf>,
     },
+}
+
+/// `fbaview web`: serves `dir` until interrupted.
+fn web(port: u16, dir: &Path) -> Result<(), Failure> {
+    let addr = std::net::SocketAddr::from(([127, 0, 0, 1], port));
+    let server = fbaview::web_server::WebServer::start(dir, addr)?;
+    println!(
+        "fbaview: serving {} on http://{}/ (Ctrl+C to stop)",
+        dir.display(),
+        server.addr()
+    );
+    loop {
+        std::thread::park();
+    }
 }
 
 /// `fbaview view` options.
@@ -360,6 +384,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
         Some(Command::Listen(args)) => cli_live::listen(args),
         Some(Command::Send(args)) => cli_live::send(args),
         Some(Command::Serve(args)) => cli_live::serve(args),
+        Some(Command::Web { port, dir }) => web(port, &dir),
         Some(Command::Completions { shell }) => completions(shell),
         Some(Command::Man { dir }) => man(dir.as_deref()),
         Some(Command::Info {

@@ -5,7 +5,9 @@
 
 use std::io::{ErrorKind, Read, Write};
 use std::net::{SocketAddr, TcpListener, UdpSocket};
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use web_time::Instant;
 
 use super::fba_take::FbaTake;
 use super::take::{LineOutcome, Take, TakeSoFar, TextTake};

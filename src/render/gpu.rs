@@ -28,7 +28,16 @@ pub struct Gpu {
 /// builds the instance, creates its surface and passes both to [`Gpu::new`].
 pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    desc.backends = wgpu::Backends::all().with_env();
+    // In a browser, WebGL2: the error scopes of [`Gpu::scoped`] are then answered at once (wgpu's
+    // own GL backend), where WebGPU's would wait on promises the page has not run yet.
+    #[cfg(target_arch = "wasm32")]
+    {
+        desc.backends = wgpu::Backends::GL;
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        desc.backends = wgpu::Backends::all().with_env();
+    }
     desc.flags = wgpu::InstanceFlags::from_build_config().with_env();
     desc
 }
@@ -88,6 +97,46 @@ impl Gpu {
             }
         }
         Err(RenderError::NoDevice { tried })
+    }
+
+    /// Opens a device that draws into `surface`, a page's canvas (issue #18): the adapter the
+    /// browser gives for it (WebGL2 through wgpu's GL backend), with the same limits as on the
+    /// desktop. Awaited rather than blocked on, as the page's own event loop answers.
+    #[cfg(target_arch = "wasm32")]
+    pub async fn for_canvas(
+        instance: wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+    ) -> Result<Self, RenderError> {
+        let backends = instance_descriptor().backends;
+        let adapter = instance
+            .request_adapter(&wgpu::RequestAdapterOptions {
+                compatible_surface: Some(surface),
+                ..Default::default()
+            })
+            .await
+            .map_err(|_| RenderError::NoAdapter {
+                backends: backend_names(backends),
+            })?;
+        let info = adapter.get_info();
+        let desc = wgpu::DeviceDescriptor {
+            label: Some("fbaview"),
+            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+                .using_resolution(adapter.limits())
+                .using_alignment(adapter.limits()),
+            ..Default::default()
+        };
+        match adapter.request_device(&desc).await {
+            Ok((device, queue)) => Ok(Self {
+                instance,
+                adapter,
+                device,
+                queue,
+                info,
+            }),
+            Err(e) => Err(RenderError::NoDevice {
+                tried: vec![format!("{} ({:?}): {e}", info.name, info.backend)],
+            }),
+        }
     }
 
     /// The instance (to create further surfaces).

@@ -28,6 +28,7 @@ pub const MIN_TRIANGLES: usize = 256;
 pub const COLOUR_EDGE: f32 = 0.08;
 
 /// Vertices on a colour outline (none when the mesh has no vertex colours).
+#[cfg(not(target_arch = "wasm32"))]
 fn colour_locks(data: &MeshData) -> Vec<bool> {
     let mut lock = vec![false; data.positions.len()];
     if data.colors.is_empty() {
@@ -68,6 +69,11 @@ impl Reduction {
 /// Reduces `data` (validated) to about [`TARGET_RATIO`] of its triangles within [`MAX_ERROR`].
 /// `None` when that removes less than a quarter of the triangles: drawing the full mesh then
 /// costs about the same.
+///
+/// In a web build there is no meshoptimizer (a C++ library, which `wasm32-unknown-unknown` has
+/// no C++ standard library for): [`reduce`] gives `None` there, and moving views draw the full
+/// meshes, as on a GPU they cost little more.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn reduce(data: &MeshData) -> Option<Reduction> {
     let bytes: &[u8] = bytemuck::cast_slice(&data.positions);
     let vertices = meshopt::VertexDataAdapter::new(bytes, size_of::<[f32; 3]>(), 0).ok()?;
@@ -99,6 +105,12 @@ pub fn reduce(data: &MeshData) -> Option<Reduction> {
     let full: usize = data.primitives.iter().map(|p| p.indices.len() / 3).sum();
     let reduction = Reduction { primitives, error };
     (reduction.triangle_count() * 4 <= full * 3).then_some(reduction)
+}
+
+/// No reduced meshes in a web build (see the native [`reduce`]).
+#[cfg(target_arch = "wasm32")]
+pub fn reduce(_data: &MeshData) -> Option<Reduction> {
+    None
 }
 
 /// `data` and `r` with the vertices renumbered so that those the reduction uses come first

@@ -88,7 +88,7 @@ impl App {
             doc,
             transport,
             lanes: Lanes::default(),
-            audio: AudioPlayer::alsa(),
+            audio: AudioPlayer::platform(),
             scene,
             viewport: ViewportPanel::showing(CameraPreset::Upper),
             inspector: InspectorPanel {
@@ -124,6 +124,23 @@ impl App {
     pub fn open(&mut self, paths: Vec<PathBuf>) {
         if !paths.is_empty() {
             self.loader.request(paths);
+        }
+    }
+
+    /// Opens files handed over as names and bytes (a browser's file input, a drop, `?src=`):
+    /// read at once, as a page has no threads to read them on. A failure is shown and the
+    /// document on screen stays.
+    pub fn open_bytes(&mut self, files: Vec<(String, Vec<u8>)>) {
+        match Document::from_bytes(&files) {
+            Ok(doc) => {
+                self.install(Arc::new(doc));
+                super::platform::opened(Ok(()));
+            }
+            Err(e) => {
+                let message = e.to_string();
+                super::platform::opened(Err(&message));
+                self.messages.error = Some(message);
+            }
         }
     }
 
@@ -216,7 +233,7 @@ impl App {
         }
         let Some(feed) = &mut self.live else { return };
         if follow {
-            let now = std::time::Instant::now();
+            let now = web_time::Instant::now();
             let last = self.transport.frame_count().saturating_sub(1) as f64;
             let at = if feed.receiving() {
                 // The picture shows about one frame's work after now.
@@ -411,6 +428,10 @@ impl App {
                 .collect()
         });
         self.open(dropped);
+        let handed = super::platform::take_opened();
+        if !handed.is_empty() {
+            self.open_bytes(handed);
+        }
         self.handle_keys(&ctx);
         let dt = f64::from(ctx.input(|i| i.stable_dt));
         self.audio
@@ -448,7 +469,7 @@ impl App {
             // Again when the take's next frame is due (while following), or to look at what
             // came.
             let next = feed
-                .until_next_frame(std::time::Instant::now())
+                .until_next_frame(web_time::Instant::now())
                 .filter(|_| feed.follow && feed.receiving())
                 .unwrap_or(super::live::STATUS_EVERY);
             ctx.request_repaint_after(next.min(super::live::STATUS_EVERY));

@@ -4,7 +4,8 @@
 //! since, over the sample rate, times fps. Sound and picture therefore cannot drift apart however
 //! long the file, whatever the wall clock does. Otherwise the sound stops and the transport
 //! moves on wall time. The device is an [`AudioSink`]: the ALSA output
-//! ([`super::audio_out::AlsaSink`]) in the viewer, a simulated one in tests.
+//! (`audio_alsa::AlsaSink` on the desktop, `audio_web::WebAudioSink` in a browser), a
+//! simulated one in tests.
 //!
 //! The audio lane's offset shifts the sound like the other lanes shift their tracks (positive:
 //! later): sample time `s` is heard at grid frame `s × fps + offset`.
@@ -104,9 +105,14 @@ impl AudioPlayer {
         }
     }
 
-    /// A player on the ALSA output (nothing is opened before a sound plays).
-    pub fn alsa() -> AudioPlayer {
-        AudioPlayer::new(Box::new(super::audio_out::AlsaSink::from_env()))
+    /// A player on the platform's output: ALSA on the desktop, the Web Audio API in a browser
+    /// (nothing is opened before a sound plays).
+    pub fn platform() -> AudioPlayer {
+        #[cfg(not(target_arch = "wasm32"))]
+        let sink = super::audio_alsa::AlsaSink::from_env();
+        #[cfg(target_arch = "wasm32")]
+        let sink = super::audio_web::WebAudioSink::default();
+        AudioPlayer::new(Box::new(sink))
     }
 
     /// Why the device gave no sound the last time it was asked ("audio: <why>" in the UI).

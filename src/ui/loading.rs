@@ -185,18 +185,57 @@ impl Document {
     /// Reads `paths` (with their same-named companions) into a document.
     pub fn load(paths: &[PathBuf]) -> Result<Document, LoadError> {
         let set = pair_files(paths);
+        let read = |p: &Path| std::fs::read(p).map_err(|e| e.to_string());
+        let mut doc = Document::assemble(&set, &read, &|p| {
+            load::load_file(p).map_err(|e| LoadError::Read(e.to_string()))
+        })?;
+        doc.opened = paths.to_vec();
+        Ok(doc)
+    }
+
+    /// A document of files handed over as names and bytes (a browser's file input or drop):
+    /// the files pair among themselves (`x.fap` + `x.bap` + `x.wav`), as on the desktop.
+    pub fn from_bytes(files: &[(String, Vec<u8>)]) -> Result<Document, LoadError> {
+        let set: Vec<PathBuf> = files.iter().map(|(n, _)| PathBuf::from(n)).collect();
+        let bytes = |p: &Path| {
+            files
+                .iter()
+                .find(|(n, _)| Path::new(n) == p)
+                .map(|(_, b)| b.as_slice())
+        };
+        let read = |p: &Path| {
+            bytes(p)
+                .map(<[u8]>::to_vec)
+                .ok_or_else(|| "not handed over".to_string())
+        };
+        Document::assemble(&set, &read, &|p| {
+            let b = bytes(p).unwrap_or_default();
+            load::load_bytes(p, b, &load::LoadOptions::default())
+                .map_err(|e| LoadError::Read(e.to_string()))
+        })
+    }
+
+    /// The document of the paired files `set`: `read` gives a file's bytes (the `.wav` and the
+    /// `.epf`; its error does not name the file), `animation` reads an animation file.
+    fn assemble(
+        set: &[PathBuf],
+        read: &dyn Fn(&Path) -> Result<Vec<u8>, String>,
+        animation: &dyn Fn(&Path) -> Result<LoadedFile, LoadError>,
+    ) -> Result<Document, LoadError> {
         let mut loaded = Vec::new();
         let mut audio = None;
         let mut epf = None;
-        for p in &set {
+        for p in set {
             match extension(p).as_deref() {
                 Some("wav") => audio = Some(p.clone()),
                 Some("epf") => {
-                    crate::formats::epf::read_epf_file(p)
+                    let bytes =
+                        read(p).map_err(|e| LoadError::Read(format!("{}: {e}", p.display())))?;
+                    crate::formats::epf::read_epf(bytes.as_slice(), &p.display().to_string())
                         .map_err(|e| LoadError::Read(e.to_string()))?;
                     epf = Some(p.clone());
                 }
-                _ => loaded.push(load::load_file(p).map_err(|e| LoadError::Read(e.to_string()))?),
+                _ => loaded.push(animation(p)?),
             }
         }
         let mut title: Vec<String> = set
@@ -210,11 +249,9 @@ impl Document {
                 path: p.clone(),
                 reason,
             };
-            std::fs::read(p)
-                .map_err(|e| sound_error(e.to_string()))
-                .and_then(|b| {
-                    crate::formats::wav::decode(&b).map_err(|e| sound_error(e.to_string()))
-                })
+            read(p).map_err(&sound_error).and_then(|b| {
+                crate::formats::wav::decode(&b).map_err(|e| sound_error(e.to_string()))
+            })
         });
         doc.pcm = sound
             .as_ref()
@@ -226,7 +263,6 @@ impl Document {
         }
         doc.audio = audio;
         doc.epf = epf;
-        doc.opened = paths.to_vec();
         Ok(doc)
     }
 }
@@ -330,10 +366,10 @@ impl Loader {
 
     /// Waits (at most `timeout`) until no load is running; for tests and the smoke script.
     pub fn wait(&mut self, timeout: std::time::Duration) -> Vec<Result<Arc<Document>, LoadError>> {
-        let deadline = std::time::Instant::now() + timeout;
+        let deadline = web_time::Instant::now() + timeout;
         let mut out = self.poll();
         while self.pending > 0 {
-            let left = deadline.saturating_duration_since(std::time::Instant::now());
+            let left = deadline.saturating_duration_since(web_time::Instant::now());
             match self.rx.recv_timeout(left) {
                 Ok((id, r)) => {
                     self.pending -= 1;

@@ -24,7 +24,11 @@
 
 mod app;
 mod audio;
+#[cfg(not(target_arch = "wasm32"))]
+mod audio_alsa;
 mod audio_out;
+#[cfg(target_arch = "wasm32")]
+mod audio_web;
 mod conventions;
 mod curves;
 mod gui_painter;
@@ -33,11 +37,17 @@ mod lanes;
 pub mod live;
 mod loading;
 mod orbit;
+#[cfg(target_arch = "wasm32")]
+mod page;
 mod picking;
+mod platform;
 mod presenter;
 mod render3d;
 mod screenshot;
 mod session;
+// The settings file (`FileStore`, the config directory) is the desktop's; a page keeps them in
+// localStorage (`platform::web::LocalStore`).
+#[cfg_attr(target_arch = "wasm32", allow(dead_code))]
 mod settings;
 mod stats;
 mod timeline;
@@ -50,7 +60,13 @@ mod window;
 // What `main` runs (`fbaview view`, `fbaview listen`: [`run`], [`WindowOptions`],
 // [`Antialiasing`], [`live`]).
 pub use render3d::Antialiasing;
-pub use window::{ViewOptions as WindowOptions, WindowError, run};
+#[cfg(not(target_arch = "wasm32"))]
+pub use window::run;
+pub use window::{ViewOptions as WindowOptions, WindowError};
+
+// What the web build (`web/`) runs: the viewer in the page, and the files the page hands over.
+#[cfg(target_arch = "wasm32")]
+pub use {page::start as start_in_page, platform::web::hand_over};
 
 // What the tests and benches drive (the `testing` feature, which the crate's dev-dependency on
 // itself turns on): the viewer headless, its settings, its sound device, the GUI painter and the

@@ -195,7 +195,7 @@ fn input(ui: &mut egui::Ui, rect: Rect, cx: ViewportInput<'_>) -> Option<Option<
     if response.clicked()
         && let Some(p) = response.interact_pointer_pos()
     {
-        let start = std::time::Instant::now();
+        let start = web_time::Instant::now();
         let pick = pick_at(cx.scene, cx.orbit, cx.overlays, p - rect.min, rect.size());
         cx.stats.last_pick = Some(start.elapsed());
         return Some(pick);

@@ -6,7 +6,9 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::{Duration, Instant};
+use std::time::Duration;
+
+use web_time::Instant;
 
 use winit::application::ApplicationHandler;
 use winit::event::WindowEvent;
@@ -81,9 +83,20 @@ pub enum WindowError {
     NoFormat,
 }
 
+/// What wakes the event loop besides the platform's events.
+pub(crate) enum Wake {
+    /// In a browser: the device for the window's canvas, opened asynchronously (the page's
+    /// event loop must run meanwhile).
+    #[cfg(target_arch = "wasm32")]
+    Gpu(Result<(wgpu::Surface<'static>, Gpu), WindowError>),
+}
+
 /// Opens the viewer window and runs until it is closed.
+#[cfg(not(target_arch = "wasm32"))]
 pub fn run(options: ViewOptions) -> Result<(), WindowError> {
-    let event_loop = EventLoop::new().map_err(|e| WindowError::Open(e.to_string()))?;
+    let event_loop = EventLoop::<Wake>::with_user_event()
+        .build()
+        .map_err(|e| WindowError::Open(e.to_string()))?;
     let mut app = App::demo();
     if !options.no_settings {
         match super::settings::FileStore::from_env() {
@@ -98,6 +111,35 @@ pub fn run(options: ViewOptions) -> Result<(), WindowError> {
             ),
         }
     }
+    prepare(&mut app, &options);
+    let mut handler = Handler::new(options, app);
+    event_loop
+        .run_app(&mut handler)
+        .map_err(|e| WindowError::EventLoop(e.to_string()))?;
+    match handler.error {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
+/// Starts the viewer in the page (a web build): the window is a canvas appended to the page's
+/// body, and the browser runs the event loop from here on.
+#[cfg(target_arch = "wasm32")]
+pub fn start_in_page(mut app: App, options: ViewOptions) -> Result<(), WindowError> {
+    use winit::platform::web::EventLoopExtWebSys;
+    let event_loop = EventLoop::<Wake>::with_user_event()
+        .build()
+        .map_err(|e| WindowError::Open(e.to_string()))?;
+    prepare(&mut app, &options);
+    let mut handler = Handler::new(options, app);
+    handler.proxy = Some(event_loop.create_proxy());
+    event_loop.spawn_app(handler);
+    Ok(())
+}
+
+/// Applies the options that override the remembered settings: the conventions, a live take,
+/// the files to open, overlays, frame, stats, camera, FAP vectors, anti-aliasing, play mode.
+fn prepare(app: &mut App, options: &ViewOptions) {
     app.set_conventions(crate::convention::Choice::both(options.convention));
     if let Some(spec) = options.listen.clone() {
         app.listen(super::live::LiveFeed::start(spec));
@@ -130,23 +172,6 @@ pub fn run(options: ViewOptions) -> Result<(), WindowError> {
     }
     app.refresh_pose();
     app.transport.playing = options.play;
-    let mut handler = Handler {
-        options,
-        app,
-        window: None,
-        error: None,
-        frames: 0,
-        last_start: None,
-        destroyed: false,
-        title: String::new(),
-    };
-    event_loop
-        .run_app(&mut handler)
-        .map_err(|e| WindowError::EventLoop(e.to_string()))?;
-    match handler.error {
-        Some(e) => Err(e),
-        None => Ok(()),
-    }
 }
 
 struct Handler {
@@ -161,6 +186,31 @@ struct Handler {
     destroyed: bool,
     /// The title bar as last set: `fbaview — <the document's title>`.
     title: String,
+    /// In a browser: where the device opened for the canvas is sent ([`Wake::Gpu`]).
+    #[cfg(target_arch = "wasm32")]
+    proxy: Option<winit::event_loop::EventLoopProxy<Wake>>,
+    /// In a browser: the window whose device is being opened.
+    #[cfg(target_arch = "wasm32")]
+    opening: Option<Arc<Window>>,
+}
+
+impl Handler {
+    fn new(options: ViewOptions, app: App) -> Self {
+        Handler {
+            options,
+            app,
+            window: None,
+            error: None,
+            frames: 0,
+            last_start: None,
+            destroyed: false,
+            title: String::new(),
+            #[cfg(target_arch = "wasm32")]
+            proxy: None,
+            #[cfg(target_arch = "wasm32")]
+            opening: None,
+        }
+    }
 }
 
 /// The window's title for a document: the program first (window lists and the smoke test find
@@ -327,33 +377,70 @@ fn surface_config(
     Ok((config, copy_to_surface))
 }
 
+/// Opens the window (in a browser: a canvas appended to the page's body, sized by the page).
+fn open_window(
+    event_loop: &ActiveEventLoop,
+    geometry: &Geometry,
+) -> Result<Arc<Window>, WindowError> {
+    let size = geometry.size;
+    let mut attrs = Window::default_attributes()
+        .with_title("fbaview")
+        .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1))
+        .with_maximized(geometry.maximized);
+    if let Some(p) = geometry.position {
+        attrs = attrs.with_position(p);
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        use winit::platform::web::WindowAttributesExtWebSys;
+        attrs = attrs.with_append(true).with_prevent_default(false);
+    }
+    event_loop
+        .create_window(attrs)
+        .map(Arc::new)
+        .map_err(|e| WindowError::Create(e.to_string()))
+}
+
+/// The window's surface and a device that draws into it.
+#[cfg(not(target_arch = "wasm32"))]
+fn surface_and_gpu(
+    event_loop: &ActiveEventLoop,
+    window: &Arc<Window>,
+) -> Result<(wgpu::Surface<'static>, Gpu), WindowError> {
+    let desc =
+        instance_descriptor().with_display_handle(Box::new(event_loop.owned_display_handle()));
+    let instance = wgpu::Instance::new(desc);
+    let surface = instance
+        .create_surface(window.clone())
+        .map_err(|e| WindowError::Surface(e.to_string()))?;
+    let gpu = Gpu::new(instance, Some(&surface)).map_err(|e| WindowError::Gpu(e.to_string()))?;
+    Ok((surface, gpu))
+}
+
+/// The canvas's surface and a device for it, opened as the browser answers.
+#[cfg(target_arch = "wasm32")]
+async fn surface_and_gpu_in_page(
+    window: Arc<Window>,
+) -> Result<(wgpu::Surface<'static>, Gpu), WindowError> {
+    let instance = wgpu::Instance::new(instance_descriptor());
+    let surface = instance
+        .create_surface(window)
+        .map_err(|e| WindowError::Surface(e.to_string()))?;
+    let gpu = Gpu::for_canvas(instance, &surface)
+        .await
+        .map_err(|e| WindowError::Gpu(e.to_string()))?;
+    Ok((surface, gpu))
+}
+
 impl WindowState {
-    fn new(
-        event_loop: &ActiveEventLoop,
+    /// The window's state once it has a surface and a device: the surface configured, egui's
+    /// input state, the painters, the presenter.
+    fn with_gpu(
+        window: Arc<Window>,
+        surface: wgpu::Surface<'static>,
+        gpu: Gpu,
         app: &App,
-        geometry: &Geometry,
     ) -> Result<Self, WindowError> {
-        let size = geometry.size;
-        let mut attrs = Window::default_attributes()
-            .with_title("fbaview")
-            .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1))
-            .with_maximized(geometry.maximized);
-        if let Some(p) = geometry.position {
-            attrs = attrs.with_position(p);
-        }
-        let window = Arc::new(
-            event_loop
-                .create_window(attrs)
-                .map_err(|e| WindowError::Create(e.to_string()))?,
-        );
-        let desc =
-            instance_descriptor().with_display_handle(Box::new(event_loop.owned_display_handle()));
-        let instance = wgpu::Instance::new(desc);
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| WindowError::Surface(e.to_string()))?;
-        let gpu =
-            Gpu::new(instance, Some(&surface)).map_err(|e| WindowError::Gpu(e.to_string()))?;
         let (config, copy_to_surface) = surface_config(&surface, &gpu, window.inner_size())?;
         let format = config.format;
         surface.configure(gpu.device(), &config);
@@ -377,7 +464,7 @@ impl WindowState {
             .map_err(|e| WindowError::Gpu(e.to_string()))?;
         let antialiasing = Antialiasing::for_adapter(gpu.adapter().get_info().device_type);
         let presenter = Presenter::new(gpu.queue());
-        eprintln!(
+        super::platform::log(&format!(
             "fbaview: drawing with {} (surface {format:?}, {})",
             gpu.describe(),
             if copy_to_surface {
@@ -385,7 +472,7 @@ impl WindowState {
             } else {
                 "drawn directly"
             }
-        );
+        ));
         Ok(WindowState {
             window,
             surface,
@@ -773,9 +860,17 @@ impl Handler {
             w.window.set_title(&title);
             self.title = title;
         }
+        super::platform::frame_presented(
+            self.frames,
+            &self.app.doc.title,
+            self.app.transport.frame_count(),
+        );
         if self.frames == 1 {
             let s = w.window.inner_size();
-            eprintln!("fbaview: first frame presented ({}x{})", s.width, s.height);
+            super::platform::log(&format!(
+                "fbaview: first frame presented ({}x{})",
+                s.width, s.height
+            ));
         }
         if let Some(result) = outcome.screenshot {
             let path = match (&self.options.screenshot, last && !wanted) {
@@ -783,13 +878,13 @@ impl Handler {
                 _ => screenshot::next_path(std::path::Path::new(".")),
             };
             self.app.messages.notice = Some(
-                match result.map_err(|e| e.to_string()).and_then(|img| {
-                    img.save(&path)
-                        .map_err(|e| format!("{}: {e}", path.display()))
-                }) {
-                    Ok(()) => {
-                        eprintln!("fbaview: screenshot {}", path.display());
-                        format!("Screenshot: {}", path.display())
+                match result
+                    .map_err(|e| e.to_string())
+                    .and_then(|img| super::platform::keep_png(&img, &path))
+                {
+                    Ok(place) => {
+                        super::platform::log(&format!("fbaview: screenshot {place}"));
+                        format!("Screenshot: {place}")
                     }
                     Err(e) => format!("Screenshot failed: {e}"),
                 },
@@ -831,21 +926,74 @@ impl Handler {
     }
 }
 
-impl ApplicationHandler for Handler {
-    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.window.is_some() {
-            return;
-        }
-        let geometry = Geometry::new(event_loop, &self.options, &self.app);
-        match WindowState::new(event_loop, &self.app, &geometry) {
+impl Handler {
+    /// The window is open once it has a surface and a device; without them the viewer fails.
+    fn finish_opening(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        window: Arc<Window>,
+        opened: Result<(wgpu::Surface<'static>, Gpu), WindowError>,
+    ) {
+        let made = opened
+            .and_then(|(surface, gpu)| WindowState::with_gpu(window, surface, gpu, &self.app));
+        match made {
             Ok(w) => {
                 if !self.app.viewport.antialiasing_chosen {
                     self.app.viewport.view.antialiasing = w.antialiasing;
+                }
+                #[cfg(target_arch = "wasm32")]
+                {
+                    let window = w.window.clone();
+                    super::platform::web::set_waker(move || window.request_redraw());
                 }
                 w.window.request_redraw();
                 self.window = Some(w);
             }
             Err(e) => self.fail(event_loop, e),
+        }
+    }
+}
+
+impl ApplicationHandler<Wake> for Handler {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_some() {
+            return;
+        }
+        let geometry = Geometry::new(event_loop, &self.options, &self.app);
+        let window = match open_window(event_loop, &geometry) {
+            Ok(w) => w,
+            Err(e) => return self.fail(event_loop, e),
+        };
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let opened = surface_and_gpu(event_loop, &window);
+            self.finish_opening(event_loop, window, opened);
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            if self.opening.is_some() {
+                return;
+            }
+            self.opening = Some(window.clone());
+            let proxy = self.proxy.clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                let opened = surface_and_gpu_in_page(window).await;
+                if let Some(p) = proxy {
+                    let _ = p.send_event(Wake::Gpu(opened));
+                }
+            });
+        }
+    }
+
+    #[allow(unused_variables)]
+    fn user_event(&mut self, event_loop: &ActiveEventLoop, event: Wake) {
+        #[cfg(target_arch = "wasm32")]
+        match event {
+            Wake::Gpu(opened) => {
+                if let Some(window) = self.opening.take() {
+                    self.finish_opening(event_loop, window, opened);
+                }
+            }
         }
     }
 

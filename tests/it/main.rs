@@ -32,3 +32,4 @@ mod samples;
 mod ui;
 mod ui_cli;
 mod variants;
+mod web;

@@ -1,0 +1,223 @@
+//! A headless Chromium driven over the Chrome DevTools Protocol (issue #18's browser tests):
+//! Debian's `chromium` started with a DevTools port, one page target attached in flat mode,
+//! commands sent and answered over its WebSocket (tungstenite).
+
+use std::io::{BufRead, BufReader};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{Value, json};
+use tungstenite::stream::MaybeTlsStream;
+use tungstenite::{Message, WebSocket};
+
+/// The browser process and the page it shows.
+pub struct Browser {
+    child: Child,
+    socket: WebSocket<MaybeTlsStream<TcpStream>>,
+    session: String,
+    next_id: u64,
+    _profile: tempfile::TempDir,
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+/// The chromium binary (`FBAVIEW_CHROMIUM` overrides), or `None` when there is none.
+pub fn chromium() -> Option<String> {
+    if let Ok(p) = std::env::var("FBAVIEW_CHROMIUM") {
+        return Some(p);
+    }
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|b| {
+            Command::new(b)
+                .arg("--version")
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success())
+        })
+        .map(String::from)
+}
+
+impl Browser {
+    /// Starts headless Chromium (WebGL on SwiftShader) with a `width`×`height` window and one
+    /// blank page attached.
+    pub fn start(binary: &str, width: u32, height: u32) -> Browser {
+        let profile = tempfile::tempdir().unwrap();
+        let mut child = Command::new(binary)
+            .args([
+                "--headless=new",
+                "--no-sandbox",
+                "--no-first-run",
+                "--no-default-browser-check",
+                "--disable-background-timer-throttling",
+                "--disable-renderer-backgrounding",
+                "--use-angle=swiftshader",
+                "--enable-unsafe-swiftshader",
+                "--remote-debugging-port=0",
+                &format!("--window-size={width},{height}"),
+                &format!("--user-data-dir={}", profile.path().display()),
+                "about:blank",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("{binary}: {e}"));
+        let stderr = child.stderr.take().unwrap();
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+                if let Some(url) = line.strip_prefix("DevTools listening on ") {
+                    let _ = tx.send(url.trim().to_string());
+                }
+            }
+        });
+        let url = rx
+            .recv_timeout(Duration::from_secs(60))
+            .expect("chromium printed no DevTools address within 60 s");
+        let (socket, _) = tungstenite::connect(&url).expect("DevTools WebSocket");
+        let mut b = Browser {
+            child,
+            socket,
+            session: String::new(),
+            next_id: 0,
+            _profile: profile,
+        };
+        let target = b.call(None, "Target.createTarget", json!({"url": "about:blank"}));
+        let target = target["targetId"].as_str().unwrap().to_string();
+        let attached = b.call(
+            None,
+            "Target.attachToTarget",
+            json!({"targetId": target, "flatten": true}),
+        );
+        b.session = attached["sessionId"].as_str().unwrap().to_string();
+        b.send("Page.enable", json!({}));
+        b.send("Runtime.enable", json!({}));
+        b.send(
+            "Emulation.setDeviceMetricsOverride",
+            json!({"width": width, "height": height, "deviceScaleFactor": 1, "mobile": false}),
+        );
+        b
+    }
+
+    fn call(&mut self, session: Option<&str>, method: &str, params: Value) -> Value {
+        self.next_id += 1;
+        let id = self.next_id;
+        let mut msg = json!({"id": id, "method": method, "params": params});
+        if let Some(s) = session {
+            msg["sessionId"] = json!(s);
+        }
+        self.socket
+            .send(Message::text(msg.to_string()))
+            .expect("send to DevTools");
+        loop {
+            let reply = self.socket.read().expect("read from DevTools");
+            let Message::Text(text) = reply else { continue };
+            let v: Value = serde_json::from_str(&text).unwrap();
+            if v["id"] == json!(id) {
+                assert!(v.get("error").is_none(), "{method}: {}", v["error"]);
+                return v["result"].clone();
+            }
+        }
+    }
+
+    /// Sends a command to the page and returns its result.
+    pub fn send(&mut self, method: &str, params: Value) -> Value {
+        let session = self.session.clone();
+        self.call(Some(&session), method, params)
+    }
+
+    /// Navigates the page to `url`.
+    pub fn navigate(&mut self, url: &str) {
+        self.send("Page.navigate", json!({"url": url}));
+    }
+
+    /// The value of a JavaScript expression in the page (`null` on an exception).
+    pub fn eval(&mut self, expression: &str) -> Value {
+        let r = self.send(
+            "Runtime.evaluate",
+            json!({"expression": expression, "returnByValue": true}),
+        );
+        r["result"]["value"].clone()
+    }
+
+    /// Waits (at most `timeout`) until `expression` is true in the page; how long it took.
+    pub fn wait_for(&mut self, expression: &str, timeout: Duration) -> Option<Duration> {
+        let start = Instant::now();
+        while start.elapsed() < timeout {
+            if self.eval(expression) == json!(true) {
+                return Some(start.elapsed());
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        None
+    }
+
+    /// A `data-KEY` attribute of the page's body.
+    pub fn body_data(&mut self, key: &str) -> Option<String> {
+        self.eval(&format!("document.body.dataset.{key} ?? null"))
+            .as_str()
+            .map(String::from)
+    }
+
+    /// The page as drawn now.
+    pub fn screenshot(&mut self) -> image::RgbaImage {
+        let r = self.send("Page.captureScreenshot", json!({"format": "png"}));
+        let png = base64_decode(r["data"].as_str().unwrap());
+        image::load_from_memory(&png).unwrap().to_rgba8()
+    }
+
+    /// Gives the page's `<input type=file>` matched by `selector` these files (as a user picking
+    /// them would; the page gets its `change` event).
+    pub fn set_files(&mut self, selector: &str, files: &[std::path::PathBuf]) {
+        let doc = self.send("DOM.getDocument", json!({}));
+        let root = doc["root"]["nodeId"].clone();
+        let node = self.send(
+            "DOM.querySelector",
+            json!({"nodeId": root, "selector": selector}),
+        );
+        let files: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+        self.send(
+            "DOM.setFileInputFiles",
+            json!({"files": files, "nodeId": node["nodeId"]}),
+        );
+    }
+}
+
+/// Standard base64 (what DevTools sends screenshots in).
+fn base64_decode(text: &str) -> Vec<u8> {
+    let value = |c: u8| -> Option<u32> {
+        Some(match c {
+            b'A'..=b'Z' => c - b'A',
+            b'a'..=b'z' => c - b'a' + 26,
+            b'0'..=b'9' => c - b'0' + 52,
+            b'+' => 62,
+            b'/' => 63,
+            _ => return None,
+        } as u32)
+    };
+    let mut out = Vec::with_capacity(text.len() / 4 * 3);
+    let (mut acc, mut bits) = (0u32, 0u32);
+    for v in text.bytes().filter_map(value) {
+        acc = (acc << 6) | v;
+        bits += 6;
+        if bits >= 8 {
+            bits -= 8;
+            out.push((acc >> bits) as u8);
+            acc &= (1 << bits) - 1;
+        }
+    }
+    out
+}
+
+#[test]
+fn base64_decodes() {
+    assert_eq!(base64_decode("aGVsbG8="), b"hello");
+    assert_eq!(base64_decode("AAEC/w=="), [0, 1, 2, 255]);
+}
