@@ -4,10 +4,13 @@
 //! [`Avatar::from_glb`] reads any glTF 2.0 character into meshes in their rest pose (world
 //! space, skinned once at load), joints with rest positions and orientations, and, where the file
 //! carries one, the face binding of `docs/AVATAR.md`. [`names`] maps rig bone names to H-Anim
-//! joints; [`AvatarRig`] turns BAP frames (and the face's joint rotations) into the skinning
+//! joints, [`face_names`] morph-target names to face units (ARKit, VRM, Oculus visemes) and
+//! [`FaceTargets`] gathers a model's named targets; [`AvatarRig`] turns BAP frames (and the face's joint rotations) into the skinning
 //! palette the renderer and [`skin`] consume. The default avatar is embedded
 //! ([`Avatar::default_avatar`]).
 
+pub mod face_names;
+pub mod face_targets;
 mod gltf_read;
 pub mod names;
 pub mod rig;
@@ -17,6 +20,8 @@ use std::collections::BTreeMap;
 
 use glam::{Quat, Vec3};
 
+pub use face_names::{FaceNaming, FaceUnit};
+pub use face_targets::{FaceTargets, NamedTarget};
 pub use names::{BindKind, RigNaming};
 pub use rig::{AvatarRig, FaceJoints};
 
