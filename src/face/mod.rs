@@ -7,17 +7,20 @@
 //! §4.6 option 2), the jaw, an eyeball, a pupil, the head or the tongue. [`FaceRig::deform`]
 //! turns one frame of FAP values into vertex offsets (rest frame, added before skinning) and the
 //! rigid motions of [`crate::avatar::FaceJoints`]. Visemes and expressions (FAPs 1 and 2) are
-//! expanded into low-level FAPs by the presets of [`highlevel`] first.
+//! expanded into low-level FAPs by the presets of [`highlevel`] first. [`BlendshapeFit`] plays
+//! the same FAPs on a model's named face targets instead (ARKit, VRM, Oculus visemes).
 //!
 //! This is the CPU reference; the renderer applies the same offsets and joint matrices on the
 //! GPU.
 
+mod blendshape_fit;
 mod fapu;
 mod fold_guard;
 pub mod highlevel;
 mod regions;
 mod rig;
 
+pub use blendshape_fit::{BlendshapeFit, GroupResidual, RESIDUAL_PROBE_M};
 pub use fapu::Fapu0;
 pub use regions::{FpRegion, fp_region};
 pub use rig::{FaceDeform, FaceRig};
@@ -31,4 +34,8 @@ pub enum FaceError {
     MissingFapuPoint(&'static str),
     #[error("FAPU {name} measures {value} on this model: its feature points are misplaced")]
     BadFapu { name: &'static str, value: f32 },
+    #[error(
+        "the model has no named face targets (ARKit, VRM or Oculus viseme names, docs/AVATAR.md)"
+    )]
+    NoFaceTargets,
 }

@@ -713,6 +713,19 @@ impl FaceRig {
 
     /// Deforms from low-level values only (FAP n at `[n-1]`).
     pub fn deform_values(&self, values: &[f32; NUM_FAPS], out: &mut FaceDeform) {
+        self.deform_parts(values, true, out);
+    }
+
+    /// The rigid part of a frame only: the eyes (FAPs 23–28), the pupils (29–30), the head
+    /// (48–50) and the tongue's roll (47); the skin is left at rest and the jaw closed. The
+    /// blendshape path (`docs/AVATAR.md`, "The blendshape fit") adds its targets' offsets to
+    /// this: the skin, the lids and the jaw are what its targets carry.
+    pub fn deform_rigid(&self, values: &[f32; NUM_FAPS], out: &mut FaceDeform) {
+        self.deform_parts(values, false, out);
+    }
+
+    /// [`Self::deform_values`], or with `skin` false [`Self::deform_rigid`].
+    fn deform_parts(&self, values: &[f32; NUM_FAPS], skin: bool, out: &mut FaceDeform) {
         out.faps = *values;
         out.offsets.resize(self.mesh_sizes.len(), Vec::new());
         for o in out.offsets.iter_mut() {
@@ -726,6 +739,14 @@ impl FaceRig {
         let mut roll = 0f32;
         for (ch, &v) in self.channels.iter().zip(values.iter()) {
             if v == 0.0 || !v.is_finite() {
+                continue;
+            }
+            if !skin
+                && matches!(
+                    ch,
+                    Channel::Zone { .. } | Channel::Lid { .. } | Channel::Jaw(_)
+                )
+            {
                 continue;
             }
             match ch {
@@ -771,7 +792,7 @@ impl FaceRig {
         }
         self.keep_lids_on_eyes(out);
         out.joints.jaw = self.jaw_motion(jaw_d);
-        if let Some(g) = &self.fold_guard {
+        if let Some(g) = self.fold_guard.as_ref().filter(|_| skin) {
             let body = &mut out.offsets[self.body_mesh];
             if body.is_empty() && out.joints.jaw != Mat4::IDENTITY {
                 body.resize(self.mesh_sizes[self.body_mesh], Vec3::ZERO);
