@@ -1,11 +1,14 @@
 //! What `fbaview info model.glb` reports: the model, how its joints bind to the MPEG-4 skeleton
 //! (by H-Anim name, through a rig's name map, or not at all), the H-Anim joints it lacks (folded,
-//! `docs/BODY-AND-FACE.md` §2.5) and the feature points it binds.
+//! `docs/BODY-AND-FACE.md` §2.5), the feature points it binds, and its face binding: the kind
+//! of its named face targets and how well the blendshape fit reproduces each FAP group
+//! (`docs/AVATAR.md`, "Face binding kinds", "The blendshape fit").
 
 use serde::Serialize;
 
-use crate::avatar::{Avatar, BindKind};
-use crate::character::Character;
+use crate::avatar::{Avatar, BindKind, FaceTargets, FaceUnit};
+use crate::character::{Character, FaceBlend};
+use crate::face::GroupResidual;
 use crate::standard::fap::FAPS;
 use crate::standard::joints::JOINTS;
 
@@ -36,6 +39,90 @@ pub struct AvatarInfo {
     pub fapu_m: Option<[f32; 5]>,
     /// Why the face cannot move, when it cannot.
     pub face_error: Option<String>,
+    /// The named face targets and their fit.
+    pub face_binding: FaceBindingInfo,
+}
+
+/// The face binding of a model's named targets (`--face blendshapes`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FaceBindingInfo {
+    /// "ARKit", "VRM", "Oculus visemes" (the naming most of its targets follow) or "none".
+    pub kind: String,
+    /// Every naming its targets follow, with how many units of each.
+    pub namings: Vec<(String, usize)>,
+    /// How many named face targets it has (one per unit, over every mesh).
+    pub named_targets: usize,
+    /// The targets the fit solves for.
+    pub targets_used: Vec<String>,
+    /// `(viseme or expression, target)` that FAPs 1–2 drive directly.
+    pub direct: Vec<(String, String)>,
+    /// The feature points the fit reproduces.
+    pub fitted_feature_points: usize,
+    /// The fit's residual per FAP group (each FAP moving its point 5 mm; group 1: the viseme
+    /// and expression presets).
+    pub residuals: Vec<GroupResidual>,
+    /// Why the face cannot play on its targets, when it cannot.
+    pub error: Option<String>,
+}
+
+/// The face binding of `avatar`, whose face rig is `c.face`.
+fn face_binding(avatar: &Avatar, c: &Character) -> FaceBindingInfo {
+    let targets = FaceTargets::of(avatar);
+    let namings: Vec<(String, usize)> = targets
+        .namings
+        .iter()
+        .map(|(n, k)| (n.label().to_string(), *k))
+        .collect();
+    let mut info = FaceBindingInfo {
+        kind: namings
+            .first()
+            .map_or_else(|| "none".to_string(), |n| n.0.clone()),
+        namings,
+        named_targets: targets.targets.len(),
+        targets_used: Vec::new(),
+        direct: Vec::new(),
+        fitted_feature_points: 0,
+        residuals: Vec::new(),
+        error: None,
+    };
+    let blend = c
+        .face
+        .as_ref()
+        .map_err(Clone::clone)
+        .and_then(|rig| FaceBlend::new(avatar, rig));
+    match blend {
+        Ok(b) => {
+            let name = |t: usize| b.targets.targets[t].name.clone();
+            info.targets_used = b.fit.fitted_targets().iter().map(|&t| name(t)).collect();
+            info.direct = b
+                .fit
+                .direct_targets()
+                .into_iter()
+                .map(|(u, t)| (unit_label(u), name(t)))
+                .collect();
+            info.fitted_feature_points = b.fit.feature_points().count();
+            info.residuals = b.fit.residuals().to_vec();
+        }
+        Err(e) => info.error = Some(e.to_string()),
+    }
+    info
+}
+
+/// "viseme 10 aa", "expression 1 joy".
+fn unit_label(u: FaceUnit) -> String {
+    match u {
+        FaceUnit::Viseme(v) => format!(
+            "viseme {v} {}",
+            crate::standard::viseme::viseme(v).map_or("", |d| d.name)
+        ),
+        FaceUnit::Expression(e) => format!(
+            "expression {e} {}",
+            crate::standard::expression::EXPRESSIONS
+                .get(usize::from(e))
+                .map_or("", |d| d.name)
+        ),
+        other => format!("{other:?}"),
+    }
 }
 
 /// One mesh.
@@ -116,6 +203,7 @@ pub fn avatar_info(avatar: &Avatar) -> AvatarInfo {
         missing_feature_points: lacking,
         fapu_m,
         face_error,
+        face_binding: face_binding(avatar, &c),
     }
 }
 
@@ -188,6 +276,58 @@ impl AvatarInfo {
             )),
             (None, Some(e)) => s.push_str(&format!("face: cannot move: {e}\n")),
             _ => {}
+        }
+        s.push_str(&self.face_binding.to_text());
+        s
+    }
+}
+
+impl FaceBindingInfo {
+    /// The lines `info` prints.
+    pub fn to_text(&self) -> String {
+        let kinds: Vec<String> = self
+            .namings
+            .iter()
+            .map(|(n, k)| format!("{n} ({k})"))
+            .collect();
+        let mut s = format!(
+            "face targets: {}, {} named{}\n",
+            self.kind,
+            self.named_targets,
+            if kinds.len() > 1 {
+                format!(" ({})", kinds.join(" + "))
+            } else {
+                String::new()
+            }
+        );
+        if let Some(e) = &self.error {
+            s.push_str(&format!("  --face blendshapes: cannot play: {e}\n"));
+            return s;
+        }
+        s.push_str(&format!(
+            "  fitted ({} targets onto {} feature points): {}\n",
+            self.targets_used.len(),
+            self.fitted_feature_points,
+            self.targets_used.join(" ")
+        ));
+        if !self.direct.is_empty() {
+            let d: Vec<String> = self
+                .direct
+                .iter()
+                .map(|(u, t)| format!("{u}->{t}"))
+                .collect();
+            s.push_str(&format!("  driven directly: {}\n", d.join(", ")));
+        }
+        s.push_str("  fit residual per FAP group (relative RMS, worst point miss):\n");
+        for r in &self.residuals {
+            s.push_str(&format!(
+                "    {:>2} {:<48} {:>5.1} % {:>6.2} mm ({} cases)\n",
+                r.group,
+                r.name,
+                r.relative * 100.0,
+                r.worst_m * 1e3,
+                r.cases
+            ));
         }
         s
     }
