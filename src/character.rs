@@ -7,11 +7,40 @@ use glam::Vec3;
 use crate::anim::Frame;
 use crate::avatar::rig::AvatarPose;
 use crate::avatar::skin::{skin_point, skin_positions};
-use crate::avatar::{Avatar, AvatarError, AvatarRig, FpVertex};
+use crate::avatar::{Avatar, AvatarError, AvatarRig, FaceTargets, FpVertex};
 use crate::body::PoseOptions;
 use crate::convention::{FapReading, Reading};
-use crate::face::{FaceDeform, FaceError, FaceRig};
+use crate::face::{BlendshapeFit, FaceDeform, FaceError, FaceRig};
 use crate::standard::NUM_FAPS;
+
+/// How the face plays (`--face`, `docs/AVATAR.md`, "Face binding kinds").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum FaceMode {
+    /// The FAPs move the feature points and the skin around them ([`FaceRig`]).
+    #[default]
+    Fp,
+    /// The FAPs drive the model's named face targets through the blendshape fit
+    /// ([`BlendshapeFit`]); the eyes, pupils, head and tongue roll stay joint motions.
+    Blendshapes,
+}
+
+/// A model's named face targets and their fit to its face rig.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaceBlend {
+    /// The named targets.
+    pub targets: FaceTargets,
+    /// The fit.
+    pub fit: BlendshapeFit,
+}
+
+impl FaceBlend {
+    /// Gathers `avatar`'s named targets and fits them to `rig`.
+    pub fn new(avatar: &Avatar, rig: &FaceRig) -> Result<FaceBlend, FaceError> {
+        let targets = FaceTargets::of(avatar);
+        let fit = BlendshapeFit::new(avatar, rig, &targets)?;
+        Ok(FaceBlend { targets, fit })
+    }
+}
 
 /// An avatar ready to play frames.
 #[derive(Debug, Clone)]
@@ -27,6 +56,8 @@ pub struct Character {
     reading: Reading,
     /// `reading`'s face reading, resolved once (it runs on every posed frame).
     faps: FapReading,
+    /// The named targets and their fit, when the face plays on them.
+    blend: Option<FaceBlend>,
 }
 
 /// One posed frame.
@@ -36,6 +67,9 @@ pub struct Posed {
     pub pose: AvatarPose,
     /// Face offsets and joint motions.
     pub deform: FaceDeform,
+    /// Under [`FaceMode::Blendshapes`], each named face target's weight (as
+    /// [`FaceTargets::targets`]); empty otherwise.
+    pub face_weights: Vec<f32>,
 }
 
 impl Character {
@@ -54,7 +88,38 @@ impl Character {
 
     /// The same avatar read with other conventions: a new body rig, the face rig kept.
     pub fn reread(&self, reading: Reading, options: Option<PoseOptions>) -> Self {
-        Character::assemble(self.avatar.clone(), self.face.clone(), reading, options)
+        let mut c = Character::assemble(self.avatar.clone(), self.face.clone(), reading, options);
+        c.blend = self.blend.clone();
+        c
+    }
+
+    /// The same character with its face played as `mode` says. [`FaceMode::Blendshapes`] needs
+    /// a bound face and named face targets ([`FaceError::NoBinding`],
+    /// [`FaceError::NoFaceTargets`]).
+    pub fn with_face_mode(mut self, mode: FaceMode) -> Result<Character, FaceError> {
+        match mode {
+            FaceMode::Fp => self.blend = None,
+            FaceMode::Blendshapes if self.blend.is_none() => {
+                let rig = self.face.as_ref().map_err(Clone::clone)?;
+                self.blend = Some(FaceBlend::new(&self.avatar, rig)?);
+            }
+            FaceMode::Blendshapes => {}
+        }
+        Ok(self)
+    }
+
+    /// How the face plays.
+    pub fn face_mode(&self) -> FaceMode {
+        if self.blend.is_some() {
+            FaceMode::Blendshapes
+        } else {
+            FaceMode::Fp
+        }
+    }
+
+    /// The named face targets and their fit, under [`FaceMode::Blendshapes`].
+    pub fn face_blend(&self) -> Option<&FaceBlend> {
+        self.blend.as_ref()
     }
 
     fn assemble(
@@ -71,6 +136,7 @@ impl Character {
             face,
             reading,
             faps,
+            blend: None,
         }
     }
 
@@ -93,7 +159,11 @@ impl Character {
         let pose = self
             .rig
             .pose(&[0.0; crate::standard::NUM_BAPS], &deform.joints);
-        Posed { pose, deform }
+        Posed {
+            pose,
+            deform,
+            face_weights: Vec::new(),
+        }
     }
 
     /// Poses one frame: face first (its joint motions feed the body rig), then the body.
@@ -107,7 +177,23 @@ impl Character {
                 self.faps.apply(&mut read);
                 &read
             };
-            f.deform(faps, &frame.viseme, &frame.expression, &mut out.deform);
+            match &self.blend {
+                None => {
+                    out.face_weights.clear();
+                    f.deform(faps, &frame.viseme, &frame.expression, &mut out.deform);
+                }
+                Some(b) => {
+                    let values = b.fit.frame(
+                        faps,
+                        &frame.viseme,
+                        &frame.expression,
+                        &mut out.face_weights,
+                    );
+                    f.deform_rigid(&values, &mut out.deform);
+                    b.targets
+                        .apply(&self.avatar, &out.face_weights, &mut out.deform.offsets);
+                }
+            }
         }
         self.rig
             .pose_into(&frame.baps, &out.deform.joints, &mut out.pose);

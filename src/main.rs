@@ -14,7 +14,7 @@ use fbaview::anim::{Animation, BapAngleUnit};
 use fbaview::avatar::Avatar;
 use fbaview::blame::BadInput;
 use fbaview::body::{PoseOptions, PoseRig, SignPreset, Skeleton};
-use fbaview::character::Character;
+use fbaview::character::{Character, FaceMode};
 use fbaview::codec::{self, BapSteps, EncodeOptions};
 use fbaview::convention::{self, ConventionId, Reading};
 use fbaview::formats::{self, TextFormat};
@@ -120,6 +120,15 @@ enum Command {
         /// The avatar for .glb output (default: the embedded one).
         #[arg(long)]
         model: Option<PathBuf>,
+        /// How .glb output writes the face: targets (the model's named face targets, ARKit
+        /// names on the embedded avatar, weights per frame from the blendshape fit, LINEAR) or
+        /// frames (one morph target per distinct face frame, STEP).
+        #[arg(long, value_enum, default_value = "targets")]
+        face_export: fbaview::export::gltf::FaceExport,
+        /// With --face-export frames: the face posed by its feature points (fp, the default)
+        /// or by its named targets (blendshapes).
+        #[arg(long, value_enum)]
+        face: Option<FaceMode>,
     },
     /// Render frames of the animated avatar offscreen to a PNG, a PNG sequence or a video.
     /// With no file, the neutral avatar.
@@ -217,6 +226,11 @@ struct ViewArgs {
     /// Show the FAP displacement vectors (feature points from neutral to moved).
     #[arg(long)]
     fap_vectors: bool,
+    /// How the face plays: fp (the FAPs move the feature points and the skin around them) or
+    /// blendshapes (the FAPs drive the avatar's ARKit-named face targets through the
+    /// blendshape fit).
+    #[arg(long, value_enum, default_value = "fp")]
+    face: FaceMode,
     /// Window size WxH (logical pixels).
     #[arg(long)]
     size: Option<Size>,
@@ -392,6 +406,8 @@ fn run(cli: Cli) -> Result<(), Failure> {
             epf,
             conventions,
             model,
+            face_export,
+            face,
         }) => {
             let enc = EncodeOptions {
                 fap_quant,
@@ -406,7 +422,11 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 &enc,
                 epf.as_deref(),
                 conventions,
-                model.as_deref(),
+                GlbFace {
+                    model: model.as_deref(),
+                    export: face_export,
+                    face,
+                },
             )
         }
         Some(Command::Render(args)) => render(args),
@@ -554,13 +574,15 @@ fn convert_to(
     enc: &EncodeOptions,
     epf: Option<&Path>,
     conventions: ConventionArgs,
-    model: Option<&Path>,
+    glb: GlbFace,
 ) -> Result<(), Failure> {
     if is_model(output) {
-        return convert_gltf(inputs, output, enc.bap_steps, epf, model, conventions);
+        return convert_gltf(inputs, output, enc.bap_steps, epf, glb, conventions);
     }
-    if model.is_some() {
-        return Err(bad_input("--model applies only to .glb output".into()));
+    if glb.model.is_some() || glb.face.is_some() {
+        return Err(bad_input(
+            "--model and --face apply only to .glb output".into(),
+        ));
     }
     if is_bvh(output) {
         return convert_bvh(inputs, output, enc.bap_steps, epf, conventions);
@@ -636,6 +658,7 @@ fn view_with(a: ViewArgs, live: Option<fbaview::ui::live::LiveSpec>) -> Result<(
         screenshot: a.screenshot,
         antialiasing: a.antialiasing,
         convention: a.convention,
+        face: a.face,
         no_settings: a.no_settings,
         listen: live,
     })
@@ -693,6 +716,11 @@ struct RenderArgs {
     /// The avatar (default: the embedded one).
     #[arg(long)]
     model: Option<PathBuf>,
+    /// How the face plays: fp (the FAPs move the feature points and the skin around them) or
+    /// blendshapes (the FAPs drive the model's named face targets, ARKit names on the embedded
+    /// avatar, through the blendshape fit).
+    #[arg(long, value_enum, default_value = "fp")]
+    face: FaceMode,
     #[command(flatten)]
     reading: BapReading,
     /// Compare the (last) frame with this image; exit 1 and write <output>.diff.png when
@@ -771,7 +799,7 @@ fn render(a: RenderArgs) -> Result<(), Failure> {
         },
     )?;
     let (reading, pose) = a.reading.conventions.resolve(&loaded);
-    let character = load_character(a.model.as_deref(), reading, pose)?;
+    let character = load_character(a.model.as_deref(), reading, pose, a.face)?;
     let anim = if a.files.is_empty() {
         None
     } else {
@@ -901,20 +929,48 @@ fn is_bvh(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("bvh"))
 }
 
-/// `convert IN... -o OUT.glb`: the animation baked onto the avatar (`export::gltf`).
+/// The `.glb` options of `convert`: the avatar and how its face is written.
+#[derive(Debug, Clone, Copy)]
+struct GlbFace<'a> {
+    model: Option<&'a Path>,
+    export: fbaview::export::gltf::FaceExport,
+    face: Option<FaceMode>,
+}
+
+/// `convert IN... -o OUT.glb`: the animation baked onto the avatar (`export::gltf`), named after
+/// the first input's stem.
 fn convert_gltf(
     inputs: &[PathBuf],
     output: &Path,
     bap_steps: BapSteps,
     epf: Option<&Path>,
-    model: Option<&Path>,
+    glb: GlbFace,
     conventions: ConventionArgs,
 ) -> Result<(), Failure> {
+    use fbaview::export::gltf::{FaceExport, GltfOptions};
     only_fba_takes_epf(epf, false)?;
+    if glb.export == FaceExport::Targets && glb.face == Some(FaceMode::Fp) {
+        return Err(bad_input(
+            "--face fp: named targets are the blendshape face; --face-export frames writes the feature-point face".into(),
+        ));
+    }
     let (loaded, anim) = load_inputs(inputs, &LoadOptions { bap_steps })?;
     let (reading, pose) = conventions.resolve(&loaded);
-    let character = load_character(model, reading, pose)?;
-    fbaview::export::gltf::write_gltf_file(&character, &anim, output).map_err(Failure::from)
+    let face = match glb.export {
+        FaceExport::Frames => glb.face.unwrap_or_default(),
+        FaceExport::Targets => FaceMode::Fp,
+    };
+    let character = load_character(glb.model, reading, pose, face)?;
+    let options = GltfOptions {
+        name: inputs
+            .first()
+            .and_then(|p| p.file_stem())
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        face: glb.export,
+    };
+    fbaview::export::gltf::write_gltf_file(&character, &anim, output, &options)
+        .map_err(Failure::from)
 }
 
 /// The avatar of `--model`, or the embedded one, reading files with `reading` and `pose`.
@@ -925,7 +981,12 @@ fn sheet(output: &Path, tile: u32, model: Option<&Path>) -> Result<(), Failure> 
             "--tile {tile}: expected 32 to 1024 pixels"
         )));
     }
-    let character = load_character(model, Reading::default(), PoseOptions::default())?;
+    let character = load_character(
+        model,
+        Reading::default(),
+        PoseOptions::default(),
+        FaceMode::Fp,
+    )?;
     let img = fbaview::render_job::presets_sheet(&character, tile)
         .map_err(|e| internal(anyhow::anyhow!(e)))?;
     fbaview::export::images::write_png(output, &img)?;
@@ -942,12 +1003,16 @@ fn load_character(
     model: Option<&Path>,
     reading: Reading,
     pose: PoseOptions,
+    face: FaceMode,
 ) -> Result<Character, Failure> {
     let avatar = match model {
         Some(m) => Avatar::from_path(m).map_err(|e| bad_input(e.to_string()))?,
         None => Avatar::default_avatar().map_err(|e| internal(e.into()))?,
     };
-    Ok(Character::with_reading(avatar, reading, Some(pose)))
+    let source = avatar.source.clone();
+    Character::with_reading(avatar, reading, Some(pose))
+        .with_face_mode(face)
+        .map_err(|e| bad_input(format!("--face blendshapes: {source}: {e}")))
 }
 
 /// `convert IN... -o OUT.bvh`: the body posed on the full skeleton, one BVH frame per frame.
@@ -982,7 +1047,7 @@ fn pose(
     )?;
     let (found, opts) = reading.conventions.resolve(&loaded);
     let rig = PoseRig::new(skeleton, opts);
-    let character = load_character(model, found.clone(), opts)?;
+    let character = load_character(model, found.clone(), opts, FaceMode::Fp)?;
     let mut frame_values = Animation::default().frame(0);
     let baps = if files.is_empty() {
         [0.0; fbaview::standard::NUM_BAPS]

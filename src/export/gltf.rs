@@ -7,10 +7,18 @@
 //!   `translation` (LINEAR). A joint's posed world transform is `palette_k · W_rest,k` (the
 //!   palette of [`crate::avatar::AvatarRig`]), its local transform `W_parent⁻¹ · W_k`, so the
 //!   body (BAPs), the head (FAPs 48–50), the eyes and the jaw are all joint motion;
-//! * the face's vertex offsets (low-level FAPs through the zones of [`crate::face`]) cannot be
-//!   expressed by the avatar's ARKit face units, so each distinct face frame becomes one sparse
-//!   morph target of its mesh, and a `weights` channel (STEP) switches the frame's target on.
-//!   The avatar's own morph targets are not written (nothing drives them).
+//! * the face, by [`FaceExport`] (`docs/AVATAR.md`, "The face in glTF exports"):
+//!   * [`FaceExport::Targets`] (the default): the model's named face targets (the default
+//!     avatar's 52 ARKit face units) are written as its meshes' morph targets, named in
+//!     `mesh.extras.targetNames`, and a `weights` channel (LINEAR, like the joints) carries each
+//!     frame's weights from the blendshape fit ([`crate::face::BlendshapeFit`]). The jaw moves
+//!     by its targets (`jawOpen`, ...), the eyes and head by their joints. Any tool that plays
+//!     ARKit-named targets plays the face;
+//!   * [`FaceExport::Frames`]: the feature-point face exactly as the viewer shows it: each
+//!     distinct face frame becomes one sparse morph target of its mesh (named `frame_N`), and a
+//!     `weights` channel (STEP) switches the frame's target on. Files grow with the number of
+//!     distinct frames and no other avatar can take the motion;
+//! * the animation is named [`GltfOptions::name`] (the CLI gives the input file's stem).
 //!
 //! Written through a temporary file and a rename ([`crate::formats::write_atomically`]).
 
@@ -23,13 +31,42 @@ use serde_json::{Value, json};
 use super::glb::{AccessorOptions, GlbBuilder, GlbError};
 use crate::anim::Animation;
 use crate::avatar::{Avatar, AvatarMesh, Primitive};
-use crate::character::Character;
+use crate::character::{Character, FaceMode};
+use crate::face::FaceError;
+
+/// How the face is written (`convert --face-export`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, clap::ValueEnum)]
+pub enum FaceExport {
+    /// The model's named face targets (ARKit names on the default avatar), weights per frame
+    /// from the blendshape fit, LINEAR.
+    #[default]
+    Targets,
+    /// One morph target per distinct face frame (the feature-point face), STEP.
+    Frames,
+}
+
+/// What the export writes besides the character and the animation.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct GltfOptions {
+    /// The animation's name (empty: `animation`).
+    pub name: String,
+    /// How the face is written.
+    pub face: FaceExport,
+}
 
 /// Why a glTF export failed.
 #[derive(Debug, thiserror::Error)]
 pub enum GltfExportError {
     #[error("{file}: the animation has no frames")]
     Empty { file: String },
+    #[error(
+        "{file}: the face cannot be written as named targets: {source} (--face-export frames writes it frame by frame)"
+    )]
+    NoFaceTargets {
+        file: String,
+        #[source]
+        source: FaceError,
+    },
     #[error("{file}: {source}")]
     Glb {
         file: String,
@@ -44,7 +81,7 @@ impl crate::blame::BadInput for GltfExportError {
     /// True when the input is at fault.
     fn is_bad_input(&self) -> bool {
         match self {
-            GltfExportError::Empty { .. } => true,
+            GltfExportError::Empty { .. } | GltfExportError::NoFaceTargets { .. } => true,
             GltfExportError::Glb { .. } => false,
             GltfExportError::Write(e) => e.is_bad_input(),
         }
@@ -62,12 +99,33 @@ pub fn gltf_bytes(
     character: &Character,
     animation: &Animation,
     file: &str,
+    options: &GltfOptions,
 ) -> Result<Vec<u8>, GltfExportError> {
     let frames = animation.frame_count();
     if frames == 0 {
         return Err(GltfExportError::Empty { file: file.into() });
     }
-    write_glb(character, animation, frames).map_err(|source| GltfExportError::Glb {
+    let blended;
+    let character = match options.face {
+        FaceExport::Frames => character,
+        FaceExport::Targets => {
+            match character.clone().with_face_mode(FaceMode::Blendshapes) {
+                Ok(c) => {
+                    blended = c;
+                    &blended
+                }
+                // A body alone, or a model whose face does not move: nothing is lost.
+                Err(_) if animation.face.is_none() || character.face.is_err() => character,
+                Err(source) => {
+                    return Err(GltfExportError::NoFaceTargets {
+                        file: file.into(),
+                        source,
+                    });
+                }
+            }
+        }
+    };
+    write_glb(character, animation, frames, options).map_err(|source| GltfExportError::Glb {
         file: file.into(),
         source,
     })
@@ -79,6 +137,7 @@ fn write_glb(
     character: &Character,
     animation: &Animation,
     frames: u64,
+    options: &GltfOptions,
 ) -> Result<Vec<u8>, GlbError> {
     let avatar = &character.avatar;
     let nj = avatar.joints.len();
@@ -94,7 +153,7 @@ fn write_glb(
         (0..nj).map(|k| local_of(avatar, &rest_world, k)).collect();
     let mut nodes = joint_nodes(avatar, &rest_locals);
     let skin = write_skin(&mut b, avatar, &rest_world, &mut nodes)?;
-    let meshes = write_meshes(&mut b, avatar, &samples.faces.sets, &mut nodes)?;
+    let meshes = write_meshes(&mut b, character, &samples, &mut nodes)?;
     let anim = write_animation(&mut b, &samples, &rest_locals, &meshes)?;
 
     let roots: Vec<usize> = (0..nj)
@@ -116,7 +175,7 @@ fn write_glb(
     });
     if !anim.channels.is_empty() {
         doc["animations"] = json!([{
-            "name": if animation.name.is_empty() { "animation" } else { animation.name.as_str() },
+            "name": if options.name.is_empty() { "animation" } else { options.name.as_str() },
             "samplers": anim.samplers,
             "channels": anim.channels,
         }]);
@@ -141,8 +200,10 @@ struct Samples {
     times: Vec<f32>,
     /// Per joint, its local transform at each frame.
     locals: Vec<Vec<(Vec3, Quat)>>,
-    /// The face frames of each mesh.
+    /// The face frames of each mesh (not under [`FaceMode::Blendshapes`]).
     faces: FaceFrames,
+    /// Under [`FaceMode::Blendshapes`], each frame's weights of the named face targets.
+    weights: Vec<Vec<f32>>,
 }
 
 /// Per mesh: distinct offset sets (sparse) and, per frame, which one is on.
@@ -204,6 +265,8 @@ fn sample_frames(
     let mut locals: Vec<Vec<(Vec3, Quat)>> = vec![Vec::with_capacity(frames as usize); nj];
     let nm = avatar.meshes.len();
     let mut faces = FaceFrames::new(nm, frames as usize);
+    let mut weights = Vec::new();
+    let blended = character.face_mode() == FaceMode::Blendshapes;
     let mut world = vec![Mat4::IDENTITY; nj];
     for i in 0..frames {
         let frame = animation.frame(i);
@@ -214,6 +277,10 @@ fn sample_frames(
         }
         for (k, l) in locals.iter_mut().enumerate() {
             l.push(local_of(avatar, &world, k));
+        }
+        if blended {
+            weights.push(posed.face_weights.clone());
+            continue;
         }
         for m in 0..nm {
             let offs = posed
@@ -228,6 +295,7 @@ fn sample_frames(
         times,
         locals,
         faces,
+        weights,
     }
 }
 
@@ -302,38 +370,51 @@ struct Meshes {
     meshes: Vec<Value>,
     /// Per mesh, its node.
     nodes: Vec<usize>,
-    /// Per mesh, how many face morph targets it has.
-    target_counts: Vec<usize>,
+    /// Per mesh, its morph targets: under [`FaceMode::Blendshapes`] the named face target
+    /// (index into [`crate::avatar::FaceTargets::targets`]) each stands for, else `None` for
+    /// each face frame.
+    targets: Vec<Vec<Option<usize>>>,
 }
 
-/// Materials and meshes: each mesh with its face frames as morph targets, and its node (pushed
-/// onto `nodes`).
+/// Materials and meshes: each mesh with its face morph targets (its named face targets, or
+/// its face frames), and its node (pushed onto `nodes`).
 fn write_meshes(
     b: &mut GlbBuilder,
-    avatar: &Avatar,
-    face_sets: &[Vec<SparseOffsets>],
+    character: &Character,
+    samples: &Samples,
     nodes: &mut Vec<Value>,
 ) -> Result<Meshes, GlbError> {
+    let avatar = &character.avatar;
     let mut out = Meshes {
         materials: Vec::new(),
         meshes: Vec::new(),
         nodes: Vec::new(),
-        target_counts: vec![0usize; avatar.meshes.len()],
+        targets: vec![Vec::new(); avatar.meshes.len()],
     };
     let mut material_of: HashMap<[u32; 5], usize> = HashMap::new();
     for (mi, m) in avatar.meshes.iter().enumerate() {
         let attributes = write_vertices(b, m)?;
         let mut targets = Vec::new();
-        for (ix, vals) in &face_sets[mi] {
+        let mut names = Vec::new();
+        let sparse: Vec<(Option<usize>, String, SparseOffsets)> = match character.face_blend() {
+            Some(blend) => named_targets(m, mi, &blend.targets),
+            None => samples.faces.sets[mi]
+                .iter()
+                .enumerate()
+                .map(|(k, set)| (None, format!("frame_{k}"), set.clone()))
+                .collect(),
+        };
+        for (unit, name, (ix, vals)) in sparse {
             let a = b.push_sparse_accessor(
                 m.positions.len(),
-                ix,
-                vals,
+                &ix,
+                &vals,
                 AccessorOptions::vertices(true),
             )?;
             targets.push(json!({"POSITION": a}));
+            names.push(name);
+            out.targets[mi].push(unit);
         }
-        out.target_counts[mi] = targets.len();
         let mut prims = Vec::new();
         for p in &m.primitives {
             if p.indices.is_empty() {
@@ -354,12 +435,43 @@ fn write_meshes(
         let mut mj = json!({"name": m.name, "primitives": prims});
         if !targets.is_empty() {
             mj["weights"] = json!(vec![0.0f32; targets.len()]);
+            mj["extras"] = json!({"targetNames": names});
         }
         out.meshes.push(mj);
         out.nodes.push(nodes.len());
         nodes.push(json!({"name": m.name, "mesh": out.meshes.len() - 1, "skin": 0}));
     }
     Ok(out)
+}
+
+/// Mesh `mi`'s morph targets that are named face targets: the face target each stands for,
+/// its name and its deltas (sparse, vertices increasing; a target that moves nothing keeps one
+/// zero entry, as a sparse accessor needs one).
+fn named_targets(
+    m: &AvatarMesh,
+    mi: usize,
+    face: &crate::avatar::FaceTargets,
+) -> Vec<(Option<usize>, String, SparseOffsets)> {
+    let mut out = Vec::new();
+    for (k, mt) in m.morph_targets.iter().enumerate() {
+        let Some(t) = face.targets.iter().position(|t| t.slots.contains(&(mi, k))) else {
+            continue;
+        };
+        let mut d: Vec<(u32, [f32; 3])> = mt
+            .deltas
+            .iter()
+            .filter(|(i, _)| (*i as usize) < m.positions.len())
+            .map(|(i, v)| (*i, v.to_array()))
+            .collect();
+        d.sort_by_key(|e| e.0);
+        d.dedup_by_key(|e| e.0);
+        if d.is_empty() {
+            d.push((0, [0.0; 3]));
+        }
+        let (ix, vals) = d.into_iter().unzip();
+        out.push((Some(t), mt.name.clone(), (ix, vals)));
+    }
+    out
 }
 
 /// Writes a mesh's vertex accessors; returns its primitives' `attributes`.
@@ -460,17 +572,32 @@ fn write_animation(
             out.push(a, "LINEAR", k, "translation");
         }
     }
-    for (m, &n) in meshes.target_counts.iter().enumerate() {
+    for (m, units) in meshes.targets.iter().enumerate() {
+        let n = units.len();
         if n == 0 {
             continue;
         }
-        let on = &samples.faces.on[m];
-        let mut w = Vec::with_capacity(on.len() * n);
-        for on in on {
-            w.extend((0..n).map(|t| if *on == Some(t) { 1.0f32 } else { 0.0 }));
+        let mut w = Vec::with_capacity(samples.times.len() * n);
+        let interpolation = if samples.weights.is_empty() {
+            for on in &samples.faces.on[m] {
+                w.extend((0..n).map(|t| if *on == Some(t) { 1.0f32 } else { 0.0 }));
+            }
+            "STEP"
+        } else {
+            for frame in &samples.weights {
+                w.extend(
+                    units
+                        .iter()
+                        .map(|u| u.and_then(|t| frame.get(t).copied()).unwrap_or(0.0)),
+                );
+            }
+            "LINEAR"
+        };
+        if w.iter().all(|&x| x == 0.0) {
+            continue;
         }
         let a = b.push_accessor(&w, AccessorOptions::plain())?;
-        out.push(a, "STEP", meshes.nodes[m], "weights");
+        out.push(a, interpolation, meshes.nodes[m], "weights");
     }
     Ok(out)
 }
@@ -480,8 +607,9 @@ pub fn write_gltf_file(
     character: &Character,
     animation: &Animation,
     path: &Path,
+    options: &GltfOptions,
 ) -> Result<(), GltfExportError> {
-    let bytes = gltf_bytes(character, animation, &path.display().to_string())?;
+    let bytes = gltf_bytes(character, animation, &path.display().to_string(), options)?;
     crate::formats::write_atomically(path, |w| w.write_all(&bytes))?;
     Ok(())
 }

@@ -368,6 +368,25 @@ impl App {
         self.refresh_pose();
     }
 
+    /// Plays the face as `mode` says (`--face`): the character is rebound, the pose redone.
+    pub fn set_face_mode(
+        &mut self,
+        mode: crate::character::FaceMode,
+    ) -> Result<(), crate::face::FaceError> {
+        let Some(s) = &mut self.scene else {
+            return Ok(());
+        };
+        if s.character.face_mode() == mode {
+            return Ok(());
+        }
+        s.character = Arc::new((*s.character).clone().with_face_mode(mode)?);
+        s.posed = s.character.new_posed();
+        s.neutral_face = s.posed.clone();
+        self.posed_for = None;
+        self.refresh_pose();
+        Ok(())
+    }
+
     /// Rebinds the character when the reading changed (a new document or a new choice): the
     /// body rig is rebuilt, the avatar and its face rig kept.
     fn apply_reading(&mut self) {

@@ -52,6 +52,8 @@ pub struct ViewOptions {
     pub listen: Option<super::live::LiveSpec>,
     /// Read every file with this producer convention (`--convention`; default: detected).
     pub convention: Option<crate::convention::ConventionId>,
+    /// How the face plays (`--face`; `docs/AVATAR.md`, "Face binding kinds").
+    pub face: crate::character::FaceMode,
     /// Neither read nor write the remembered settings (`--no-settings`; issue #17). Otherwise
     /// they come from [`super::settings::FileStore::from_env`], and the options above win over
     /// them.
@@ -99,6 +101,9 @@ pub fn run(options: ViewOptions) -> Result<(), WindowError> {
         }
     }
     app.set_conventions(crate::convention::Choice::both(options.convention));
+    if let Err(e) = app.set_face_mode(options.face) {
+        eprintln!("fbaview: --face: {e}; the face plays by its feature points");
+    }
     if let Some(spec) = options.listen.clone() {
         app.listen(super::live::LiveFeed::start(spec));
     }
