@@ -1,11 +1,14 @@
 //! `convert IN -o out.glb`: the baked animation read back with the `gltf` crate gives our joint
-//! rotations at every frame, and the face frames come back as morph weights.
+//! rotations at every frame; the face comes back as the avatar's 52 ARKit-named targets with
+//! LINEAR weights from the blendshape fit, or (`--face-export frames`) as one target per face
+//! frame.
 
 use crate::common;
 
 use fbaview::body::PoseOptions;
 use fbaview::character::Character;
-use fbaview::export::gltf::gltf_bytes;
+use fbaview::character::FaceMode;
+use fbaview::export::gltf::{FaceExport, GltfOptions, gltf_bytes};
 use glam::{Mat4, Quat};
 
 /// Reads the `rotation` channels: node → one quaternion per keyframe.
@@ -31,7 +34,7 @@ fn rotation_channels(bytes: &[u8]) -> (gltf::Document, Vec<(usize, Vec<Quat>)>, 
 fn clap_bap_plays_back_with_our_joint_rotations_at_every_frame() {
     let c = Character::default_avatar(PoseOptions::default()).unwrap();
     let anim = common::load("clap.bap").animation;
-    let bytes = gltf_bytes(&c, &anim, "clap.glb").unwrap();
+    let bytes = gltf_bytes(&c, &anim, "clap.glb", &GltfOptions::default()).unwrap();
     let (doc, channels, keys) = rotation_channels(&bytes);
     assert_eq!(keys as u64, anim.frame_count(), "one keyframe per frame");
     assert!(
@@ -75,7 +78,11 @@ fn clap_bap_plays_back_with_our_joint_rotations_at_every_frame() {
 fn face_frames_become_morph_weights() {
     let c = Character::default_avatar(PoseOptions::default()).unwrap();
     let anim = common::load("xface_anger.fap").animation;
-    let bytes = gltf_bytes(&c, &anim, "anger.glb").unwrap();
+    let frames = GltfOptions {
+        face: FaceExport::Frames,
+        ..GltfOptions::default()
+    };
+    let bytes = gltf_bytes(&c, &anim, "anger.glb", &frames).unwrap();
     let g = gltf::Gltf::from_slice(&bytes).unwrap();
     let body = g.meshes().find(|m| m.name() == Some("body")).unwrap();
     let targets = body.primitives().next().unwrap().morph_targets().len();
@@ -116,4 +123,140 @@ fn convert_writes_a_glb_through_the_cli() {
     assert_eq!(g.animations().count(), 1);
     let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
     assert_eq!(leftovers.len(), 1, "no temporary file left behind");
+}
+
+/// The weights channel of mesh `name`: (interpolation, one weight list per keyframe).
+fn weights_of(
+    g: &gltf::Gltf,
+    name: &str,
+) -> (gltf::animation::Interpolation, Vec<Vec<f32>>) {
+    let blob = g.blob.clone().unwrap();
+    let anim = g.animations().next().unwrap();
+    let ch = anim
+        .channels()
+        .find(|ch| {
+            ch.target().property() == gltf::animation::Property::MorphTargetWeights
+                && ch.target().node().mesh().and_then(|m| m.name().map(String::from))
+                    == Some(name.to_string())
+        })
+        .expect("a weights channel");
+    let n = ch.target().node().mesh().unwrap().weights().unwrap().len();
+    let r = ch.reader(|_| Some(&blob[..]));
+    let w: Vec<f32> = match r.read_outputs().unwrap() {
+        gltf::animation::util::ReadOutputs::MorphTargetWeights(w) => w.into_f32().collect(),
+        _ => unreachable!(),
+    };
+    (
+        ch.sampler().interpolation(),
+        w.chunks(n).map(<[f32]>::to_vec).collect(),
+    )
+}
+
+/// `mesh.extras.targetNames` of mesh `name`.
+fn target_names(g: &gltf::Gltf, name: &str) -> Vec<String> {
+    let m = g.meshes().find(|m| m.name() == Some(name)).unwrap();
+    let extras: serde_json::Value =
+        serde_json::from_str(m.extras().as_ref().expect("extras").get()).unwrap();
+    extras["targetNames"]
+        .as_array()
+        .expect("targetNames")
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn the_face_is_written_as_the_arkit_targets_with_linear_weights_from_the_fit() {
+    let c = Character::default_avatar(PoseOptions::default()).unwrap();
+    let anim = common::load("xface_anger.fap").animation;
+    let options = GltfOptions {
+        name: "xface_anger".into(),
+        ..GltfOptions::default()
+    };
+    let bytes = gltf_bytes(&c, &anim, "anger.glb", &options).unwrap();
+    let g = gltf::Gltf::from_slice(&bytes).unwrap();
+    assert_eq!(g.animations().next().unwrap().name(), Some("xface_anger"));
+    let avatar_names: Vec<String> = c.avatar.meshes[0]
+        .morph_targets
+        .iter()
+        .map(|t| t.name.clone())
+        .collect();
+    let names = target_names(&g, "body");
+    assert_eq!(names, avatar_names, "the avatar's own 52 targets, in order");
+    assert_eq!(names.len(), 52);
+    assert_eq!(target_names(&g, "teeth").len(), 52);
+    let body = g.meshes().find(|m| m.name() == Some("body")).unwrap();
+    assert_eq!(body.primitives().next().unwrap().morph_targets().len(), 52);
+
+    let (interpolation, frames) = weights_of(&g, "body");
+    assert_eq!(interpolation, gltf::animation::Interpolation::Linear);
+    assert_eq!(frames.len() as u64, anim.frame_count());
+    // Each keyframe's weights are the fit's for that frame.
+    let bs = c.clone().with_face_mode(FaceMode::Blendshapes).unwrap();
+    let blend = bs.face_blend().unwrap();
+    let mut posed = bs.new_posed();
+    let mut worst = 0f32;
+    for (i, written) in frames.iter().enumerate() {
+        bs.pose_into(&anim.frame(i as u64), &mut posed);
+        for (k, name) in names.iter().enumerate() {
+            let t = blend.targets.targets.iter().position(|t| &t.name == name);
+            let want = t.map_or(0.0, |t| posed.face_weights[t]);
+            worst = worst.max((written[k] - want).abs());
+        }
+    }
+    assert_eq!(worst, 0.0, "weights as the fit gives them");
+    let jaw = names.iter().position(|n| n == "jawOpen").unwrap();
+    assert!(
+        frames.iter().any(|f| f[jaw] > 0.05),
+        "xface_anger opens the jaw through jawOpen"
+    );
+    let (_, teeth) = weights_of(&g, "teeth");
+    assert_eq!(teeth, frames, "the teeth follow the same weights");
+}
+
+#[test]
+fn convert_names_the_animation_after_the_input_and_writes_frames_on_request() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x.glb");
+    // xface_anger.fap's header names a Windows temporary file.
+    let (code, _, err) = common::run(&[
+        "convert",
+        common::sample("xface_anger.fap").to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&out).unwrap();
+    fbaview::export::glb::verify(&bytes).unwrap();
+    let g = gltf::Gltf::from_slice(&bytes).unwrap();
+    assert_eq!(
+        g.animations().next().map(|a| a.name().map(String::from)),
+        Some(Some("xface_anger".to_string()))
+    );
+    assert_eq!(target_names(&g, "body").len(), 52);
+
+    let frames = dir.path().join("f.glb");
+    let (code, _, err) = common::run(&[
+        "convert",
+        common::sample("xface_test.fap").to_str().unwrap(),
+        "--face-export",
+        "frames",
+        "-o",
+        frames.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let g = gltf::Gltf::from_slice(&std::fs::read(&frames).unwrap()).unwrap();
+    let (interpolation, _) = weights_of(&g, "body");
+    assert_eq!(interpolation, gltf::animation::Interpolation::Step);
+    assert!(target_names(&g, "body")[0].starts_with("frame_"));
+
+    let (code, _, err) = common::run(&[
+        "convert",
+        common::sample("xface_test.fap").to_str().unwrap(),
+        "--face",
+        "fp",
+        "-o",
+        frames.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 2, "--face fp with named targets is refused: {err}");
 }

@@ -21,6 +21,7 @@ mod codec_roundtrip;
 mod conventions;
 mod export_gltf;
 mod face;
+mod face_blendshapes;
 mod face_deform;
 mod fuzz_regressions;
 mod golden;
