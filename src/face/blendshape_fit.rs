@@ -528,3 +528,69 @@ fn point_motion(
         *o = p + (jaw.transform_point3(p) - p) * *w - *rest;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A fit of two targets onto one point moved by two FAPs: target 0 moves the point +x,
+    /// target 1 moves it +x and +y; FAP 0 moves it +x, FAP 1 +y (per unit).
+    fn two_targets() -> BlendshapeFit {
+        let b = vec![1.0, 1.0, 0.0, 1.0, 0.0, 0.0]; // rows x, y, z; columns t0, t1
+        let j = vec![1.0, 0.0, 0.0, 1.0, 0.0, 0.0]; // rows x, y, z; columns f0, f1
+        let gram = |p: &[f32], q: &[f32], np: usize, nq: usize, r: usize, c: usize| -> f64 {
+            (0..3)
+                .map(|i| f64::from(p[i * np + r]) * f64::from(q[i * nq + c]))
+                .sum()
+        };
+        let a = (0..4).map(|k| gram(&b, &b, 2, 2, k / 2, k % 2)).collect();
+        let m = (0..4).map(|k| gram(&b, &j, 2, 2, k / 2, k % 2)).collect();
+        BlendshapeFit {
+            columns: vec![0, 1],
+            targets: 2,
+            points: vec!["2.1".into()],
+            faps: vec![0, 1],
+            a,
+            m,
+            b,
+            j,
+            visemes: [None; 15],
+            expressions: [None; 7],
+            residuals: Vec::new(),
+            upm: 1.0,
+        }
+    }
+
+    #[test]
+    fn the_bounded_solution_inside_the_box_is_exact() {
+        let fit = two_targets();
+        // (0.7, 0.2) = 0.5 t0 + 0.2 t1.
+        let w = fit.solve(&[0.7, 0.2]);
+        assert!((w[0] - 0.5).abs() < 1e-4 && (w[1] - 0.2).abs() < 1e-4, "{w:?}");
+        let (miss, want) = fit.miss(&{
+            let mut v = [0f32; NUM_FAPS];
+            v[0] = 0.7;
+            v[1] = 0.2;
+            v
+        });
+        assert!(miss[0] < 1e-7 && want > 0.5);
+    }
+
+    #[test]
+    fn weights_stay_in_the_box() {
+        let fit = two_targets();
+        // -x cannot be reached with w ≥ 0; +3x is beyond w ≤ 1.
+        let w = fit.solve(&[-1.0, 0.0]);
+        assert_eq!(w, vec![0.0, 0.0]);
+        let w = fit.solve(&[3.0, 0.0]);
+        assert!(w.iter().all(|x| (0.0..=1.0).contains(x)) && w[0] == 1.0, "{w:?}");
+    }
+
+    #[test]
+    fn dot_matches_the_plain_sum() {
+        let a: Vec<f64> = (0..11).map(f64::from).collect();
+        let b: Vec<f64> = (0..11).map(|x| f64::from(x) * 0.5 - 1.0).collect();
+        let plain: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+        assert!((dot(&a, &b) - plain).abs() < 1e-12);
+    }
+}
