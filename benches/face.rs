@@ -4,7 +4,8 @@
 //! `cargo bench --bench face`. Target (issue #5): ≤ 0.3 ms for one frame of Xface's
 //! `xface_anger.fap` (the sample with the most FAPs moving at once). The frame measured is the
 //! one with the most non-zero FAPs. Also measured: the full pose of that frame (face + body
-//! palette) and the CPU skinning of the body mesh, for reference.
+//! palette) and the CPU skinning of the body mesh, for reference; and the blendshape path
+//! (issue #14: the fit, the rig's rigid part and the targets' offsets; ≤ 0.3 ms).
 
 use std::hint::black_box;
 use std::path::Path;
@@ -51,6 +52,43 @@ fn face(c: &mut Criterion) {
     let mut posed = ch.new_posed();
     g.bench_function("pose_face_and_body", |b| {
         b.iter(|| ch.pose_into(black_box(&busiest), &mut posed))
+    });
+    // The blendshape path (issue #14, `--face blendshapes`): the fit's weights, the rig's rigid
+    // part and the 52 ARKit targets' offsets, then the whole pose.
+    let bs = ch
+        .clone()
+        .with_face_mode(fbaview::character::FaceMode::Blendshapes)
+        .expect("named face targets");
+    let blend = bs.face_blend().expect("fit");
+    let mut weights = Vec::new();
+    let mut bs_deform = rig.new_deform();
+    g.bench_function("blendshapes_fit_xface_anger_busiest_frame", |b| {
+        b.iter(|| {
+            blend.fit.frame(
+                black_box(&busiest.faps),
+                &busiest.viseme,
+                &busiest.expression,
+                &mut weights,
+            )
+        })
+    });
+    g.bench_function("blendshapes_face_xface_anger_busiest_frame", |b| {
+        b.iter(|| {
+            let values = blend.fit.frame(
+                black_box(&busiest.faps),
+                &busiest.viseme,
+                &busiest.expression,
+                &mut weights,
+            );
+            rig.deform_rigid(&values, &mut bs_deform);
+            blend
+                .targets
+                .apply(&bs.avatar, &weights, &mut bs_deform.offsets);
+        })
+    });
+    let mut bs_posed = bs.new_posed();
+    g.bench_function("pose_face_and_body_blendshapes", |b| {
+        b.iter(|| bs.pose_into(black_box(&busiest), &mut bs_posed))
     });
     let mut buf = Vec::new();
     ch.pose_into(&busiest, &mut posed);

@@ -10,7 +10,8 @@
 //! and keeps the normal equations `A = BᵀB + λI` and `M = BᵀJ`. Per frame,
 //! [`BlendshapeFit::frame`] solves `min ‖B w − J f‖²` over `0 ≤ w ≤ 1` (f: the frame's low-level
 //! FAPs) by projected over-relaxed Gauss-Seidel on `A w = M f` from `w = 0` (so a frame's
-//! weights do not depend on the frames before it), about `50 × 50` multiply-adds per sweep. Visemes and expressions (FAPs 1–2) go straight onto the
+//! weights do not depend on the frames before it), the gradient kept up to date so that a
+//! weight held at a bound costs nothing in a sweep. Visemes and expressions (FAPs 1–2) go straight onto the
 //! targets that stand for them where the model has them (`viseme_aa`, VRM `happy`); where it has
 //! none they are expanded into low-level FAPs first ([`super::highlevel`]) and fitted.
 //!
@@ -317,20 +318,27 @@ impl BlendshapeFit {
         let rhs: Vec<f64> = (0..n)
             .map(|r| dot(&self.m[r * nf..(r + 1) * nf], f))
             .collect();
+        // The gradient `A w − M f`, kept up to date as weights change: a weight held at a bound
+        // costs nothing in a sweep.
         let mut w = vec![0f64; n];
+        let mut g: Vec<f64> = rhs.iter().map(|r| -r).collect();
         for _ in 0..MAX_SWEEPS {
             let mut change = 0f64;
             for i in 0..n {
-                let row = &self.a[i * n..(i + 1) * n];
-                let d = row[i];
+                let d = self.a[i * n + i];
                 if d <= 0.0 {
                     continue;
                 }
-                let s = dot(row, &w) - d * w[i];
-                let gs = (rhs[i] - s) / d;
-                let next = (w[i] + RELAXATION * (gs - w[i])).clamp(0.0, 1.0);
-                change = change.max((next - w[i]).abs());
-                w[i] = next;
+                let next = (w[i] - RELAXATION * g[i] / d).clamp(0.0, 1.0);
+                let delta = next - w[i];
+                if delta != 0.0 {
+                    // A is symmetric: its row i is its column i.
+                    for (gk, a) in g.iter_mut().zip(&self.a[i * n..(i + 1) * n]) {
+                        *gk += delta * a;
+                    }
+                    w[i] = next;
+                    change = change.max(delta.abs());
+                }
             }
             if change < SWEEP_TOLERANCE {
                 break;
