@@ -574,7 +574,10 @@ mod tests {
         let fit = two_targets();
         // (0.7, 0.2) = 0.5 t0 + 0.2 t1.
         let w = fit.solve(&[0.7, 0.2]);
-        assert!((w[0] - 0.5).abs() < 1e-4 && (w[1] - 0.2).abs() < 1e-4, "{w:?}");
+        assert!(
+            (w[0] - 0.5).abs() < 1e-4 && (w[1] - 0.2).abs() < 1e-4,
+            "{w:?}"
+        );
         let (miss, want) = fit.miss(&{
             let mut v = [0f32; NUM_FAPS];
             v[0] = 0.7;
@@ -591,7 +594,10 @@ mod tests {
         let w = fit.solve(&[-1.0, 0.0]);
         assert_eq!(w, vec![0.0, 0.0]);
         let w = fit.solve(&[3.0, 0.0]);
-        assert!(w.iter().all(|x| (0.0..=1.0).contains(x)) && w[0] == 1.0, "{w:?}");
+        assert!(
+            w.iter().all(|x| (0.0..=1.0).contains(x)) && w[0] == 1.0,
+            "{w:?}"
+        );
     }
 
     #[test]

@@ -126,17 +126,18 @@ fn convert_writes_a_glb_through_the_cli() {
 }
 
 /// The weights channel of mesh `name`: (interpolation, one weight list per keyframe).
-fn weights_of(
-    g: &gltf::Gltf,
-    name: &str,
-) -> (gltf::animation::Interpolation, Vec<Vec<f32>>) {
+fn weights_of(g: &gltf::Gltf, name: &str) -> (gltf::animation::Interpolation, Vec<Vec<f32>>) {
     let blob = g.blob.clone().unwrap();
     let anim = g.animations().next().unwrap();
     let ch = anim
         .channels()
         .find(|ch| {
             ch.target().property() == gltf::animation::Property::MorphTargetWeights
-                && ch.target().node().mesh().and_then(|m| m.name().map(String::from))
+                && ch
+                    .target()
+                    .node()
+                    .mesh()
+                    .and_then(|m| m.name().map(String::from))
                     == Some(name.to_string())
         })
         .expect("a weights channel");

@@ -177,7 +177,10 @@ fn weights_stay_in_the_unit_interval_and_rest_is_still() {
     let (_, bs) = both(&file);
     let mut posed = bs.new_posed();
     bs.pose_into(&Frame::neutral(0.0), &mut posed);
-    assert!(posed.face_weights.iter().all(|&w| w == 0.0), "neutral: all 0");
+    assert!(
+        posed.face_weights.iter().all(|&w| w == 0.0),
+        "neutral: all 0"
+    );
     for i in 0..file.animation.frame_count() {
         bs.pose_into(&file.animation.frame(i), &mut posed);
         assert!(posed.face_weights.iter().all(|w| (0.0..=1.0).contains(w)));
