@@ -94,7 +94,7 @@ impl FaceTargets {
     /// Weights at or below `1e-5` are skipped.
     pub fn apply(&self, avatar: &Avatar, weights: &[f32], offsets: &mut [Vec<Vec3>]) {
         for (target, &w) in self.targets.iter().zip(weights) {
-            if !(w > 1e-5) {
+            if w.is_nan() || w <= 1e-5 {
                 continue;
             }
             for &(m, k) in &target.slots {

@@ -144,7 +144,7 @@ impl BlendshapeFit {
         let mut moved = vec![Vec3::ZERO; points.len()];
         for (c, &k) in faps.iter().enumerate() {
             let unit = fapu.unit(FAPS[k].units);
-            if !(unit > 0.0) {
+            if unit.is_nan() || unit <= 0.0 {
                 continue;
             }
             let v = PROBE_M * upm / unit;

@@ -1181,3 +1181,24 @@ fn a_udp_sender_that_restarts_without_ending_begins_a_new_take() {
             .is_some_and(|f| f.len() == frames.len())
     );
 }
+
+#[test]
+fn the_face_plays_on_its_targets_with_face_blendshapes() {
+    // `view --face blendshapes`: the same frame, the face's offsets from the fitted targets and
+    // the weights beside them; back to fp, no weights.
+    let mut app = demo_app();
+    let frame = app.frame.clone();
+    app.set_face_mode(fbaview::character::FaceMode::Blendshapes)
+        .expect("the default avatar's ARKit targets");
+    let s = app.scene.as_ref().unwrap();
+    assert_eq!(
+        s.character.face_mode(),
+        fbaview::character::FaceMode::Blendshapes
+    );
+    let mut posed = s.character.new_posed();
+    s.character.pose_into(&frame, &mut posed);
+    assert_eq!(posed.face_weights.len(), 52);
+    app.set_face_mode(fbaview::character::FaceMode::Fp).unwrap();
+    let s = app.scene.as_ref().unwrap();
+    assert_eq!(s.character.face_mode(), fbaview::character::FaceMode::Fp);
+}
