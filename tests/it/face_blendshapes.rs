@@ -220,3 +220,74 @@ fn info_reports_the_arkit_binding_and_the_fit_residual_per_group() {
     assert_eq!(code, 0);
     assert!(text.contains("face targets: ARKit, 52 named"), "{text}");
 }
+
+#[test]
+fn prefixed_names_and_a_viseme_target_bind_and_the_viseme_goes_straight_onto_it() {
+    use fbaview::avatar::{Avatar, FaceNaming, FaceUnit, MorphTarget};
+    // The default avatar as another tool might name it: `blendShape1.` prefixes and `_L`/`_R`
+    // sides, plus an Oculus `viseme_aa` on the body (half of jawOpen's deltas).
+    let mut avatar = Avatar::default_avatar().unwrap();
+    for m in &mut avatar.meshes {
+        for t in &mut m.morph_targets {
+            let side = if let Some(s) = t.name.strip_suffix("Left") {
+                format!("{s}_L")
+            } else if let Some(s) = t.name.strip_suffix("Right") {
+                format!("{s}_R")
+            } else {
+                t.name.clone()
+            };
+            t.name = format!("blendShape1.{side}");
+        }
+    }
+    let body = &mut avatar.meshes[0];
+    let jaw = body
+        .morph_targets
+        .iter()
+        .find(|t| t.name == "blendShape1.jawOpen")
+        .unwrap();
+    let aa = MorphTarget {
+        name: "viseme_aa".into(),
+        deltas: jaw.deltas.iter().map(|&(i, d)| (i, d * 0.5)).collect(),
+    };
+    body.morph_targets.push(aa);
+    let c = Character::new(avatar, PoseOptions::default())
+        .with_face_mode(FaceMode::Blendshapes)
+        .unwrap();
+    let blend = c.face_blend().unwrap();
+    assert_eq!(
+        blend.targets.namings,
+        vec![(FaceNaming::Arkit, 52), (FaceNaming::OculusVisemes, 1)]
+    );
+    let smile = blend
+        .targets
+        .find(FaceUnit::Arkit(43))
+        .map(|t| blend.targets.targets[t].name.as_str());
+    assert_eq!(smile, Some("blendShape1.mouthSmile_L"));
+    let aa = blend.targets.find(FaceUnit::Viseme(10)).unwrap();
+    assert!(
+        blend
+            .fit
+            .direct_targets()
+            .contains(&(FaceUnit::Viseme(10), aa))
+    );
+    // Viseme 10 (aa) at full blend: its target at weight 1, and no low-level FAP from its
+    // preset reaches the rig or the fit.
+    let mut f = Frame::neutral(0.0);
+    f.viseme.select1 = 10;
+    f.viseme.blend = 63;
+    let mut weights = Vec::new();
+    let values = blend
+        .fit
+        .frame(&f.faps, &f.viseme, &f.expression, &mut weights);
+    assert_eq!(weights[aa], 1.0);
+    assert!(values.iter().all(|&v| v == 0.0), "{values:?}");
+    // Viseme 1 (PP) has no target here: its preset is expanded and fitted; `viseme_aa` gets
+    // no direct weight, only what the fit takes of it (every named target is a column of the
+    // fit) for the pressed lips.
+    f.viseme.select1 = 1;
+    let values = blend
+        .fit
+        .frame(&f.faps, &f.viseme, &f.expression, &mut weights);
+    assert!(values.iter().any(|&v| v != 0.0));
+    assert!(weights[aa] < 0.1, "{}", weights[aa]);
+}
