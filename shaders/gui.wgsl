@@ -6,6 +6,8 @@
 struct Screen {
     // Width and height in points.
     size: vec2<f32>,
+    // WebGL2 binds uniforms in whole 16-byte rows (the buffer is 16 bytes).
+    _pad: vec2<f32>,
 }
 
 @group(0) @binding(0) var<uniform> screen: Screen;
@@ -42,4 +44,20 @@ fn vs_main(v: VertexIn) -> VertexOut {
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     return in.color * textureSample(gui_texture, gui_sampler, in.uv);
+}
+
+// The sRGB encoding of linear `c` (IEC 61966-2-1), without branches.
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let low = c * 12.92;
+    let high = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(high, low, c <= vec3<f32>(0.0031308));
+}
+
+// For a texture stored sRGB-encoded whose sampling decodes it (the 3D view in a web build, where
+// WebGL2 cannot copy an sRGB image into a linear one): encoded again, as egui blends in gamma
+// space. A pipeline of its own, so fs_main stays branch-free.
+@fragment
+fn fs_srgb(in: VertexOut) -> @location(0) vec4<f32> {
+    let t = textureSample(gui_texture, gui_sampler, in.uv);
+    return in.color * vec4<f32>(srgb_encode(t.rgb), t.a);
 }

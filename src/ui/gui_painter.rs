@@ -43,6 +43,8 @@ struct GuiTexture {
     /// `None` for a native texture (the caller owns it).
     texture: Option<wgpu::Texture>,
     bind_group: wgpu::BindGroup,
+    /// Sampling decodes sRGB (an `*Srgb` native texture): drawn through `fs_srgb`.
+    srgb: bool,
 }
 
 /// One recorded draw: a scissor rectangle, a texture and a range of the index buffer.
@@ -50,7 +52,6 @@ struct Draw {
     scissor: [u32; 4],
     texture: TextureId,
     indices: std::ops::Range<u32>,
-    base_vertex: i32,
 }
 
 /// A growable GPU buffer.
@@ -148,6 +149,7 @@ fn gui_pipeline(
     format: wgpu::TextureFormat,
     screen_layout: &wgpu::BindGroupLayout,
     texture_layout: &wgpu::BindGroupLayout,
+    fragment: &str,
 ) -> wgpu::RenderPipeline {
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("gui.wgsl"),
@@ -182,7 +184,7 @@ fn gui_pipeline(
         multisample: wgpu::MultisampleState::default(),
         fragment: Some(wgpu::FragmentState {
             module: &module,
-            entry_point: Some("fs_main"),
+            entry_point: Some(fragment),
             compilation_options: Default::default(),
             targets: &[Some(wgpu::ColorTargetState {
                 format,
@@ -209,6 +211,8 @@ fn gui_pipeline(
 /// egui's painter on wgpu (see the module comment).
 pub struct GuiPainter {
     pipeline: wgpu::RenderPipeline,
+    /// The pipeline of sRGB-decoding native textures ([`GuiPainter::register_native_texture`]).
+    srgb_pipeline: wgpu::RenderPipeline,
     texture_layout: wgpu::BindGroupLayout,
     screen_buffer: wgpu::Buffer,
     screen_group: wgpu::BindGroup,
@@ -241,9 +245,12 @@ impl GuiPainter {
                 resource: screen_buffer.as_entire_binding(),
             }],
         });
-        let pipeline = gui_pipeline(device, format, &screen_layout, &texture_layout);
+        let pipeline = gui_pipeline(device, format, &screen_layout, &texture_layout, "fs_main");
+        let srgb_pipeline =
+            gui_pipeline(device, format, &screen_layout, &texture_layout, "fs_srgb");
         GuiPainter {
             pipeline,
+            srgb_pipeline,
             texture_layout,
             screen_buffer,
             screen_group,
@@ -361,6 +368,7 @@ impl GuiPainter {
                     GuiTexture {
                         texture: Some(texture.clone()),
                         bind_group,
+                        srgb: false,
                     },
                 );
                 (texture, wgpu::Origin3d::ZERO)
@@ -396,6 +404,7 @@ impl GuiPainter {
         view: &wgpu::TextureView,
         filter: TextureFilter,
         id: Option<TextureId>,
+        srgb: bool,
     ) -> TextureId {
         let id = id.unwrap_or_else(|| {
             self.next_native += 1;
@@ -415,6 +424,7 @@ impl GuiPainter {
             GuiTexture {
                 texture: None,
                 bind_group,
+                srgb,
             },
         );
         id
@@ -454,18 +464,19 @@ impl GuiPainter {
                 continue;
             }
             let start = indices.len() as u32;
-            let base_vertex = vertices.len() as i32;
+            // The indices point into the one vertex buffer directly: WebGL2 draws with no base
+            // vertex (wgpu's `DownlevelFlags::BASE_VERTEX`), so none is used anywhere.
+            let base_vertex = vertices.len() as u32;
             vertices.extend(mesh.vertices.iter().map(|v| GuiVertex {
                 pos: [v.pos.x, v.pos.y],
                 uv: [v.uv.x, v.uv.y],
                 color: v.color.to_array(),
             }));
-            indices.extend_from_slice(&mesh.indices);
+            indices.extend(mesh.indices.iter().map(|&i| i + base_vertex));
             self.draws.push(Draw {
                 scissor: [x0, y0, x1 - x0, y1 - y0],
                 texture: mesh.texture_id,
                 indices: start..indices.len() as u32,
-                base_vertex,
             });
         }
         self.vertices
@@ -484,14 +495,23 @@ impl GuiPainter {
         pass.set_bind_group(0, &self.screen_group, &[]);
         pass.set_vertex_buffer(0, self.vertices.buffer.slice(..));
         pass.set_index_buffer(self.indices.buffer.slice(..), wgpu::IndexFormat::Uint32);
+        let mut srgb = false;
         for d in &self.draws {
             let Some(t) = self.textures.get(&d.texture) else {
                 continue;
             };
+            if t.srgb != srgb {
+                srgb = t.srgb;
+                pass.set_pipeline(if srgb {
+                    &self.srgb_pipeline
+                } else {
+                    &self.pipeline
+                });
+            }
             let [x, y, w, h] = d.scissor;
             pass.set_scissor_rect(x, y, w, h);
             pass.set_bind_group(1, &t.bind_group, &[]);
-            pass.draw_indexed(d.indices.clone(), d.base_vertex, 0..1);
+            pass.draw_indexed(d.indices.clone(), 0, 0..1);
         }
     }
 }

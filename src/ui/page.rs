@@ -8,6 +8,10 @@ use super::window::{ViewOptions, WindowError, start_in_page};
 
 /// Starts the viewer on the default avatar and the demo, as `cargo run --release` does.
 pub fn start() -> Result<(), WindowError> {
+    // A panic's message to the console (the page would otherwise show only "unreachable").
+    std::panic::set_hook(Box::new(|info| {
+        web_sys::console::error_1(&format!("fbaview: {info}").into());
+    }));
     let mut app = App::demo();
     if let Some(warning) = app.use_settings(Box::new(LocalStore)) {
         super::platform::log(&warning);

@@ -51,6 +51,15 @@ pub struct ViewState<'a> {
 /// that a moving view may show.
 pub const MAX_REDUCTION_PX: f32 = 0.5;
 
+/// The format of the copy egui shows: the view's sRGB-encoded bytes as they are. On the desktop
+/// a linear-typed texture (egui samples it as gamma-space values); WebGL2 copies an sRGB image
+/// only into an sRGB one (`glCopyTexSubImage2D`), so there the copy is `Rgba8UnormSrgb` and the
+/// GUI painter encodes what its sampling decodes (`fs_srgb`).
+#[cfg(not(target_arch = "wasm32"))]
+const SAMPLED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+#[cfg(target_arch = "wasm32")]
+const SAMPLED_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+
 /// Where the 3D view ends up.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Placement {
@@ -377,7 +386,7 @@ impl ViewportRenderer {
         let sampled = (self.placement == Placement::Egui).then(|| {
             let t = texture(
                 "3d view for egui",
-                wgpu::TextureFormat::Rgba8Unorm,
+                SAMPLED_FORMAT,
                 wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             );
             let view = t.create_view(&wgpu::TextureViewDescriptor::default());
@@ -386,6 +395,7 @@ impl ViewportRenderer {
                 &view,
                 egui::TextureFilter::Nearest,
                 self.texture_id,
+                SAMPLED_FORMAT.is_srgb(),
             ));
             t
         });

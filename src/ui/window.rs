@@ -843,6 +843,18 @@ impl Handler {
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
         let Some(w) = &mut self.window else { return };
+        // A size that changed unreported (in a page the canvas is sized while its device is
+        // still being opened, before there is a surface to resize).
+        let size = w.window.inner_size();
+        if size.width == 0 || size.height == 0 {
+            // Nothing to draw into (a minimised window; a page's canvas before its first
+            // layout): egui would lay out a 10 000-point screen, and the 3D view's targets at
+            // that size exhaust a software device's memory. The next resize asks again.
+            return;
+        }
+        if (size.width, size.height) != (w.config.width, w.config.height) {
+            w.resize(size.width, size.height);
+        }
         let start = Instant::now();
         let last = self
             .options

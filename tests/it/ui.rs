@@ -1181,7 +1181,7 @@ fn the_face_plays_on_its_targets_with_face_blendshapes() {
     // `view --face blendshapes`: the same frame, the face's offsets from the fitted targets and
     // the weights beside them; back to fp, no weights.
     let mut app = demo_app();
-    let frame = app.frame.clone();
+    let frame = app.frame().clone();
     app.set_face_mode(fbaview::character::FaceMode::Blendshapes)
         .expect("the default avatar's ARKit targets");
     let s = app.scene.as_ref().unwrap();

@@ -90,23 +90,34 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
             Duration::from_secs(120),
         )
         .unwrap_or_else(|| {
+            let text = b.eval("document.body.innerText");
             panic!(
-                "no frame within 120 s; the page says: {:?}",
-                b.eval("document.body.innerText")
+                "no frame within 120 s; the page says {text:?}; its console:\n{}",
+                b.console.join("\n")
             )
         });
     eprintln!(
         "web: first frame {:.2} s after navigation",
         first.as_secs_f64()
     );
-    // A few frames more, so that the layout settled (egui lays out twice at the start).
+    // A few frames more, so that the layout settled (egui lays out twice at the start); a
+    // pointer moving over the page asks for them as a user's would.
+    for x in [400, 500, 600] {
+        b.send(
+            "Input.dispatchMouseEvent",
+            serde_json::json!({"type": "mouseMoved", "x": x, "y": 300}),
+        );
+    }
     b.wait_for(
         "Number(document.body.dataset.frames || 0) >= 5",
         Duration::from_secs(60),
     );
     assert_eq!(b.body_data("title").as_deref(), Some("demo"));
     let demo_length = b.body_data("length");
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/web-out");
+    std::fs::create_dir_all(&out).unwrap();
     let before = b.screenshot();
+    before.save(out.join("demo.png")).unwrap();
     assert_eq!((before.width(), before.height()), (WIDTH, HEIGHT));
     // The avatar: skin in the 3D view (left of the inspector, above the timeline).
     let view = (0, 40, WIDTH * 2 / 3, HEIGHT - 200);
@@ -127,7 +138,13 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         "document.body.dataset.title === 'xface_anger'",
         Duration::from_secs(60),
     )
-    .unwrap_or_else(|| panic!("the .fap did not open: {:?}", b.body_data("error")));
+    .unwrap_or_else(|| {
+        let error = b.body_data("error");
+        panic!(
+            "the .fap did not open: {error:?}; console:\n{}",
+            b.console.join("\n")
+        )
+    });
     assert_eq!(b.body_data("error").as_deref(), Some(""));
     let length = b.body_data("length");
     assert_ne!(length, demo_length, "the frame counter changed");
@@ -141,6 +158,7 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         Duration::from_secs(2),
     );
     let after = b.screenshot();
+    after.save(out.join("fap.png")).unwrap();
     let moved = changed(&before, &after);
     assert!(moved > 500, "{moved} pixels changed after opening the file");
 
@@ -159,6 +177,7 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
     assert_eq!(b.body_data("title").as_deref(), Some("xface_anger"));
     assert_eq!(b.body_data("length"), length);
     let shown = b.screenshot();
+    shown.save(out.join("bad-file.png")).unwrap();
     let avatar = count(&shown, view, skin);
     assert!(avatar > 2000, "{avatar} skin pixels after the bad file");
 }

@@ -17,6 +17,8 @@ pub struct Browser {
     socket: WebSocket<MaybeTlsStream<TcpStream>>,
     session: String,
     next_id: u64,
+    /// The page's console lines and uncaught exceptions, as they came.
+    pub console: Vec<String>,
     _profile: tempfile::TempDir,
 }
 
@@ -75,6 +77,8 @@ impl Browser {
             for line in BufReader::new(stderr).lines().map_while(Result::ok) {
                 if let Some(url) = line.strip_prefix("DevTools listening on ") {
                     let _ = tx.send(url.trim().to_string());
+                } else if std::env::var_os("FBAVIEW_CHROMIUM_LOG").is_some() {
+                    eprintln!("chromium: {line}");
                 }
             }
         });
@@ -87,6 +91,7 @@ impl Browser {
             socket,
             session: String::new(),
             next_id: 0,
+            console: Vec::new(),
             _profile: profile,
         };
         let target = b.call(None, "Target.createTarget", json!({"url": "about:blank"}));
@@ -120,6 +125,28 @@ impl Browser {
             let reply = self.socket.read().expect("read from DevTools");
             let Message::Text(text) = reply else { continue };
             let v: Value = serde_json::from_str(&text).unwrap();
+            match v["method"].as_str() {
+                Some("Runtime.consoleAPICalled") => {
+                    let args = v["params"]["args"].as_array().cloned().unwrap_or_default();
+                    let line: Vec<String> = args
+                        .iter()
+                        .map(|a| {
+                            a["value"]
+                                .as_str()
+                                .map_or_else(|| a["description"].to_string(), String::from)
+                        })
+                        .collect();
+                    self.console.push(line.join(" "));
+                }
+                Some("Runtime.exceptionThrown") => {
+                    let d = &v["params"]["exceptionDetails"];
+                    self.console.push(format!(
+                        "exception: {} {}",
+                        d["text"], d["exception"]["description"]
+                    ));
+                }
+                _ => {}
+            }
             if v["id"] == json!(id) {
                 assert!(v.get("error").is_none(), "{method}: {}", v["error"]);
                 return v["result"].clone();
@@ -182,7 +209,16 @@ impl Browser {
             "DOM.querySelector",
             json!({"nodeId": root, "selector": selector}),
         );
-        let files: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+        // Absolute paths without `..` (the browser refuses to read others).
+        let files: Vec<String> = files
+            .iter()
+            .map(|p| {
+                std::fs::canonicalize(p)
+                    .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+                    .display()
+                    .to_string()
+            })
+            .collect();
         self.send(
             "DOM.setFileInputFiles",
             json!({"files": files, "nodeId": node["nodeId"]}),
