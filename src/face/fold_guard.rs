@@ -21,6 +21,8 @@
 
 use glam::{Mat4, Vec3, Vec3A};
 
+use super::seams::{SeamScratch, Seams};
+
 /// Cosine of the largest turn of a triangle's normal the guard lets pass: 60°, two thirds of
 /// the 90° of a fold.
 const TURN_LIMIT_COS: f32 = 0.5;
@@ -35,8 +37,15 @@ const PULL: f32 = 0.8;
 /// way); after these, a point that still folds its skin gives way too.
 const POINTS_HELD_ROUNDS: usize = 100;
 
-/// At most this many rounds per frame.
+/// At most this many rounds per frame and pass.
 const GUARD_ROUNDS: usize = 400;
+
+/// Rounds without fewer strained triangles after which the feature points give way too.
+const STALL_ROUNDS: usize = 8;
+
+/// Passes of the seams' relaxation ([`super::seams`]) and the guard after it: each pass
+/// relaxes the seams where the guard moved in the pass before.
+const SEAM_PASSES: usize = 3;
 
 /// The face's triangles on the body mesh, bound once.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +70,8 @@ pub(super) struct FoldGuard {
     jaw_weight: Vec<f32>,
     /// Per body vertex: a feature point, held while the skin around it can give way.
     point: Vec<bool>,
+    /// The band around the region borders, relaxed last.
+    seams: Option<Seams>,
 }
 
 /// Per-frame buffers of [`FoldGuard`], kept between frames.
@@ -78,6 +89,10 @@ pub struct FoldScratch {
     /// Per body vertex: moved in any round; and the list of those.
     changed: Vec<bool>,
     changed_list: Vec<u32>,
+    /// Per body vertex: moved by the guard in this pass; and the list of those.
+    in_pass: Vec<bool>,
+    pass_list: Vec<u32>,
+    seam: SeamScratch,
 }
 
 impl FoldGuard {
@@ -165,7 +180,30 @@ impl FoldGuard {
             vertex_triangles,
             jaw_weight,
             point,
+            seams: None,
         }
+    }
+
+    /// The same guard, ending every frame with the relaxation of `seams`.
+    pub(super) fn with_seams(self, seams: Seams) -> FoldGuard {
+        FoldGuard {
+            seams: Some(seams),
+            ..self
+        }
+    }
+
+    /// Per body vertex: whether it is a feature point.
+    pub(super) fn points(&self) -> &[bool] {
+        &self.point
+    }
+
+    /// Per body vertex: whether the guard moves it.
+    pub(super) fn guarded(&self) -> Vec<bool> {
+        let mut g = vec![false; self.positions.len()];
+        for &v in &self.vertices {
+            g[v as usize] = true;
+        }
+        g
     }
 
     /// Unfolds the body's rest-frame `offsets` in place (see the module's doc), with the jaw's
@@ -175,21 +213,103 @@ impl FoldGuard {
             return;
         }
         self.totals(offsets, jaw, s);
-        s.moved.resize(self.positions.len(), false);
-        s.changed.resize(self.positions.len(), false);
+        let n = self.positions.len();
+        s.moved.resize(n, false);
+        s.changed.resize(n, false);
+        s.in_pass.resize(n, false);
         s.queued.resize(self.triangles.len(), false);
+        if let Some(seams) = &self.seams {
+            seams.relax(
+                &mut s.total,
+                |total, v| total[v] != Vec3A::ZERO,
+                &mut s.changed,
+                &mut s.changed_list,
+                &mut s.touched,
+                None,
+                &mut s.seam,
+            );
+        }
         s.active.clear();
         s.active.extend(
             (0..self.triangles.len() as u32).filter(|&k| self.strained(&s.total, k as usize)),
         );
+        self.unfold(s);
+        for _ in 1..SEAM_PASSES {
+            let Some(seams) = &self.seams else { break };
+            if s.pass_list.is_empty() {
+                break;
+            }
+            seams.relax(
+                &mut s.total,
+                |_, v| s.in_pass[v],
+                &mut s.changed,
+                &mut s.changed_list,
+                &mut s.touched,
+                None,
+                &mut s.seam,
+            );
+            for &v in &s.pass_list {
+                s.in_pass[v as usize] = false;
+            }
+            s.pass_list.clear();
+            self.queue_around_moved(s);
+            self.unfold(s);
+        }
+        // Last, the seams where the guard moved once more, each chunk kept only where it
+        // strains nothing.
+        if let Some(seams) = &self.seams
+            && !s.pass_list.is_empty()
+        {
+            let unstrained = |total: &[Vec3A], verts: &[u32]| {
+                verts.iter().all(|&v| {
+                    let r = self.tri_start[v as usize] as usize
+                        ..self.tri_start[v as usize + 1] as usize;
+                    self.vertex_triangles[r]
+                        .iter()
+                        .all(|&k| !self.strained(total, k as usize))
+                })
+            };
+            seams.relax(
+                &mut s.total,
+                |_, v| s.in_pass[v],
+                &mut s.changed,
+                &mut s.changed_list,
+                &mut s.touched,
+                Some(&unstrained),
+                &mut s.seam,
+            );
+        }
+        for &v in &s.pass_list {
+            s.in_pass[v as usize] = false;
+        }
+        s.pass_list.clear();
+        self.write_back(offsets, jaw, s);
+    }
+
+    /// Relaxes the strained triangles of `s.active` and those around what moved, round after
+    /// round, until none is strained. Feature points are held until the strained set stops
+    /// shrinking for [`STALL_ROUNDS`] rounds (at most [`POINTS_HELD_ROUNDS`]).
+    fn unfold(&self, s: &mut FoldScratch) {
+        let (mut fewest, mut stalled) = (usize::MAX, 0);
+        let mut hold = true;
         for round in 0..GUARD_ROUNDS {
             if s.active.is_empty() {
                 break;
             }
-            self.relax_active(s, round < POINTS_HELD_ROUNDS);
+            if s.active.len() < fewest {
+                (fewest, stalled) = (s.active.len(), 0);
+            } else {
+                stalled += 1;
+            }
+            hold &= round < POINTS_HELD_ROUNDS && stalled < STALL_ROUNDS;
+            self.relax_active(s, hold);
+            for &v in &s.touched {
+                if !std::mem::replace(&mut s.in_pass[v as usize], true) {
+                    s.pass_list.push(v);
+                }
+            }
             self.queue_around_moved(s);
         }
-        self.write_back(offsets, jaw, s);
     }
 
     /// Offsets plus what the jaw adds under linear-blend skinning (its rigid motion of the

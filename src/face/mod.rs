@@ -17,6 +17,7 @@ mod fold_guard;
 pub mod highlevel;
 mod regions;
 mod rig;
+mod seams;
 
 pub use fapu::Fapu0;
 pub use regions::{FpRegion, fp_region};

@@ -31,6 +31,7 @@ use super::fapu::Fapu0;
 use super::fold_guard::{FoldGuard, FoldScratch};
 use super::highlevel;
 use super::regions::{FpRegion, confined, excluded, fp_region};
+use super::seams::Seams;
 use crate::anim::{Expression, Viseme};
 use crate::avatar::{Avatar, FaceJoints, FpVertex};
 use crate::standard::NUM_FAPS;
@@ -213,7 +214,16 @@ impl FaceRig {
         }
         rig.smooth_zones(&avatar.meshes[body].positions, &neighbours, ZONE_SMOOTHING);
         rig.interpolate_zones();
-        rig.fold_guard = rig.bind_fold_guard(avatar, binding.regions.get("face"), jaw_joint);
+        rig.fold_guard = rig
+            .bind_fold_guard(avatar, binding.regions.get("face"), jaw_joint)
+            .map(|g| {
+                let borders: Vec<&[u32]> = SEAM_REGIONS
+                    .iter()
+                    .filter_map(|r| binding.regions.get(*r).map(Vec::as_slice))
+                    .collect();
+                let seams = Seams::new(&neighbours, &borders, &g.guarded(), g.points());
+                g.with_seams(seams)
+            });
         Ok(rig)
     }
 
@@ -899,6 +909,17 @@ impl FaceRig {
         }
     }
 }
+
+/// The regions whose borders the displacement field crosses without a step
+/// ([`super::seams`]); the mouth's slit between the lips is not one of them (the lips part
+/// there).
+const SEAM_REGIONS: [&str; 5] = [
+    "face",
+    "l_upper_eyelid",
+    "r_upper_eyelid",
+    "l_lower_eyelid",
+    "r_lower_eyelid",
+];
 
 /// How far (ES0) a confining region's influence reaches past its border.
 const CONFINE_FADE: f32 = 0.12;

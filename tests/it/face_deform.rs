@@ -239,14 +239,10 @@ fn every_sample_frame_deforms_without_flips_or_tears() {
     check_samples(false);
 }
 
-/// Not met yet (issue #13): under Greta's full blinks (`greta_cpp_bari21_1.fap`, the lids
-/// closed by 1024 IRISD while the mouth speaks) the largest neighbour step lies on the upper
-/// lids' border (3.86 mm, 3.21 mm beside it), because the lid's feature point is held where
-/// its FAP puts it (so the eye closes) and the skin around gives way; the Xface and SEMAINE
-/// files meet it. `docs/AVATAR.md`, "Deformation", has the numbers. Run it with
-/// `cargo test --test it face_deform:: -- --ignored --nocapture`.
+/// The border-step criterion on every sample frame (Greta's full blinks close the lids by
+/// more than 1024 IRISD while the mouth speaks). `docs/AVATAR.md`, "Deformation near region
+/// borders", has the numbers; `--nocapture` prints them.
 #[test]
-#[ignore = "issue #13: a border step on the upper lids under Greta's full blinks (docs/AVATAR.md)"]
 fn every_sample_frame_deforms_without_border_steps() {
     check_samples(true);
 }
@@ -293,23 +289,29 @@ fn synthetic_cases() -> Vec<(String, Frame)> {
     cases
 }
 
-/// The synthetic extremes: no flips and no torn or crushed edges anywhere (their border steps
-/// are the ignored test below).
+/// The synthetic extremes: no flips and no torn or crushed edges anywhere.
 #[test]
 fn synthetic_extremes_deform_without_flips_or_tears() {
     check_cases(synthetic_cases(), false);
 }
 
-/// Not met yet (issue #13): at the far ends of the Annex 1 ranges 26 single-FAP cases (the
-/// lids at ±1080 and ±600 IRISD, the brows at ±1800 ENS, the cheeks, the ears) put their largest
-/// neighbour step on an eyelid's or the face's border, above the largest beside it; and all FAPs
-/// at their extremes at once still fold. `docs/AVATAR.md`, "Deformation", has the numbers. Run
-/// it with `cargo test --test it face_deform:: -- --ignored --nocapture`.
+/// The border-step criterion on every single-FAP extreme, viseme and expression of
+/// [`synthetic_cases`] (the lids at ±1080 and ±600 IRISD, the brows at ±1800 ENS, the cheeks
+/// and ears at the ends of their ranges, ...).
 #[test]
-#[ignore = "issue #13: border steps at the far ends of the Annex 1 ranges (docs/AVATAR.md)"]
 fn synthetic_extremes_have_no_border_steps() {
-    let mut cases = synthetic_cases();
-    for pick in [0usize, 1] {
+    check_cases(synthetic_cases(), true);
+}
+
+/// Every low-level FAP at the same end of its Annex 1 range at once (the brows 95 mm down
+/// while the cheeks puff and the lids close): not asked by issue #13 (which asks for each FAP
+/// at its extremes and for every sample frame), and not met: the lids' outer corners still
+/// fold (`docs/AVATAR.md`, "Deformation near region borders"). Run it with
+/// `cargo test --test it face_deform:: -- --ignored --nocapture`.
+#[test]
+#[ignore = "every FAP at its extreme at once still folds the lids' corners (docs/AVATAR.md)"]
+fn every_fap_at_its_extreme_at_once() {
+    let cases = [0usize, 1].map(|pick| {
         let all: Vec<(u8, f32)> = FAPS
             .iter()
             .filter(|d| d.number >= 3)
@@ -319,9 +321,9 @@ fn synthetic_extremes_have_no_border_steps() {
             })
             .collect();
         let label = ["every FAP at its minimum", "every FAP at its maximum"][pick];
-        cases.push((label.to_string(), frame_with(&all)));
-    }
-    check_cases(cases, true);
+        (label.to_string(), frame_with(&all))
+    });
+    check_cases(cases.into_iter().collect(), true);
 }
 
 /// Each case posed alone on the default character (MPEG-4 reading), measured and judged;
