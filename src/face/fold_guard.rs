@@ -5,7 +5,7 @@
 //! than a skin can give: Greta lowers the inner lower lip by 297 MNS while the outer lip moves
 //! 33 (the inner lip would pass below the outer one), closes the lids by a whole 1024 IRISD
 //! at every blink (the dense rows at the eye's corners would pass over each other). For every
-//! triangle of what the face moves whose deformed normal turns more than 60°
+//! triangle of what the face moves whose deformed normal turns more than 70°
 //! ([`TURN_LIMIT_COS`]) from its rest normal, or whose edge leaves [`STRETCH_LIMITS`] of its
 //! rest length, the guard draws the
 //! displacements of its three vertices most of the way ([`PULL`]) towards their mean, the
@@ -23,12 +23,12 @@ use glam::{Mat4, Vec3, Vec3A};
 
 use super::seams::{SeamScratch, Seams};
 
-/// Cosine of the largest turn of a triangle's normal the guard lets pass: 60°, two thirds of
-/// the 90° of a fold.
-const TURN_LIMIT_COS: f32 = 0.5;
+/// Cosine of the largest turn of a triangle's normal the guard lets pass: 70° (cos 0.34),
+/// 20° short of the 90° of a fold.
+const TURN_LIMIT_COS: f32 = 0.34;
 
 /// Shortest and longest edge, as a fraction of its rest length, the guard lets pass.
-const STRETCH_LIMITS: (f32, f32) = (0.35, 2.6);
+const STRETCH_LIMITS: (f32, f32) = (0.3, 2.8);
 
 /// How far a strained triangle's vertices move towards their mean displacement per round.
 const PULL: f32 = 0.8;
@@ -41,7 +41,7 @@ const POINTS_HELD_ROUNDS: usize = 100;
 const GUARD_ROUNDS: usize = 400;
 
 /// Rounds without fewer strained triangles after which the feature points give way too.
-const STALL_ROUNDS: usize = 8;
+const STALL_ROUNDS: usize = 3;
 
 /// Passes of the seams' relaxation ([`super::seams`]) and the guard after it: each pass
 /// relaxes the seams where the guard moved in the pass before.

@@ -30,7 +30,7 @@ const BAND_OUTSIDE: usize = 2;
 const SEAM_STIFFNESS: f32 = 6.0;
 
 /// Relaxation rounds per chunk and pass.
-const SEAM_ROUNDS: usize = 24;
+const SEAM_ROUNDS: usize = 8;
 
 /// The most vertices in one chunk of the band.
 const CHUNK: usize = 48;
