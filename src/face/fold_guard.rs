@@ -10,18 +10,23 @@
 //! rest length, the guard draws the
 //! displacements of its three vertices most of the way ([`PULL`]) towards their mean, the
 //! jaw's motion counted in; then it looks again at the triangles around what moved, round
-//! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. A frame that
-//! asks for nothing the skin cannot give is left exactly as the zones made it (the guard
-//! touches no vertex). Feature points keep their FAP displacements (Annex 1): for the first
-//! [`POINTS_HELD_ROUNDS`] rounds the skin around a point gives way and the point stays; only
-//! a point that still folds its skin after that (an inner lip drawn past its outer lip) moves.
+//! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. Feature points
+//! keep their FAP displacements (Annex 1): at first the skin around a point gives way and the
+//! point stays; only a point that still folds its skin once the strained set stops shrinking
+//! ([`STALL_ROUNDS`], at most [`POINTS_HELD_ROUNDS`]) moves (an inner lip drawn past its outer
+//! lip).
+//!
+//! The guard also runs the [`Seams`] (the band around the face's and the lids' borders): before
+//! its first round, and again where it moved, [`SEAM_PASSES`] times; a last seams pass is kept
+//! only in the chunks where it strains nothing. A frame that strains nothing and moves nothing
+//! near a border is left exactly as the zones made it.
 //!
 //! The mouth's slit and the eyes' openings are holes in the mesh: no triangle couples the
 //! lips or the lids across them.
 
 use glam::{Mat4, Vec3, Vec3A};
 
-use super::seams::{SeamScratch, Seams};
+use super::seams::{Changes, SeamScratch, Seams};
 
 /// Cosine of the largest turn of a triangle's normal the guard lets pass: 70° (cos 0.34),
 /// 20° short of the 90° of a fold.
@@ -222,9 +227,11 @@ impl FoldGuard {
             seams.relax(
                 &mut s.total,
                 |total, v| total[v] != Vec3A::ZERO,
-                &mut s.changed,
-                &mut s.changed_list,
-                &mut s.touched,
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
                 None,
                 &mut s.seam,
             );
@@ -242,9 +249,11 @@ impl FoldGuard {
             seams.relax(
                 &mut s.total,
                 |_, v| s.in_pass[v],
-                &mut s.changed,
-                &mut s.changed_list,
-                &mut s.touched,
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
                 None,
                 &mut s.seam,
             );
@@ -272,9 +281,11 @@ impl FoldGuard {
             seams.relax(
                 &mut s.total,
                 |_, v| s.in_pass[v],
-                &mut s.changed,
-                &mut s.changed_list,
-                &mut s.touched,
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
                 Some(&unstrained),
                 &mut s.seam,
             );

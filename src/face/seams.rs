@@ -35,6 +35,20 @@ const SEAM_ROUNDS: usize = 8;
 /// The most vertices in one chunk of the band.
 const CHUNK: usize = 48;
 
+/// Where [`Seams::relax`] records what it changed.
+pub(super) struct Changes<'a> {
+    /// Per body vertex: changed by this frame's guard or seams.
+    pub flags: &'a mut [bool],
+    /// The vertices flagged, each once.
+    pub list: &'a mut Vec<u32>,
+    /// Every vertex relaxed by this call (cleared first).
+    pub relaxed: &'a mut Vec<u32>,
+}
+
+/// Whether a chunk's relaxed displacements may stay, given them (per body vertex) and the
+/// chunk's vertices.
+pub(super) type Accept<'a> = &'a dyn Fn(&[Vec3A], &[u32]) -> bool;
+
 /// The band's vertices and their weighted neighbourhoods, bound once.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Seams {
@@ -146,19 +160,21 @@ impl Seams {
 
     /// Relaxes the band's displacements `total` (per body vertex) in place, in the chunks
     /// where `moving` is true for a vertex of the chunk or a neighbour of one (and in their
-    /// neighbouring chunks). A chunk whose relaxed displacements `accept` refuses (given
-    /// them and the chunk's vertices) is put back as it was. Every vertex it changes is
-    /// flagged in `changed` and pushed to `changed_list` (once), and listed in `relaxed`.
+    /// neighbouring chunks). A chunk whose relaxed displacements `accept` refuses is put back
+    /// as it was. What it changes goes to `changes`.
     pub(super) fn relax(
         &self,
         total: &mut [Vec3A],
         moving: impl Fn(&[Vec3A], usize) -> bool,
-        changed: &mut [bool],
-        changed_list: &mut Vec<u32>,
-        relaxed: &mut Vec<u32>,
-        accept: Option<&dyn Fn(&[Vec3A], &[u32]) -> bool>,
+        changes: Changes<'_>,
+        accept: Option<Accept<'_>>,
         s: &mut SeamScratch,
     ) {
+        let Changes {
+            flags: changed,
+            list: changed_list,
+            relaxed,
+        } = changes;
         relaxed.clear();
         if total.len() != changed.len() {
             return;
@@ -311,4 +327,76 @@ fn chunks(neighbours: &[Vec<u32>], ok: &dyn Fn(usize) -> bool) -> (Vec<u32>, Vec
         start.push(free.len() as u32);
     }
     (free, start)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A chain 0–1–…–7 whose first four vertices are the region.
+    fn chain() -> (Vec<Vec<u32>>, Vec<u32>) {
+        let n = 8u32;
+        let neighbours = (0..n)
+            .map(|v| {
+                [v.wrapping_sub(1), v + 1]
+                    .into_iter()
+                    .filter(|&u| u < n)
+                    .collect()
+            })
+            .collect();
+        (neighbours, vec![0, 1, 2, 3])
+    }
+
+    fn relax(seams: &Seams, total: &mut [Vec3A]) -> Vec<u32> {
+        let (mut flags, mut list, mut relaxed) = (vec![false; total.len()], vec![], vec![]);
+        seams.relax(
+            total,
+            |t, v| t[v] != Vec3A::ZERO,
+            Changes {
+                flags: &mut flags,
+                list: &mut list,
+                relaxed: &mut relaxed,
+            },
+            None,
+            &mut SeamScratch::default(),
+        );
+        list
+    }
+
+    #[test]
+    fn a_step_at_the_border_is_spread_beside_it() {
+        let (nb, region) = chain();
+        let seams = Seams::new(&nb, &[&region], &[true; 8], &[false; 8]);
+        // The region moves as one, the rest stays: the whole step lies across the border.
+        let mut total: Vec<Vec3A> = (0..8)
+            .map(|v| Vec3A::X * f32::from(u8::from(v < 4)))
+            .collect();
+        let changed = relax(&seams, &mut total);
+        assert_eq!(changed, vec![3, 4, 5], "the band: one inside, two outside");
+        let step = |a: usize, b: usize| total[a].distance(total[b]);
+        assert!(
+            step(3, 4) < step(2, 3) && step(3, 4) < step(4, 5),
+            "{total:?}"
+        );
+        // It still falls from the region's motion to rest, in order.
+        assert!((1..8).all(|v| total[v].x <= total[v - 1].x), "{total:?}");
+    }
+
+    #[test]
+    fn a_band_where_nothing_moves_is_left_alone() {
+        let (nb, region) = chain();
+        let seams = Seams::new(&nb, &[&region], &[true; 8], &[false; 8]);
+        let mut total = vec![Vec3A::ZERO; 8];
+        total[0] = Vec3A::Y; // far from the band: its chunk's neighbours do not move
+        let before = total.clone();
+        let mut held = [false; 8];
+        held[3] = true;
+        let held_seams = Seams::new(&nb, &[&region], &[true; 8], &held);
+        assert!(
+            !held_seams.free.contains(&3),
+            "a held vertex is not relaxed"
+        );
+        relax(&seams, &mut total);
+        assert_eq!(total, before);
+    }
 }
