@@ -20,7 +20,9 @@
 //! * Eyelids (FAPs 19–22) turn over the eyeball about the eye's horizontal axis, so that
 //!   top + bottom = 1024 IRISD closes the eye; what other zones push into the eye is put back.
 //! * Tongue roll (47) turns the tongue's sides about its midline.
-//! * Last, the fold guard ([`super::fold_guard`]) unfolds what strong values fold.
+//! * Last, the fold guard ([`super::fold_guard`]) unfolds what strong values fold, taking
+//!   turns with the seams ([`super::seams`]), which let the field cross the borders of the
+//!   `face` region and the eyelids without a step.
 
 use std::collections::BTreeMap;
 
