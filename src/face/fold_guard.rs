@@ -5,28 +5,35 @@
 //! than a skin can give: Greta lowers the inner lower lip by 297 MNS while the outer lip moves
 //! 33 (the inner lip would pass below the outer one), closes the lids by a whole 1024 IRISD
 //! at every blink (the dense rows at the eye's corners would pass over each other). For every
-//! triangle of what the face moves whose deformed normal turns more than 60°
+//! triangle of what the face moves whose deformed normal turns more than 70°
 //! ([`TURN_LIMIT_COS`]) from its rest normal, or whose edge leaves [`STRETCH_LIMITS`] of its
 //! rest length, the guard draws the
 //! displacements of its three vertices most of the way ([`PULL`]) towards their mean, the
 //! jaw's motion counted in; then it looks again at the triangles around what moved, round
-//! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. A frame that
-//! asks for nothing the skin cannot give is left exactly as the zones made it (the guard
-//! touches no vertex). Feature points keep their FAP displacements (Annex 1): for the first
-//! [`POINTS_HELD_ROUNDS`] rounds the skin around a point gives way and the point stays; only
-//! a point that still folds its skin after that (an inner lip drawn past its outer lip) moves.
+//! after round, until none is strained or [`GUARD_ROUNDS`] rounds are spent. Feature points
+//! keep their FAP displacements (Annex 1): at first the skin around a point gives way and the
+//! point stays; only a point that still folds its skin once the strained set stops shrinking
+//! ([`STALL_ROUNDS`], at most [`POINTS_HELD_ROUNDS`]) moves (an inner lip drawn past its outer
+//! lip).
+//!
+//! The guard also runs the [`Seams`] (the band around the face's and the lids' borders): before
+//! its first round, and again where it moved, [`SEAM_PASSES`] times; a last seams pass is kept
+//! only in the chunks where it strains nothing. A frame that strains nothing and moves nothing
+//! near a border is left exactly as the zones made it.
 //!
 //! The mouth's slit and the eyes' openings are holes in the mesh: no triangle couples the
 //! lips or the lids across them.
 
 use glam::{Mat4, Vec3, Vec3A};
 
-/// Cosine of the largest turn of a triangle's normal the guard lets pass: 60°, two thirds of
-/// the 90° of a fold.
-const TURN_LIMIT_COS: f32 = 0.5;
+use super::seams::{Changes, SeamScratch, Seams};
+
+/// Cosine of the largest turn of a triangle's normal the guard lets pass: 70° (cos 0.34),
+/// 20° short of the 90° of a fold.
+const TURN_LIMIT_COS: f32 = 0.34;
 
 /// Shortest and longest edge, as a fraction of its rest length, the guard lets pass.
-const STRETCH_LIMITS: (f32, f32) = (0.35, 2.6);
+const STRETCH_LIMITS: (f32, f32) = (0.3, 2.8);
 
 /// How far a strained triangle's vertices move towards their mean displacement per round.
 const PULL: f32 = 0.8;
@@ -35,8 +42,15 @@ const PULL: f32 = 0.8;
 /// way); after these, a point that still folds its skin gives way too.
 const POINTS_HELD_ROUNDS: usize = 100;
 
-/// At most this many rounds per frame.
+/// At most this many rounds per frame and pass.
 const GUARD_ROUNDS: usize = 400;
+
+/// Rounds without fewer strained triangles after which the feature points give way too.
+const STALL_ROUNDS: usize = 3;
+
+/// Passes of the seams' relaxation ([`super::seams`]) and the guard after it: each pass
+/// relaxes the seams where the guard moved in the pass before.
+const SEAM_PASSES: usize = 3;
 
 /// The face's triangles on the body mesh, bound once.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,6 +75,8 @@ pub(super) struct FoldGuard {
     jaw_weight: Vec<f32>,
     /// Per body vertex: a feature point, held while the skin around it can give way.
     point: Vec<bool>,
+    /// The band around the region borders, relaxed last.
+    seams: Option<Seams>,
 }
 
 /// Per-frame buffers of [`FoldGuard`], kept between frames.
@@ -78,6 +94,10 @@ pub struct FoldScratch {
     /// Per body vertex: moved in any round; and the list of those.
     changed: Vec<bool>,
     changed_list: Vec<u32>,
+    /// Per body vertex: moved by the guard in this pass; and the list of those.
+    in_pass: Vec<bool>,
+    pass_list: Vec<u32>,
+    seam: SeamScratch,
 }
 
 impl FoldGuard {
@@ -165,7 +185,30 @@ impl FoldGuard {
             vertex_triangles,
             jaw_weight,
             point,
+            seams: None,
         }
+    }
+
+    /// The same guard, ending every frame with the relaxation of `seams`.
+    pub(super) fn with_seams(self, seams: Seams) -> FoldGuard {
+        FoldGuard {
+            seams: Some(seams),
+            ..self
+        }
+    }
+
+    /// Per body vertex: whether it is a feature point.
+    pub(super) fn points(&self) -> &[bool] {
+        &self.point
+    }
+
+    /// Per body vertex: whether the guard moves it.
+    pub(super) fn guarded(&self) -> Vec<bool> {
+        let mut g = vec![false; self.positions.len()];
+        for &v in &self.vertices {
+            g[v as usize] = true;
+        }
+        g
     }
 
     /// Unfolds the body's rest-frame `offsets` in place (see the module's doc), with the jaw's
@@ -175,21 +218,109 @@ impl FoldGuard {
             return;
         }
         self.totals(offsets, jaw, s);
-        s.moved.resize(self.positions.len(), false);
-        s.changed.resize(self.positions.len(), false);
+        let n = self.positions.len();
+        s.moved.resize(n, false);
+        s.changed.resize(n, false);
+        s.in_pass.resize(n, false);
         s.queued.resize(self.triangles.len(), false);
+        if let Some(seams) = &self.seams {
+            seams.relax(
+                &mut s.total,
+                |total, v| total[v] != Vec3A::ZERO,
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
+                None,
+                &mut s.seam,
+            );
+        }
         s.active.clear();
         s.active.extend(
             (0..self.triangles.len() as u32).filter(|&k| self.strained(&s.total, k as usize)),
         );
+        self.unfold(s);
+        for _ in 1..SEAM_PASSES {
+            let Some(seams) = &self.seams else { break };
+            if s.pass_list.is_empty() {
+                break;
+            }
+            seams.relax(
+                &mut s.total,
+                |_, v| s.in_pass[v],
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
+                None,
+                &mut s.seam,
+            );
+            for &v in &s.pass_list {
+                s.in_pass[v as usize] = false;
+            }
+            s.pass_list.clear();
+            self.queue_around_moved(s);
+            self.unfold(s);
+        }
+        // Last, the seams where the guard moved once more, each chunk kept only where it
+        // strains nothing.
+        if let Some(seams) = &self.seams
+            && !s.pass_list.is_empty()
+        {
+            let unstrained = |total: &[Vec3A], verts: &[u32]| {
+                verts.iter().all(|&v| {
+                    let r = self.tri_start[v as usize] as usize
+                        ..self.tri_start[v as usize + 1] as usize;
+                    self.vertex_triangles[r]
+                        .iter()
+                        .all(|&k| !self.strained(total, k as usize))
+                })
+            };
+            seams.relax(
+                &mut s.total,
+                |_, v| s.in_pass[v],
+                Changes {
+                    flags: &mut s.changed,
+                    list: &mut s.changed_list,
+                    relaxed: &mut s.touched,
+                },
+                Some(&unstrained),
+                &mut s.seam,
+            );
+        }
+        for &v in &s.pass_list {
+            s.in_pass[v as usize] = false;
+        }
+        s.pass_list.clear();
+        self.write_back(offsets, jaw, s);
+    }
+
+    /// Relaxes the strained triangles of `s.active` and those around what moved, round after
+    /// round, until none is strained. Feature points are held until the strained set stops
+    /// shrinking for [`STALL_ROUNDS`] rounds (at most [`POINTS_HELD_ROUNDS`]).
+    fn unfold(&self, s: &mut FoldScratch) {
+        let (mut fewest, mut stalled) = (usize::MAX, 0);
+        let mut hold = true;
         for round in 0..GUARD_ROUNDS {
             if s.active.is_empty() {
                 break;
             }
-            self.relax_active(s, round < POINTS_HELD_ROUNDS);
+            if s.active.len() < fewest {
+                (fewest, stalled) = (s.active.len(), 0);
+            } else {
+                stalled += 1;
+            }
+            hold &= round < POINTS_HELD_ROUNDS && stalled < STALL_ROUNDS;
+            self.relax_active(s, hold);
+            for &v in &s.touched {
+                if !std::mem::replace(&mut s.in_pass[v as usize], true) {
+                    s.pass_list.push(v);
+                }
+            }
             self.queue_around_moved(s);
         }
-        self.write_back(offsets, jaw, s);
     }
 
     /// Offsets plus what the jaw adds under linear-blend skinning (its rigid motion of the

@@ -19,6 +19,7 @@ mod fold_guard;
 pub mod highlevel;
 mod regions;
 mod rig;
+mod seams;
 
 pub use blendshape_fit::{BlendshapeFit, GroupResidual, RESIDUAL_PROBE_M};
 pub use fapu::Fapu0;
