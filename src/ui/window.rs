@@ -398,7 +398,7 @@ fn open_window(
     #[cfg(target_arch = "wasm32")]
     {
         use winit::platform::web::WindowAttributesExtWebSys;
-        attrs = attrs.with_append(true).with_prevent_default(false);
+        attrs = attrs.with_append(true);
     }
     event_loop
         .create_window(attrs)
@@ -976,6 +976,10 @@ impl ApplicationHandler<Wake> for Handler {
         if self.window.is_some() {
             return;
         }
+        #[cfg(target_arch = "wasm32")]
+        if self.opening.is_some() {
+            return;
+        }
         let geometry = Geometry::new(event_loop, &self.options, &self.app);
         let window = match open_window(event_loop, &geometry) {
             Ok(w) => w,
@@ -988,9 +992,6 @@ impl ApplicationHandler<Wake> for Handler {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            if self.opening.is_some() {
-                return;
-            }
             self.opening = Some(window.clone());
             let proxy = self.proxy.clone();
             wasm_bindgen_futures::spawn_local(async move {

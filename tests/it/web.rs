@@ -132,6 +132,37 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         "{text} light (text) pixels in the timeline strip"
     );
 
+    // Playing (a click on the transport bar's Play button, where the demo's layout puts it at
+    // this size; the demo's voice starts through the Web Audio API after this first gesture):
+    // the frame time while it plays, for docs/PERFORMANCE.md.
+    let click = |b: &mut Browser, (x, y): (u32, u32)| {
+        for kind in ["mousePressed", "mouseReleased"] {
+            b.send(
+                "Input.dispatchMouseEvent",
+                serde_json::json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),
+            );
+        }
+    };
+    let play_button = (113, HEIGHT - 115);
+    click(&mut b, play_button);
+    let frames_now = |b: &mut Browser| -> u64 {
+        b.body_data("frames")
+            .and_then(|f| f.parse().ok())
+            .unwrap_or(0)
+    };
+    std::thread::sleep(Duration::from_millis(500));
+    let (f0, t0) = (frames_now(&mut b), std::time::Instant::now());
+    std::thread::sleep(Duration::from_secs(3));
+    let (f1, t1) = (frames_now(&mut b), std::time::Instant::now());
+    let played = f1.saturating_sub(f0);
+    assert!(played >= 3, "{played} frames drawn in 3 s of playing");
+    eprintln!(
+        "web: playing, {played} frames in {:.2} s: {:.1} ms a frame",
+        (t1 - t0).as_secs_f64(),
+        (t1 - t0).as_secs_f64() * 1e3 / played as f64
+    );
+    click(&mut b, play_button);
+
     // A .fap through the file input: a new document, a new picture.
     b.set_files("#files", &[sample("xface_anger.fap")]);
     b.wait_for(
