@@ -390,15 +390,20 @@ fn open_window(
     let size = geometry.size;
     let mut attrs = Window::default_attributes()
         .with_title("fbaview")
-        .with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1))
         .with_maximized(geometry.maximized);
-    if let Some(p) = geometry.position {
-        attrs = attrs.with_position(p);
+    // In a page the canvas takes the size its style gives it (the whole page, `web/index.html`).
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        attrs = attrs.with_inner_size(winit::dpi::LogicalSize::new(size.0, size.1));
     }
     #[cfg(target_arch = "wasm32")]
     {
         use winit::platform::web::WindowAttributesExtWebSys;
+        let _ = size;
         attrs = attrs.with_append(true);
+    }
+    if let Some(p) = geometry.position {
+        attrs = attrs.with_position(p);
     }
     event_loop
         .create_window(attrs)
