@@ -1005,8 +1005,10 @@ fn a_tcp_sender_that_reconnects_begins_a_new_take() {
     wait(&mut h, "ended the second take", &|_| {
         ended.lock().unwrap().len() == 2
     });
-    wait(&mut h, "shown the second take", &|app| {
-        app.doc.animation.body.is_some()
+    // Its end reached the viewer (`on_end` runs on the worker first, so the count above can be
+    // 2 while the viewer still shows the take as it grew).
+    wait(&mut h, "shown the second take whole", &|app| {
+        app.live().is_some_and(|l| l.ended >= 2) && app.doc.animation.body.is_some()
     });
     let want = |p: &std::path::Path| fbaview::load::load_file(p).unwrap().animation;
     let (a, b) = (want(&first), want(&second));
