@@ -212,3 +212,46 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
     let avatar = count(&shown, view, skin);
     assert!(avatar > 2000, "{avatar} skin pixels after the bad file");
 }
+
+/// `?src=FILE` opens a file served beside the page (a link to an animation); a `src` on another
+/// origin is refused in the page.
+#[test]
+fn a_src_parameter_opens_a_file_beside_the_page() {
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    // The page's files and a sample, served together.
+    let site = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(&dist).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    std::fs::copy(sample("xface_test.fap"), site.path().join("xface_test.fap")).unwrap();
+    let server =
+        fbaview::web_server::WebServer::start(site.path(), "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start(&binary, 960, 540);
+    b.navigate(&format!("http://{}/?src=xface_test.fap", server.addr()));
+    b.wait_for(
+        "document.body.dataset.title === 'xface_test'",
+        Duration::from_secs(120),
+    )
+    .unwrap_or_else(|| {
+        let error = b.body_data("error");
+        panic!(
+            "?src= did not open the file: {error:?}; console:\n{}",
+            b.console.join("\n")
+        )
+    });
+    assert_eq!(b.body_data("error").as_deref(), Some(""));
+    b.navigate(&format!(
+        "http://{}/?src=http://example.invalid/x.fap",
+        server.addr()
+    ));
+    b.wait_for(
+        "(document.body.dataset.error || '').includes('must name a file on this site')",
+        Duration::from_secs(120),
+    )
+    .expect("a src on another origin is refused");
+}
