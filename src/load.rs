@@ -105,13 +105,18 @@ pub fn load_file_with(path: &Path, opts: &LoadOptions) -> Result<LoadedFile, Loa
         }
         None => return Err(LoadError::UnknownType { file }),
     };
-    Ok(LoadedFile {
+    Ok(text_file(path, loaded))
+}
+
+/// The loaded file of a text animation read from `path`.
+fn text_file(path: &Path, loaded: Loaded<Animation>) -> LoadedFile {
+    LoadedFile {
         path: path.to_path_buf(),
         animation: loaded.value,
         source: loaded.source,
         warnings: loaded.warnings,
         stream: None,
-    })
+    }
 }
 
 /// Reads an animation file held in memory (a browser's file input has no path): `path` names
@@ -125,13 +130,7 @@ pub fn load_bytes(path: &Path, bytes: &[u8], opts: &LoadOptions) -> Result<Loade
         Some(FileType::Fba) => return load_fba(bytes, path, opts),
         None => return Err(LoadError::UnknownType { file }),
     };
-    Ok(LoadedFile {
-        path: path.to_path_buf(),
-        animation: loaded.value,
-        source: loaded.source,
-        warnings: loaded.warnings,
-        stream: None,
-    })
+    Ok(text_file(path, loaded))
 }
 
 /// Decodes an `.fba` stream held in memory; `path` names it.

@@ -76,14 +76,7 @@ impl Gpu {
         let mut tried = Vec::new();
         for adapter in adapters {
             let info = adapter.get_info();
-            let desc = wgpu::DeviceDescriptor {
-                label: Some("fbaview"),
-                required_limits: wgpu::Limits::downlevel_webgl2_defaults()
-                    .using_resolution(adapter.limits())
-                    .using_alignment(adapter.limits()),
-                ..Default::default()
-            };
-            match pollster::block_on(adapter.request_device(&desc)) {
+            match pollster::block_on(adapter.request_device(&device_descriptor(&adapter))) {
                 Ok((device, queue)) => {
                     return Ok(Self {
                         instance,
@@ -118,14 +111,7 @@ impl Gpu {
                 backends: backend_names(backends),
             })?;
         let info = adapter.get_info();
-        let desc = wgpu::DeviceDescriptor {
-            label: Some("fbaview"),
-            required_limits: wgpu::Limits::downlevel_webgl2_defaults()
-                .using_resolution(adapter.limits())
-                .using_alignment(adapter.limits()),
-            ..Default::default()
-        };
-        match adapter.request_device(&desc).await {
+        match adapter.request_device(&device_descriptor(&adapter)).await {
             Ok((device, queue)) => Ok(Self {
                 instance,
                 adapter,
@@ -202,6 +188,18 @@ impl Gpu {
             Some(source) => Err(RenderError::Gpu { during, source }),
             None => Ok(value),
         }
+    }
+}
+
+/// The device every [`Gpu`] opens on `adapter`: WebGL2's limits (what the renderer keeps to, so
+/// that the desktop and a page draw the same), raised to the adapter's resolution and alignment.
+fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+    wgpu::DeviceDescriptor {
+        label: Some("fbaview"),
+        required_limits: wgpu::Limits::downlevel_webgl2_defaults()
+            .using_resolution(adapter.limits())
+            .using_alignment(adapter.limits()),
+        ..Default::default()
     }
 }
 
