@@ -613,7 +613,7 @@ impl App {
         }
     }
 
-    /// The 3D view: framed once per document and view shape, the camera moved by the pointer, a
+    /// The 3D view: framed once per document, the camera moved by the pointer, a
     /// click selects what is under it; then its image, labels, overlay and messages.
     fn viewport_ui(&mut self, ui: &mut egui::Ui) {
         let rect = ui.available_rect_before_wrap();

@@ -39,8 +39,8 @@ pub struct ViewportPanel {
     pub stats: FrameStats,
     /// Show the frame-time overlay.
     pub show_stats: bool,
-    /// The document (its address) and view shape (aspect × 100) the camera was framed for.
-    framed_for: Option<(usize, f32)>,
+    /// The document (its address) the camera was framed for.
+    framed_for: Option<usize>,
 }
 
 /// What the 3D view shows and does not own.
@@ -75,11 +75,11 @@ impl ViewportPanel {
         self.orbit = Orbit::from_camera(&camera);
     }
 
-    /// Frames the figure once per document (its address, `doc`) and view shape: the first
-    /// layout, a new file.
+    /// Frames the figure for a view of `aspect` once per document (its address, `doc`): the
+    /// first layout, a new file.
     pub fn frame_once(&mut self, doc: usize, scene: Option<&Scene>, aspect: f32) {
-        if self.framed_for.map(|(d, _)| d) != Some(doc) {
-            self.framed_for = Some((doc, (aspect * 100.0).round()));
+        if self.framed_for != Some(doc) {
+            self.framed_for = Some(doc);
             self.apply_preset(self.preset, scene, aspect);
         }
     }
