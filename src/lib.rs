@@ -17,6 +17,8 @@ pub mod face;
 pub mod formats;
 pub mod live;
 pub mod load;
+#[cfg(target_arch = "wasm32")]
+pub mod page_render;
 pub mod render;
 pub mod render_job;
 pub mod report;

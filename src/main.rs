@@ -601,7 +601,11 @@ fn convert_to(
     conventions: ConventionArgs,
     glb: GlbFace,
 ) -> Result<(), Failure> {
-    if is_model(output) {
+    let gltf_output = output
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"));
+    if gltf_output {
         return convert_gltf(inputs, output, enc.bap_steps, epf, glb, conventions);
     }
     if glb.model.is_some() || glb.face.is_some() {
@@ -941,11 +945,9 @@ fn compare_with_reference(
     Ok(())
 }
 
-/// A glTF model (`.glb`, `.gltf`).
+/// A glTF model (`.glb`, `.gltf`, `.vrm`).
 fn is_model(path: &Path) -> bool {
-    path.extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("glb") || e.eq_ignore_ascii_case("gltf"))
+    fbaview::avatar::is_model_file(path)
 }
 
 fn is_bvh(path: &Path) -> bool {

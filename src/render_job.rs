@@ -7,7 +7,8 @@ use image::RgbaImage;
 use crate::anim::Animation;
 use crate::character::Character;
 use crate::export::images::{ImageExportError, OutputKind, VideoWriter, frame_path, write_png};
-use crate::render::{FrameInput, MeshId, OffscreenRenderer, RenderError};
+use crate::render::readback::PendingRead;
+use crate::render::{FrameInput, Gpu, MeshId, OffscreenRenderer, RenderError};
 use crate::stage::{self, CameraPreset, Overlays, StageFrame};
 
 /// Why a render failed.
@@ -52,7 +53,17 @@ pub struct View {
 impl Renderer {
     /// Creates the device and uploads the character's meshes.
     pub fn new(c: &Character, width: u32, height: u32) -> Result<Renderer, RenderError> {
-        let mut gpu = OffscreenRenderer::new(width, height)?;
+        Self::with_gpu(&Gpu::headless()?, c, width, height)
+    }
+
+    /// [`Self::new`] on an already open device (a page's, issue #18).
+    pub fn with_gpu(
+        gpu: &Gpu,
+        c: &Character,
+        width: u32,
+        height: u32,
+    ) -> Result<Renderer, RenderError> {
+        let mut gpu = OffscreenRenderer::with_gpu(gpu, width, height)?;
         let meshes = stage::mesh_data(&c.avatar)
             .iter()
             .map(|m| gpu.upload_mesh(m))
@@ -72,35 +83,112 @@ impl Renderer {
         view: View,
         bounds: (Vec3, Vec3),
     ) -> Result<RgbaImage, RenderError> {
+        self.draw(c, posed, view, bounds, |gpu, input| gpu.render(input))
+    }
+
+    /// [`Self::render`] without waiting for the image: see [`Still`].
+    fn submit(
+        &mut self,
+        c: &Character,
+        posed: &crate::character::Posed,
+        view: View,
+        bounds: (Vec3, Vec3),
+    ) -> Result<PendingRead, RenderError> {
+        self.draw(c, posed, view, bounds, |gpu, input| gpu.submit(input))
+    }
+
+    /// The frame's input for the renderer, handed to `draw`.
+    fn draw<T>(
+        &mut self,
+        c: &Character,
+        posed: &crate::character::Posed,
+        view: View,
+        bounds: (Vec3, Vec3),
+        draw: impl FnOnce(&mut OffscreenRenderer, &FrameInput<'_>) -> T,
+    ) -> T {
         self.frame.update(c, posed, view.overlays);
         let camera = stage::camera(view.camera, c, posed, bounds, self.gpu.aspect());
         let instances = self.frame.instances(&self.meshes);
-        self.gpu.render(&FrameInput {
-            camera,
-            meshes: &instances,
-            joint_matrices: &self.frame.palette,
-            lines: &self.frame.lines,
-            points: &self.frame.points,
-            grid: view.overlays.grid,
-            wireframe: view.overlays.wireframe,
-            ..FrameInput::default()
-        })
+        draw(
+            &mut self.gpu,
+            &FrameInput {
+                camera,
+                meshes: &instances,
+                joint_matrices: &self.frame.palette,
+                lines: &self.frame.lines,
+                points: &self.frame.points,
+                grid: view.overlays.grid,
+                wireframe: view.overlays.wireframe,
+                ..FrameInput::default()
+            },
+        )
     }
 }
 
-/// What the whole-figure cameras frame for `frames` of `anim`: the rest mesh and every posed
-/// joint grown by the flesh margin, so the camera does not move during a sequence.
+/// One frame rendered as `fbaview render FILES --frame N` renders it, read back without
+/// blocking: a page cannot wait for its GPU (issue #18), so it submits the frame and asks again
+/// on later turns of its event loop.
+pub struct Still {
+    renderer: Renderer,
+    pending: PendingRead,
+}
+
+impl Still {
+    /// Poses `frame` of `anim` (the neutral pose without one) on `c` and submits its render at
+    /// `size` on `gpu`, framed as `render` frames a single frame.
+    pub fn submit(
+        gpu: &Gpu,
+        c: &Character,
+        anim: Option<&Animation>,
+        frame: u64,
+        size: (u32, u32),
+        view: View,
+    ) -> Result<Still, RenderJobError> {
+        let count = anim.map_or(1, Animation::frame_count);
+        if frame >= count {
+            return Err(RenderJobError::Request(format!(
+                "frame {frame} is past the end (the animation has {count} frames)"
+            )));
+        }
+        let mut renderer = Renderer::with_gpu(gpu, c, size.0, size.1)?;
+        let bounds = framing_bounds(c, anim, &[frame]);
+        let pose = match anim {
+            Some(a) => a.frame(frame),
+            None => Animation::default().frame(0),
+        };
+        let mut posed = c.new_posed();
+        c.pose_into(&pose, &mut posed);
+        let pending = renderer.submit(c, &posed, view, bounds)?;
+        Ok(Still { renderer, pending })
+    }
+
+    /// The image, once the GPU has copied it; `None`: not yet.
+    pub fn try_image(&self) -> Option<Result<RgbaImage, RenderError>> {
+        let mut image = RgbaImage::new(0, 0);
+        self.renderer
+            .gpu
+            .try_read_into(&self.pending, &mut image)
+            .map(|r| r.map(|()| image))
+    }
+}
+
+/// What the whole-figure cameras frame for `frames` of `anim` (the neutral pose without one):
+/// the rest mesh and every posed joint grown by the flesh margin, so the camera does not move
+/// during a sequence.
 pub fn framing_bounds(c: &Character, anim: Option<&Animation>, frames: &[u64]) -> (Vec3, Vec3) {
     let (mut lo, mut hi) = c.avatar.bounds();
-    if let Some(a) = anim {
-        let mut posed = c.new_posed();
-        let pad = stage::flesh(&c.avatar);
-        for &i in frames {
-            c.pose_into(&a.frame(i), &mut posed);
-            let (l, h) = stage::joint_bounds(&posed, pad);
-            lo = lo.min(l);
-            hi = hi.max(h);
-        }
+    let neutral = Animation::default();
+    let (a, frames) = match anim {
+        Some(a) => (a, frames),
+        None => (&neutral, &[0][..]),
+    };
+    let mut posed = c.new_posed();
+    let pad = stage::flesh(&c.avatar);
+    for &i in frames {
+        c.pose_into(&a.frame(i), &mut posed);
+        let (l, h) = stage::joint_bounds(&posed, pad);
+        lo = lo.min(l);
+        hi = hi.max(h);
     }
     (lo, hi)
 }

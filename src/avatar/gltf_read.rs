@@ -21,8 +21,23 @@ use super::{
 /// Four palette indices and weights.
 type Influences = ([u16; 4], [f32; 4]);
 
-/// Reads a `.glb` or `.gltf`; `dir` resolves external buffer files.
-pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Avatar, AvatarError> {
+/// Where a `.gltf`'s external buffer files (`"uri": "model.bin"`) are found.
+#[derive(Clone, Copy)]
+pub(super) enum External<'a> {
+    /// Nowhere: only the GLB BIN chunk and `data:` URIs.
+    None,
+    /// In this directory (the model's own).
+    Dir(&'a Path),
+    /// Among files handed over with the model (a page's file input or drop), by file name.
+    Files(&'a [(String, Vec<u8>)]),
+}
+
+/// Reads a `.glb` or `.gltf`; `external` resolves external buffer files.
+pub(super) fn read(
+    bytes: &[u8],
+    source: &str,
+    external: External<'_>,
+) -> Result<Avatar, AvatarError> {
     precheck(bytes).map_err(|detail| AvatarError::Gltf {
         file: source.to_string(),
         detail,
@@ -31,7 +46,7 @@ pub(super) fn read(bytes: &[u8], source: &str, dir: Option<&Path>) -> Result<Ava
         file: source.to_string(),
         detail: e.to_string(),
     })?;
-    let buffers = load_buffers(&gltf, source, dir)?;
+    let buffers = load_buffers(&gltf, source, external)?;
     let doc = &gltf.document;
     let tree = node_tree(doc).map_err(|detail| invalid(source, detail))?;
     let palette = joint_palette(doc, &tree);
@@ -695,11 +710,44 @@ fn fill_missing_normals(m: &mut AvatarMesh) {
     }
 }
 
+/// The bytes of the external buffer file `uri` of `source`.
+fn external_buffer(
+    source: &str,
+    uri: &str,
+    external: External<'_>,
+) -> Result<Vec<u8>, AvatarError> {
+    let name = percent_decode(uri);
+    match external {
+        External::None => Err(AvatarError::Unsupported {
+            file: source.to_string(),
+            detail: format!("external buffer {uri:?} (load the model from a file)"),
+        }),
+        External::Dir(dir) => {
+            let path = dir.join(&name);
+            std::fs::read(&path).map_err(|e| AvatarError::Io {
+                file: path.display().to_string(),
+                source: e,
+            })
+        }
+        External::Files(files) => {
+            let wanted = Path::new(&name).file_name();
+            files
+                .iter()
+                .find(|(n, _)| Path::new(n).file_name() == wanted)
+                .map(|(_, b)| b.clone())
+                .ok_or_else(|| AvatarError::Unsupported {
+                    file: source.to_string(),
+                    detail: format!("external buffer {uri:?}: open it together with the model"),
+                })
+        }
+    }
+}
+
 /// Buffer bytes: the GLB BIN chunk, `data:` URIs (base64) or files beside the model.
 fn load_buffers(
     gltf: &gltf::Gltf,
     source: &str,
-    dir: Option<&Path>,
+    external: External<'_>,
 ) -> Result<Vec<Vec<u8>>, AvatarError> {
     let mut out = Vec::new();
     for b in gltf.document.buffers() {
@@ -721,17 +769,7 @@ fn load_buffers(
                         detail: "a data: URI with invalid base64".into(),
                     })?
                 } else {
-                    let Some(dir) = dir else {
-                        return Err(AvatarError::Unsupported {
-                            file: source.to_string(),
-                            detail: format!("external buffer {uri:?} (load the model from a file)"),
-                        });
-                    };
-                    let path = dir.join(percent_decode(uri));
-                    std::fs::read(&path).map_err(|e| AvatarError::Io {
-                        file: path.display().to_string(),
-                        source: e,
-                    })?
+                    external_buffer(source, uri, external)?
                 }
             }
         };

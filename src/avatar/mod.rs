@@ -129,6 +129,15 @@ impl AvatarMesh {
     }
 }
 
+/// A model file by its extension: `.glb`, `.gltf` or `.vrm` (VRM is binary glTF).
+pub fn is_model_file(path: &std::path::Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+        ["glb", "gltf", "vrm"]
+            .iter()
+            .any(|k| e.eq_ignore_ascii_case(k))
+    })
+}
+
 /// For each of `n` vertices, the vertices `triangles` join it to by an edge (sorted, once each).
 pub fn vertex_neighbours(n: usize, triangles: impl IntoIterator<Item = [u32; 3]>) -> Vec<Vec<u32>> {
     let mut out: Vec<Vec<u32>> = vec![Vec::new(); n];
@@ -196,7 +205,18 @@ impl Avatar {
     /// Reads a binary glTF (`.glb`) or a self-contained `.gltf` (buffers as `.glb` BIN chunk or
     /// files beside it are not reachable from bytes alone; use [`Avatar::from_path`]).
     pub fn from_glb(bytes: &[u8], source: &str) -> Result<Avatar, AvatarError> {
-        gltf_read::read(bytes, source, None)
+        gltf_read::read(bytes, source, gltf_read::External::None)
+    }
+
+    /// Reads the model `name` (`.glb`, `.gltf`, `.vrm`) from bytes handed over with `others`
+    /// (a page's file input or drop, issue #18): a `.gltf`'s external buffers are found among
+    /// them by file name.
+    pub fn from_files(
+        name: &str,
+        bytes: &[u8],
+        others: &[(String, Vec<u8>)],
+    ) -> Result<Avatar, AvatarError> {
+        gltf_read::read(bytes, name, gltf_read::External::Files(others))
     }
 
     /// Reads a `.glb` or `.gltf` file (external buffers are read relative to it).
@@ -206,7 +226,8 @@ impl Avatar {
             file: source.clone(),
             source: e,
         })?;
-        gltf_read::read(&bytes, &source, path.parent())
+        let dir = path.parent().unwrap_or(std::path::Path::new("."));
+        gltf_read::read(&bytes, &source, gltf_read::External::Dir(dir))
     }
 
     /// The palette index of the identity transform that static vertices use: one past the last

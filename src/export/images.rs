@@ -243,7 +243,8 @@ impl VideoWriter {
                 detail: "already finished".into(),
             });
         };
-        drop(child.stdin.take());
+        // Closing ffmpeg's input ends the video.
+        child.stdin = None;
         let out = child
             .wait_with_output()
             .map_err(|e| ImageExportError::Ffmpeg {

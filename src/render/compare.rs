@@ -17,6 +17,9 @@ pub struct Tolerance {
     pub per_channel: u8,
     /// Fraction (0..=1) of pixels that may differ.
     pub max_differing_fraction: f64,
+    /// How far (pixels, in x and y) a pixel may be from the reference pixel it matches: 0 for
+    /// the same place.
+    pub shift: u32,
 }
 
 impl Tolerance {
@@ -24,7 +27,21 @@ impl Tolerance {
     pub const EXACT: Self = Self {
         per_channel: 0,
         max_differing_fraction: 0.0,
+        shift: 0,
     };
+
+    /// For a render on another rasteriser (a browser's SwiftShader against lavapipe, issue
+    /// #18): each pixel may match a reference pixel one pixel aside, and differ from it by up to
+    /// 16 levels, the "something moved" threshold (multisampled edges and lines are covered
+    /// differently, a few levels along their whole length); the same fraction of pixels as
+    /// [`Tolerance::default`] may differ beyond that.
+    pub fn across_rasterisers() -> Self {
+        Self {
+            per_channel: 16,
+            shift: 1,
+            ..Self::default()
+        }
+    }
 }
 
 impl Default for Tolerance {
@@ -34,6 +51,7 @@ impl Default for Tolerance {
         Self {
             per_channel: 2,
             max_differing_fraction: 0.0005,
+            shift: 0,
         }
     }
 }
@@ -83,9 +101,13 @@ impl Comparison {
 
     /// One line: counts, fraction, maximum difference.
     pub fn summary(&self) -> String {
+        let aside = match self.tolerance.shift {
+            0 => String::new(),
+            n => format!(" (from every reference pixel within {n} px)"),
+        };
         format!(
-            "{} of {} pixels differ by more than {} ({:.4} %, {:.4} % allowed), {} by more than 16, \
-             max difference {}",
+            "{} of {} pixels differ by more than {}{aside} ({:.4} %, {:.4} % allowed), {} by more \
+             than 16, max difference {}",
             self.differing,
             self.pixels,
             self.tolerance.per_channel,
@@ -97,7 +119,8 @@ impl Comparison {
     }
 }
 
-/// Compares `actual` with `expected` pixel by pixel (all four channels).
+/// Compares `actual` with `expected` pixel by pixel (all four channels), each pixel with the
+/// closest reference pixel within [`Tolerance::shift`].
 pub fn compare(
     actual: &RgbaImage,
     expected: &RgbaImage,
@@ -112,12 +135,23 @@ pub fn compare(
     let (width, height) = expected.dimensions();
     let mut diff = RgbaImage::new(width, height);
     let (mut differing, mut over_16, mut max_delta) = (0, 0, 0u8);
-    for ((a, e), d) in actual
-        .pixels()
-        .zip(expected.pixels())
-        .zip(diff.pixels_mut())
-    {
-        let delta = (0..4).map(|c| a[c].abs_diff(e[c])).max().unwrap_or(0);
+    let r = tolerance.shift as i64;
+    for (x, y, d) in diff.enumerate_pixels_mut() {
+        let (a, e) = (actual.get_pixel(x, y), expected.get_pixel(x, y));
+        let off = |e: &Rgba<u8>| (0..4).map(|c| a[c].abs_diff(e[c])).max().unwrap_or(0);
+        // The closest reference pixel within the shift.
+        let mut delta = off(e);
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (nx, ny) = (i64::from(x) + dx, i64::from(y) + dy);
+                if delta > tolerance.per_channel
+                    && (0..i64::from(width)).contains(&nx)
+                    && (0..i64::from(height)).contains(&ny)
+                {
+                    delta = delta.min(off(expected.get_pixel(nx as u32, ny as u32)));
+                }
+            }
+        }
         max_delta = max_delta.max(delta);
         *d = if delta <= tolerance.per_channel {
             let luma = (u16::from(e[0]) * 3 + u16::from(e[1]) * 6 + u16::from(e[2])) / 10;
@@ -157,6 +191,39 @@ mod tests {
 
     fn flat(w: u32, h: u32, v: u8) -> RgbaImage {
         RgbaImage::from_pixel(w, h, Rgba([v, v, v, 255]))
+    }
+
+    /// A vertical line one pixel aside matches across rasterisers, not by default; two pixels
+    /// aside, or in another colour, it differs either way.
+    #[test]
+    fn a_shift_lets_an_edge_move_one_pixel() {
+        let line = |x: u32, v: u8| {
+            let mut img = flat(40, 40, 50);
+            for y in 0..40 {
+                img.put_pixel(x, y, Rgba([v, v, v, 255]));
+            }
+            img
+        };
+        let expected = line(20, 200);
+        let across = Tolerance {
+            max_differing_fraction: 0.0,
+            ..Tolerance::across_rasterisers()
+        };
+        let exact_place = Tolerance {
+            max_differing_fraction: 0.0,
+            ..Tolerance::default()
+        };
+        let aside = compare(&line(21, 210), &expected, across).expect("size");
+        assert!(aside.passed(), "{}", aside.summary());
+        assert!(
+            !compare(&line(21, 200), &expected, exact_place)
+                .expect("size")
+                .passed()
+        );
+        let far = compare(&line(22, 200), &expected, across).expect("size");
+        assert_eq!(far.differing, 40, "{}", far.summary());
+        let other = compare(&line(20, 120), &expected, across).expect("size");
+        assert_eq!(other.differing, 40, "{}", other.summary());
     }
 
     #[test]

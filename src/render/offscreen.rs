@@ -6,7 +6,7 @@ use image::RgbaImage;
 use super::frame::FrameInput;
 use super::mesh::{MeshData, MeshId};
 use super::pipeline::SAMPLE_COUNT;
-use super::readback::Readback;
+use super::readback::{PendingRead, Readback};
 use super::scene::SceneRenderer;
 use super::targets::{Targets, texture_2d};
 use super::{Gpu, RenderError};
@@ -141,6 +141,31 @@ impl OffscreenRenderer {
         frame: &FrameInput<'_>,
         image: &mut RgbaImage,
     ) -> Result<(), RenderError> {
+        self.encode_and_submit(frame)?;
+        let gpu = self.scene.gpu();
+        self.size.readback.read_into(gpu.device(), image)
+    }
+
+    /// Renders one frame and asks for it to be read back, without waiting (a page, which
+    /// cannot block: issue #18). [`Self::try_read_into`] takes the image once it is there.
+    pub fn submit(&mut self, frame: &FrameInput<'_>) -> Result<PendingRead, RenderError> {
+        self.encode_and_submit(frame)?;
+        Ok(self.size.readback.request())
+    }
+
+    /// The frame [`Self::submit`] rendered, once the GPU has copied it (`None`: not yet; poll
+    /// again on a later turn of the event loop).
+    pub fn try_read_into(
+        &self,
+        pending: &PendingRead,
+        image: &mut RgbaImage,
+    ) -> Option<Result<(), RenderError>> {
+        let device = self.scene.gpu().device();
+        self.size.readback.try_read_into(device, pending, image)
+    }
+
+    /// Records the frame's render pass and the copy into the read-back buffer, and submits them.
+    fn encode_and_submit(&mut self, frame: &FrameInput<'_>) -> Result<(), RenderError> {
         self.scene.check(frame)?;
         let gpu = self.scene.gpu().clone();
         let a = &self.size;
@@ -155,7 +180,6 @@ impl OffscreenRenderer {
             a.readback.encode_copy(&mut encoder, &a.resolve);
             gpu.queue().submit([encoder.finish()]);
             Ok::<_, RenderError>(())
-        })??;
-        a.readback.read_into(gpu.device(), image)
+        })?
     }
 }

@@ -91,23 +91,71 @@ impl Readback {
         device: &wgpu::Device,
         image: &mut RgbaImage,
     ) -> Result<(), RenderError> {
-        let slice = self.buffer.slice(..);
-        let (tx, rx) = mpsc::channel();
-        slice.map_async(wgpu::MapMode::Read, move |result| {
-            // The receiver outlives the poll below; a failed send only means it is gone.
-            let _ = tx.send(result);
-        });
+        let pending = self.request();
+        self.wait_into(device, &pending, image)
+    }
+
+    /// Waits for the read `pending` asked for and unpads it into `image`.
+    pub fn wait_into(
+        &self,
+        device: &wgpu::Device,
+        pending: &PendingRead,
+        image: &mut RgbaImage,
+    ) -> Result<(), RenderError> {
         device.poll(wgpu::PollType::wait_indefinitely())?;
         // On a device shared between threads, another thread's poll may have taken our
         // callback and be about to run it, so the result can arrive just after our poll.
-        match rx.recv_timeout(MAP_TIMEOUT) {
-            Ok(Ok(())) => {}
-            Ok(Err(e)) => return Err(RenderError::Readback(e.to_string())),
-            Err(_) => return Err(RenderError::Readback("the buffer was not mapped".into())),
+        match pending.done.recv_timeout(MAP_TIMEOUT) {
+            Ok(result) => self.finish(result, image),
+            Err(_) => Err(RenderError::Readback("the buffer was not mapped".into())),
         }
+    }
+
+    /// Asks for the buffer to be mapped once the submitted copy is done, without waiting: a
+    /// page cannot block on the GPU (issue #18), so it polls with [`Readback::try_read_into`]
+    /// between turns of its event loop.
+    pub fn request(&self) -> PendingRead {
+        let (tx, done) = mpsc::channel();
+        self.buffer
+            .slice(..)
+            .map_async(wgpu::MapMode::Read, move |result| {
+                // The receiver lives in the PendingRead; a failed send only means it is gone.
+                let _ = tx.send(result);
+            });
+        PendingRead { done }
+    }
+
+    /// Polls the device once; when the read `pending` asked for is mapped, unpads it into
+    /// `image` and returns `Some`. `None`: not yet, call again later.
+    pub fn try_read_into(
+        &self,
+        device: &wgpu::Device,
+        pending: &PendingRead,
+        image: &mut RgbaImage,
+    ) -> Option<Result<(), RenderError>> {
+        if let Err(e) = device.poll(wgpu::PollType::Poll) {
+            return Some(Err(e.into()));
+        }
+        match pending.done.try_recv() {
+            Ok(result) => Some(self.finish(result, image)),
+            Err(mpsc::TryRecvError::Empty) => None,
+            Err(mpsc::TryRecvError::Disconnected) => Some(Err(RenderError::Readback(
+                "the buffer was not mapped".into(),
+            ))),
+        }
+    }
+
+    /// Unpads the mapped buffer into `image` and unmaps it.
+    fn finish(
+        &self,
+        mapped: Result<(), wgpu::BufferAsyncError>,
+        image: &mut RgbaImage,
+    ) -> Result<(), RenderError> {
+        mapped.map_err(|e| RenderError::Readback(e.to_string()))?;
         if image.dimensions() != (self.width, self.height) {
             *image = RgbaImage::new(self.width, self.height);
         }
+        let slice = self.buffer.slice(..);
         let result = slice
             .get_mapped_range()
             .map(|data| {
@@ -123,6 +171,11 @@ impl Readback {
         self.buffer.unmap();
         result
     }
+}
+
+/// A read asked for by [`Readback::request`]: answered when the GPU has copied the frame.
+pub struct PendingRead {
+    done: mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
 }
 
 #[cfg(test)]

@@ -84,6 +84,11 @@ impl SceneRenderer {
         self.upload(data, max_joint, None)
     }
 
+    /// Drops every uploaded mesh (their ids are no longer valid): another model is shown.
+    pub fn clear_meshes(&mut self) {
+        self.meshes.clear();
+    }
+
     /// Uploads a mesh with a reduced level of detail ([`lod::reduce`]) for views in which it
     /// is small: [`MeshInstance::reduced`](super::MeshInstance::reduced) draws it, and
     /// [`Self::reduction_error`] says how far it may stray. Reducing takes a few milliseconds

@@ -4,7 +4,7 @@
 //! so tests drive it through egui_kittest. What it remembers between runs (issue #17) goes through
 //! [`App::use_settings`] and [`App::save_settings`] to a [`SettingsStore`].
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use egui::{Key, Modifiers};
@@ -23,8 +23,9 @@ use super::toolbar::{Toolbar, ToolbarAction};
 use super::transport::Transport;
 use super::viewport::{Viewport, ViewportPanel};
 use crate::anim::Frame;
+use crate::avatar::{Avatar, is_model_file};
 use crate::body::BapMeaning;
-use crate::character::Character;
+use crate::character::{Character, FaceMode};
 use crate::convention::{Choice, Reading};
 use crate::stage;
 use crate::standard;
@@ -81,6 +82,7 @@ impl App {
                 posed,
                 bounds: c.avatar.bounds(),
                 character: c,
+                model: 0,
             }
         });
         let mut app = App {
@@ -120,17 +122,83 @@ impl App {
         App::new(doc, character)
     }
 
-    /// Starts loading `paths` in the background.
+    /// Starts loading `paths` in the background; a model among them (`.glb`, `.gltf`, `.vrm`)
+    /// is read at once and becomes the character the animation plays on.
     pub fn open(&mut self, paths: Vec<PathBuf>) {
+        let (models, paths): (Vec<PathBuf>, Vec<PathBuf>) =
+            paths.into_iter().partition(|p| is_model_file(p));
+        if let Some(model) = models.first() {
+            match Avatar::from_path(model) {
+                Ok(avatar) => self.set_model(avatar),
+                Err(e) => self.messages.error = Some(e.to_string()),
+            }
+        }
         if !paths.is_empty() {
             self.loader.request(paths);
         }
+    }
+
+    /// Plays the animation on `avatar` (a model opened or dropped): bound and read with the
+    /// conventions in effect, its face played as before where it can be, the camera reframed.
+    pub fn set_model(&mut self, avatar: Avatar) {
+        let before = self.scene.as_ref();
+        let mode = before.map_or(FaceMode::Fp, |s| s.character.face_mode());
+        let model = before.map_or(0, |s| s.model + 1);
+        let bound = Character::with_reading(avatar, self.reading(), None);
+        let character = match bound.clone().with_face_mode(mode) {
+            Ok(c) => c,
+            Err(e) => {
+                self.messages.notice = Some(format!(
+                    "{}: its face plays through the feature points ({e})",
+                    bound.avatar.source
+                ));
+                bound
+            }
+        };
+        let posed = character.new_posed();
+        self.scene = Some(Scene {
+            neutral_face: posed.clone(),
+            posed,
+            bounds: character.avatar.bounds(),
+            character: Arc::new(character),
+            model,
+        });
+        self.selection = None;
+        self.messages.error = None;
+        self.posed_for = None;
+        self.viewport.reframe();
+        self.install_bounds();
+        self.update_frame();
     }
 
     /// Opens files handed over as names and bytes (a browser's file input, a drop, `?src=`):
     /// read at once, as a page has no threads to read them on. A failure is shown and the
     /// document on screen stays.
     pub fn open_bytes(&mut self, files: Vec<(String, Vec<u8>)>) {
+        let (models, files): (Vec<_>, Vec<_>) = files
+            .into_iter()
+            .partition(|(n, _)| is_model_file(Path::new(n)));
+        // What is neither animation nor sound goes with the model (a `.gltf`'s `.bin`).
+        let (files, companions): (Vec<_>, Vec<_>) = files
+            .into_iter()
+            .partition(|(n, _)| models.is_empty() || is_document_file(Path::new(n)));
+        if let Some((name, bytes)) = models.first() {
+            match Avatar::from_files(name, bytes, &companions) {
+                Ok(avatar) => {
+                    self.set_model(avatar);
+                    super::platform::opened(Ok(()));
+                }
+                Err(e) => {
+                    let message = e.to_string();
+                    super::platform::opened(Err(&message));
+                    self.messages.error = Some(message);
+                    return;
+                }
+            }
+            if files.is_empty() {
+                return;
+            }
+        }
         match Document::from_bytes(&files) {
             Ok(doc) => {
                 self.install(Arc::new(doc));
@@ -670,6 +738,7 @@ impl App {
                     self.remembered.recent.clear();
                     let _ = self.save_settings();
                 }
+                ToolbarAction::PickFiles => super::platform::pick_files(),
             }
         }
     }
@@ -696,6 +765,11 @@ impl App {
             )
         });
         self.requests.screenshot |= f12;
+        if f12 {
+            // The window takes the picture after this frame, on the next one: ask for it (keys
+            // pressed and released between two frames leave no further input to wake it).
+            ctx.request_repaint();
+        }
         self.requests.quit |= quit;
         self.viewport.show_stats ^= f3;
         self.viewport.view.overlays.wireframe ^= wire;
@@ -807,4 +881,13 @@ fn transport_keys(ctx: &egui::Context, t: &mut Transport) {
             t.clear_range();
         }
     });
+}
+
+/// An animation, sound or encoder parameter file (what a document is made of).
+fn is_document_file(path: &Path) -> bool {
+    path.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+        ["fap", "bap", "fba", "epf", "wav"]
+            .iter()
+            .any(|k| e.eq_ignore_ascii_case(k))
+    })
 }

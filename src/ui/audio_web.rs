@@ -22,6 +22,8 @@ pub struct WebAudioSink {
     /// The context time at which frame `from` of the last start is heard, and its rate.
     started: Option<(f64, i64, f64)>,
     broken: Option<AudioError>,
+    /// What `data-audio` on the page's body last said.
+    reported: String,
 }
 
 // The sink lives on the page's one thread (a web build has no other); `AudioSink: Send` is for
@@ -67,6 +69,29 @@ impl WebAudioSink {
         Ok(b)
     }
 
+    /// Tells the page what is heard: `data-audio` on its body is the context's state and
+    /// whether a sound plays (`running, playing`; `suspended, playing` before the first
+    /// gesture), the browser tests' view of the sound.
+    fn report(&mut self) {
+        let state = match self.context.as_ref().map(AudioContext::state) {
+            Some(AudioContextState::Running) => "running",
+            Some(AudioContextState::Suspended) => "suspended",
+            Some(AudioContextState::Closed) => "closed",
+            Some(_) => "unknown",
+            None => "none",
+        };
+        let playing = if self.source.is_some() {
+            "playing"
+        } else {
+            "stopped"
+        };
+        let now = format!("{state}, {playing}");
+        if now != self.reported {
+            super::platform::web::set_body_data("audio", &now);
+            self.reported = now;
+        }
+    }
+
     fn try_start(&mut self, pcm: &Arc<Pcm>, from: i64) -> Result<(), AudioError> {
         let ctx = self.context()?;
         if ctx.state() == AudioContextState::Suspended {
@@ -102,6 +127,7 @@ impl AudioSink for WebAudioSink {
         if let Err(e) = self.try_start(&pcm, from) {
             self.broken = Some(e);
         }
+        self.report();
     }
 
     fn stop(&mut self) {
@@ -111,9 +137,11 @@ impl AudioSink for WebAudioSink {
             let _ = s.disconnect();
         }
         self.started = None;
+        self.report();
     }
 
     fn position(&mut self) -> Result<Option<f64>, AudioError> {
+        self.report();
         if let Some(e) = &self.broken {
             return Err(e.clone());
         }

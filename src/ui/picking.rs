@@ -6,13 +6,10 @@
 //! tests every triangle once (about 29 000 for the default avatar, a fraction of a
 //! millisecond), which is less work than building or refitting a triangle BVH for it.
 
-use std::time::Duration;
-
 use glam::{Mat4, Vec2, Vec3, Vec3A};
-use obvhs::BvhBuildParams;
 use obvhs::aabb::Aabb;
 use obvhs::bvh2::Bvh2;
-use obvhs::bvh2::builder::build_bvh2;
+use obvhs::bvh2::insertion_removal::build_bvh2_by_insertion;
 use obvhs::ray::{Ray, RayHit};
 
 /// What can be picked.
@@ -56,13 +53,10 @@ impl Picker {
                 Aabb::new(c - r, c + r)
             })
             .collect();
-        let bvh = (!aabbs.is_empty()).then(|| {
-            build_bvh2(
-                &aabbs,
-                BvhBuildParams::fastest_build(),
-                &mut Duration::default(),
-            )
-        });
+        // Built by insertion: obvhs's other builders time themselves with
+        // `std::time::Instant`, which panics in a page (issue #18); for the few hundred spheres
+        // of a character the insertion build is as quick.
+        let bvh = (!aabbs.is_empty()).then(|| build_bvh2_by_insertion(&aabbs));
         Picker { spheres, bvh }
     }
 

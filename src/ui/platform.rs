@@ -35,6 +35,36 @@ pub fn keep_png(img: &image::RgbaImage, path: &Path) -> Result<String, String> {
     }
 }
 
+/// Whether the toolbar offers "Open…" ([`pick_files`]): in a page, which has a file picker; the
+/// desktop opens files from the command line, a drop or the Recent menu.
+pub const PICKS_FILES: bool = cfg!(target_arch = "wasm32");
+
+/// Opens the page's file picker (its hidden `#files` input, whose files the page hands over);
+/// nothing on the desktop. Browsers open a picker only shortly after a user gesture, which the
+/// click on "Open…" is.
+pub fn pick_files() {
+    #[cfg(target_arch = "wasm32")]
+    if let Some(input) = web_sys::window()
+        .and_then(|w| w.document())
+        .and_then(|d| d.get_element_by_id("files"))
+        .and_then(|e| wasm_bindgen::JsCast::dyn_into::<web_sys::HtmlElement>(e).ok())
+    {
+        input.click();
+    }
+}
+
+/// The screenshot `shot`, once read back: the desktop waits for it at once; a page, which
+/// cannot block on its GPU, asks again on each frame until it is there (`None` until then).
+pub fn screenshot_ready(
+    shot: &super::screenshot::PendingShot,
+    gpu: &crate::render::Gpu,
+) -> Option<Result<image::RgbaImage, crate::render::RenderError>> {
+    #[cfg(not(target_arch = "wasm32"))]
+    return Some(shot.wait(gpu));
+    #[cfg(target_arch = "wasm32")]
+    shot.try_take(gpu)
+}
+
 /// Tells the page how many frames were presented and what is shown: `data-frames`,
 /// `data-title` (the document's title) and `data-length` (its frames) on its body, what the
 /// browser tests read; nothing on the desktop.

@@ -16,6 +16,8 @@
 //! its reduced level of detail ([`crate::render::lod`]) wherever that deviates by at most
 //! [`MAX_REDUCTION_PX`] from the full mesh.
 
+use std::sync::Arc;
+
 use crate::character::Character;
 use crate::render::SAMPLE_COUNT;
 use crate::render::targets::{Targets, texture_2d};
@@ -94,6 +96,9 @@ struct Shown {
     fap_vectors: bool,
     camera: [f32; 6],
     selection: Option<Pick>,
+    /// The character drawn (by address: another model, or the same read with other
+    /// conventions).
+    character: Option<usize>,
 }
 
 /// The attachments of one view size.
@@ -130,6 +135,8 @@ pub struct ViewportRenderer {
     placement: Placement,
     fine_meshes: Vec<MeshId>,
     fast_meshes: Vec<MeshId>,
+    /// The [`Scene::model`](super::session::Scene::model) whose meshes are uploaded.
+    meshes_of: u64,
     stage: StageFrame,
     lines: Vec<LineSegment>,
     points: Vec<Point>,
@@ -155,26 +162,13 @@ impl ViewportRenderer {
             },
             Placement::Egui => (placement, wgpu::TextureFormat::Rgba8UnormSrgb),
         };
-        let mut fine = SceneRenderer::with_samples(gpu, format, SAMPLE_COUNT)?;
-        let mut fast = SceneRenderer::with_samples(gpu, format, 1)?;
-        let data = character
-            .map(|c| stage::mesh_data(&c.avatar))
-            .unwrap_or_default();
-        let fine_meshes = data
-            .iter()
-            .map(|m| fine.upload_mesh(m))
-            .collect::<Result<Vec<_>, _>>()?;
-        // The single-sampled renderer draws moving views, and with them the reduced meshes.
-        let fast_meshes = data
-            .iter()
-            .map(|m| fast.upload_mesh_with_reduction(m))
-            .collect::<Result<Vec<_>, _>>()?;
-        Ok(ViewportRenderer {
-            fine,
-            fast,
+        let mut r = ViewportRenderer {
+            fine: SceneRenderer::with_samples(gpu, format, SAMPLE_COUNT)?,
+            fast: SceneRenderer::with_samples(gpu, format, 1)?,
             placement,
-            fine_meshes,
-            fast_meshes,
+            fine_meshes: Vec::new(),
+            fast_meshes: Vec::new(),
+            meshes_of: 0,
             stage: StageFrame::default(),
             lines: Vec::new(),
             points: Vec::new(),
@@ -182,7 +176,28 @@ impl ViewportRenderer {
             texture_id: None,
             shown: None,
             backdrop_of: None,
-        })
+        };
+        if let Some(c) = character {
+            r.upload(c)?;
+        }
+        Ok(r)
+    }
+
+    /// Uploads the character's meshes in place of those before (a model opened).
+    fn upload(&mut self, c: &Character) -> Result<(), RenderError> {
+        let data = stage::mesh_data(&c.avatar);
+        self.fine.clear_meshes();
+        self.fast.clear_meshes();
+        self.fine_meshes = data
+            .iter()
+            .map(|m| self.fine.upload_mesh(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        // The single-sampled renderer draws moving views, and with them the reduced meshes.
+        self.fast_meshes = data
+            .iter()
+            .map(|m| self.fast.upload_mesh_with_reduction(m))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(())
     }
 
     /// The view's rectangle in pixels of a `frame_size` frame, as last laid out (clamped).
@@ -223,6 +238,12 @@ impl ViewportRenderer {
             return Ok(());
         };
         self.ensure_size(width, height, painter);
+        if let Some(s) = v.scene
+            && s.model != self.meshes_of
+        {
+            self.upload(&s.character)?;
+            self.meshes_of = s.model;
+        }
         v.panel.link.texture = match self.placement {
             Placement::Egui => self.texture_id,
             Placement::Frame(_) => None,
@@ -243,6 +264,7 @@ impl ViewportRenderer {
                 c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z,
             ],
             selection: v.selection.cloned(),
+            character: v.scene.map(|s| Arc::as_ptr(&s.character) as usize),
         };
         if self.shown.as_ref() != Some(&shown) {
             self.encode_scene(&v, encoder, samples)?;

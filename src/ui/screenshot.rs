@@ -6,20 +6,65 @@ use std::path::{Path, PathBuf};
 
 use image::RgbaImage;
 
-use crate::render::readback::Readback;
+use crate::render::readback::{PendingRead, Readback};
 use crate::render::targets::texture_2d;
 use crate::render::{Gpu, RenderError};
 
 use super::gui_painter::GuiPainter;
 
+/// A screenshot asked for and not yet read back: a page cannot wait for its GPU (issue #18), so
+/// it asks on later frames ([`super::platform::screenshot_ready`]); the desktop waits at once.
+pub struct PendingShot {
+    readback: Readback,
+    pending: PendingRead,
+    format: wgpu::TextureFormat,
+}
+
+impl PendingShot {
+    /// The picture, once copied (`None`: not yet): a page's way.
+    #[cfg(target_arch = "wasm32")]
+    pub fn try_take(&self, gpu: &Gpu) -> Option<Result<RgbaImage, RenderError>> {
+        let mut image = RgbaImage::new(0, 0);
+        let done = self
+            .readback
+            .try_read_into(gpu.device(), &self.pending, &mut image)?;
+        Some(done.map(|()| self.to_rgba(image)))
+    }
+
+    /// Waits for the picture (the desktop's way; a page cannot block).
+    #[cfg(not(target_arch = "wasm32"))]
+    pub fn wait(&self, gpu: &Gpu) -> Result<RgbaImage, RenderError> {
+        let mut image = RgbaImage::new(0, 0);
+        self.readback
+            .wait_into(gpu.device(), &self.pending, &mut image)?;
+        Ok(self.to_rgba(image))
+    }
+
+    /// Opaque RGBA from the texture's bytes (BGRA swapped).
+    fn to_rgba(&self, mut image: RgbaImage) -> RgbaImage {
+        if matches!(
+            self.format,
+            wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
+        ) {
+            for p in image.pixels_mut() {
+                p.0.swap(0, 2);
+            }
+        }
+        for p in image.pixels_mut() {
+            p.0[3] = 255;
+        }
+        image
+    }
+}
+
 /// Draws `jobs` (already uploaded by `update_buffers`) into a texture of `format` and `size`
-/// and reads it back as RGBA.
+/// and asks for it to be read back as RGBA.
 pub fn capture(
     gpu: &Gpu,
     painter: &GuiPainter,
     size_in_pixels: [u32; 2],
     format: wgpu::TextureFormat,
-) -> Result<RgbaImage, RenderError> {
+) -> PendingShot {
     let [width, height] = size_in_pixels;
     let device = gpu.device();
     let texture = texture_2d(
@@ -53,15 +98,26 @@ pub fn capture(
         painter.paint(&mut pass);
     }
     gpu.queue().submit([encoder.finish()]);
-    read_texture(gpu, &texture, format)
+    request_texture(gpu, &texture, format)
 }
 
-/// Reads a submitted frame of `format` (8-bit RGBA or BGRA, `COPY_SRC`) back as RGBA.
+/// Reads a submitted frame of `format` (8-bit RGBA or BGRA, `COPY_SRC`) back as RGBA (the
+/// render tests' readback of the 3D view).
+#[cfg(all(feature = "testing", not(target_arch = "wasm32")))]
 pub fn read_texture(
     gpu: &Gpu,
     texture: &wgpu::Texture,
     format: wgpu::TextureFormat,
 ) -> Result<RgbaImage, RenderError> {
+    request_texture(gpu, texture, format).wait(gpu)
+}
+
+/// Asks for a submitted frame of `format` (8-bit RGBA or BGRA, `COPY_SRC`) to be read back.
+pub fn request_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    format: wgpu::TextureFormat,
+) -> PendingShot {
     let device = gpu.device();
     let (width, height) = (texture.width(), texture.height());
     let readback = Readback::new(device, width, height);
@@ -70,27 +126,19 @@ pub fn read_texture(
     });
     readback.encode_copy(&mut encoder, texture);
     gpu.queue().submit([encoder.finish()]);
-    let mut image = RgbaImage::new(width, height);
-    readback.read_into(device, &mut image)?;
-    if matches!(
+    let pending = readback.request();
+    PendingShot {
+        readback,
+        pending,
         format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    ) {
-        for p in image.pixels_mut() {
-            p.0.swap(0, 2);
-        }
     }
-    for p in image.pixels_mut() {
-        p.0[3] = 255;
-    }
-    Ok(image)
 }
 
 /// `fbaview-YYYYMMDD-HHMMSS-N.png`-like name in `dir`: seconds since the epoch and a counter,
 /// never an existing file.
 pub fn next_path(dir: &Path) -> PathBuf {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
+    let secs = web_time::SystemTime::now()
+        .duration_since(web_time::UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
     (0u32..)
         .map(|n| dir.join(format!("fbaview-{secs}-{n}.png")))

@@ -145,6 +145,9 @@ pub struct Scene {
     pub neutral_face: Posed,
     /// What the whole-figure presets frame.
     pub bounds: (Vec3, Vec3),
+    /// Which model this is: counts the models opened, so that the renderer knows when to
+    /// upload new meshes.
+    pub model: u64,
 }
 
 /// What the drawing and the window's 3D renderer share about the 3D view.

@@ -39,6 +39,8 @@ pub enum ToolbarAction {
     Open(Vec<PathBuf>),
     /// Empty the recent list and save the settings.
     ClearRecent,
+    /// Ask the platform for files to open (a page's file picker).
+    PickFiles,
 }
 
 /// Draws the toolbar; returns what it was asked to do.
@@ -47,6 +49,17 @@ pub fn show(ui: &mut egui::Ui, bar: Toolbar<'_>) -> Vec<ToolbarAction> {
     ui.horizontal_wrapped(|ui| {
         ui.strong(format!("fbaview — {}", bar.title));
         recent_menu(ui, bar.recent, &mut actions);
+        if super::platform::PICKS_FILES
+            && ui
+                .button("Open…")
+                .on_hover_text(
+                    "Open .fap, .bap, .fba, .epf and .wav files, or a model (.glb, .gltf with its \
+                     .bin, .vrm); dropping them on the page does too",
+                )
+                .clicked()
+        {
+            actions.push(ToolbarAction::PickFiles);
+        }
         if bar.loading {
             ui.spinner();
             ui.label("loading…");

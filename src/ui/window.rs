@@ -191,6 +191,8 @@ struct Handler {
     destroyed: bool,
     /// The title bar as last set: `fbaview — <the document's title>`.
     title: String,
+    /// A screenshot (F12, `--screenshot`) being read back, and where it goes.
+    shot: Option<(screenshot::PendingShot, PathBuf)>,
     /// In a browser: where the device opened for the canvas is sent ([`Wake::Gpu`]).
     #[cfg(target_arch = "wasm32")]
     proxy: Option<winit::event_loop::EventLoopProxy<Wake>>,
@@ -210,6 +212,7 @@ impl Handler {
             last_start: None,
             destroyed: false,
             title: String::new(),
+            shot: None,
             #[cfg(target_arch = "wasm32")]
             proxy: None,
             #[cfg(target_arch = "wasm32")]
@@ -643,7 +646,7 @@ struct UiPass {
 
 impl FrameOutcome {
     /// Nothing was presented: draw again at once.
-    fn again(screenshot: Option<Result<image::RgbaImage, crate::render::RenderError>>) -> Self {
+    fn again(screenshot: Option<screenshot::PendingShot>) -> Self {
         FrameOutcome {
             repaint: Some(Duration::ZERO),
             screenshot,
@@ -653,13 +656,9 @@ impl FrameOutcome {
 
 impl WindowState {
     /// The picture just drawn: the offscreen frame, or what egui drew into the surface.
-    fn screenshot(
-        &self,
-        offscreen: Option<&Offscreen>,
-        screen: Screen,
-    ) -> Result<image::RgbaImage, crate::render::RenderError> {
+    fn screenshot(&self, offscreen: Option<&Offscreen>, screen: Screen) -> screenshot::PendingShot {
         match offscreen {
-            Some(o) => screenshot::read_texture(&self.gpu, &o.texture, self.config.format),
+            Some(o) => screenshot::request_texture(&self.gpu, &o.texture, self.config.format),
             None => screenshot::capture(
                 &self.gpu,
                 &self.painter,
@@ -837,7 +836,24 @@ fn acquire(
 
 struct FrameOutcome {
     repaint: Option<Duration>,
-    screenshot: Option<Result<image::RgbaImage, crate::render::RenderError>>,
+    screenshot: Option<screenshot::PendingShot>,
+}
+
+/// Writes (or, in a page, downloads) a screenshot and says where it went.
+fn keep_screenshot(
+    result: Result<image::RgbaImage, crate::render::RenderError>,
+    path: &std::path::Path,
+) -> String {
+    match result
+        .map_err(|e| e.to_string())
+        .and_then(|img| super::platform::keep_png(&img, path))
+    {
+        Ok(place) => {
+            super::platform::log(&format!("fbaview: screenshot {place}"));
+            format!("Screenshot: {place}")
+        }
+        Err(e) => format!("Screenshot failed: {e}"),
+    }
 }
 
 impl Handler {
@@ -894,23 +910,22 @@ impl Handler {
                 s.width, s.height
             ));
         }
-        if let Some(result) = outcome.screenshot {
+        if let Some(shot) = outcome.screenshot {
             let path = match (&self.options.screenshot, last && !wanted) {
                 (Some(p), true) => p.clone(),
                 _ => screenshot::next_path(std::path::Path::new(".")),
             };
-            self.app.messages.notice = Some(
-                match result
-                    .map_err(|e| e.to_string())
-                    .and_then(|img| super::platform::keep_png(&img, &path))
-                {
-                    Ok(place) => {
-                        super::platform::log(&format!("fbaview: screenshot {place}"));
-                        format!("Screenshot: {place}")
-                    }
-                    Err(e) => format!("Screenshot failed: {e}"),
-                },
-            );
+            self.shot = Some((shot, path));
+        }
+        if let Some((shot, path)) = &self.shot {
+            match super::platform::screenshot_ready(shot, &w.gpu) {
+                Some(result) => {
+                    self.app.messages.notice = Some(keep_screenshot(result, path));
+                    self.shot = None;
+                }
+                // Read back on a later frame (a page's GPU answers between frames).
+                None => w.window.request_redraw(),
+            }
         }
         if last {
             let i = self.app.viewport.stats.interval();

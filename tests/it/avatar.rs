@@ -124,7 +124,7 @@ fn a_bap_moves_the_skin_with_the_joint() {
 /// A three-joint Mixamo-style arm in an A-pose plus hips: `Hips` at 1 m, `LeftArm` at
 /// (0.2, 1.4, 0), `LeftForeArm` 0.3 m down-and-out at 45°, `LeftHand` another 0.25 m; a
 /// triangle strip along the bones skinned rigidly.
-fn mixamo_a_pose_glb(scale: f32) -> Vec<u8> {
+pub(crate) fn mixamo_a_pose_glb(scale: f32) -> Vec<u8> {
     let s = std::f32::consts::FRAC_1_SQRT_2;
     let hips = Vec3::new(0.0, 1.0, 0.0);
     let arm = Vec3::new(0.2, 1.4, 0.0);

@@ -73,35 +73,98 @@ fn finish(failures: Vec<String>) {
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
-#[test]
-fn neutral_front_and_side() {
-    let mut r = rig();
-    let f = neutral();
-    let mut fail = Vec::new();
-    for (name, cam) in [
+/// A golden's scene. The browser test (`tests/it/web.rs`) renders the same scenes in a page
+/// and compares them with the same goldens.
+pub(crate) struct Scene {
+    /// The golden's name (`tests/golden/<name>.png`).
+    pub name: String,
+    /// The frame shown.
+    pub frame: Frame,
+    /// The real sample the frame comes from (read under its detected convention), and the
+    /// frame's index in it.
+    pub sample: Option<(&'static str, u64)>,
+    pub camera: CameraPreset,
+    pub overlays: Overlays,
+}
+
+fn scene(name: &str, frame: Frame, camera: CameraPreset, overlays: Overlays) -> Scene {
+    Scene {
+        name: name.to_string(),
+        frame,
+        sample: None,
+        camera,
+        overlays,
+    }
+}
+
+/// The neutral figure from each camera (with the grid), once with every overlay, and the face
+/// as a wireframe.
+pub(crate) fn neutral_scenes() -> Vec<Scene> {
+    let mut out: Vec<Scene> = [
         ("neutral_front", CameraPreset::Front),
         ("neutral_side", CameraPreset::Side),
         ("neutral_three_quarter", CameraPreset::ThreeQuarter),
         ("neutral_face", CameraPreset::Face),
-    ] {
-        let img = shot(&mut r, &f, cam, grid());
-        fail.extend(golden::check(name, &img).err());
+    ]
+    .into_iter()
+    .map(|(name, cam)| scene(name, neutral(), cam, grid()))
+    .collect();
+    out.push(scene(
+        "neutral_front_overlays",
+        neutral(),
+        CameraPreset::Front,
+        all_overlays(),
+    ));
+    out.push(wireframe_scene());
+    out
+}
+
+fn wireframe_scene() -> Scene {
+    let wire = Overlays {
+        wireframe: true,
+        ..Overlays::default()
+    };
+    scene(
+        "neutral_face_wireframe",
+        neutral(),
+        CameraPreset::Face,
+        wire,
+    )
+}
+
+fn check_all(r: &mut Rig, scenes: &[Scene]) {
+    let mut fail = Vec::new();
+    for s in scenes {
+        if let Some((file, _)) = s.sample {
+            // Each file read with its maker's convention (`crate::convention`), as `render` does.
+            let loaded = common::load(file);
+            r.c = r.c.reread(
+                fbaview::convention::detect_files(std::slice::from_ref(&loaded), None),
+                None,
+            );
+        }
+        let img = shot(r, &s.frame, s.camera, s.overlays);
+        fail.extend(golden::check(&s.name, &img).err());
     }
-    let img = shot(&mut r, &f, CameraPreset::Front, all_overlays());
-    fail.extend(golden::check("neutral_front_overlays", &img).err());
     finish(fail);
+}
+
+#[test]
+fn neutral_front_and_side() {
+    let scenes: Vec<Scene> = neutral_scenes()
+        .into_iter()
+        .filter(|s| !s.overlays.wireframe)
+        .collect();
+    check_all(&mut rig(), &scenes);
 }
 
 #[test]
 fn wireframe_draws_edges_over_the_avatar_only() {
     let mut r = rig();
     let f = neutral();
-    let wire = Overlays {
-        wireframe: true,
-        ..Overlays::default()
-    };
-    let plain = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
-    let lined = shot(&mut r, &f, CameraPreset::Face, wire);
+    let wire = wireframe_scene();
+    let plain = shot(&mut r, &f, wire.camera, Overlays::default());
+    let lined = shot(&mut r, &f, wire.camera, wire.overlays);
     // The background is a flat colour (the top-left pixel is background in the face
     // close-up). Away from the avatar the wireframe adds nothing; a line on the silhouette may
     // cover the pixel beside it. On the skin the edges darken.
@@ -129,17 +192,16 @@ fn wireframe_draws_edges_over_the_avatar_only() {
         "{darker} of {skin} avatar pixels darkened by the edges"
     );
     finish(
-        golden::check("neutral_face_wireframe", &lined)
+        golden::check(&wire.name, &lined)
             .err()
             .into_iter()
             .collect(),
     );
 }
 
-#[test]
-fn expressions_and_visemes() {
-    let mut r = rig();
-    let mut fail = Vec::new();
+/// The six expressions (FAP 2 at 63/63) and four visemes (FAP 1, blend 63), face close-ups.
+pub(crate) fn preset_scenes() -> Vec<Scene> {
+    let mut out = Vec::new();
     for (n, name) in ["joy", "sadness", "anger", "fear", "disgust", "surprise"]
         .iter()
         .enumerate()
@@ -150,8 +212,8 @@ fn expressions_and_visemes() {
             intensity1: 63,
             ..Expression::default()
         };
-        let img = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
-        fail.extend(golden::check(&format!("expression_{name}"), &img).err());
+        let name = format!("expression_{name}");
+        out.push(scene(&name, f, CameraPreset::Face, Overlays::default()));
     }
     for (n, name) in [(1u8, "pp"), (2, "ff"), (10, "aa"), (14, "ou")] {
         let mut f = neutral();
@@ -161,10 +223,15 @@ fn expressions_and_visemes() {
             blend: 63,
             def: false,
         };
-        let img = shot(&mut r, &f, CameraPreset::Face, Overlays::default());
-        fail.extend(golden::check(&format!("viseme_{name}"), &img).err());
+        let name = format!("viseme_{name}");
+        out.push(scene(&name, f, CameraPreset::Face, Overlays::default()));
     }
-    finish(fail);
+    out
+}
+
+#[test]
+fn expressions_and_visemes() {
+    check_all(&mut rig(), &preset_scenes());
 }
 
 fn with_baps(values: &[(&str, f32)]) -> Frame {
@@ -176,9 +243,8 @@ fn with_baps(values: &[(&str, f32)]) -> Frame {
     f
 }
 
-#[test]
-fn single_bap_poses() {
-    let mut r = rig();
+/// Single-BAP poses (and the right hand's fingers curled), with the grid.
+pub(crate) fn bap_scenes() -> Vec<Scene> {
     let curl: Vec<(String, f32)> = ["index", "middle", "ring", "pinky"]
         .iter()
         .flat_map(|fng| (1..=3).map(move |k| (format!("r_{fng}{k}_flexion"), 120_000.0)))
@@ -216,12 +282,15 @@ fn single_bap_poses() {
             CameraPreset::ThreeQuarter,
         ),
     ];
-    let mut fail = Vec::new();
-    for (name, f, cam) in &poses {
-        let img = shot(&mut r, f, *cam, grid());
-        fail.extend(golden::check(name, &img).err());
-    }
-    finish(fail);
+    poses
+        .into_iter()
+        .map(|(name, f, cam)| scene(name, f, cam, grid()))
+        .collect()
+}
+
+#[test]
+fn single_bap_poses() {
+    check_all(&mut rig(), &bap_scenes());
 }
 
 /// The frame of a sample with the most motion (largest sum of absolute values), a fixed choice.
@@ -241,32 +310,34 @@ fn busiest(anim: &Animation) -> u64 {
         .unwrap_or(0)
 }
 
-#[test]
-fn one_frame_of_each_real_sample() {
-    let mut r = rig();
-    let mut fail = Vec::new();
-    for (file, cam) in [
+/// The busiest frame of each real sample with motion, with and without overlays.
+pub(crate) fn sample_scenes() -> Vec<Scene> {
+    let mut out = Vec::new();
+    for (file, camera) in [
         ("xface_anger.fap", CameraPreset::Face),
         ("greta_cpp_bari21_1.fap", CameraPreset::Face),
         ("clap.bap", CameraPreset::Front),
         ("hi.bap", CameraPreset::ThreeQuarter),
     ] {
-        // Each file read with its maker's convention (`crate::convention`), as `render` does.
-        let loaded = common::load(file);
-        r.c = r.c.reread(
-            fbaview::convention::detect_files(std::slice::from_ref(&loaded), None),
-            None,
-        );
-        let anim = loaded.animation;
+        let anim = common::load(file).animation;
         let i = busiest(&anim);
-        let f = anim.frame(i);
         let stem = file.trim_end_matches(".fap").trim_end_matches(".bap");
-        let img = shot(&mut r, &f, cam, Overlays::default());
-        fail.extend(golden::check(&format!("sample_{stem}"), &img).err());
-        let img = shot(&mut r, &f, cam, all_overlays());
-        fail.extend(golden::check(&format!("sample_{stem}_overlays"), &img).err());
+        for (suffix, overlays) in [("", Overlays::default()), ("_overlays", all_overlays())] {
+            out.push(Scene {
+                name: format!("sample_{stem}{suffix}"),
+                frame: anim.frame(i),
+                sample: Some((file, i)),
+                camera,
+                overlays,
+            });
+        }
     }
-    finish(fail);
+    out
+}
+
+#[test]
+fn one_frame_of_each_real_sample() {
+    check_all(&mut rig(), &sample_scenes());
 }
 
 /// The painted brows follow FAPs 31 and 32 (raise_l_i_eyebrow, raise_r_i_eyebrow): around each

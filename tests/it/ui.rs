@@ -68,6 +68,23 @@ fn space_starts_and_stops_playback() {
     assert!(h.state().transport.playing);
 }
 
+/// The keys still work after a click on a button (a clicked button keeps egui's keyboard
+/// focus, which would otherwise swallow every shortcut until the user clicks elsewhere).
+#[test]
+fn shortcuts_work_after_clicking_a_button() {
+    let mut h = window(demo_app());
+    h.run_steps(1);
+    h.get_by_label("Play").click();
+    h.run_steps(1);
+    assert!(h.state().transport.playing);
+    h.key_press(Key::Space);
+    h.run_steps(1);
+    assert!(!h.state().transport.playing, "Space pauses after the click");
+    h.key_press(Key::F12);
+    h.run_steps(1);
+    assert!(h.state().requests().screenshot, "F12 after the click");
+}
+
 #[test]
 fn arrows_home_end_step_frames() {
     let mut h = window(demo_app());
@@ -180,6 +197,49 @@ fn a_good_file_replaces_the_demo() {
     assert!(app.error().is_none(), "{:?}", app.error());
     assert_eq!(app.doc.title, "nod");
     assert_eq!(app.transport.frame_count(), 2);
+}
+
+/// A model opened (or dropped) while the viewer runs becomes the character the document plays
+/// on, framed anew; the document and the playhead stay. A model that does not load shows its
+/// error and the character on screen stays.
+#[test]
+fn an_opened_model_replaces_the_character_and_the_animation_stays() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = dir.path().join("arm.glb");
+    std::fs::write(&arm, crate::avatar::mixamo_a_pose_glb(1.0)).unwrap();
+    let mut h = window(demo_app());
+    h.key_press(Key::ArrowUp);
+    h.run_steps(1);
+    let before = h
+        .state()
+        .scene
+        .as_ref()
+        .unwrap()
+        .character
+        .avatar
+        .vertex_count();
+    h.state_mut().open(vec![arm.clone()]);
+    h.run_steps(2);
+    let app = h.state();
+    assert!(app.error().is_none(), "{:?}", app.error());
+    let s = app.scene.as_ref().unwrap();
+    assert_eq!(s.character.avatar.source, arm.display().to_string());
+    assert_ne!(s.character.avatar.vertex_count(), before);
+    assert_eq!(s.model, 1, "the renderer is told to upload the new meshes");
+    // The arm model's bounds (1.75 m tall, hips at 1 m) are what the presets frame now.
+    assert!((s.bounds.1.y - 1.75).abs() < 0.2, "{:?}", s.bounds);
+    assert_eq!(app.doc.title, "demo");
+    assert_eq!(app.transport.frame(), 10, "the playhead stays");
+
+    let bad = dir.path().join("bad.glb");
+    std::fs::write(&bad, b"glTF not really").unwrap();
+    h.state_mut().open(vec![bad]);
+    h.run_steps(1);
+    let app = h.state();
+    let e = app.error().expect("the broken model's error is shown");
+    assert!(e.contains("bad.glb"), "{e}");
+    let s = app.scene.as_ref().unwrap();
+    assert_eq!(s.character.avatar.source, arm.display().to_string());
 }
 
 /// The timeline and transport bar alone, at a fixed frame with a play range.

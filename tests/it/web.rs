@@ -13,6 +13,7 @@ use std::time::Duration;
 
 use crate::common::cdp::{Browser, chromium};
 use crate::common::sample;
+use fbaview::render::Tolerance;
 
 const WIDTH: u32 = 1280;
 const HEIGHT: u32 = 720;
@@ -73,6 +74,22 @@ fn changed(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
         .zip(b.pixels())
         .filter(|(p, q)| (0..3).any(|c| p.0[c].abs_diff(q.0[c]) > 24))
         .count()
+}
+
+/// The first finished `.png` in `dir` (a download still being written ends in `.crdownload`).
+fn wait_for_download(dir: &std::path::Path, timeout: Duration) -> Option<PathBuf> {
+    let start = std::time::Instant::now();
+    while start.elapsed() < timeout {
+        let found = std::fs::read_dir(dir)
+            .ok()?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .find(|p| p.extension().is_some_and(|x| x == "png"));
+        if found.is_some() {
+            return found;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    None
 }
 
 #[test]
@@ -144,7 +161,24 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         }
     };
     let play_button = (113, HEIGHT - 115);
+    assert_ne!(
+        b.body_data("audio").as_deref(),
+        Some("running, playing"),
+        "no sound before the first gesture"
+    );
     click(&mut b, play_button);
+    // The click is the gesture that lets the page's audio context run: the demo's voice plays.
+    b.wait_for(
+        "document.body.dataset.audio === 'running, playing'",
+        Duration::from_secs(10),
+    )
+    .unwrap_or_else(|| {
+        panic!(
+            "the voice did not start: data-audio is {:?}; console:\n{}",
+            b.body_data("audio"),
+            b.console.join("\n")
+        )
+    });
     let frames_now = |b: &mut Browser| -> u64 {
         b.body_data("frames")
             .and_then(|f| f.parse().ok())
@@ -162,6 +196,42 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         (t1 - t0).as_secs_f64() * 1e3 / played as f64
     );
     click(&mut b, play_button);
+    b.wait_for(
+        "document.body.dataset.audio === 'running, stopped'",
+        Duration::from_secs(10),
+    )
+    .expect("pausing stops the voice");
+
+    // F12: the frame as a PNG download.
+    let downloads = tempfile::tempdir().unwrap();
+    b.browser_call(
+        "Browser.setDownloadBehavior",
+        serde_json::json!({"behavior": "allow", "downloadPath": downloads.path()}),
+    );
+    for kind in ["keyDown", "keyUp"] {
+        b.send(
+            "Input.dispatchKeyEvent",
+            serde_json::json!({"type": kind, "key": "F12", "code": "F12", "windowsVirtualKeyCode": 123}),
+        );
+    }
+    let png = wait_for_download(downloads.path(), Duration::from_secs(30)).unwrap_or_else(|| {
+        panic!(
+            "F12 downloaded no PNG within 30 s; console:\n{}",
+            b.console.join("\n")
+        )
+    });
+    let shot = image::open(&png).unwrap().to_rgba8();
+    shot.save(out.join("f12.png")).unwrap();
+    assert!(
+        shot.width() >= WIDTH / 2 && shot.height() >= HEIGHT / 2,
+        "{:?}",
+        shot.dimensions()
+    );
+    let skin_in_shot = count(&shot, (0, 0, shot.width(), shot.height()), skin);
+    assert!(
+        skin_in_shot > 2000,
+        "{skin_in_shot} skin pixels in the F12 PNG"
+    );
 
     // A .fap through the file input: a new document, a new picture.
     b.set_files("#files", &[sample("xface_anger.fap")]);
@@ -255,3 +325,366 @@ fn a_src_parameter_opens_a_file_beside_the_page() {
     )
     .expect("a src on another origin is refused");
 }
+
+/// The files that show `scene` in `fbaview render FILES --frame N`: its sample, or a one-frame
+/// `.fap` / `.bap` written from the frame's values (none for the neutral pose); and `N`.
+fn scene_files(scene: &crate::golden::Scene) -> (Vec<(String, Vec<u8>)>, u64) {
+    use fbaview::anim::{Animation, ParamMask, TrackBuilder, TrackKind};
+    if let Some((file, i)) = scene.sample {
+        return (
+            vec![(file.to_string(), std::fs::read(sample(file)).unwrap())],
+            i,
+        );
+    }
+    let f = &scene.frame;
+    let mut face_mask: Vec<usize> = (2..f.faps.len()).filter(|&i| f.faps[i] != 0.0).collect();
+    let mut face_values: Vec<f32> = Vec::new();
+    if f.expression != Default::default() {
+        face_mask.insert(0, 1);
+        face_values.extend(f.expression.to_slots());
+    }
+    if f.viseme != Default::default() {
+        face_mask.insert(0, 0);
+        face_values.splice(0..0, f.viseme.to_slots());
+    }
+    face_values.extend(face_mask.iter().filter(|&&i| i >= 2).map(|&i| f.faps[i]));
+    let body_mask: Vec<usize> = (0..f.baps.len()).filter(|&i| f.baps[i] != 0.0).collect();
+    let body_values: Vec<f32> = body_mask.iter().map(|&i| f.baps[i]).collect();
+    let mut files = Vec::new();
+    for (kind, mask, values) in [
+        (TrackKind::Face, face_mask, face_values),
+        (TrackKind::Body, body_mask, body_values),
+    ] {
+        if mask.is_empty() {
+            continue;
+        }
+        let mut track = TrackBuilder::new(kind, 25.0);
+        track
+            .push(0, ParamMask::from_indices(&mask), &values)
+            .unwrap();
+        let face = kind == TrackKind::Face;
+        let track = Some(track.finish());
+        let anim = Animation {
+            name: scene.name.clone(),
+            face: if face { track.clone() } else { None },
+            body: if face { None } else { track },
+        };
+        let mut bytes = Vec::new();
+        let name = if face {
+            fbaview::formats::fap::write_fap(&anim, &mut bytes).unwrap();
+            format!("{}.fap", scene.name)
+        } else {
+            fbaview::formats::bap::write_bap(&anim, &mut bytes).unwrap();
+            format!("{}.bap", scene.name)
+        };
+        files.push((name, bytes));
+    }
+    (files, 0)
+}
+
+/// `render --overlays`'s spelling of `o`.
+fn overlay_names(o: fbaview::stage::Overlays) -> String {
+    let names: Vec<&str> = [
+        (o.skeleton, "skeleton"),
+        (o.joints, "joints"),
+        (o.feature_points, "feature-points"),
+        (o.grid, "grid"),
+        (o.wireframe, "wireframe"),
+    ]
+    .into_iter()
+    .filter_map(|(on, n)| on.then_some(n))
+    .collect();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(",")
+    }
+}
+
+/// How closely a page's render of `scene` must match its golden: within
+/// [`Tolerance::across_rasterisers`] (±16 levels, one pixel aside, 0.05 % of pixels beyond).
+/// Scenes with overlay lines and points or the wireframe differ more (0.14–0.46 % of pixels
+/// beyond, 2026-12-24): the overlays' antialiased edges come out a level band apart on the two
+/// rasterisers all along their length, so those scenes may differ on 0.5 % of pixels
+/// (`docs/GRAPHICS.md` §9).
+fn tolerance_for(scene: &crate::golden::Scene) -> Tolerance {
+    let o = scene.overlays;
+    if o.skeleton || o.joints || o.feature_points || o.wireframe {
+        Tolerance {
+            max_differing_fraction: 0.005,
+            ..Tolerance::across_rasterisers()
+        }
+    } else {
+        Tolerance::across_rasterisers()
+    }
+}
+
+/// The goldens' scenes rendered in the page (`render_still`: the offscreen renderer of
+/// `fbaview render`, on WebGL2 in SwiftShader) match the native goldens (lavapipe) within
+/// [`tolerance_for`] the scene. Each page render is kept in `target/golden-out/web/`, with a
+/// diff image where it differs.
+#[test]
+fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
+    use clap::ValueEnum;
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    let scenes: Vec<crate::golden::Scene> = [
+        crate::golden::neutral_scenes(),
+        crate::golden::preset_scenes(),
+        crate::golden::bap_scenes(),
+        crate::golden::sample_scenes(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    // The page and every scene's files, served together.
+    let site = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(&dist).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    let requests: Vec<(Vec<String>, u64)> = scenes
+        .iter()
+        .map(|s| {
+            let (files, frame) = scene_files(s);
+            for (name, bytes) in &files {
+                std::fs::write(site.path().join(name), bytes).unwrap();
+            }
+            (files.into_iter().map(|(n, _)| n).collect(), frame)
+        })
+        .collect();
+    let server =
+        fbaview::web_server::WebServer::start(site.path(), "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start(&binary, 640, 480);
+    b.navigate(&format!("http://{}/", server.addr()));
+    b.wait_for(
+        "typeof window.fbaview === 'object'",
+        Duration::from_secs(120),
+    )
+    .unwrap_or_else(|| panic!("the page did not start; console:\n{}", b.console.join("\n")));
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/golden-out/web");
+    std::fs::create_dir_all(&out).unwrap();
+    let mut failures = Vec::new();
+    for (scene, (names, frame)) in scenes.iter().zip(&requests) {
+        let camera = scene.camera.to_possible_value().unwrap();
+        let expression = format!(
+            "window.fbaview.still({}, {frame}, {:?}, {:?}, 320, 240)",
+            serde_json::json!(names),
+            camera.get_name(),
+            overlay_names(scene.overlays),
+        );
+        let png = b.eval_async(&expression);
+        let png = crate::common::cdp::base64_decode(png.as_str().expect("a base64 PNG"));
+        let image = image::load_from_memory(&png).unwrap().to_rgba8();
+        image.save(out.join(format!("{}.png", scene.name))).unwrap();
+        let golden = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("tests/golden")
+            .join(format!("{}.png", scene.name));
+        let expected = image::open(&golden).unwrap().to_rgba8();
+        let cmp = fbaview::render::compare(&image, &expected, tolerance_for(scene)).unwrap();
+        eprintln!("web: {}: {}", scene.name, cmp.summary());
+        if !cmp.passed() {
+            let diff = out.join(format!("{}.diff.png", scene.name));
+            fbaview::render::write_diff(&cmp, &diff).unwrap();
+            failures.push(format!(
+                "{}: {} ({})",
+                scene.name,
+                cmp.summary(),
+                diff.display()
+            ));
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The `.gltf` JSON and `.bin` buffer of a `.glb` (its two chunks), the JSON's buffer pointing
+/// at `bin_name`: a model whose buffer is a file beside it.
+fn split_glb(glb: &[u8], bin_name: &str) -> (Vec<u8>, Vec<u8>) {
+    let chunk = |at: usize| {
+        let len = u32::from_le_bytes(glb[at..at + 4].try_into().unwrap()) as usize;
+        (&glb[at + 8..at + 8 + len], at + 8 + len)
+    };
+    let (json, next) = chunk(12);
+    let (bin, _) = chunk(next);
+    let mut doc: serde_json::Value = serde_json::from_slice(json).unwrap();
+    doc["buffers"][0]["uri"] = serde_json::json!(bin_name);
+    (serde_json::to_vec(&doc).unwrap(), bin.to_vec())
+}
+
+/// Models open through the page's file input (`.glb`, `.vrm`, and a `.gltf` with its `.bin`):
+/// the animation plays on them instead of the default avatar; a broken model shows its error
+/// and the model on screen stays.
+#[test]
+fn models_open_through_the_page() {
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    let server =
+        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
+    b.navigate(&format!("http://{}/", server.addr()));
+    b.wait_for(
+        "Number(document.body.dataset.frames || 0) >= 3",
+        Duration::from_secs(120),
+    )
+    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    let view = (0, 40, WIDTH * 2 / 3, HEIGHT - 200);
+    let frames = |b: &mut Browser| -> u64 {
+        b.body_data("frames")
+            .and_then(|f| f.parse().ok())
+            .unwrap_or(0)
+    };
+    // The picture once the page drew a few frames after `change`.
+    let settle = |b: &mut Browser| {
+        let n = frames(b);
+        b.wait_for(
+            &format!("Number(document.body.dataset.frames) >= {}", n + 3),
+            Duration::from_secs(10),
+        );
+        b.screenshot()
+    };
+    let avatar = settle(&mut b);
+    let skin_before = count(&avatar, view, skin);
+    assert!(
+        skin_before > 2000,
+        "{skin_before} skin pixels on the default avatar"
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let glb = crate::avatar::mixamo_a_pose_glb(1.0);
+    let (gltf, bin) = split_glb(&glb, "arm.bin");
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/web-out");
+    std::fs::create_dir_all(&out).unwrap();
+    let mut files: Vec<(&str, Vec<PathBuf>)> = Vec::new();
+    for (name, bytes) in [
+        ("arm.glb", &glb),
+        ("arm.vrm", &glb),
+        ("arm.gltf", &gltf),
+        ("arm.bin", &bin),
+    ] {
+        std::fs::write(dir.path().join(name), bytes).unwrap();
+    }
+    let p = |n: &str| dir.path().join(n);
+    files.push(("glb", vec![p("arm.glb")]));
+    files.push(("vrm", vec![p("arm.vrm")]));
+    files.push(("gltf", vec![p("arm.gltf"), p("arm.bin")]));
+    for (kind, paths) in &files {
+        // Back to the default avatar between models is not possible from the page; each model
+        // replaces the one before, so check each against the default avatar's picture.
+        b.eval("document.body.dataset.error = 'pending'");
+        b.set_files("#files", paths);
+        b.wait_for(
+            "document.body.dataset.error !== 'pending'",
+            Duration::from_secs(30),
+        )
+        .expect("the page answers the model");
+        assert_eq!(
+            b.body_data("error").as_deref(),
+            Some(""),
+            "the .{kind} model opened"
+        );
+        let shown = settle(&mut b);
+        shown.save(out.join(format!("model-{kind}.png"))).unwrap();
+        let skin_after = count(&shown, view, skin);
+        assert!(
+            skin_after * 10 < skin_before,
+            ".{kind}: {skin_after} skin pixels, {skin_before} on the default avatar"
+        );
+        assert!(
+            changed(&avatar, &shown) > 2000,
+            ".{kind}: the picture changed"
+        );
+        assert_eq!(
+            b.body_data("title").as_deref(),
+            Some("demo"),
+            "the demo plays on"
+        );
+    }
+    // A .gltf without its buffer: the error names what is missing; the model stays.
+    b.set_files("#files", &[p("arm.gltf")]);
+    b.wait_for(
+        "(document.body.dataset.error || '').length > 0",
+        Duration::from_secs(30),
+    )
+    .expect("the missing buffer's error reaches the page");
+    let error = b.body_data("error").unwrap();
+    assert!(error.contains("arm.bin"), "{error}");
+    let after = settle(&mut b);
+    after.save(out.join("model-missing-buffer.png")).unwrap();
+    let skin_after = count(&after, view, skin);
+    assert!(
+        skin_after * 10 < skin_before,
+        "{skin_after} skin pixels: the model before stays"
+    );
+}
+
+/// A click on the avatar picks (in a page too: the picking BVH is built without the clock
+/// `std::time` lacks there) and the page draws on; the toolbar's "Open…" opens the page's file
+/// picker.
+#[test]
+fn picking_and_the_toolbars_open_work_in_the_page() {
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    let server =
+        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
+    b.navigate(&format!("http://{}/", server.addr()));
+    b.wait_for(
+        "Number(document.body.dataset.frames || 0) >= 3",
+        Duration::from_secs(120),
+    )
+    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    let click = |b: &mut Browser, (x, y): (u32, u32)| {
+        for kind in ["mousePressed", "mouseReleased"] {
+            b.send(
+                "Input.dispatchMouseEvent",
+                serde_json::json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),
+            );
+        }
+    };
+    let frames = |b: &mut Browser| -> u64 {
+        b.body_data("frames")
+            .and_then(|f| f.parse().ok())
+            .unwrap_or(0)
+    };
+    // The chest of the avatar in the upper-body framing at this size.
+    click(&mut b, (380, 300));
+    let n = frames(&mut b);
+    b.wait_for(
+        &format!("Number(document.body.dataset.frames) >= {}", n + 3),
+        Duration::from_secs(20),
+    )
+    .unwrap_or_else(|| {
+        panic!(
+            "the page stopped drawing; console:\n{}",
+            b.console.join("\n")
+        )
+    });
+    let panics: Vec<&String> = b
+        .console
+        .iter()
+        .filter(|l| l.contains("panicked"))
+        .collect();
+    assert!(panics.is_empty(), "{panics:?}");
+    let picked = b.screenshot();
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/web-out");
+    std::fs::create_dir_all(&out).unwrap();
+    picked.save(out.join("picked.png")).unwrap();
+
+    // "Open…" clicks the hidden file input (the picker itself is the browser's; the test
+    // stops it there).
+    b.eval(
+        "window.__picked = 0; document.getElementById('files').addEventListener('click', \
+         (e) => { window.__picked += 1; e.preventDefault(); }); 1",
+    );
+    click(&mut b, OPEN_BUTTON);
+    b.wait_for("window.__picked === 1", Duration::from_secs(10))
+        .expect("Open… opens the file picker");
+}
+
+/// Where the toolbar's "Open…" is at 1280×720 (after the title and the Recent menu).
+const OPEN_BUTTON: (u32, u32) = (200, 12);

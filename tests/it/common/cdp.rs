@@ -160,6 +160,11 @@ impl Browser {
         self.call(Some(&session), method, params)
     }
 
+    /// Sends a command to the browser itself (not the page), e.g. `Browser.setDownloadBehavior`.
+    pub fn browser_call(&mut self, method: &str, params: Value) -> Value {
+        self.call(None, method, params)
+    }
+
     /// Navigates the page to `url`.
     pub fn navigate(&mut self, url: &str) {
         self.send("Page.navigate", json!({"url": url}));
@@ -171,6 +176,25 @@ impl Browser {
             "Runtime.evaluate",
             json!({"expression": expression, "returnByValue": true}),
         );
+        r["result"]["value"].clone()
+    }
+
+    /// The value of an expression that gives a promise, once it resolves; a rejection or an
+    /// exception panics with its message.
+    pub fn eval_async(&mut self, expression: &str) -> Value {
+        let r = self.send(
+            "Runtime.evaluate",
+            json!({"expression": expression, "returnByValue": true, "awaitPromise": true}),
+        );
+        if let Some(e) = r.get("exceptionDetails") {
+            panic!(
+                "{expression:.80}…: {}",
+                e["exception"]["description"]
+                    .as_str()
+                    .or(e["exception"]["value"].as_str())
+                    .unwrap_or(&e["text"].to_string())
+            );
+        }
         r["result"]["value"].clone()
     }
 
@@ -227,7 +251,7 @@ impl Browser {
 }
 
 /// Standard base64 (what DevTools sends screenshots in).
-fn base64_decode(text: &str) -> Vec<u8> {
+pub fn base64_decode(text: &str) -> Vec<u8> {
     let value = |c: u8| -> Option<u32> {
         Some(match c {
             b'A'..=b'Z' => c - b'A',
