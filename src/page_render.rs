@@ -9,7 +9,7 @@ use std::path::Path;
 use crate::character::Character;
 use crate::convention;
 use crate::load::{self, LoadOptions};
-use crate::render::{Gpu, RenderError, gpu::instance_descriptor};
+use crate::render::{Gpu, RenderError};
 use crate::render_job::{Still, View};
 use crate::stage::{CameraPreset, Overlays};
 
@@ -113,6 +113,7 @@ async fn offscreen_gpu() -> Result<Gpu, PageRenderError> {
         return Ok(gpu);
     }
     let gpu = open_offscreen_gpu((1, 1)).await?;
+    web_sys::console::log_1(&format!("fbaview: stills drawn with {}", gpu.describe()).into());
     GPU.set(Some(gpu.clone()));
     Ok(gpu)
 }
@@ -121,7 +122,7 @@ async fn offscreen_gpu() -> Result<Gpu, PageRenderError> {
 async fn open_offscreen_gpu((width, height): (u32, u32)) -> Result<Gpu, PageRenderError> {
     let canvas = web_sys::OffscreenCanvas::new(width, height)
         .map_err(|e| PageRenderError::Canvas(format!("an OffscreenCanvas: {e:?}")))?;
-    let instance = wgpu::Instance::new(instance_descriptor());
+    let instance = crate::render::gpu::page_instance().await;
     let surface = instance
         .create_surface(wgpu::SurfaceTarget::OffscreenCanvas(canvas))
         .map_err(|e| PageRenderError::Canvas(format!("its WebGL2 context: {e}")))?;

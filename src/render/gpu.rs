@@ -28,11 +28,11 @@ pub struct Gpu {
 /// builds the instance, creates its surface and passes both to [`Gpu::new`].
 pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
     let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
-    // In a browser, WebGL2: the error scopes of [`Gpu::scoped`] are then answered at once (wgpu's
-    // own GL backend), where WebGPU's would wait on promises the page has not run yet.
+    // In a browser, WebGPU where the browser gives an adapter ([`page_instance`] decides), else
+    // WebGL2 through wgpu's GL backend.
     #[cfg(target_arch = "wasm32")]
     {
-        desc.backends = wgpu::Backends::GL;
+        desc.backends = wgpu::Backends::BROWSER_WEBGPU | wgpu::Backends::GL;
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -40,6 +40,20 @@ pub fn instance_descriptor() -> wgpu::InstanceDescriptor {
     }
     desc.flags = wgpu::InstanceFlags::from_build_config().with_env();
     desc
+}
+
+/// A page's instance: WebGPU when the browser can give an adapter for it, WebGL2 otherwise
+/// (`?webgl` in the page's address forces WebGL2, for comparison).
+#[cfg(target_arch = "wasm32")]
+pub async fn page_instance() -> wgpu::Instance {
+    let mut desc = instance_descriptor();
+    let forced = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .is_some_and(|q| q.trim_start_matches('?').split('&').any(|p| p == "webgl"));
+    if forced {
+        desc.backends = wgpu::Backends::GL;
+    }
+    wgpu::util::new_instance_with_webgpu_detection(desc).await
 }
 
 impl Gpu {
@@ -112,13 +126,20 @@ impl Gpu {
             })?;
         let info = adapter.get_info();
         match adapter.request_device(&device_descriptor(&adapter)).await {
-            Ok((device, queue)) => Ok(Self {
-                instance,
-                adapter,
-                device,
-                queue,
-                info,
-            }),
+            Ok((device, queue)) => {
+                // WebGPU reports errors later, outside [`Gpu::scoped`]: to the console, not as
+                // a panic that would stop the page.
+                device.on_uncaptured_error(std::sync::Arc::new(|e: wgpu::Error| {
+                    web_sys::console::error_1(&format!("fbaview: GPU error: {e}").into());
+                }));
+                Ok(Self {
+                    instance,
+                    adapter,
+                    device,
+                    queue,
+                    info,
+                })
+            }
             Err(e) => Err(RenderError::NoDevice {
                 tried: vec![format!("{} ({:?}): {e}", info.name, info.backend)],
             }),
@@ -178,6 +199,11 @@ impl Gpu {
         during: &'static str,
         f: impl FnOnce() -> T,
     ) -> Result<T, RenderError> {
+        // A browser's WebGPU answers the scopes through promises that run after this returns:
+        // its errors go to the uncaptured-error handler instead ([`Gpu::for_canvas`]).
+        if self.info.backend == wgpu::Backend::BrowserWebGpu {
+            return Ok(f());
+        }
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let internal = self.device.push_error_scope(wgpu::ErrorFilter::Internal);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);

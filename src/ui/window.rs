@@ -20,8 +20,8 @@ use super::gui_painter::{GuiPainter, Screen};
 use super::presenter::Presenter;
 use super::render3d::{Antialiasing, Placement, ViewState, ViewportRenderer};
 use super::screenshot;
+use crate::render::Gpu;
 use crate::render::targets::texture_2d;
-use crate::render::{Gpu, gpu::instance_descriptor};
 
 /// How the viewer starts.
 #[derive(Debug, Clone, Default)]
@@ -420,8 +420,8 @@ fn surface_and_gpu(
     event_loop: &ActiveEventLoop,
     window: &Arc<Window>,
 ) -> Result<(wgpu::Surface<'static>, Gpu), WindowError> {
-    let desc =
-        instance_descriptor().with_display_handle(Box::new(event_loop.owned_display_handle()));
+    let desc = crate::render::gpu::instance_descriptor()
+        .with_display_handle(Box::new(event_loop.owned_display_handle()));
     let instance = wgpu::Instance::new(desc);
     let surface = instance
         .create_surface(window.clone())
@@ -435,7 +435,7 @@ fn surface_and_gpu(
 async fn surface_and_gpu_in_page(
     window: Arc<Window>,
 ) -> Result<(wgpu::Surface<'static>, Gpu), WindowError> {
-    let instance = wgpu::Instance::new(instance_descriptor());
+    let instance = crate::render::gpu::page_instance().await;
     let surface = instance
         .create_surface(window)
         .map_err(|e| WindowError::Surface(e.to_string()))?;

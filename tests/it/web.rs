@@ -425,10 +425,87 @@ fn tolerance_for(scene: &crate::golden::Scene) -> Tolerance {
 /// diff image where it differs.
 #[test]
 fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
-    use clap::ValueEnum;
     let Some((dist, binary)) = setup() else {
         return;
     };
+    let failures = golden_failures(&dist, &binary, &[], "web");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// The switches that give headless Chromium a WebGPU adapter on SwiftShader's Vulkan whose
+/// canvas reaches the page's screenshots (with `Vulkan` alone the adapter draws, but the
+/// screenshot stays white).
+const WEBGPU: [&str; 3] = [
+    "--enable-unsafe-webgpu",
+    "--enable-features=Vulkan,WebGPUService",
+    "--use-vulkan=swiftshader",
+];
+
+/// Where the browser has WebGPU, the page draws through it (WebGL2 otherwise): the viewer's
+/// first frame with the avatar and the timeline, and the goldens' scenes as on WebGL2.
+#[test]
+fn the_page_draws_with_webgpu_where_the_browser_has_it() {
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    let server =
+        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start_with(&binary, WIDTH, HEIGHT, &WEBGPU);
+    b.navigate(&format!("http://{}/", server.addr()));
+    let first = b
+        .wait_for(
+            "Number(document.body.dataset.frames || 0) >= 3",
+            Duration::from_secs(120),
+        )
+        .unwrap_or_else(|| panic!("no frame on WebGPU; console:\n{}", b.console.join("\n")));
+    eprintln!(
+        "web (WebGPU): 3 frames {:.2} s after navigation",
+        first.as_secs_f64()
+    );
+    let drawing = b
+        .console
+        .iter()
+        .find(|l| l.starts_with("fbaview: drawing with"))
+        .cloned()
+        .unwrap_or_default();
+    assert!(drawing.contains("BrowserWebGpu"), "{drawing}");
+    let errors: Vec<&String> = b
+        .console
+        .iter()
+        .filter(|l| l.contains("GPU error") || l.contains("panicked"))
+        .collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    let shot = b.screenshot();
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/web-out");
+    std::fs::create_dir_all(&out).unwrap();
+    shot.save(out.join("webgpu.png")).unwrap();
+    let avatar = count(&shot, (0, 40, WIDTH * 2 / 3, HEIGHT - 200), skin);
+    assert!(
+        avatar > 2000,
+        "{avatar} skin pixels in the 3D view on WebGPU"
+    );
+    let text = count(&shot, (0, HEIGHT - 120, WIDTH, HEIGHT), |p| {
+        p.iter().all(|&c| c > 150)
+    });
+    assert!(
+        text > 200,
+        "{text} light (text) pixels in the timeline strip"
+    );
+    drop(b);
+    let failures = golden_failures(&dist, &binary, &WEBGPU, "webgpu");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Renders every golden scene in a page of a browser started with `switches`, compares each
+/// with its golden ([`tolerance_for`]) and keeps the renders in `target/golden-out/<dir>/`;
+/// the scenes that differ, with their diff images.
+fn golden_failures(
+    dist: &std::path::Path,
+    binary: &str,
+    switches: &[&str],
+    dir: &str,
+) -> Vec<String> {
+    use clap::ValueEnum;
     let scenes: Vec<crate::golden::Scene> = [
         crate::golden::neutral_scenes(),
         crate::golden::preset_scenes(),
@@ -440,7 +517,7 @@ fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
     .collect();
     // The page and every scene's files, served together.
     let site = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir(&dist).unwrap() {
+    for entry in std::fs::read_dir(dist).unwrap() {
         let p = entry.unwrap().path();
         if p.is_file() {
             std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
@@ -458,14 +535,17 @@ fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
         .collect();
     let server =
         fbaview::web_server::WebServer::start(site.path(), "127.0.0.1:0".parse().unwrap()).unwrap();
-    let mut b = Browser::start(&binary, 640, 480);
+    let mut b = Browser::start_with(binary, 640, 480, switches);
     b.navigate(&format!("http://{}/", server.addr()));
+    // The viewer's first frame first: its device is open, the stills' comes second.
     b.wait_for(
-        "typeof window.fbaview === 'object'",
+        "typeof window.fbaview === 'object' && Number(document.body.dataset.frames || 0) >= 1",
         Duration::from_secs(120),
     )
     .unwrap_or_else(|| panic!("the page did not start; console:\n{}", b.console.join("\n")));
-    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/golden-out/web");
+    let out = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("target/golden-out")
+        .join(dir);
     std::fs::create_dir_all(&out).unwrap();
     let mut failures = Vec::new();
     for (scene, (names, frame)) in scenes.iter().zip(&requests) {
@@ -485,7 +565,7 @@ fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
             .join(format!("{}.png", scene.name));
         let expected = image::open(&golden).unwrap().to_rgba8();
         let cmp = fbaview::render::compare(&image, &expected, tolerance_for(scene)).unwrap();
-        eprintln!("web: {}: {}", scene.name, cmp.summary());
+        eprintln!("{dir}: {}: {}", scene.name, cmp.summary());
         if !cmp.passed() {
             let diff = out.join(format!("{}.diff.png", scene.name));
             fbaview::render::write_diff(&cmp, &diff).unwrap();
@@ -497,7 +577,24 @@ fn the_goldens_scenes_render_in_the_page_as_on_the_desktop() {
             ));
         }
     }
-    assert!(failures.is_empty(), "{}", failures.join("\n"));
+    let drawn = b
+        .console
+        .iter()
+        .find(|l| l.starts_with("fbaview: stills drawn with"))
+        .cloned()
+        .unwrap_or_default();
+    eprintln!("{dir}: {drawn}");
+    let backend = if switches.is_empty() {
+        "Gl"
+    } else {
+        "BrowserWebGpu"
+    };
+    if !drawn.contains(backend) {
+        failures.push(format!(
+            "the stills were not drawn with {backend}: {drawn:?}"
+        ));
+    }
+    failures
 }
 
 /// The `.gltf` JSON and `.bin` buffer of a `.glb` (its two chunks), the JSON's buffer pointing

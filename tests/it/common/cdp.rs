@@ -51,6 +51,12 @@ impl Browser {
     /// Starts headless Chromium (WebGL on SwiftShader) with a `width`×`height` window and one
     /// blank page attached.
     pub fn start(binary: &str, width: u32, height: u32) -> Browser {
+        Self::start_with(binary, width, height, &[])
+    }
+
+    /// [`Browser::start`] with more command-line switches (and those of
+    /// `FBAVIEW_CHROMIUM_ARGS`, for trying others).
+    pub fn start_with(binary: &str, width: u32, height: u32, switches: &[&str]) -> Browser {
         let profile = tempfile::tempdir().unwrap();
         let mut child = Command::new(binary)
             .args([
@@ -67,6 +73,12 @@ impl Browser {
                 &format!("--user-data-dir={}", profile.path().display()),
                 "about:blank",
             ])
+            .args(switches)
+            .args(
+                std::env::var("FBAVIEW_CHROMIUM_ARGS")
+                    .unwrap_or_default()
+                    .split_whitespace(),
+            )
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
@@ -188,11 +200,12 @@ impl Browser {
         );
         if let Some(e) = r.get("exceptionDetails") {
             panic!(
-                "{expression:.80}…: {}",
+                "{expression:.80}…: {}; console:\n{}",
                 e["exception"]["description"]
                     .as_str()
                     .or(e["exception"]["value"].as_str())
-                    .unwrap_or(&e["text"].to_string())
+                    .unwrap_or(&e["text"].to_string()),
+                self.console.join("\n")
             );
         }
         r["result"]["value"].clone()
