@@ -785,3 +785,55 @@ fn picking_and_the_toolbars_open_work_in_the_page() {
 
 /// Where the toolbar's "Open…" is at 1280×720 (after the title and the Recent menu).
 const OPEN_BUTTON: (u32, u32) = (200, 12);
+
+/// Files dropped on the page open as on the desktop: read together, `x.fap` and `x.bap` pair
+/// into one document (face and body).
+#[test]
+fn dropped_files_open_and_pair() {
+    let Some((dist, binary)) = setup() else {
+        return;
+    };
+    let server =
+        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
+    b.navigate(&format!("http://{}/", server.addr()));
+    b.wait_for(
+        "Number(document.body.dataset.frames || 0) >= 3",
+        Duration::from_secs(120),
+    )
+    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    let dir = tempfile::tempdir().unwrap();
+    let (fap, bap) = (dir.path().join("x.fap"), dir.path().join("x.bap"));
+    std::fs::copy(sample("xface_anger.fap"), &fap).unwrap();
+    std::fs::copy(sample("clap.bap"), &bap).unwrap();
+    let files: Vec<String> = [&fap, &bap]
+        .iter()
+        .map(|p| std::fs::canonicalize(p).unwrap().display().to_string())
+        .collect();
+    let data = serde_json::json!({"items": [], "files": files, "dragOperationsMask": 1});
+    for kind in ["dragEnter", "dragOver", "drop"] {
+        b.send(
+            "Input.dispatchDragEvent",
+            serde_json::json!({"type": kind, "x": 500, "y": 300, "data": data}),
+        );
+    }
+    b.wait_for(
+        "document.body.dataset.title === 'x'",
+        Duration::from_secs(30),
+    )
+    .unwrap_or_else(|| {
+        panic!(
+            "the drop did not open x: title {:?}, error {:?}",
+            b.body_data("title"),
+            b.body_data("error")
+        )
+    });
+    assert_eq!(b.body_data("error").as_deref(), Some(""));
+    // One document with both tracks: as long as the longer of the two.
+    let face = crate::common::load("xface_anger.fap")
+        .animation
+        .frame_count();
+    let body = crate::common::load("clap.bap").animation.frame_count();
+    let length: u64 = b.body_data("length").unwrap().parse().unwrap();
+    assert_eq!(length, face.max(body), "face {face}, body {body} frames");
+}
