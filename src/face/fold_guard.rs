@@ -57,16 +57,12 @@ const SEAM_PASSES: usize = 3;
 pub(super) struct FoldGuard {
     /// Rest positions of the body.
     positions: Vec<Vec3>,
-    /// The same, SIMD-aligned for the scan.
-    positions_a: Vec<Vec3A>,
     /// The vertices guarded: the face region and every vertex a zone reaches (body-mesh
     /// indices).
     vertices: Vec<u32>,
-    /// The triangles with all three corners guarded, their rest unit normals and squared rest edge
-    /// lengths (edges 0→1, 1→2, 2→0).
+    /// The triangles with all three corners guarded, and their rest shapes.
     triangles: Vec<[u32; 3]>,
-    rest_normals: Vec<Vec3A>,
-    rest_edges: Vec<[f32; 3]>,
+    rest: Vec<RestTriangle>,
     /// Per body vertex `v`: the face triangles it belongs to,
     /// `vertex_triangles[tri_start[v]..tri_start[v + 1]]`.
     tri_start: Vec<u32>,
@@ -79,6 +75,43 @@ pub(super) struct FoldGuard {
     seams: Option<Seams>,
 }
 
+/// What the strain check of one face triangle needs of its rest shape, computed once: the
+/// check then reads only the three corners' displacements.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct RestTriangle {
+    /// The edges from corner 0 to corners 1 and 2.
+    edge_1: Vec3A,
+    edge_2: Vec3A,
+    /// The unit normal.
+    normal: Vec3A,
+    /// Per edge (0→1, 1→2, 2→0): the shortest and the longest squared length
+    /// [`STRETCH_LIMITS`] let pass.
+    shortest: [f32; 3],
+    longest: [f32; 3],
+}
+
+impl RestTriangle {
+    fn new(p: [Vec3; 3]) -> RestTriangle {
+        let (edge_1, edge_2) = (Vec3A::from(p[1] - p[0]), Vec3A::from(p[2] - p[0]));
+        let lengths = [
+            p[0].distance_squared(p[1]),
+            p[1].distance_squared(p[2]),
+            p[2].distance_squared(p[0]),
+        ];
+        let (short, long) = (
+            STRETCH_LIMITS.0 * STRETCH_LIMITS.0,
+            STRETCH_LIMITS.1 * STRETCH_LIMITS.1,
+        );
+        RestTriangle {
+            edge_1,
+            edge_2,
+            normal: edge_1.cross(edge_2).normalize(),
+            shortest: lengths.map(|r| short * r),
+            longest: lengths.map(|r| long * r),
+        }
+    }
+}
+
 /// Per-frame buffers of [`FoldGuard`], kept between frames.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct FoldScratch {
@@ -89,6 +122,7 @@ pub struct FoldScratch {
     /// Per face triangle: queued for the next look.
     queued: Vec<bool>,
     active: Vec<u32>,
+    /// The triangles queued for a look, `next[..n]` (as long as every face triangle, and one).
     next: Vec<u32>,
     touched: Vec<u32>,
     /// Per body vertex: moved in any round; and the list of those.
@@ -138,23 +172,9 @@ impl FoldGuard {
         // In vertex order, so that a scan walks the vertex buffers forward.
         let mut triangles = triangles;
         triangles.sort_unstable_by_key(|t| *t.iter().min().unwrap_or(&0));
-        let rest_normals = triangles
+        let rest = triangles
             .iter()
-            .map(|t| {
-                let p = |k: usize| positions[t[k] as usize];
-                Vec3A::from((p(1) - p(0)).cross(p(2) - p(0)).normalize())
-            })
-            .collect();
-        let rest_edges = triangles
-            .iter()
-            .map(|t| {
-                let p = |k: usize| positions[t[k] as usize];
-                [
-                    p(0).distance_squared(p(1)),
-                    p(1).distance_squared(p(2)),
-                    p(2).distance_squared(p(0)),
-                ]
-            })
+            .map(|t| RestTriangle::new(t.map(|v| positions[v as usize])))
             .collect();
         let mut count = vec![0u32; n + 1];
         for t in &triangles {
@@ -176,11 +196,9 @@ impl FoldGuard {
         }
         FoldGuard {
             positions: positions.to_vec(),
-            positions_a: positions.iter().map(|p| Vec3A::from(*p)).collect(),
             vertices,
             triangles,
-            rest_normals,
-            rest_edges,
+            rest,
             tri_start,
             vertex_triangles,
             jaw_weight,
@@ -315,9 +333,7 @@ impl FoldGuard {
             hold &= round < POINTS_HELD_ROUNDS && stalled < STALL_ROUNDS;
             self.relax_active(s, hold);
             for &v in &s.touched {
-                if !std::mem::replace(&mut s.in_pass[v as usize], true) {
-                    s.pass_list.push(v);
-                }
+                mark(&mut s.in_pass, &mut s.pass_list, v);
             }
             self.queue_around_moved(s);
         }
@@ -340,34 +356,28 @@ impl FoldGuard {
         }
     }
 
-    /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`.
+    /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`
+    /// (a triangle moved as a whole keeps its rest shape: never). Without branches on the
+    /// data: about half of what a round looks at is strained, which no predictor guesses.
+    #[inline]
     fn strained(&self, total: &[Vec3A], k: usize) -> bool {
         let t = self.triangles[k];
-        let d = [
-            total[t[0] as usize],
-            total[t[1] as usize],
-            total[t[2] as usize],
-        ];
-        if d[0] == d[1] && d[1] == d[2] {
-            return false; // moved as a whole
+        let r = &self.rest[k];
+        let d0 = total[t[0] as usize];
+        // The deformed edges from corner 0 (to 1 and to 2), and from 1 to 2.
+        let a = r.edge_1 + (total[t[1] as usize] - d0);
+        let b = r.edge_2 + (total[t[2] as usize] - d0);
+        let c = b - a;
+        let n1 = a.cross(b);
+        let along = r.normal.dot(n1);
+        let turned = (along <= 0.0)
+            | (along * along < TURN_LIMIT_COS * TURN_LIMIT_COS * n1.length_squared());
+        let lengths = [a.length_squared(), c.length_squared(), b.length_squared()];
+        let mut stretched = false;
+        for ((l, short), long) in lengths.iter().zip(r.shortest).zip(r.longest) {
+            stretched |= (*l < short) | (*l > long);
         }
-        let p = |i: usize| self.positions_a[t[i] as usize] + d[i];
-        let (a, b, c) = (p(0), p(1), p(2));
-        let (e0, e1, e2) = (b - a, c - b, a - c);
-        let n1 = e0.cross(-e2);
-        let along = self.rest_normals[k].dot(n1);
-        if along <= 0.0 || along * along < TURN_LIMIT_COS * TURN_LIMIT_COS * n1.length_squared() {
-            return true;
-        }
-        let (short, long) = (
-            STRETCH_LIMITS.0 * STRETCH_LIMITS.0,
-            STRETCH_LIMITS.1 * STRETCH_LIMITS.1,
-        );
-        let r = self.rest_edges[k];
-        [e0, e1, e2].iter().zip(r).any(|(e, r0)| {
-            let r1 = e.length_squared();
-            r1 < short * r0 || r1 > long * r0
-        })
+        turned | stretched
     }
 
     /// One round: each strained triangle's vertices move towards their mean displacement
@@ -376,28 +386,24 @@ impl FoldGuard {
         s.touched.clear();
         for &k in &s.active {
             let t = self.triangles[k as usize];
-            let held = |v: u32| hold_points && self.point[v as usize];
-            let free = t.iter().filter(|&&v| !held(v)).count();
+            let held = t.map(|v| hold_points && self.point[v as usize]);
+            let free = held.iter().filter(|&&h| !h).count();
             if free == 0 {
                 continue;
             }
-            let mean = t.iter().map(|&v| s.total[v as usize]).sum::<Vec3A>() / 3.0;
+            let d = t.map(|v| s.total[v as usize]);
+            let mean = (d[0] + d[1] + d[2]) / 3.0;
             // A held point's share of the pull goes to the other corners.
-            let carried = t
-                .iter()
-                .filter(|&&v| held(v))
-                .map(|&v| (mean - s.total[v as usize]) * PULL)
+            let carried = (0..3)
+                .filter(|&i| held[i])
+                .map(|i| (mean - d[i]) * PULL)
                 .sum::<Vec3A>()
                 / free as f32;
-            for &v in t.iter().filter(|&&v| !held(v)) {
-                let c = (mean - s.total[v as usize]) * PULL - carried;
-                s.total[v as usize] += c;
-                if !std::mem::replace(&mut s.moved[v as usize], true) {
-                    s.touched.push(v);
-                }
-                if !std::mem::replace(&mut s.changed[v as usize], true) {
-                    s.changed_list.push(v);
-                }
+            for i in (0..3).filter(|&i| !held[i]) {
+                let v = t[i];
+                s.total[v as usize] += (mean - d[i]) * PULL - carried;
+                mark(&mut s.moved, &mut s.touched, v);
+                mark(&mut s.changed, &mut s.changed_list, v);
             }
         }
     }
@@ -428,26 +434,38 @@ impl FoldGuard {
 
     /// The next round's triangles: those around what moved that are (still) strained.
     fn queue_around_moved(&self, s: &mut FoldScratch) {
-        s.next.clear();
+        // Without branches on the data (whether a triangle was queued already is a coin
+        // toss): every triangle around a moved vertex is written, and kept when it is new
+        // (`next` holds every triangle once, and one more written over).
+        s.next.resize(self.triangles.len() + 1, 0);
+        let mut queued = 0;
         for &v in &s.touched {
             s.moved[v as usize] = false;
             let range =
                 self.tri_start[v as usize] as usize..self.tri_start[v as usize + 1] as usize;
             for &k in &self.vertex_triangles[range] {
-                if !std::mem::replace(&mut s.queued[k as usize], true) {
-                    s.next.push(k);
-                }
+                let seen = std::mem::replace(&mut s.queued[k as usize], true);
+                s.next[queued] = k;
+                queued += usize::from(!seen);
             }
         }
         s.active.clear();
-        for i in 0..s.next.len() {
-            let k = s.next[i];
+        for &k in &s.next[..queued] {
             s.queued[k as usize] = false;
             if self.strained(&s.total, k as usize) {
                 s.active.push(k);
             }
         }
     }
+}
+
+/// Flags vertex `v` and lists it when it was not flagged yet, without a branch on the flag
+/// (whether a corner of a strained triangle was met before is a coin toss).
+#[inline]
+fn mark(flags: &mut [bool], list: &mut Vec<u32>, v: u32) {
+    let seen = std::mem::replace(&mut flags[v as usize], true);
+    list.push(v);
+    list.truncate(list.len() - usize::from(seen));
 }
 
 #[cfg(test)]
