@@ -64,6 +64,10 @@ pub(super) struct Seams {
     /// Chunk `c`'s neighbouring chunks: `chunk_nbr[chunk_nbr_start[c]..chunk_nbr_start[c + 1]]`.
     chunk_nbr_start: Vec<u32>,
     chunk_nbr: Vec<u32>,
+    /// Chunk `c`'s vertices and their neighbours, each once (body-mesh indices):
+    /// `watch[watch_start[c]..watch_start[c + 1]]`, what decides whether it is relaxed.
+    watch_start: Vec<u32>,
+    watch: Vec<u32>,
 }
 
 /// Per-frame buffers of [`Seams`].
@@ -116,8 +120,11 @@ impl Seams {
         let mut weight = Vec::new();
         let mut chunk_nbr_start = vec![0u32];
         let mut chunk_nbr = Vec::new();
+        let mut watch_start = vec![0u32];
+        let mut watch = Vec::new();
         for c in 0..chunk_start.len() - 1 {
             let mut adjacent: Vec<u32> = Vec::new();
+            let mut seen: Vec<u32> = Vec::new();
             for &v in &free[chunk_start[c] as usize..chunk_start[c + 1] as usize] {
                 let ns = &neighbours[v as usize];
                 let w: Vec<f32> = ns
@@ -136,6 +143,8 @@ impl Seams {
                     weight.extend(w.iter().map(|x| x / sum));
                 }
                 start.push(nbr.len() as u32);
+                seen.push(v);
+                seen.extend_from_slice(ns);
                 adjacent.extend(
                     ns.iter()
                         .map(|&u| chunk_of[u as usize])
@@ -146,6 +155,10 @@ impl Seams {
             adjacent.dedup();
             chunk_nbr.extend(adjacent);
             chunk_nbr_start.push(chunk_nbr.len() as u32);
+            seen.sort_unstable();
+            seen.dedup();
+            watch.extend(seen);
+            watch_start.push(watch.len() as u32);
         }
         Seams {
             free,
@@ -155,6 +168,8 @@ impl Seams {
             chunk_start,
             chunk_nbr_start,
             chunk_nbr,
+            watch_start,
+            watch,
         }
     }
 
@@ -183,10 +198,10 @@ impl Seams {
         s.relax.clear();
         s.relax.resize(chunks, false);
         for c in 0..chunks {
-            let lively = self.vertices(c).any(|k| {
-                moving(total, self.free[k] as usize)
-                    || self.around(k).iter().any(|&u| moving(total, u as usize))
-            });
+            let watched = self.watch_start[c] as usize..self.watch_start[c + 1] as usize;
+            let lively = self.watch[watched]
+                .iter()
+                .any(|&v| moving(total, v as usize));
             if lively {
                 s.relax[c] = true;
                 let r = self.chunk_nbr_start[c] as usize..self.chunk_nbr_start[c + 1] as usize;
@@ -233,11 +248,6 @@ impl Seams {
     /// The band indices of chunk `c`.
     fn vertices(&self, c: usize) -> std::ops::Range<usize> {
         self.chunk_start[c] as usize..self.chunk_start[c + 1] as usize
-    }
-
-    /// The neighbours of band vertex `k`.
-    fn around(&self, k: usize) -> &[u32] {
-        &self.nbr[self.start[k] as usize..self.start[k + 1] as usize]
     }
 }
 
