@@ -356,17 +356,20 @@ impl FoldGuard {
         }
     }
 
-    /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`
-    /// (a triangle moved as a whole keeps its rest shape: never). Without branches on the
-    /// data: about half of what a round looks at is strained, which no predictor guesses.
+    /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`.
+    /// Past the test for a triangle moved as a whole, without branches on the data: about
+    /// half of what a round looks at is strained, which no predictor guesses.
     #[inline]
     fn strained(&self, total: &[Vec3A], k: usize) -> bool {
         let t = self.triangles[k];
         let r = &self.rest[k];
         let d0 = total[t[0] as usize];
+        let (d1, d2) = (total[t[1] as usize] - d0, total[t[2] as usize] - d0);
+        if d1 == Vec3A::ZERO && d2 == Vec3A::ZERO {
+            return false; // moved as a whole (most of a face at rest or moved as one)
+        }
         // The deformed edges from corner 0 (to 1 and to 2), and from 1 to 2.
-        let a = r.edge_1 + (total[t[1] as usize] - d0);
-        let b = r.edge_2 + (total[t[2] as usize] - d0);
+        let (a, b) = (r.edge_1 + d1, r.edge_2 + d2);
         let c = b - a;
         let n1 = a.cross(b);
         let along = r.normal.dot(n1);
