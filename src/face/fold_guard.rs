@@ -359,7 +359,7 @@ impl FoldGuard {
     /// Whether face triangle `k` is folded, crushed or torn under the displacements `total`.
     /// Past the test for a triangle moved as a whole, without branches on the data: about
     /// half of what a round looks at is strained, which no predictor guesses.
-    #[inline]
+    #[inline(always)]
     fn strained(&self, total: &[Vec3A], k: usize) -> bool {
         let t = self.triangles[k];
         let r = &self.rest[k];
