@@ -75,13 +75,12 @@ pub(super) struct FoldGuard {
     seams: Option<Seams>,
 }
 
-/// What the strain check of one face triangle needs of its rest shape, computed once: the
-/// check then reads only the three corners' displacements.
+/// What the strain check of one face triangle needs of its rest shape, computed once and kept
+/// together: the check then gathers only the three corners' displacements.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct RestTriangle {
-    /// The edges from corner 0 to corners 1 and 2.
-    edge_1: Vec3A,
-    edge_2: Vec3A,
+    /// The corners' rest positions.
+    corners: [Vec3A; 3],
     /// The unit normal.
     normal: Vec3A,
     /// Per edge (0→1, 1→2, 2→0): the shortest and the longest squared length
@@ -92,7 +91,6 @@ struct RestTriangle {
 
 impl RestTriangle {
     fn new(p: [Vec3; 3]) -> RestTriangle {
-        let (edge_1, edge_2) = (Vec3A::from(p[1] - p[0]), Vec3A::from(p[2] - p[0]));
         let lengths = [
             p[0].distance_squared(p[1]),
             p[1].distance_squared(p[2]),
@@ -103,9 +101,8 @@ impl RestTriangle {
             STRETCH_LIMITS.1 * STRETCH_LIMITS.1,
         );
         RestTriangle {
-            edge_1,
-            edge_2,
-            normal: edge_1.cross(edge_2).normalize(),
+            corners: p.map(Vec3A::from),
+            normal: Vec3A::from((p[1] - p[0]).cross(p[2] - p[0]).normalize()),
             shortest: lengths.map(|r| short * r),
             longest: lengths.map(|r| long * r),
         }
@@ -362,23 +359,25 @@ impl FoldGuard {
     #[inline(always)]
     fn strained(&self, total: &[Vec3A], k: usize) -> bool {
         let t = self.triangles[k];
-        let r = &self.rest[k];
-        let d0 = total[t[0] as usize];
-        let (d1, d2) = (total[t[1] as usize] - d0, total[t[2] as usize] - d0);
-        if d1 == Vec3A::ZERO && d2 == Vec3A::ZERO {
+        let d = t.map(|v| total[v as usize]);
+        if d[0] == d[1] && d[1] == d[2] {
             return false; // moved as a whole (most of a face at rest or moved as one)
         }
-        // The deformed edges from corner 0 (to 1 and to 2), and from 1 to 2.
-        let (a, b) = (r.edge_1 + d1, r.edge_2 + d2);
-        let c = b - a;
-        let n1 = a.cross(b);
+        let r = &self.rest[k];
+        let (a, b, c) = (
+            r.corners[0] + d[0],
+            r.corners[1] + d[1],
+            r.corners[2] + d[2],
+        );
+        let (e0, e1, e2) = (b - a, c - b, a - c);
+        let n1 = e0.cross(-e2);
         let along = r.normal.dot(n1);
         let turned = (along <= 0.0)
             | (along * along < TURN_LIMIT_COS * TURN_LIMIT_COS * n1.length_squared());
-        let lengths = [a.length_squared(), c.length_squared(), b.length_squared()];
         let mut stretched = false;
-        for ((l, short), long) in lengths.iter().zip(r.shortest).zip(r.longest) {
-            stretched |= (*l < short) | (*l > long);
+        for ((e, short), long) in [e0, e1, e2].iter().zip(r.shortest).zip(r.longest) {
+            let l = e.length_squared();
+            stretched |= (l < short) | (l > long);
         }
         turned | stretched
     }
