@@ -119,7 +119,8 @@ pub struct FoldScratch {
     /// Per face triangle: queued for the next look.
     queued: Vec<bool>,
     active: Vec<u32>,
-    /// The triangles queued for a look, `next[..n]` (as long as every face triangle, and one).
+    /// The triangles queued for a look, at its start: it is as long as every face triangle
+    /// and one more, since a round writes each triangle it meets before knowing it is new.
     next: Vec<u32>,
     touched: Vec<u32>,
     /// Per body vertex: moved in any round; and the list of those.
