@@ -98,6 +98,158 @@ pub struct BlendshapeFit {
     upm: f32,
 }
 
+/// The feature points the fit compares (those of the fitted FAPs that the rig binds), and how
+/// much of each the jaw carries.
+struct Probe<'a> {
+    labels: Vec<&'a str>,
+    points: Vec<(FpVertex, Vec3)>,
+    jaw_weight: Vec<f32>,
+}
+
+impl<'a> Probe<'a> {
+    fn new(avatar: &Avatar, rig: &FaceRig, faps: &[usize]) -> Probe<'a> {
+        let mut labels: Vec<&'a str> = faps
+            .iter()
+            .flat_map(|&k| [FAPS[k].feature_point, FAPS[k].feature_point_2])
+            .flatten()
+            .filter(|l| rig.feature_point(l).is_some())
+            .collect();
+        labels.sort_unstable();
+        labels.dedup();
+        let points: Vec<(FpVertex, Vec3)> =
+            labels.iter().filter_map(|l| rig.feature_point(l)).collect();
+        let jaw_joint = avatar.joint_for("temporomandibular");
+        let jaw_weight = points
+            .iter()
+            .map(|(v, _)| {
+                jaw_joint.map_or(0.0, |k| {
+                    avatar.meshes[v.mesh].weight_on(v.vertex as usize, k as u16)
+                })
+            })
+            .collect();
+        Probe {
+            labels,
+            points,
+            jaw_weight,
+        }
+    }
+
+    /// Rows of the least-squares system: x, y and z of each point.
+    fn rows(&self) -> usize {
+        3 * self.points.len()
+    }
+}
+
+/// J (rows × FAPs, row-major): the rig's point motion per unit of each FAP, probed at
+/// [`PROBE_M`] (both ways for a bidirectional FAP).
+fn fap_motion(rig: &FaceRig, faps: &[usize], probe: &Probe<'_>, upm: f32) -> Vec<f32> {
+    let fapu = rig.fapu();
+    let points = &probe.points;
+    let mut j = vec![0f32; probe.rows() * faps.len()];
+    let mut deform = rig.new_deform();
+    let mut values = [0f32; NUM_FAPS];
+    let mut moved = vec![Vec3::ZERO; points.len()];
+    for (c, &k) in faps.iter().enumerate() {
+        let unit = fapu.unit(FAPS[k].units);
+        if unit.is_nan() || unit <= 0.0 {
+            continue;
+        }
+        let v = PROBE_M * upm / unit;
+        let two_sided = FAPS[k].directionality == Directionality::Bidirectional;
+        let mut column = vec![Vec3::ZERO; points.len()];
+        for s in if two_sided {
+            &[1.0, -1.0][..]
+        } else {
+            &[1.0][..]
+        } {
+            values[k] = v * s;
+            rig.deform_values(&values, &mut deform);
+            point_motion(points, &probe.jaw_weight, &deform, &mut moved);
+            let share = s / (v * if two_sided { 2.0 } else { 1.0 });
+            for (col, m) in column.iter_mut().zip(&moved) {
+                *col += *m * share;
+            }
+        }
+        values[k] = 0.0;
+        for (p, d) in column.iter().enumerate() {
+            for a in 0..3 {
+                j[(3 * p + a) * faps.len() + c] = d[a];
+            }
+        }
+    }
+    j
+}
+
+/// The targets that move the points (VRM's `neutral` and targets that move nothing left out)
+/// and B (rows × those targets, row-major): each one's displacement at the points.
+fn target_motion(
+    avatar: &Avatar,
+    targets: &FaceTargets,
+    probe: &Probe<'_>,
+    upm: f32,
+) -> (Vec<usize>, Vec<f32>) {
+    let mut columns = Vec::new();
+    let mut b_cols: Vec<Vec<f32>> = Vec::new();
+    for t in 0..targets.targets.len() {
+        if targets.targets[t].unit == FaceUnit::Vrm(crate::avatar::face_names::VrmPreset::Neutral) {
+            continue;
+        }
+        let col: Vec<f32> = probe
+            .points
+            .iter()
+            .flat_map(|(v, _)| targets.delta_at(avatar, t, *v).to_array())
+            .collect();
+        let largest = col
+            .chunks(3)
+            .map(|d| Vec3::from_slice(d).length())
+            .fold(0.0, f32::max);
+        if largest >= MOVES_NOTHING_M * upm {
+            columns.push(t);
+            b_cols.push(col);
+        }
+    }
+    let n = columns.len();
+    let mut b = vec![0f32; probe.rows() * n];
+    for (c, col) in b_cols.iter().enumerate() {
+        for (r, x) in col.iter().enumerate() {
+            b[r * n + c] = *x;
+        }
+    }
+    (columns, b)
+}
+
+/// The normal equations of the fit for B of `rows` × `n` and J of `rows` × `nf`: A = BᵀB with a ridge of [`RIDGE`] times its mean diagonal
+/// (n × n), and M = BᵀJ (n × FAPs), both row-major in f64.
+fn normal_equations(
+    b: &[f32],
+    j: &[f32],
+    rows: usize,
+    n: usize,
+    nf: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut a = vec![0f64; n * n];
+    for r in 0..n {
+        for c in 0..n {
+            a[r * n + c] = (0..rows)
+                .map(|i| f64::from(b[i * n + r]) * f64::from(b[i * n + c]))
+                .sum();
+        }
+    }
+    let mean_diag = (0..n).map(|i| a[i * n + i]).sum::<f64>() / n.max(1) as f64;
+    for i in 0..n {
+        a[i * n + i] += f64::from(RIDGE) * mean_diag;
+    }
+    let mut m = vec![0f64; n * nf];
+    for r in 0..n {
+        for c in 0..nf {
+            m[r * nf + c] = (0..rows)
+                .map(|i| f64::from(b[i * n + r]) * f64::from(j[i * nf + c]))
+                .sum();
+        }
+    }
+    (a, m)
+}
+
 impl BlendshapeFit {
     /// Measures the fit of `avatar`'s named `targets` to what `rig` does.
     pub fn new(
@@ -109,118 +261,17 @@ impl BlendshapeFit {
             return Err(FaceError::NoFaceTargets);
         }
         let upm = avatar.units_per_metre;
-        let fapu = rig.fapu();
         let faps: Vec<usize> = FAPS
             .iter()
             .enumerate()
             .filter(|(_, d)| fitted(d.number, d.motion) && rig.drives(d.number))
             .map(|(k, _)| k)
             .collect();
-        let mut labels: Vec<&str> = faps
-            .iter()
-            .flat_map(|&k| [FAPS[k].feature_point, FAPS[k].feature_point_2])
-            .flatten()
-            .filter(|l| rig.feature_point(l).is_some())
-            .collect();
-        labels.sort_unstable();
-        labels.dedup();
-        let points: Vec<(FpVertex, Vec3)> =
-            labels.iter().filter_map(|l| rig.feature_point(l)).collect();
-        let jaw_joint = avatar.joint_for("temporomandibular");
-        let jaw_weight: Vec<f32> = points
-            .iter()
-            .map(|(v, _)| {
-                jaw_joint.map_or(0.0, |k| {
-                    avatar.meshes[v.mesh].weight_on(v.vertex as usize, k as u16)
-                })
-            })
-            .collect();
-        let rows = 3 * points.len();
-
-        // J: the rig's point motion per unit of each FAP.
-        let mut j = vec![0f32; rows * faps.len()];
-        let mut deform = rig.new_deform();
-        let mut values = [0f32; NUM_FAPS];
-        let mut moved = vec![Vec3::ZERO; points.len()];
-        for (c, &k) in faps.iter().enumerate() {
-            let unit = fapu.unit(FAPS[k].units);
-            if unit.is_nan() || unit <= 0.0 {
-                continue;
-            }
-            let v = PROBE_M * upm / unit;
-            let two_sided = FAPS[k].directionality == Directionality::Bidirectional;
-            let mut column = vec![Vec3::ZERO; points.len()];
-            for s in if two_sided {
-                &[1.0, -1.0][..]
-            } else {
-                &[1.0][..]
-            } {
-                values[k] = v * s;
-                rig.deform_values(&values, &mut deform);
-                point_motion(&points, &jaw_weight, &deform, &mut moved);
-                let share = s / (v * if two_sided { 2.0 } else { 1.0 });
-                for (col, m) in column.iter_mut().zip(&moved) {
-                    *col += *m * share;
-                }
-            }
-            values[k] = 0.0;
-            for (p, d) in column.iter().enumerate() {
-                for a in 0..3 {
-                    j[(3 * p + a) * faps.len() + c] = d[a];
-                }
-            }
-        }
-
-        // B: each target's displacement at the points.
-        let mut columns = Vec::new();
-        let mut b_cols: Vec<Vec<f32>> = Vec::new();
-        for t in 0..targets.targets.len() {
-            if targets.targets[t].unit
-                == FaceUnit::Vrm(crate::avatar::face_names::VrmPreset::Neutral)
-            {
-                continue;
-            }
-            let col: Vec<f32> = points
-                .iter()
-                .flat_map(|(v, _)| targets.delta_at(avatar, t, *v).to_array())
-                .collect();
-            let largest = col
-                .chunks(3)
-                .map(|d| Vec3::from_slice(d).length())
-                .fold(0.0, f32::max);
-            if largest >= MOVES_NOTHING_M * upm {
-                columns.push(t);
-                b_cols.push(col);
-            }
-        }
-        let n = columns.len();
-        let mut b = vec![0f32; rows * n];
-        for (c, col) in b_cols.iter().enumerate() {
-            for (r, x) in col.iter().enumerate() {
-                b[r * n + c] = *x;
-            }
-        }
-        let mut a = vec![0f64; n * n];
-        for r in 0..n {
-            for c in 0..n {
-                a[r * n + c] = (0..rows)
-                    .map(|i| f64::from(b[i * n + r]) * f64::from(b[i * n + c]))
-                    .sum();
-            }
-        }
-        let mean_diag = (0..n).map(|i| a[i * n + i]).sum::<f64>() / n.max(1) as f64;
-        for i in 0..n {
-            a[i * n + i] += f64::from(RIDGE) * mean_diag;
-        }
-        let nf = faps.len();
-        let mut m = vec![0f64; n * nf];
-        for r in 0..n {
-            for c in 0..nf {
-                m[r * nf + c] = (0..rows)
-                    .map(|i| f64::from(b[i * n + r]) * f64::from(j[i * nf + c]))
-                    .sum();
-            }
-        }
+        let probe = Probe::new(avatar, rig, &faps);
+        let j = fap_motion(rig, &faps, &probe, upm);
+        let (columns, b) = target_motion(avatar, targets, &probe, upm);
+        let (a, m) = normal_equations(&b, &j, probe.rows(), columns.len(), faps.len());
+        let labels = probe.labels;
         let unit_of = |u: FaceUnit| targets.find(u);
         let mut fit = BlendshapeFit {
             columns,
