@@ -9,7 +9,7 @@ use crate::common;
 
 use std::collections::BTreeSet;
 
-use fbaview::anim::{Expression, Frame, Viseme};
+use fbaview::anim::{Animation, Expression, Frame, Viseme};
 use fbaview::avatar::Avatar;
 use fbaview::character::{Character, Posed};
 use fbaview::convention;
@@ -218,20 +218,29 @@ fn check_samples(steps_too: bool) {
     let face = Face::new();
     assert!(face.regions.contains_key("face"));
     let mut failures = Vec::new();
-    for path in common::all_samples() {
-        if path.extension().is_none_or(|e| e != "fap") {
-            continue;
-        }
-        let file = fbaview::load::load_file(&path).expect("sample loads");
-        let reading = convention::detect_files(std::slice::from_ref(&file), None);
-        let c = Character::with_reading(face.avatar.clone(), reading, None);
-        let anim = fbaview::load::combine(std::slice::from_ref(&file)).expect("combines");
+    for (name, c, anim) in fap_samples(&face.avatar) {
         let frames = (0..anim.frame_count()).map(|i| (format!("frame {i}"), anim.frame(i)));
         let stats = face.measure(&c, frames);
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
         failures.extend(face.judge(&name, &stats, steps_too));
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Every public `.fap` sample (`../shared/samples`): its file name, `avatar` bound with the
+/// producer's convention detected from the file, and its frames.
+pub(crate) fn fap_samples(avatar: &Avatar) -> Vec<(String, Character, Animation)> {
+    common::all_samples()
+        .into_iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "fap"))
+        .map(|path| {
+            let file = fbaview::load::load_file(&path).expect("sample loads");
+            let reading = convention::detect_files(std::slice::from_ref(&file), None);
+            let c = Character::with_reading(avatar.clone(), reading, None);
+            let anim = fbaview::load::combine(std::slice::from_ref(&file)).expect("combines");
+            let name = path.file_name().unwrap().to_string_lossy().into_owned();
+            (name, c, anim)
+        })
+        .collect()
 }
 
 #[test]
@@ -248,7 +257,7 @@ fn every_sample_frame_deforms_without_border_steps() {
 }
 
 /// One frame setting `values` (FAP number, value) on the neutral face.
-fn frame_with(values: &[(u8, f32)]) -> Frame {
+pub(crate) fn frame_with(values: &[(u8, f32)]) -> Frame {
     let mut f = Frame::neutral(0.0);
     for &(n, v) in values {
         f.faps[usize::from(n) - 1] = v;
@@ -259,7 +268,7 @@ fn frame_with(values: &[(u8, f32)]) -> Frame {
 /// Every low-level FAP alone at both ends of its Annex 1 range (`FapDef::value_range`, the
 /// I-frame range the codec accepts: open_jaw to 4320 MNS, the brows to 1800 ENS), and the
 /// fourteen visemes and six expressions at full weight.
-fn synthetic_cases() -> Vec<(String, Frame)> {
+pub(crate) fn synthetic_cases() -> Vec<(String, Frame)> {
     let mut cases = Vec::new();
     for d in FAPS.iter().filter(|d| d.number >= 3) {
         let (lo, hi) = d.value_range();
