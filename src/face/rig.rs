@@ -35,7 +35,7 @@ use super::highlevel;
 use super::regions::{FpRegion, confined, excluded, fp_region};
 use super::seams::Seams;
 use crate::anim::{Expression, Viseme};
-use crate::avatar::{Avatar, FaceJoints, FpVertex};
+use crate::avatar::{Avatar, AvatarMesh, FaceJoints, FpVertex};
 use crate::standard::NUM_FAPS;
 use crate::standard::fap::{FAPS, FapMotion};
 
@@ -194,7 +194,7 @@ impl FaceRig {
         let tongue = points
             .get("6.1")
             .filter(|(fpv, _)| fpv.mesh != body)
-            .map(|(fpv, tip)| bind_tongue(&avatar.meshes[fpv.mesh].positions, fpv.mesh, *tip));
+            .map(|(fpv, tip)| bind_tongue(&avatar.meshes[fpv.mesh], *fpv, *tip));
 
         let mut rig = FaceRig {
             fapu,
@@ -658,9 +658,12 @@ impl FaceRig {
             .iter()
             .map(|e| (self.fapu.es * EXCLUDE_FADE).min(e.signed(fpv.vertex as usize)))
             .collect();
+        // Off the body (the tongue in the `teeth` mesh, the pupils in `eyes`) a zone keeps to
+        // the part of the mesh its point is joined to: the tongue's zones leave the teeth still.
+        let part = (!on_body).then(|| joined_to(m, fpv.vertex));
         let mut zone = vec![(fpv.vertex, 1.0)];
         for (i, p) in m.positions.iter().enumerate() {
-            if i as u32 == fpv.vertex {
+            if i as u32 == fpv.vertex || part.as_ref().is_some_and(|part| !part[i]) {
                 continue;
             }
             let d = p.distance(centre);
@@ -1114,25 +1117,47 @@ fn pupil_rim(positions: &[Vec3], rim: &[u32], eye: &EyeRig) -> Vec<(u32, Vec3)> 
         .collect()
 }
 
-/// The tongue (its own mesh): every vertex off the midline through the tip 6.1, with its side
-/// distance, and the roll axis's point (midway up the tongue).
-fn bind_tongue(positions: &[Vec3], mesh: usize, tip: Vec3) -> TongueRig {
+/// The tongue (its own mesh): every vertex off the midline through the tip 6.1 (`fpv`) and
+/// joined to it (the default avatar's `teeth` mesh also holds the teeth, which the roll leaves
+/// alone, `docs/AVATAR.md`), with its side distance, and the roll axis's point (midway up the
+/// mesh).
+fn bind_tongue(m: &AvatarMesh, fpv: FpVertex, tip: Vec3) -> TongueRig {
     let mid_x = tip.x;
-    let (lo, hi) = positions.iter().fold(
+    let part = joined_to(m, fpv.vertex);
+    let (lo, hi) = m.positions.iter().fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(l, h), p| (l.min(*p), h.max(*p)),
     );
-    let sides = positions
+    let sides = m
+        .positions
         .iter()
         .enumerate()
+        .filter(|(i, _)| part[*i])
         .map(|(i, p)| (i as u32, p.x - mid_x, *p))
         .filter(|(_, dx, _)| dx.abs() > 1e-6)
         .collect();
     TongueRig {
-        mesh,
+        mesh: fpv.mesh,
         sides,
         axis_point: Vec3::new(mid_x, (lo.y + hi.y) * 0.5, 0.0),
     }
+}
+
+/// Which vertices of `m` its triangles join to `start` (itself included).
+fn joined_to(m: &AvatarMesh, start: u32) -> Vec<bool> {
+    let near = m.neighbours();
+    let mut seen = vec![false; m.positions.len()];
+    let mut todo = vec![start];
+    seen[start as usize] = true;
+    while let Some(v) = todo.pop() {
+        for &n in &near[v as usize] {
+            if !seen[n as usize] {
+                seen[n as usize] = true;
+                todo.push(n);
+            }
+        }
+    }
+    seen
 }
 
 /// Where along the eye (x) the eyelids stand open: between the corners, found as the ends of
