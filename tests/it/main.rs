@@ -22,6 +22,7 @@ mod conventions;
 mod export_gltf;
 mod face;
 mod face_blendshapes;
+mod face_collisions;
 mod face_deform;
 mod fuzz_regressions;
 mod golden;
