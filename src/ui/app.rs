@@ -127,6 +127,12 @@ impl App {
     pub fn open(&mut self, paths: Vec<PathBuf>) {
         let (models, paths): (Vec<PathBuf>, Vec<PathBuf>) =
             paths.into_iter().partition(|p| is_model_file(p));
+        // What is neither animation nor sound goes with the model (a `.gltf`'s `.bin` dropped
+        // beside it, read from the model's folder).
+        let paths: Vec<PathBuf> = paths
+            .into_iter()
+            .filter(|p| models.is_empty() || is_document_file(p))
+            .collect();
         if let Some(model) = models.first() {
             match Avatar::from_path(model) {
                 Ok(avatar) => self.set_model(avatar),

@@ -240,6 +240,21 @@ fn an_opened_model_replaces_the_character_and_the_animation_stays() {
     assert!(e.contains("bad.glb"), "{e}");
     let s = app.scene.as_ref().unwrap();
     assert_eq!(s.character.avatar.source, arm.display().to_string());
+
+    // A .gltf dropped with its .bin: the buffer is read beside the model, not opened as a file.
+    let (gltf, bin) = crate::web::split_glb(&crate::avatar::mixamo_a_pose_glb(1.0), "arm.bin");
+    let (gltf_path, bin_path) = (dir.path().join("arm.gltf"), dir.path().join("arm.bin"));
+    std::fs::write(&gltf_path, gltf).unwrap();
+    std::fs::write(&bin_path, bin).unwrap();
+    h.state_mut().open(vec![gltf_path.clone(), bin_path]);
+    h.state_mut().wait_for_loads(Duration::from_secs(20));
+    h.run_steps(1);
+    let app = h.state();
+    assert!(app.error().is_none(), "{:?}", app.error());
+    let s = app.scene.as_ref().unwrap();
+    assert_eq!(s.character.avatar.source, gltf_path.display().to_string());
+    assert_eq!(s.model, 2);
+    assert_eq!(app.doc.title, "demo");
 }
 
 /// The timeline and transport bar alone, at a fixed frame with a play range.

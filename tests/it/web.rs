@@ -599,7 +599,7 @@ fn golden_failures(
 
 /// The `.gltf` JSON and `.bin` buffer of a `.glb` (its two chunks), the JSON's buffer pointing
 /// at `bin_name`: a model whose buffer is a file beside it.
-fn split_glb(glb: &[u8], bin_name: &str) -> (Vec<u8>, Vec<u8>) {
+pub(crate) fn split_glb(glb: &[u8], bin_name: &str) -> (Vec<u8>, Vec<u8>) {
     let chunk = |at: usize| {
         let len = u32::from_le_bytes(glb[at..at + 4].try_into().unwrap()) as usize;
         (&glb[at + 8..at + 8 + len], at + 8 + len)
