@@ -227,27 +227,26 @@ fn normal_equations(
     n: usize,
     nf: usize,
 ) -> (Vec<f64>, Vec<f64>) {
-    let mut a = vec![0f64; n * n];
-    for r in 0..n {
-        for c in 0..n {
-            a[r * n + c] = (0..rows)
-                .map(|i| f64::from(b[i * n + r]) * f64::from(b[i * n + c]))
-                .sum();
-        }
-    }
+    let mut a = transposed_product(b, n, b, n, rows);
     let mean_diag = (0..n).map(|i| a[i * n + i]).sum::<f64>() / n.max(1) as f64;
     for i in 0..n {
         a[i * n + i] += f64::from(RIDGE) * mean_diag;
     }
-    let mut m = vec![0f64; n * nf];
-    for r in 0..n {
-        for c in 0..nf {
-            m[r * nf + c] = (0..rows)
-                .map(|i| f64::from(b[i * n + r]) * f64::from(j[i * nf + c]))
+    let m = transposed_product(b, n, j, nf, rows);
+    (a, m)
+}
+
+/// XᵀY in f64 (`nx` × `ny`, row-major) for X of `rows` × `nx` and Y of `rows` × `ny`.
+fn transposed_product(x: &[f32], nx: usize, y: &[f32], ny: usize, rows: usize) -> Vec<f64> {
+    let mut out = vec![0f64; nx * ny];
+    for r in 0..nx {
+        for c in 0..ny {
+            out[r * ny + c] = (0..rows)
+                .map(|i| f64::from(x[i * nx + r]) * f64::from(y[i * ny + c]))
                 .sum();
         }
     }
-    (a, m)
+    out
 }
 
 impl BlendshapeFit {
