@@ -92,6 +92,46 @@ fn wait_for_download(dir: &std::path::Path, timeout: Duration) -> Option<PathBuf
     None
 }
 
+/// `dist/` served and the page open in a browser started with `switches` at
+/// `WIDTH`×`HEIGHT`, once it drew three frames; how long they took from navigation. The server
+/// must live as long as the page is used.
+fn open_page(
+    dist: &std::path::Path,
+    binary: &str,
+    switches: &[&str],
+) -> (fbaview::web_server::WebServer, Browser, Duration) {
+    let server =
+        fbaview::web_server::WebServer::start(dist, "127.0.0.1:0".parse().unwrap()).unwrap();
+    let mut b = Browser::start_with(binary, WIDTH, HEIGHT, switches);
+    b.navigate(&format!("http://{}/", server.addr()));
+    let first = b
+        .wait_for(
+            "Number(document.body.dataset.frames || 0) >= 3",
+            Duration::from_secs(120),
+        )
+        .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    (server, b, first)
+}
+
+/// A copy of `dist/` to add files to, served beside the page.
+fn site_with_the_page(dist: &std::path::Path) -> tempfile::TempDir {
+    let site = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(dist).unwrap() {
+        let p = entry.unwrap().path();
+        if p.is_file() {
+            std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    site
+}
+
+/// The frames the page presented so far (`data-frames`).
+fn frames(b: &mut Browser) -> u64 {
+    b.body_data("frames")
+        .and_then(|f| f.parse().ok())
+        .unwrap_or(0)
+}
+
 #[test]
 fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
     let Some((dist, binary)) = setup() else {
@@ -152,21 +192,13 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
     // Playing (a click on the transport bar's Play button, where the demo's layout puts it at
     // this size; the demo's voice starts through the Web Audio API after this first gesture):
     // the frame time while it plays, for docs/PERFORMANCE.md.
-    let click = |b: &mut Browser, (x, y): (u32, u32)| {
-        for kind in ["mousePressed", "mouseReleased"] {
-            b.send(
-                "Input.dispatchMouseEvent",
-                serde_json::json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),
-            );
-        }
-    };
     let play_button = (113, HEIGHT - 115);
     assert_ne!(
         b.body_data("audio").as_deref(),
         Some("running, playing"),
         "no sound before the first gesture"
     );
-    click(&mut b, play_button);
+    b.click(play_button);
     // The click is the gesture that lets the page's audio context run: the demo's voice plays.
     b.wait_for(
         "document.body.dataset.audio === 'running, playing'",
@@ -179,15 +211,10 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
             b.console.join("\n")
         )
     });
-    let frames_now = |b: &mut Browser| -> u64 {
-        b.body_data("frames")
-            .and_then(|f| f.parse().ok())
-            .unwrap_or(0)
-    };
     std::thread::sleep(Duration::from_millis(500));
-    let (f0, t0) = (frames_now(&mut b), std::time::Instant::now());
+    let (f0, t0) = (frames(&mut b), std::time::Instant::now());
     std::thread::sleep(Duration::from_secs(3));
-    let (f1, t1) = (frames_now(&mut b), std::time::Instant::now());
+    let (f1, t1) = (frames(&mut b), std::time::Instant::now());
     let played = f1.saturating_sub(f0);
     assert!(played >= 3, "{played} frames drawn in 3 s of playing");
     eprintln!(
@@ -195,7 +222,7 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
         (t1 - t0).as_secs_f64(),
         (t1 - t0).as_secs_f64() * 1e3 / played as f64
     );
-    click(&mut b, play_button);
+    b.click(play_button);
     b.wait_for(
         "document.body.dataset.audio === 'running, stopped'",
         Duration::from_secs(10),
@@ -250,12 +277,9 @@ fn the_page_shows_the_avatar_and_opens_files_through_its_input() {
     let length = b.body_data("length");
     assert_ne!(length, demo_length, "the frame counter changed");
     // The frames the new document asked for (reframing, its first pose).
-    let frames: u64 = b
-        .body_data("frames")
-        .and_then(|f| f.parse().ok())
-        .unwrap_or(0);
+    let drawn = frames(&mut b);
     b.wait_for(
-        &format!("Number(document.body.dataset.frames) >= {}", frames + 2),
+        &format!("Number(document.body.dataset.frames) >= {}", drawn + 2),
         Duration::from_secs(2),
     );
     let after = b.screenshot();
@@ -291,13 +315,7 @@ fn a_src_parameter_opens_a_file_beside_the_page() {
         return;
     };
     // The page's files and a sample, served together.
-    let site = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir(&dist).unwrap() {
-        let p = entry.unwrap().path();
-        if p.is_file() {
-            std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
+    let site = site_with_the_page(&dist);
     std::fs::copy(sample("xface_test.fap"), site.path().join("xface_test.fap")).unwrap();
     let server =
         fbaview::web_server::WebServer::start(site.path(), "127.0.0.1:0".parse().unwrap()).unwrap();
@@ -448,16 +466,7 @@ fn the_page_draws_with_webgpu_where_the_browser_has_it() {
     let Some((dist, binary)) = setup() else {
         return;
     };
-    let server =
-        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
-    let mut b = Browser::start_with(&binary, WIDTH, HEIGHT, &WEBGPU);
-    b.navigate(&format!("http://{}/", server.addr()));
-    let first = b
-        .wait_for(
-            "Number(document.body.dataset.frames || 0) >= 3",
-            Duration::from_secs(120),
-        )
-        .unwrap_or_else(|| panic!("no frame on WebGPU; console:\n{}", b.console.join("\n")));
+    let (_server, mut b, first) = open_page(&dist, &binary, &WEBGPU);
     eprintln!(
         "web (WebGPU): 3 frames {:.2} s after navigation",
         first.as_secs_f64()
@@ -516,13 +525,7 @@ fn golden_failures(
     .flatten()
     .collect();
     // The page and every scene's files, served together.
-    let site = tempfile::tempdir().unwrap();
-    for entry in std::fs::read_dir(dist).unwrap() {
-        let p = entry.unwrap().path();
-        if p.is_file() {
-            std::fs::copy(&p, site.path().join(p.file_name().unwrap())).unwrap();
-        }
-    }
+    let site = site_with_the_page(dist);
     let requests: Vec<(Vec<String>, u64)> = scenes
         .iter()
         .map(|s| {
@@ -619,21 +622,8 @@ fn models_open_through_the_page() {
     let Some((dist, binary)) = setup() else {
         return;
     };
-    let server =
-        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
-    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
-    b.navigate(&format!("http://{}/", server.addr()));
-    b.wait_for(
-        "Number(document.body.dataset.frames || 0) >= 3",
-        Duration::from_secs(120),
-    )
-    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    let (_server, mut b, _) = open_page(&dist, &binary, &[]);
     let view = (0, 40, WIDTH * 2 / 3, HEIGHT - 200);
-    let frames = |b: &mut Browser| -> u64 {
-        b.body_data("frames")
-            .and_then(|f| f.parse().ok())
-            .unwrap_or(0)
-    };
     // The picture once the page drew a few frames after `change`.
     let settle = |b: &mut Browser| {
         let n = frames(b);
@@ -726,30 +716,9 @@ fn picking_and_the_toolbars_open_work_in_the_page() {
     let Some((dist, binary)) = setup() else {
         return;
     };
-    let server =
-        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
-    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
-    b.navigate(&format!("http://{}/", server.addr()));
-    b.wait_for(
-        "Number(document.body.dataset.frames || 0) >= 3",
-        Duration::from_secs(120),
-    )
-    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
-    let click = |b: &mut Browser, (x, y): (u32, u32)| {
-        for kind in ["mousePressed", "mouseReleased"] {
-            b.send(
-                "Input.dispatchMouseEvent",
-                serde_json::json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),
-            );
-        }
-    };
-    let frames = |b: &mut Browser| -> u64 {
-        b.body_data("frames")
-            .and_then(|f| f.parse().ok())
-            .unwrap_or(0)
-    };
+    let (_server, mut b, _) = open_page(&dist, &binary, &[]);
     // The chest of the avatar in the upper-body framing at this size.
-    click(&mut b, (380, 300));
+    b.click((380, 300));
     let n = frames(&mut b);
     b.wait_for(
         &format!("Number(document.body.dataset.frames) >= {}", n + 3),
@@ -778,7 +747,7 @@ fn picking_and_the_toolbars_open_work_in_the_page() {
         "window.__picked = 0; document.getElementById('files').addEventListener('click', \
          (e) => { window.__picked += 1; e.preventDefault(); }); 1",
     );
-    click(&mut b, OPEN_BUTTON);
+    b.click(OPEN_BUTTON);
     b.wait_for("window.__picked === 1", Duration::from_secs(10))
         .expect("Open… opens the file picker");
 }
@@ -793,15 +762,7 @@ fn dropped_files_open_and_pair() {
     let Some((dist, binary)) = setup() else {
         return;
     };
-    let server =
-        fbaview::web_server::WebServer::start(&dist, "127.0.0.1:0".parse().unwrap()).unwrap();
-    let mut b = Browser::start(&binary, WIDTH, HEIGHT);
-    b.navigate(&format!("http://{}/", server.addr()));
-    b.wait_for(
-        "Number(document.body.dataset.frames || 0) >= 3",
-        Duration::from_secs(120),
-    )
-    .unwrap_or_else(|| panic!("no frame; console:\n{}", b.console.join("\n")));
+    let (_server, mut b, _) = open_page(&dist, &binary, &[]);
     let dir = tempfile::tempdir().unwrap();
     let (fap, bap) = (dir.path().join("x.fap"), dir.path().join("x.bap"));
     std::fs::copy(sample("xface_anger.fap"), &fap).unwrap();

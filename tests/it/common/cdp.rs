@@ -177,6 +177,16 @@ impl Browser {
         self.call(None, method, params)
     }
 
+    /// A left click at `(x, y)` (CSS pixels), as a user's press and release.
+    pub fn click(&mut self, (x, y): (u32, u32)) {
+        for kind in ["mousePressed", "mouseReleased"] {
+            self.send(
+                "Input.dispatchMouseEvent",
+                json!({"type": kind, "x": x, "y": y, "button": "left", "clickCount": 1}),
+            );
+        }
+    }
+
     /// Navigates the page to `url`.
     pub fn navigate(&mut self, url: &str) {
         self.send("Page.navigate", json!({"url": url}));
