@@ -112,15 +112,16 @@ async fn offscreen_gpu() -> Result<Gpu, PageRenderError> {
     if let Some(gpu) = GPU.with_borrow(Clone::clone) {
         return Ok(gpu);
     }
-    let gpu = open_offscreen_gpu((1, 1)).await?;
+    let gpu = open_offscreen_gpu().await?;
     web_sys::console::log_1(&format!("fbaview: stills drawn with {}", gpu.describe()).into());
     GPU.set(Some(gpu.clone()));
     Ok(gpu)
 }
 
-/// A device on an `OffscreenCanvas` of `size`.
-async fn open_offscreen_gpu((width, height): (u32, u32)) -> Result<Gpu, PageRenderError> {
-    let canvas = web_sys::OffscreenCanvas::new(width, height)
+/// A device on a 1×1 `OffscreenCanvas` (it only gives the context; the renderer draws into
+/// targets of its own size).
+async fn open_offscreen_gpu() -> Result<Gpu, PageRenderError> {
+    let canvas = web_sys::OffscreenCanvas::new(1, 1)
         .map_err(|e| PageRenderError::Canvas(format!("an OffscreenCanvas: {e:?}")))?;
     let instance = crate::render::gpu::page_instance().await;
     let surface = instance

@@ -151,15 +151,20 @@ impl App {
         let mode = before.map_or(FaceMode::Fp, |s| s.character.face_mode());
         let model = before.map_or(0, |s| s.model + 1);
         let bound = Character::with_reading(avatar, self.reading(), None);
-        let character = match bound.clone().with_face_mode(mode) {
-            Ok(c) => c,
-            Err(e) => {
-                self.messages.notice = Some(format!(
-                    "{}: its face plays through the feature points ({e})",
-                    bound.avatar.source
-                ));
-                bound
-            }
+        // A new character plays its face through the feature points; only the blendshape mode
+        // needs the fit, and the character kept aside in case the model has no targets for it.
+        let character = match mode {
+            FaceMode::Fp => bound,
+            FaceMode::Blendshapes => match bound.clone().with_face_mode(mode) {
+                Ok(c) => c,
+                Err(e) => {
+                    self.messages.notice = Some(format!(
+                        "{}: its face plays through the feature points ({e})",
+                        bound.avatar.source
+                    ));
+                    bound
+                }
+            },
         };
         let posed = character.new_posed();
         self.scene = Some(Scene {
