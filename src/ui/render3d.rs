@@ -96,9 +96,19 @@ struct Shown {
     fap_vectors: bool,
     camera: [f32; 6],
     selection: Option<Pick>,
-    /// The character drawn (by address: another model, or the same read with other
-    /// conventions).
-    character: Option<usize>,
+    /// The character drawn: another model, or the same read with other conventions.
+    character: Option<Drawn>,
+}
+
+/// A character compared by identity. It is held, not only its address taken, so that a new
+/// character cannot reuse the address of the one drawn before it and pass for it.
+#[derive(Debug, Clone)]
+struct Drawn(Arc<Character>);
+
+impl PartialEq for Drawn {
+    fn eq(&self, other: &Drawn) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
 }
 
 /// The attachments of one view size.
@@ -264,7 +274,7 @@ impl ViewportRenderer {
                 c.eye.x, c.eye.y, c.eye.z, c.target.x, c.target.y, c.target.z,
             ],
             selection: v.selection.cloned(),
-            character: v.scene.map(|s| Arc::as_ptr(&s.character) as usize),
+            character: v.scene.map(|s| Drawn(s.character.clone())),
         };
         if self.shown.as_ref() != Some(&shown) {
             self.encode_scene(&v, encoder, samples)?;
